@@ -1,0 +1,1 @@
+"""rrt-gpmp2's web side: the FastAPI service, the viser scene and the command line."""

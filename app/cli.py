@@ -1,0 +1,163 @@
+"""The ``rrt-gpmp2`` command line: plan, simulate and serve."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from dataclasses import replace
+
+from planner.maze import MazeError, bundled_maze_path, load_maze
+from planner.problem import INITS, PLANNERS, PlanError, PlanParams
+from planner.rrt import ALGORITHMS
+
+log = logging.getLogger("rrt_gpmp2")
+
+
+def _maze_arg(value: str):
+    """A maze file, or the name of a bundled maze (``paper-1``)."""
+    path = value
+    if not value.lower().endswith((".json", ".map", ".png")):
+        path = str(bundled_maze_path(value))
+    return load_maze(path)
+
+
+def add_problem_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--maze", required=True,
+                   help="maze file (.json, Moving AI .map, .png) or a bundled name, e.g. paper-1")
+    p.add_argument("--resolution", type=float, default=None,
+                   help="metres per cell (overrides the file; .map/.png default 1.0)")
+    p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"),
+                   help="start in metres (default: the maze file's)")
+    p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"),
+                   help="goal in metres (default: the maze file's)")
+    p.add_argument("--robot-radius", type=float, default=None,
+                   help="robot radius in metres (default: the maze file's, else 2.5)")
+    p.add_argument("--planner", choices=PLANNERS, default="rrt-gpmp2")
+    p.add_argument("--init", choices=INITS, default=PlanParams().init,
+                   help="GPMP2 initialisation: geodesic (default) or the paper's straight line")
+    p.add_argument("--rrt", choices=sorted(ALGORITHMS), default="rrt",
+                   help="OMPL planner for RRT stages (the paper: rrt)")
+    p.add_argument("--step", type=float, default=10.0, help="RRT step length (OMPL range), m")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--time-limit", type=float, default=10.0, help="seconds for the whole plan")
+    p.add_argument("--no-smooth", action="store_true",
+                   help="skip the final GPMP2 smoothing pass (the paper's exact output)")
+
+
+def problem_from_args(args: argparse.Namespace):
+    maze = _maze_arg(args.maze)
+    if args.resolution is not None:
+        maze = replace(maze, resolution=args.resolution)
+    start = args.start or maze.start
+    goal = args.goal or maze.goal
+    if start is None or goal is None:
+        raise PlanError("start" if start is None else "goal",
+                        "not given and the maze file has no default")
+    radius = args.robot_radius
+    if radius is None:
+        radius = maze.robot_radius if maze.robot_radius is not None else 2.5
+    base = PlanParams()
+    params = replace(
+        base, planner=args.planner, init=args.init, robot_radius=radius, seed=args.seed,
+        time_limit_s=args.time_limit, smooth=not args.no_smooth,
+        rrt=replace(base.rrt, algorithm=args.rrt, step=args.step),
+    )
+    return maze, tuple(start), tuple(goal), params
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from planner.pipeline import plan
+
+    maze, start, goal, params = problem_from_args(args)
+    if args.plot:
+        params = replace(params, trace=True)
+    result = plan(maze, start, goal, params)
+    if args.json:
+        print(json.dumps(result.to_dict(include_trace=args.trace)))
+    else:
+        m = result.metrics
+        print(f"{params.planner} on {maze.name}: {result.status}"
+              + (f" ({result.reason})" if result.reason else ""))
+        if result.ok:
+            print(f"  length {m['path_length_m']:.1f} m, total {m['total_ms']:.1f} ms "
+                  f"(GPMP2 {m.get('gpmp2_ms', 0):.1f} ms, RRT {m.get('rrt_ms', 0):.1f} ms, "
+                  f"smoothing {m.get('smoothing_ms', 0):.1f} ms)")
+            print(f"  smoothness {m['smoothness_deg_per_m']:.2f} deg/m, curvature p95 "
+                  f"{m['curvature_p95_deg_per_m']:.1f} / max {m['curvature_max_deg_per_m']:.1f}"
+                  f" deg/m, min clearance {m['min_clearance_m']:.2f} m, "
+                  f"re-planned parts {m.get('replanned_parts', 0)}")
+    if args.plot:
+        from planner.plot import save_figure
+
+        save_figure(args.plot, maze, [(params.planner, result)], start, goal)
+        if not args.json:
+            print(f"  figure written to {args.plot}")
+    return 0 if result.ok else 1
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from app.simulate_cli import run_simulate
+
+    return run_simulate(args)
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    from app.serve import serve
+
+    return serve(host=args.host, port=args.port, viser_port=args.viser_port,
+                 maze=args.maze, open_browser=False)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="rrt-gpmp2",
+        description="RRT-GPMP2 motion planning in mazes: GPMP2 global planning on gtsam, "
+        "RRT local re-planning on OMPL, a simulated WAM-V 20 USV, a REST API and a viser scene.",
+    )
+    parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("plan", help="plan a path and print or plot it")
+    add_problem_args(p)
+    p.add_argument("--json", action="store_true",
+                   help='print {"status", "reason", "path", "metrics"} as JSON on stdout')
+    p.add_argument("--trace", action="store_true", help="include the trace in --json output")
+    p.add_argument("--plot", metavar="OUT.png", help="draw the paper-style figure")
+    p.set_defaults(func=cmd_plan)
+
+    s = sub.add_parser("simulate", help="plan, then sail the simulated WAM-V 20 along the path")
+    add_problem_args(s)
+    s.add_argument("--current", nargs=2, type=float, default=(0.0, 0.0), metavar=("VX", "VY"),
+                   help="water current, m/s in the world frame")
+    s.add_argument("--wind", nargs=2, type=float, default=(0.0, 0.0), metavar=("VX", "VY"),
+                   help="wind velocity, m/s in the world frame")
+    s.add_argument("--speed", type=float, default=None, help="cruise speed, m/s")
+    s.add_argument("--json", action="store_true", help="print the run as JSON")
+    s.add_argument("--plot", metavar="OUT.png", help="draw desired vs real path")
+    s.set_defaults(func=cmd_simulate)
+
+    v = sub.add_parser("serve", help="start the REST API and the viser scene")
+    v.add_argument("--host", default=None, help="bind address (default 127.0.0.1)")
+    v.add_argument("--port", type=int, default=None, help="API port (default 8000)")
+    v.add_argument("--viser-port", type=int, default=None, help="viser port (default 8080)")
+    v.add_argument("--maze", default=None, help="maze shown first (default paper-1)")
+    v.set_defaults(func=cmd_serve)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return int(args.func(args) or 0)
+    except (MazeError, PlanError) as exc:
+        print(f"rrt-gpmp2: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

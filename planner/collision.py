@@ -1,0 +1,237 @@
+"""The independent collision checker: exact clearance from walls, sampled finely.
+
+A point is free when its Euclidean distance to every wall cell (a square) and to the outside
+of the map is at least the robot radius. This is exact geometry on the grid, independent of
+the interpolated SDF that GPMP2 optimises against. The same model serves the RRT validity
+checks and the final verification, so the planner never trusts a looser check than it reports.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy import ndimage
+
+from .maze import Maze
+from .sdf import _Keyed
+
+SQRT2 = float(np.sqrt(2.0))
+
+
+@dataclass(frozen=True)
+class CollisionPart:
+    """A colliding stretch of a densified path.
+
+    ``first``/``last`` index the colliding samples; ``before``/``after`` are the last free
+    waypoint before and the first free waypoint after it (the RRT start and goal).
+    """
+
+    first: int
+    last: int
+    before: int
+    after: int
+
+
+class ClearanceChecker:
+    """Exact clearance queries for one maze and robot radius.
+
+    Cells far from any wall (centre-to-centre distance transform minus a cell diagonal already
+    exceeds the window) are answered from a table; the rest exactly, against the wall squares
+    in a window around the point.
+    """
+
+    def __init__(self, maze: Maze, robot_radius: float, *, step: float | None = None) -> None:
+        if robot_radius < 0 or not np.isfinite(robot_radius):
+            raise ValueError("robot_radius must be a finite number >= 0")
+        self.maze = maze
+        self.radius = float(robot_radius)
+        self.res = maze.resolution
+        self.step = float(step) if step else self.res / 20.0
+        self.k = int(np.ceil(self.radius / self.res)) + 1
+        self.reach = self.k * self.res  # clearance is exact up to this distance
+        self._tables = _tables(_Keyed(maze), self.k)
+        self._lower_rows = self._tables[2]
+        self._wall_rows = self._tables[3]
+        offs = np.arange(-self.k, self.k + 1)
+        ox, oy = np.meshgrid(offs, offs, indexing="xy")
+        self._ox = ox.ravel()
+        self._oy = oy.ravel()
+
+    # ------------------------------------------------------------------ points
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        """Distance ``(N,)`` metres from each point to the nearest wall or the map outside.
+
+        Exact up to ``self.reach``; beyond it a lower bound >= reach. Zero inside walls.
+        """
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        _, far = self._tables[:2]
+        k = self.k
+        ix = np.floor(p[:, 0] / self.res).astype(np.intp)
+        iy = np.floor(p[:, 1] / self.res).astype(np.intp)
+        w, h = self.maze.width, self.maze.height
+        inside = (ix >= 0) & (ix < w) & (iy >= 0) & (iy < h)
+        out = np.zeros(len(p))
+        sel_in = np.flatnonzero(inside)
+        if len(sel_in):
+            lower = far[iy[sel_in] + k, ix[sel_in] + k]
+            easy = lower >= self.reach
+            out[sel_in[easy]] = lower[easy]
+            hard = sel_in[~easy]
+            if len(hard):
+                out[hard] = self._exact(p[hard], ix[hard], iy[hard])
+        return out
+
+    def _exact(self, p: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
+        occ_pad = self._tables[0]
+        k, res = self.k, self.res
+        ox, oy = self._ox, self._oy
+        cx = ix[:, None] + ox[None, :]
+        cy = iy[:, None] + oy[None, :]
+        wall = occ_pad[cy + k, cx + k]
+        x0 = cx * res
+        y0 = cy * res
+        dx = np.maximum(np.maximum(x0 - p[:, :1], p[:, :1] - x0 - res), 0.0)
+        dy = np.maximum(np.maximum(y0 - p[:, 1:], p[:, 1:] - y0 - res), 0.0)
+        d = np.where(wall, np.hypot(dx, dy), np.inf)
+        return np.minimum(d.min(axis=1), self.reach)
+
+    def points_free(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point ``(N, 2)`` keeps the robot radius from every wall.
+
+        Points in cells whose clearance lower bound already reaches the radius are free
+        without further work; the others get the exact window computation.
+        """
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        _, lower = self._tables[:2]
+        k = self.k
+        ix = np.floor(p[:, 0] / self.res).astype(np.intp)
+        iy = np.floor(p[:, 1] / self.res).astype(np.intp)
+        inside = (ix >= 0) & (ix < self.maze.width) & (iy >= 0) & (iy < self.maze.height)
+        free = np.zeros(len(p), dtype=bool)
+        sel = np.flatnonzero(inside)
+        if len(sel):
+            sure = lower[iy[sel] + k, ix[sel] + k] >= self.radius
+            free[sel[sure]] = True
+            rest = sel[~sure]
+            if len(rest):
+                c = self._exact(p[rest], ix[rest], iy[rest])
+                free[rest] = (c >= self.radius) & (c > 0)
+        return free
+
+    def point_free(self, x: float, y: float) -> bool:
+        """Single-point check for OMPL callbacks (plain ``bool``), table first."""
+        ix, iy = int(x // self.res), int(y // self.res)
+        if not (0 <= ix < self.maze.width and 0 <= iy < self.maze.height):
+            return False
+        if self._lower_rows[iy + self.k][ix + self.k] >= self.radius:
+            return True
+        return bool(self.points_free(np.array([[x, y]]))[0])
+
+    # ------------------------------------------------------------------ paths
+    def densify(self, path: np.ndarray) -> np.ndarray:
+        """Samples ``(M, 2)`` along a polyline, at most ``self.step`` apart, vertices kept."""
+        return densify(path, self.step)
+
+    def segment_free(self, a, b) -> bool:
+        """Whether the straight motion a -> b is free at the checker's resolution.
+
+        A coarse pass certifies most motions: samples ``h`` apart cover the segment within
+        ``h/2``, so ``lower_bound(sample) - h/2 >= radius`` everywhere proves it free. Only
+        when that fails are the fine samples (``self.step`` apart) checked exactly.
+        """
+        ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+        length = ((bx - ax) ** 2 + (by - ay) ** 2) ** 0.5
+        n = int(length / self.res) + 1
+        need = self.radius + 0.5 * length / n
+        rows, walls, k, res = self._lower_rows, self._wall_rows, self.k, self.res
+        w, h = self.maze.width, self.maze.height
+        certified = True
+        for i in range(n + 1):
+            t = i / n
+            x, y = ax + (bx - ax) * t, ay + (by - ay) * t
+            ix, iy = int(x // res), int(y // res)
+            if not (0 <= ix < w and 0 <= iy < h) or walls[iy + k][ix + k]:
+                return False  # a sample inside a wall or off the map
+            if rows[iy + k][ix + k] < need:
+                certified = False
+        if certified:
+            return True
+        m = max(int(np.ceil(length / self.step)), 1)
+        t = np.linspace(0.0, 1.0, m + 1)[:, None]
+        pts = np.array([[ax, ay]]) * (1 - t) + np.array([[bx, by]]) * t
+        return bool(self.points_free(pts).all())
+
+    def path_free(self, path: np.ndarray) -> bool:
+        return bool(np.all(self.points_free(self.densify(path))))
+
+    def min_clearance(self, path: np.ndarray) -> float:
+        """Smallest clearance along the densified path (metres, capped at ``reach``)."""
+        return float(self.clearance(self.densify(path)).min())
+
+
+def densify(path: np.ndarray, step: float) -> np.ndarray:
+    """Insert points so consecutive samples are at most ``step`` apart; keeps the vertices."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(path) < 2:
+        return path.copy()
+    seg = np.diff(path, axis=0)
+    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(int), 1)
+    idx = np.repeat(np.arange(len(seg)), n)
+    start = np.concatenate([[0], np.cumsum(n)[:-1]])
+    t = (np.arange(n.sum()) - np.repeat(start, n)) / np.repeat(n, n)
+    pts = path[idx] + seg[idx] * t[:, None]
+    return np.vstack([pts, path[-1:]])
+
+
+@lru_cache(maxsize=32)
+def _tables(keyed: _Keyed, k: int) -> tuple[np.ndarray, np.ndarray, list, list]:
+    """Padded occupancy ``[iy, ix]`` (outside = wall), a per-cell clearance lower bound, and
+    both as nested lists (fast scalar lookups from Python callbacks)."""
+    maze = keyed.maze
+    occ = np.pad(maze.occupancy.T, k + 1, constant_values=True)
+    centre = ndimage.distance_transform_edt(~occ) * maze.resolution
+    # any point in the cell is within res/sqrt2 of the centre, and any wall square is within
+    # res/sqrt2 of its centre: clearance >= centre distance - res*sqrt2
+    lower = np.maximum(centre - maze.resolution * SQRT2, 0.0)
+    lower[occ] = 0.0
+    occ = occ[1:-1, 1:-1]
+    lower = lower[1:-1, 1:-1]
+    occ.setflags(write=False)
+    lower.setflags(write=False)
+    return occ, lower, lower.tolist(), occ.tolist()
+
+
+def colliding_parts(free: np.ndarray) -> list[CollisionPart]:
+    """Runs of ``False`` in a per-waypoint free mask, with the free waypoints around them.
+
+    A run touching either end of the path has no free neighbour there; it is still reported,
+    with ``before``/``after`` clipped to the ends (the caller treats that as an error).
+    """
+    free = np.asarray(free, dtype=bool)
+    bad = ~free
+    if not bad.any():
+        return []
+    edges = np.diff(np.concatenate([[0], bad.astype(np.int8), [0]]))
+    firsts = np.flatnonzero(edges == 1)
+    lasts = np.flatnonzero(edges == -1) - 1
+    return [
+        CollisionPart(int(f), int(last), max(int(f) - 1, 0), min(int(last) + 1, len(free) - 1))
+        for f, last in zip(firsts, lasts)
+    ]
+
+
+def path_mask(checker: ClearanceChecker, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-waypoint and per-segment freedom ``((N,), (N-1,))`` at the checker's resolution."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    point_free = checker.points_free(path)
+    if len(path) < 2:
+        return point_free, np.zeros(0, dtype=bool)
+    seg = np.diff(path, axis=0)
+    n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / checker.step).astype(int), 1)
+    samples = densify(path, checker.step)[:-1]  # each segment's samples, start included
+    free = checker.points_free(samples)
+    starts = np.concatenate([[0], np.cumsum(n)[:-1]])
+    segment_free = np.logical_and.reduceat(free, starts) & point_free[1:]
+    return point_free, segment_free

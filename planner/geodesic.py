@@ -1,0 +1,181 @@
+"""Shortest grid paths for a robot radius: fast marching on the inflated free space.
+
+Used twice: as GPMP2's geodesic initialisation (a path pulled taut, in the right corridor
+from the start) and as the benchmark's reference optimum (the geodesic length on a fine grid).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import skfmm
+
+from .collision import ClearanceChecker
+from .maze import Maze
+from .sdf import _Keyed
+
+
+class GeodesicError(RuntimeError):
+    """No grid path connects start and goal for this radius."""
+
+
+@lru_cache(maxsize=32)
+def _traversable(keyed: _Keyed, radius: float, refine: int) -> np.ndarray:
+    """``[iy, ix]`` mask of (sub)cell centres whose exact clearance is at least ``radius``."""
+    maze = keyed.maze
+    checker = ClearanceChecker(maze, radius)
+    h, w = maze.height * refine, maze.width * refine
+    cell = maze.resolution / refine
+    xs = (np.arange(w) + 0.5) * cell
+    ys = (np.arange(h) + 0.5) * cell
+    gx, gy = np.meshgrid(xs, ys)
+    free = checker.points_free(np.stack([gx.ravel(), gy.ravel()], axis=1)).reshape(h, w)
+    free.setflags(write=False)
+    return free
+
+
+def traversable(maze: Maze, radius: float, refine: int = 1) -> np.ndarray:
+    """Cached ``[iy, ix]`` bool mask of centres the robot may occupy (``refine``x finer grid)."""
+    return _traversable(_Keyed(maze), float(radius), int(refine))
+
+
+def _pool_min(mask: np.ndarray, factor: int) -> np.ndarray:
+    """A coarse mask true where all ``factor x factor`` fine cells are true."""
+    if factor == 1:
+        return mask
+    h, w = mask.shape
+    hc, wc = -(-h // factor), -(-w // factor)
+    padded = np.zeros((hc * factor, wc * factor), dtype=bool)
+    padded[:h, :w] = mask
+    return padded.reshape(hc, factor, wc, factor).all(axis=(1, 3))
+
+
+def distance_to(mask: np.ndarray, cell: float, target: tuple[int, int]) -> np.ndarray:
+    """Fast-marching distance ``[iy, ix]`` (metres) from ``target`` through ``mask``; inf elsewhere."""
+    phi = np.ones(mask.shape)
+    phi[target] = -1.0
+    blocked = ~mask
+    blocked[target] = False
+    dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=1)
+    out = np.ma.filled(dist.astype(float), np.inf)
+    out[target] = 0.0
+    return out
+
+
+_NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+
+
+def descend(dist: np.ndarray, source: tuple[int, int]) -> list[tuple[int, int]]:
+    """Steepest descent over 8-neighbours from ``source`` to the field's zero."""
+    h, w = dist.shape
+    cells = [source]
+    cur = source
+    limit = h * w
+    for _ in range(limit):
+        if dist[cur] == 0.0:
+            return cells
+        best, best_val = None, dist[cur]
+        for dy, dx in _NEIGHBOURS:
+            y, x = cur[0] + dy, cur[1] + dx
+            if 0 <= y < h and 0 <= x < w and dist[y, x] < best_val:
+                best, best_val = (y, x), dist[y, x]
+        if best is None:
+            raise GeodesicError("fast-marching descent stalled")
+        cur = best
+        cells.append(cur)
+    raise GeodesicError("fast-marching descent did not reach the goal")
+
+
+def grid_path(
+    maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *, max_cells: int = 70_000
+) -> np.ndarray:
+    """A shortest grid path ``(K, 2)`` world points from start to goal for ``radius``.
+
+    Marches on a grid coarsened to at most ``max_cells`` cells first (conservative: a coarse
+    cell is open only if all its cells are), and on the full grid if that finds no path.
+    Start and goal cells are always unmasked.
+    """
+    fine = traversable(maze, radius)
+    total = fine.size
+    factors = [1]
+    coarse = int(np.ceil(np.sqrt(total / max_cells)))
+    if coarse > 1:
+        factors.insert(0, coarse)
+    for factor in factors:
+        mask = _pool_min(fine, factor).copy()
+        cell = maze.resolution * factor
+        s = (int(start[1] // cell), int(start[0] // cell))
+        g = (int(goal[1] // cell), int(goal[0] // cell))
+        hc, wc = mask.shape
+        if not (0 <= s[0] < hc and 0 <= s[1] < wc and 0 <= g[0] < hc and 0 <= g[1] < wc):
+            raise GeodesicError("start or goal outside the map")
+        mask[s] = True
+        mask[g] = True
+        dist = distance_to(mask, cell, g)
+        if not np.isfinite(dist[s]):
+            continue
+        try:
+            cells = descend(dist, s)
+        except GeodesicError:
+            continue
+        idx = np.asarray(cells, dtype=float)
+        pts = np.stack([(idx[:, 1] + 0.5) * cell, (idx[:, 0] + 0.5) * cell], axis=1)
+        pts[0] = start
+        pts[-1] = goal
+        return pts
+    raise GeodesicError(f"no path between start and goal for a robot radius of {radius:g} m")
+
+
+def pull_taut(path: np.ndarray, checker: ClearanceChecker) -> np.ndarray:
+    """Shortcut a free polyline: from each anchor jump to the farthest visible vertex.
+
+    Visibility is the checker's ``segment_free``; a neighbour is always accepted, so the result
+    is never less free than the input. The search doubles then bisects (few segment checks).
+    """
+    path = np.asarray(path, dtype=float)
+    out = [path[0]]
+    i, n = 0, len(path)
+    while i < n - 1:
+        step = 1
+        good = i + 1
+        while i + step < n and checker.segment_free(path[i], path[i + step]):
+            good = i + step
+            step *= 2
+        lo, hi = good, min(i + step, n - 1)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if checker.segment_free(path[i], path[mid]):
+                lo = mid
+            else:
+                hi = mid
+        if hi != lo and hi > good and checker.segment_free(path[i], path[hi]):
+            lo = hi
+        i = max(lo, good)
+        out.append(path[i])
+    return np.asarray(out)
+
+
+def geodesic_length(
+    maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *, refine: int = 2
+) -> float:
+    """Reference optimum: fast-marching geodesic distance (metres) on a ``refine``x grid.
+
+    First-order fast marching overestimates slightly along diagonals; on a refined grid the
+    error is a fraction of a percent, which is what the benchmark ratios need.
+    """
+    mask = traversable(maze, radius, refine).copy()
+    cell = maze.resolution / refine
+    s = (int(start[1] // cell), int(start[0] // cell))
+    g = (int(goal[1] // cell), int(goal[0] // cell))
+    mask[s] = True
+    mask[g] = True
+    phi = np.ones(mask.shape)
+    phi[g] = -1.0
+    blocked = ~mask
+    dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=2)
+    value = dist[s]
+    if np.ma.is_masked(value) or not np.isfinite(value):
+        raise GeodesicError("no path for the reference optimum")
+    # the zero level set lies half a cell from the goal centre
+    return float(value) + 0.5 * cell

@@ -1,0 +1,340 @@
+"""GPMP2: trajectory optimisation as MAP inference on a factor graph (Mukadam et al. 2018).
+
+Variables are support states ``x_i = [px, py, vx, vy]``, ``dt`` apart. Factors:
+
+- a constant-velocity GP prior between neighbours (``planner.gp``);
+- tight priors on the start and goal states;
+- obstacle factors, the hinge ``max(0, eps - d(p)) / sigma`` on the signed distance ``d`` at
+  every support state and at ``check_inter`` GP-interpolated states between neighbours.
+
+The solver is Levenberg-Marquardt on gtsam's factor-graph machinery. Every iteration all
+residuals and Jacobians are computed vectorised in numpy and handed to gtsam as a linear
+``GaussianFactorGraph`` (one ``JacobianFactor`` per interval, damping rows included), which
+gtsam eliminates. ``solver="gtsam-lm"`` instead runs gtsam's own
+``LevenbergMarquardtOptimizer`` on ``CustomFactor``s: slower (a Python callback per factor),
+kept as the reference the fast path is tested against.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import gtsam
+import numpy as np
+
+from . import gp
+from .sdf import SignedDistanceField
+
+
+@dataclass(frozen=True)
+class GPMP2Settings:
+    """GPMP2 parameters (gpmp2's TrajOptimizerSetting, plus the LM schedule)."""
+
+    total_time: float = 10.0  # s, duration of the trajectory
+    qc: float = 1.0  # GP power spectral density
+    epsilon: float = 5.0  # m, hinge safety distance from walls (>= robot radius)
+    obstacle_sigma: float = 0.1  # obstacle factor sigma
+    check_inter: int = 5  # interpolated obstacle checks per interval
+    fix_sigma: float = 1e-4  # start/goal prior sigma
+    max_iterations: int = 100
+    lambda_initial: float = 1e-3
+    lambda_factor: float = 10.0
+    lambda_upper: float = 1e8
+    relative_tol: float = 1e-4
+    absolute_tol: float = 1e-6
+    solver: str = "linear-graph"  # or "gtsam-lm"
+
+    def validate(self) -> None:
+        if self.total_time <= 0 or self.qc <= 0 or self.obstacle_sigma <= 0:
+            raise ValueError("total_time, qc and obstacle_sigma must be positive")
+        if self.epsilon < 0:
+            raise ValueError("epsilon must be >= 0")
+        if self.check_inter < 0 or self.max_iterations < 0:
+            raise ValueError("check_inter and max_iterations must be >= 0")
+        if self.solver not in ("linear-graph", "gtsam-lm"):
+            raise ValueError(f"unknown GPMP2 solver {self.solver!r}")
+
+
+@dataclass(frozen=True)
+class GPMP2Result:
+    """Optimised support states ``(N, 4)``, their spacing and the LM history."""
+
+    states: np.ndarray
+    dt: float
+    iterates: list[np.ndarray] = field(repr=False)  # accepted positions (N, 2), first = init
+    errors: list[float] = field(repr=False)  # total cost 0.5*||r||^2 per iterate
+    iterations: int = 0
+    time_ms: float = 0.0
+
+    def dense(self, n_inter: int, qc: float) -> np.ndarray:
+        """GP-interpolated positions ``(M, 2)`` between the support states."""
+        return gp.interpolate(self.states, self.dt, n_inter, qc)[:, :2]
+
+
+# ----------------------------------------------------------------------------- problem
+class _Problem:
+    """Residuals and Jacobians of the whole graph, vectorised over intervals."""
+
+    def __init__(
+        self,
+        sdf: SignedDistanceField,
+        start: np.ndarray,
+        goal: np.ndarray,
+        n: int,
+        settings: GPMP2Settings,
+    ) -> None:
+        self.sdf = sdf
+        self.s = settings
+        self.n = n
+        self.dt = settings.total_time / (n - 1)
+        self.start = start
+        self.goal = goal
+        self.phi = gp.transition(self.dt)
+        self.L = gp.whitening(self.dt, settings.qc)
+        self.prior_a1 = -self.L @ self.phi  # d e / d x_i
+        self.prior_a2 = self.L  # d e / d x_j
+        k = settings.check_inter
+        taus = self.dt * np.arange(1, k + 1) / (k + 1)
+        mats = [gp.interpolation_matrices(self.dt, t, settings.qc) for t in taus]
+        self.lam = np.stack([m[0][:2] for m in mats]) if k else np.zeros((0, 2, 4))
+        self.psi = np.stack([m[1][:2] for m in mats]) if k else np.zeros((0, 2, 4))
+
+    def obstacle_points(self, x: np.ndarray) -> np.ndarray:
+        """Checked positions: ``(N-1, K, 2)`` interpolated plus ``(N, 2)`` supports."""
+        xi, xj = x[:-1], x[1:]
+        inter = np.einsum("kab,nb->nka", self.lam, xi) + np.einsum("kab,nb->nka", self.psi, xj)
+        return inter
+
+    def hinge(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Whitened hinge residual ``(M,)`` and its gradient wrt the points ``(M, 2)``."""
+        d, g = self.sdf.query(pts)
+        eps, sig = self.s.epsilon, self.s.obstacle_sigma
+        active = d < eps
+        r = np.where(active, (eps - d) / sig, 0.0)
+        dr = np.where(active[:, None], -g / sig, 0.0)
+        return r, dr
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        """All whitened residuals stacked (for the cost)."""
+        s = self.s
+        prior = (x[1:] - x[:-1] @ self.phi.T) @ self.L.T
+        ends = np.concatenate([x[0] - self.start, x[-1] - self.goal]) / s.fix_sigma
+        inter = self.obstacle_points(x).reshape(-1, 2)
+        r_int, _ = self.hinge(inter)
+        r_sup, _ = self.hinge(x[:, :2])
+        return np.concatenate([prior.ravel(), ends, r_int, r_sup])
+
+    def cost(self, x: np.ndarray) -> float:
+        r = self.residuals(x)
+        return 0.5 * float(r @ r)
+
+    def linear_blocks(self, x: np.ndarray):
+        """Per-interval Jacobian blocks ``A1, A2 (N-1, m, 4)`` and residuals ``(N-1, m)``.
+
+        Rows of interval i: 4 prior, K interpolated obstacle, 1 support obstacle of x_i.
+        The last support's obstacle row and the goal prior come back separately.
+        """
+        n, k = self.n, self.s.check_inter
+        prior_r = (x[1:] - x[:-1] @ self.phi.T) @ self.L.T  # (N-1, 4)
+        inter = self.obstacle_points(x)  # (N-1, K, 2)
+        r_int, g_int = self.hinge(inter.reshape(-1, 2))
+        r_int = r_int.reshape(n - 1, k)
+        g_int = g_int.reshape(n - 1, k, 2)
+        r_sup, g_sup = self.hinge(x[:, :2])
+        a1 = np.zeros((n - 1, 4 + k + 1, 4))
+        a2 = np.zeros((n - 1, 4 + k + 1, 4))
+        a1[:, :4] = self.prior_a1
+        a2[:, :4] = self.prior_a2
+        if k:
+            a1[:, 4 : 4 + k] = np.einsum("nkp,kpa->nka", g_int, self.lam)
+            a2[:, 4 : 4 + k] = np.einsum("nkp,kpa->nka", g_int, self.psi)
+        a1[:, 4 + k, :2] = g_sup[:-1]
+        res = np.concatenate([prior_r, r_int, r_sup[:-1, None]], axis=1)
+        last = (r_sup[-1], g_sup[-1])
+        return a1, a2, res, last
+
+
+# ----------------------------------------------------------------------------- fast path
+@lru_cache(maxsize=64)
+def _unit(dim: int) -> gtsam.noiseModel.Unit:
+    return gtsam.noiseModel.Unit.Create(dim)
+
+
+def _solve_damped(problem: _Problem, x: np.ndarray, lam: float, blocks) -> np.ndarray:
+    """One damped Gauss-Newton step: gtsam eliminates the linear graph, returns ``dx (N, 4)``.
+
+    The graph has one factor per interval (prior, obstacle and damping rows of its first key),
+    one for the last key (its obstacle row, the goal prior, damping) and the start prior.
+    """
+    a1, a2, res, (r_last, g_last) = blocks
+    n, s = problem.n, problem.s
+    sq = np.sqrt(lam)
+    m = a1.shape[1]
+    A1 = np.zeros((n - 1, m + 4, 4))
+    A1[:, :m] = a1
+    A1[:, m:] = sq * np.eye(4)
+    A2 = np.zeros((n - 1, m + 4, 4))
+    A2[:, :m] = a2
+    b = np.zeros((n - 1, m + 4))
+    b[:, :m] = -res
+    graph = gtsam.GaussianFactorGraph()
+    unit_m = _unit(m + 4)
+    factor = gtsam.JacobianFactor
+    for i in range(n - 1):
+        graph.add(factor(i, A1[i], i + 1, A2[i], b[i], unit_m))
+    w = 1.0 / s.fix_sigma
+    A = np.zeros((9, 4))
+    A[0, :2] = g_last
+    A[1:5] = w * np.eye(4)
+    A[5:] = sq * np.eye(4)
+    b_last = np.zeros(9)
+    b_last[0] = -r_last
+    b_last[1:5] = -(x[-1] - problem.goal) * w
+    graph.add(factor(n - 1, A, b_last, _unit(9)))
+    graph.add(factor(0, w * np.eye(4), -(x[0] - problem.start) * w, _unit(4)))
+    return np.asarray(graph.optimize().vector()).reshape(n, 4)
+
+
+def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
+    """Levenberg-Marquardt with gtsam's schedule (lambda up/down by a factor, relative tol)."""
+    s = problem.s
+    x = x0.copy()
+    err = problem.cost(x)
+    iterates = [x[:, :2].copy()]
+    errors = [err]
+    lam = s.lambda_initial
+    iterations = 0
+    while iterations < s.max_iterations:
+        iterations += 1
+        blocks = problem.linear_blocks(x)
+        improved = False
+        while lam <= s.lambda_upper:
+            dx = _solve_damped(problem, x, lam, blocks)
+            x_new = x + dx
+            err_new = problem.cost(x_new)
+            if err_new < err:
+                improved = True
+                lam = max(lam / s.lambda_factor, 1e-12)
+                break
+            lam *= s.lambda_factor
+        if not improved:
+            break
+        decrease = err - err_new
+        x, err = x_new, err_new
+        iterates.append(x[:, :2].copy())
+        errors.append(err)
+        if decrease <= s.absolute_tol or decrease <= s.relative_tol * errors[-2]:
+            break
+    return x, iterates, errors, iterations
+
+
+# ----------------------------------------------------------------------------- reference
+def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
+    """gtsam's LevenbergMarquardtOptimizer on CustomFactors (reference, slower)."""
+    s, n = problem.s, problem.n
+    graph = gtsam.NonlinearFactorGraph()
+    unit4, unit1 = _unit(4), _unit(1)
+
+    def prior_factor(this: gtsam.CustomFactor, values: gtsam.Values, H):
+        k1, k2 = this.keys()
+        xi, xj = values.atVector(k1), values.atVector(k2)
+        if H is not None:
+            H[0] = problem.prior_a1
+            H[1] = problem.prior_a2
+        return problem.L @ (xj - problem.phi @ xi)
+
+    def point_factor(lam: np.ndarray, psi: np.ndarray):
+        def error(this: gtsam.CustomFactor, values: gtsam.Values, H):
+            keys = this.keys()
+            xi = values.atVector(keys[0])
+            if len(keys) == 1:
+                p = xi[:2]
+            else:
+                xj = values.atVector(keys[1])
+                p = lam @ xi + psi @ xj
+            r, g = problem.hinge(p[None, :])
+            if H is not None:
+                if len(keys) == 1:
+                    H[0] = np.concatenate([g[0], [0.0, 0.0]])[None, :]
+                else:
+                    H[0] = (g[0] @ lam)[None, :]
+                    H[1] = (g[0] @ psi)[None, :]
+            return r
+
+        return error
+
+    fix = gtsam.noiseModel.Isotropic.Sigma(4, s.fix_sigma)
+    graph.add(gtsam.PriorFactorVector(0, problem.start, fix))
+    graph.add(gtsam.PriorFactorVector(n - 1, problem.goal, fix))
+    support = np.zeros((2, 4))
+    support[:, :2] = np.eye(2)
+    for i in range(n):
+        graph.add(gtsam.CustomFactor(unit1, [i], point_factor(support, support)))
+        if i < n - 1:
+            graph.add(gtsam.CustomFactor(unit4, [i, i + 1], prior_factor))
+            for lam, psi in zip(problem.lam, problem.psi):
+                graph.add(gtsam.CustomFactor(unit1, [i, i + 1], point_factor(lam, psi)))
+    values = gtsam.Values()
+    for i in range(n):
+        values.insert(i, x0[i])
+    params = gtsam.LevenbergMarquardtParams()
+    params.setMaxIterations(s.max_iterations)
+    params.setRelativeErrorTol(s.relative_tol)
+    params.setAbsoluteErrorTol(s.absolute_tol)
+    params.setlambdaInitial(s.lambda_initial)
+    params.setlambdaFactor(s.lambda_factor)
+    params.setlambdaUpperBound(s.lambda_upper)
+    optimiser = gtsam.LevenbergMarquardtOptimizer(graph, values, params)
+    iterates = [x0[:, :2].copy()]
+    errors = [problem.cost(x0)]
+    for _ in range(s.max_iterations):
+        before = optimiser.error()
+        optimiser.iterate()
+        after = optimiser.error()
+        result = optimiser.values()
+        x = np.stack([result.atVector(i) for i in range(n)])
+        if after < before:
+            iterates.append(x[:, :2].copy())
+            errors.append(problem.cost(x))
+        if before - after <= s.absolute_tol or before - after <= s.relative_tol * before:
+            break
+    result = optimiser.values()
+    x = np.stack([result.atVector(i) for i in range(n)])
+    return x, iterates, errors, optimiser.iterations()
+
+
+# ----------------------------------------------------------------------------- front door
+def optimise(
+    sdf: SignedDistanceField, initial: np.ndarray, settings: GPMP2Settings = GPMP2Settings()
+) -> GPMP2Result:
+    """Optimise the trajectory from initial support states ``(N, 4)`` (N >= 2).
+
+    The first and last initial states are the start and goal the priors hold fixed.
+    """
+    settings.validate()
+    x0 = np.asarray(initial, dtype=float)
+    if x0.ndim != 2 or x0.shape[1] != 4 or len(x0) < 2:
+        raise ValueError("initial states must be an (N, 4) array with N >= 2")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError("initial states must be finite")
+    t0 = time.perf_counter()
+    problem = _Problem(sdf, x0[0].copy(), x0[-1].copy(), len(x0), settings)
+    run = _optimise_gtsam_lm if settings.solver == "gtsam-lm" else _optimise_linear_graph
+    x, iterates, errors, iterations = run(problem, x0)
+    elapsed = (time.perf_counter() - t0) * 1e3
+    return GPMP2Result(
+        states=x,
+        dt=problem.dt,
+        iterates=iterates,
+        errors=errors,
+        iterations=iterations,
+        time_ms=elapsed,
+    )
+
+
+def cost(sdf: SignedDistanceField, states: np.ndarray, settings: GPMP2Settings) -> float:
+    """Total cost of a trajectory under the graph anchored at its own end states."""
+    x = np.asarray(states, dtype=float)
+    return _Problem(sdf, x[0], x[-1], len(x), settings).cost(x)

@@ -1,0 +1,218 @@
+"""The RRT-GPMP2 pipeline stages: waypoint finder, local re-planning, trimmer, integrator,
+and the final smoothing pass (Meng & Stoyanov, Section 2.3, plus the smoothing beyond it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from . import gp
+from .collision import ClearanceChecker, path_mask
+from .gpmp2 import GPMP2Result, GPMP2Settings, optimise
+from .init import auto_spacing, resample_keep_vertices, support_states
+from .geodesic import pull_taut
+from .problem import Deadline
+from .rrt import RRTResult, RRTSettings, plan_rrt
+from .sdf import SignedDistanceField
+from .trace import (
+    CollisionPartFound,
+    GPMP2Iterate,
+    GPMP2Path,
+    InitialPath,
+    Note,
+    RRTPath,
+    RRTTree,
+    Trace,
+)
+
+
+@dataclass(frozen=True)
+class Part:
+    """Waypoints ``before..after`` of a path are replaced; both ends are collision-free."""
+
+    before: int
+    after: int
+
+
+# --------------------------------------------------------------------------- finder
+def find_parts(checker: ClearanceChecker, waypoints: np.ndarray) -> list[Part]:
+    """Every colliding part of a waypoint path, as the free waypoints around it.
+
+    A waypoint collides if it is closer to a wall than the robot radius; a segment collides if
+    any sample on it does. Parts that overlap or touch are merged. The path's ends must be free.
+    """
+    point_free, segment_free = path_mask(checker, waypoints)
+    n = len(waypoints)
+    if not (point_free[0] and point_free[-1]):
+        raise ValueError("the path's start and goal must be collision-free")
+    intervals: list[tuple[int, int]] = []
+    bad = ~point_free
+    i = 0
+    while i < n:
+        if bad[i]:
+            j = i
+            while bad[j + 1]:
+                j += 1
+            intervals.append((i - 1, j + 1))
+            i = j + 1
+        else:
+            i += 1
+    for s in np.flatnonzero(~segment_free):
+        if point_free[s] and point_free[s + 1]:
+            intervals.append((int(s), int(s) + 1))
+    intervals.sort()
+    merged: list[list[int]] = []
+    for a, b in intervals:
+        if merged and a <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], b)
+        else:
+            merged.append([a, b])
+    return [Part(a, b) for a, b in merged]
+
+
+# --------------------------------------------------------------------------- local RRT
+def widening_boxes(
+    points: np.ndarray, step: float, extent: tuple[float, float]
+) -> list[tuple[float, float, float, float]]:
+    """Sampling boxes around a part, widening out to the whole map (the global fallback)."""
+    lo = points.min(axis=0)
+    hi = points.max(axis=0)
+    size = float(max(np.max(hi - lo), step))
+    boxes = []
+    for pad in (1.0 * size, 3.0 * size):
+        box = (lo[0] - pad, lo[1] - pad, hi[0] + pad, hi[1] + pad)
+        if box[0] <= 0 and box[1] <= 0 and box[2] >= extent[0] and box[3] >= extent[1]:
+            break
+        boxes.append(box)
+    boxes.append((0.0, 0.0, extent[0], extent[1]))
+    return boxes
+
+
+def replan_part(
+    checker: ClearanceChecker,
+    waypoints: np.ndarray,
+    part: Part,
+    index: int,
+    settings: RRTSettings,
+    deadline: Deadline,
+    trace: Trace,
+) -> RRTResult:
+    """RRT from ``waypoints[before]`` to ``waypoints[after]``: local box first, then wider."""
+    start, goal = waypoints[part.before], waypoints[part.after]
+    boxes = widening_boxes(
+        waypoints[part.before : part.after + 1], settings.step, checker.maze.extent
+    )
+    shares = np.linspace(1.0, 2.0, len(boxes))
+    shares = shares / shares.sum()
+    budget = min(deadline.remaining(), settings.time_limit)
+    result: RRTResult | None = None
+    spent = 0.0
+    for attempt, (box, share) in enumerate(zip(boxes, shares)):
+        last = attempt == len(boxes) - 1
+        limit = deadline.remaining() if last else budget * share
+        limit = min(limit, settings.time_limit, deadline.remaining())
+        if limit <= 1e-3:
+            break
+        run = replace(settings, time_limit=limit, seed=settings.seed + 7919 * index + attempt)
+        result = plan_rrt(checker, start, goal, run, bounds=box)
+        spent += result.time_ms
+        trace.add(
+            RRTTree(index, attempt, result.bounds, result.vertices, result.parents, result.solved)
+        )
+        if result.solved:
+            trace.add(RRTPath(index, result.path))
+            break
+        if not last:
+            trace.add(Note(f"part {index}: no local path in box {attempt}, widening"))
+    if result is None:
+        return RRTResult(
+            False,
+            np.zeros((0, 2)),
+            np.zeros((0, 2)),
+            np.zeros(0, int),
+            0.0,
+            (0, 0, 0, 0),
+            "time limit reached before re-planning",
+        )
+    return replace(result, time_ms=spent)  # every attempt's time counts
+
+
+# --------------------------------------------------------------------------- trim + splice
+def splice(waypoints: np.ndarray, parts: list[Part], locals_: list[np.ndarray]) -> np.ndarray:
+    """Trim each part out and integrate its local path (which runs before -> after)."""
+    pieces = []
+    cursor = 0
+    for part, local in zip(parts, locals_):
+        pieces.append(waypoints[cursor : part.before + 1])
+        pieces.append(local[1:-1])
+        cursor = part.after
+    pieces.append(waypoints[cursor:])
+    return np.vstack([p for p in pieces if len(p)])
+
+
+# --------------------------------------------------------------------------- GPMP2 stage
+def run_gpmp2(
+    sdf: SignedDistanceField,
+    points: np.ndarray,
+    settings: GPMP2Settings,
+    stage: str,
+    trace: Trace,
+) -> GPMP2Result:
+    """GPMP2 from a polyline of support positions; records every iterate."""
+    states = support_states(points, settings.total_time)
+    result = optimise(sdf, states, settings)
+    for k, (pts, err) in enumerate(zip(result.iterates, result.errors)):
+        trace.add(GPMP2Iterate(stage, k, float(err), pts))
+    return result
+
+
+def dense_path(result: GPMP2Result, settings: GPMP2Settings, resolution: float) -> np.ndarray:
+    """The GP-interpolated trajectory with points at most about one cell apart."""
+    spacing = float(np.max(np.hypot(*np.diff(result.states[:, :2], axis=0).T), initial=0.0))
+    n_inter = int(np.clip(np.ceil(spacing / resolution) - 1, settings.check_inter, 40))
+    return gp.interpolate(result.states, result.dt, n_inter, settings.qc)[:, :2]
+
+
+def smoothing_pass(
+    sdf: SignedDistanceField,
+    checker: ClearanceChecker,
+    spliced: np.ndarray,
+    settings: GPMP2Settings,
+    spacing: float | None,
+    trace: Trace,
+) -> tuple[np.ndarray | None, float]:
+    """GPMP2 from the spliced path, pulled taut; returns the dense path if verified free.
+
+    Tries the automatic support spacing, then half of it (more support states), and gives up
+    (``None``) if neither verifies; the caller keeps the spliced path then.
+    """
+    taut = pull_taut(spliced, checker)
+    base = spacing or auto_spacing(taut, checker)
+    total_ms = 0.0
+    for factor in (1.0, 0.5):
+        points = resample_keep_vertices(taut, base * factor)
+        trace.add(InitialPath("smoothing", "spliced", points))
+        run_settings = replace(settings, total_time=float(len(points) - 1))
+        result = run_gpmp2(sdf, points, run_settings, "smoothing", trace)
+        total_ms += result.time_ms
+        dense = dense_path(result, run_settings, checker.res)
+        free = checker.path_free(dense)
+        trace.add(GPMP2Path("smoothing", dense, free))
+        if free:
+            return dense, total_ms
+        trace.add(Note("smoothed path collides; retrying with more support states"))
+    return None, total_ms
+
+
+def record_parts(waypoints: np.ndarray, parts: list[Part], trace: Trace) -> None:
+    for k, part in enumerate(parts):
+        trace.add(
+            CollisionPartFound(
+                k,
+                tuple(waypoints[part.before]),
+                tuple(waypoints[part.after]),
+                waypoints[part.before : part.after + 1],
+            )
+        )

@@ -1,0 +1,82 @@
+"""GPMP2's first step, pluggable: where the initial trajectory comes from.
+
+- ``straight``: the paper's straight line from start to goal, ``n_support`` states.
+- ``geodesic``: the shortest grid path for the robot's radius, pulled taut, with support
+  states along it (every taut corner kept, segments split to ``spacing``).
+
+An initialiser takes an ``InitProblem`` and returns a polyline ``(K, 2)``; ``support_states``
+turns it into GPMP2 states. Add one by registering a function in ``INITIALISERS``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .collision import ClearanceChecker
+from .geodesic import grid_path, pull_taut
+from .maze import Maze
+
+
+@dataclass(frozen=True)
+class InitProblem:
+    maze: Maze
+    checker: ClearanceChecker
+    start: np.ndarray
+    goal: np.ndarray
+    n_support: int  # used by the straight line
+    spacing: float | None  # support spacing (m) for path-following initialisers; None = auto
+
+
+def straight_line(problem: InitProblem) -> np.ndarray:
+    """The paper's initialisation: ``n_support`` evenly spaced points start -> goal."""
+    t = np.linspace(0.0, 1.0, max(problem.n_support, 2))[:, None]
+    return problem.start[None, :] * (1 - t) + problem.goal[None, :] * t
+
+
+def geodesic(problem: InitProblem) -> np.ndarray:
+    """Fast-marching grid path for the robot radius, pulled taut, resampled along its legs."""
+    raw = grid_path(problem.maze, problem.start, problem.goal, problem.checker.radius)
+    taut = pull_taut(raw, problem.checker)
+    spacing = problem.spacing or auto_spacing(taut, problem.checker)
+    return resample_keep_vertices(taut, spacing)
+
+
+def auto_spacing(path: np.ndarray, checker: ClearanceChecker) -> float:
+    """Support spacing from the room around the path: ~1.5x the median clearance, bounded."""
+    room = float(np.median(checker.clearance(checker.densify(path))))
+    res = checker.res
+    return float(np.clip(1.5 * room, 2.0 * res, 12.0 * res))
+
+
+def resample_keep_vertices(path: np.ndarray, spacing: float) -> np.ndarray:
+    """Split each leg into equal pieces no longer than ``spacing``; every vertex is kept.
+
+    Points stay on the polyline, so a free polyline gives free samples (resampling at a fixed
+    arc-length spacing instead would drop the corners and cut them into walls).
+    """
+    path = np.asarray(path, dtype=float)
+    pieces = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(int(np.ceil(np.hypot(*(b - a)) / spacing)), 1)
+        t = np.arange(1, n + 1)[:, None] / n
+        pieces.append(a[None, :] * (1 - t) + b[None, :] * t)
+    return np.vstack(pieces)
+
+
+def support_states(points: np.ndarray, total_time: float) -> np.ndarray:
+    """States ``(N, 4)`` on a uniform time grid: positions, finite-difference velocities."""
+    points = np.asarray(points, dtype=float)
+    dt = total_time / (len(points) - 1)
+    vel = (
+        np.gradient(points, dt, axis=0)
+        if len(points) > 2
+        else np.repeat((points[-1:] - points[:1]) / dt, len(points), axis=0)
+    )
+    return np.hstack([points, vel])
+
+
+Initialiser = Callable[[InitProblem], np.ndarray]
+INITIALISERS: dict[str, Initialiser] = {"straight": straight_line, "geodesic": geodesic}

@@ -1,0 +1,317 @@
+"""Occupancy-grid mazes: the world frame and the file formats (maze JSON, Moving AI .map, PNG).
+
+World frame: origin at the south-west corner of the grid, x east, y north, metres. The cell
+at text row ``r``, column ``c`` covers x in [c*res, (c+1)*res] and y in [(H-1-r)*res, (H-r)*res]:
+text row 0 is the northmost, as printed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+FREE_CHARS = frozenset(".GS")
+BLOCKED_CHARS = frozenset("@#OTW")
+MAX_CELLS = 4_000_000
+
+
+class MazeError(ValueError):
+    """A maze file or grid is malformed; the message names the problem."""
+
+
+@dataclass(frozen=True, eq=False)
+class Maze:
+    """An occupancy grid with a cell size, plus optional default problem.
+
+    ``blocked`` is a read-only ``(H, W)`` bool array in text order (row 0 is north).
+    """
+
+    blocked: np.ndarray
+    resolution: float = 1.0
+    name: str = "maze"
+    start: tuple[float, float] | None = None
+    goal: tuple[float, float] | None = None
+    robot_radius: float | None = None
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        grid = np.asarray(self.blocked)
+        if grid.ndim != 2 or grid.size == 0 or 0 in grid.shape:
+            raise MazeError("maze grid is empty")
+        if grid.size > MAX_CELLS:
+            raise MazeError(f"maze has {grid.size} cells, over the limit of {MAX_CELLS}")
+        res = float(self.resolution)
+        if not np.isfinite(res) or res <= 0:
+            raise MazeError(f"resolution must be a positive number, got {self.resolution!r}")
+        grid = np.array(grid, dtype=bool)
+        grid.setflags(write=False)
+        object.__setattr__(self, "blocked", grid)
+        object.__setattr__(self, "resolution", res)
+        for name in ("start", "goal"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _point(value, name))
+        if self.robot_radius is not None:
+            radius = float(self.robot_radius)
+            if not np.isfinite(radius) or radius < 0:
+                raise MazeError(f"robot_radius must be >= 0, got {self.robot_radius!r}")
+            object.__setattr__(self, "robot_radius", radius)
+
+    # ----------------------------------------------------------------- geometry
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(H, W)`` in cells."""
+        return self.blocked.shape  # type: ignore[return-value]
+
+    @property
+    def height(self) -> int:
+        return self.blocked.shape[0]
+
+    @property
+    def width(self) -> int:
+        return self.blocked.shape[1]
+
+    @property
+    def extent(self) -> tuple[float, float]:
+        """``(width_m, height_m)`` of the map in metres."""
+        return self.width * self.resolution, self.height * self.resolution
+
+    @property
+    def occupancy(self) -> np.ndarray:
+        """``(W, H)`` bool array indexed ``[ix, iy]`` with iy = 0 the southmost row."""
+        return self.blocked[::-1].T
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """Whether world points ``(N, 2)`` lie inside the map rectangle."""
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        w, h = self.extent
+        return (p[:, 0] >= 0) & (p[:, 0] <= w) & (p[:, 1] >= 0) & (p[:, 1] <= h)
+
+    def cell_of(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Text ``(row, col)`` of the cells holding world points ``(N, 2)``, clipped to the map."""
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        col = np.clip(np.floor(p[:, 0] / self.resolution).astype(int), 0, self.width - 1)
+        iy = np.clip(np.floor(p[:, 1] / self.resolution).astype(int), 0, self.height - 1)
+        return self.height - 1 - iy, col
+
+    def cell_center(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """World centres ``(N, 2)`` of text cells ``(row, col)``."""
+        row = np.asarray(row, dtype=float)
+        col = np.asarray(col, dtype=float)
+        x = (col + 0.5) * self.resolution
+        y = (self.height - 1 - row + 0.5) * self.resolution
+        return np.stack([x, y], axis=-1)
+
+    def with_blocked(self, blocked: np.ndarray) -> Maze:
+        """A copy with another grid (same resolution and defaults)."""
+        return replace(self, blocked=blocked)
+
+    # ----------------------------------------------------------------- formats
+    def to_rows(self) -> list[str]:
+        return ["".join("@" if b else "." for b in row) for row in self.blocked]
+
+    def to_dict(self) -> dict:
+        data: dict = {"name": self.name, "resolution": self.resolution, "rows": self.to_rows()}
+        if self.start is not None:
+            data["start"] = list(self.start)
+        if self.goal is not None:
+            data["goal"] = list(self.goal)
+        if self.robot_radius is not None:
+            data["robot_radius"] = self.robot_radius
+        return data
+
+    @classmethod
+    def from_rows(cls, rows: list[str], resolution: float = 1.0, **kwargs) -> Maze:
+        return cls(blocked=parse_rows(rows), resolution=resolution, **kwargs)
+
+    @classmethod
+    def from_dict(cls, data: dict, *, name: str | None = None) -> Maze:
+        """Build from the maze JSON object ``{"resolution", "rows", ...}``."""
+        if not isinstance(data, dict):
+            raise MazeError("maze JSON must be an object")
+        if "rows" not in data:
+            raise MazeError("maze JSON has no 'rows'")
+        return cls(
+            blocked=parse_rows(data["rows"]),
+            resolution=_number(data.get("resolution", 1.0), "resolution"),
+            name=str(name or data.get("name") or "maze"),
+            start=data.get("start"),
+            goal=data.get("goal"),
+            robot_radius=data.get("robot_radius"),
+        )
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the maze JSON atomically (temp file in the same folder, then rename)."""
+        write_atomic(Path(path), json.dumps(self.to_dict(), indent=1) + "\n")
+
+
+def _number(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise MazeError(f"{name} must be a number, got {value!r}")
+    return float(value)
+
+
+def _point(value: object, name: str) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in value)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise MazeError(f"{name} must be a pair of numbers [x, y], got {value!r}") from None
+    if not (np.isfinite(x) and np.isfinite(y)):
+        raise MazeError(f"{name} must be finite, got {value!r}")
+    return (x, y)
+
+
+def parse_rows(rows: object) -> np.ndarray:
+    """Text rows to an ``(H, W)`` bool grid; rejects ragged rows and unknown characters."""
+    if not isinstance(rows, (list, tuple)) or not rows:
+        raise MazeError("maze grid is empty: 'rows' must be a non-empty list of strings")
+    width = None
+    for i, row in enumerate(rows):
+        if not isinstance(row, str):
+            raise MazeError(f"row {i} is not a string")
+        if width is None:
+            width = len(row)
+            if width == 0:
+                raise MazeError("maze grid is empty: row 0 has no cells")
+            if width * len(rows) > MAX_CELLS:
+                raise MazeError(
+                    f"maze has {width * len(rows)} cells, over the limit of {MAX_CELLS}"
+                )
+        elif len(row) != width:
+            raise MazeError(f"ragged rows: row {i} has {len(row)} cells, row 0 has {width}")
+    text = "".join(rows)  # type: ignore[arg-type]
+    codes = np.frombuffer(text.encode("utf-32-le"), dtype=np.uint32)
+    blocked_lut = np.array([ord(c) for c in BLOCKED_CHARS], dtype=np.uint32)
+    free_lut = np.array([ord(c) for c in FREE_CHARS], dtype=np.uint32)
+    is_blocked = np.isin(codes, blocked_lut)
+    known = is_blocked | np.isin(codes, free_lut)
+    if not known.all():
+        k = int(np.argmin(known))
+        bad = text[k]
+        raise MazeError(
+            f"unknown character {bad!r} at row {k // width}, column {k % width}"  # type: ignore[operator]
+            f" (free: {''.join(sorted(FREE_CHARS))}, blocked: {''.join(sorted(BLOCKED_CHARS))})"
+        )
+    return is_blocked.reshape(len(rows), width)  # type: ignore[arg-type]
+
+
+def parse_movingai(text: str, *, resolution: float = 1.0, name: str = "map") -> Maze:
+    """Parse a Moving AI ``.map`` (``type``, ``height``, ``width``, ``map``, then the rows)."""
+    lines = text.splitlines()
+    header: dict[str, str] = {}
+    i = 0
+    while i < len(lines):
+        line = lines[i].strip()
+        i += 1
+        if not line:
+            continue
+        if line.lower() == "map":
+            break
+        key, _, value = line.partition(" ")
+        header[key.lower()] = value.strip()
+    else:
+        raise MazeError("Moving AI map has no 'map' line")
+    try:
+        height, width = int(header["height"]), int(header["width"])
+    except (KeyError, ValueError):
+        raise MazeError("Moving AI map header needs integer 'height' and 'width'") from None
+    if height <= 0 or width <= 0:
+        raise MazeError("maze grid is empty")
+    rows = [ln.rstrip("\r\n") for ln in lines[i : i + height]]
+    if len(rows) != height:
+        raise MazeError(f"Moving AI map declares height {height} but has {len(rows)} rows")
+    for r, row in enumerate(rows):
+        if len(row) != width:
+            raise MazeError(f"ragged rows: row {r} has {len(row)} cells, header says {width}")
+    return Maze(blocked=parse_rows(rows), resolution=resolution, name=name)
+
+
+def parse_png(data: bytes, *, resolution: float = 1.0, name: str = "image") -> Maze:
+    """A black-and-white image: dark pixels (< 50 % grey) are walls, light ones are free."""
+    import io
+
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        image = Image.open(io.BytesIO(data))
+        image.load()
+    except (UnidentifiedImageError, OSError) as exc:
+        raise MazeError(f"not a readable image: {exc}") from None
+    if image.width * image.height > MAX_CELLS:
+        raise MazeError(
+            f"maze has {image.width * image.height} cells, over the limit of {MAX_CELLS}"
+        )
+    grey = np.asarray(image.convert("L"), dtype=np.uint8)
+    return Maze(blocked=grey < 128, resolution=resolution, name=name)
+
+
+def to_png(maze: Maze) -> bytes:
+    """Encode the grid as a black (wall) and white (free) PNG."""
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.where(maze.blocked, 0, 255).astype(np.uint8)).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def load_maze(path: str | os.PathLike, *, resolution: float | None = None) -> Maze:
+    """Load a maze file by extension: ``.json``, ``.map`` (Moving AI) or ``.png``."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if not path.is_file():
+        raise MazeError(f"no such maze file: {path}")
+    if suffix == ".json":
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError as exc:
+            raise MazeError(f"{path.name} is not valid JSON: {exc}") from None
+        maze = Maze.from_dict(data, name=data.get("name") if isinstance(data, dict) else None)
+        if resolution is not None:
+            maze = replace(maze, resolution=resolution)
+        return maze
+    if suffix == ".map":
+        return parse_movingai(
+            path.read_text(encoding="utf-8", errors="replace"),
+            resolution=resolution or 1.0,
+            name=path.stem,
+        )
+    if suffix == ".png":
+        return parse_png(path.read_bytes(), resolution=resolution or 1.0, name=path.stem)
+    raise MazeError(f"unknown maze file type {suffix!r}: use .json, .map or .png")
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` so a crash leaves either the old file or the new one."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+BUNDLED_DIR = Path(__file__).resolve().parent.parent / "mazes"
+
+
+def bundled_maze_path(name: str) -> Path:
+    """Path of a maze shipped in ``mazes/``."""
+    return BUNDLED_DIR / f"{name}.json"
+
+
+def bundled_maze_names() -> list[str]:
+    return sorted(p.stem for p in BUNDLED_DIR.glob("*.json"))

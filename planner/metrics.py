@@ -1,0 +1,63 @@
+"""Path metrics as plain numbers: length, smoothness and curvature, clearance."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def path_length(path: np.ndarray) -> float:
+    """Polyline length in metres."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(path) < 2:
+        return 0.0
+    return float(np.hypot(*np.diff(path, axis=0).T).sum())
+
+
+def resample(path: np.ndarray, spacing: float = 1.0) -> np.ndarray:
+    """Points every ``spacing`` metres of arc length along the polyline (end kept)."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    keep = np.concatenate([[True], seg > 1e-12])
+    path = path[keep]
+    if len(path) < 2:
+        return path.copy()
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    samples = np.arange(0.0, s[-1], spacing)
+    if s[-1] - samples[-1] > 1e-9:
+        samples = np.append(samples, s[-1])
+    return np.stack([np.interp(samples, s, path[:, 0]), np.interp(samples, s, path[:, 1])], 1)
+
+
+def heading_changes(path: np.ndarray, spacing: float = 1.0) -> np.ndarray:
+    """Absolute heading change (rad) between consecutive ``spacing``-metre chords."""
+    pts = resample(path, spacing)
+    if len(pts) < 3:
+        return np.zeros(0)
+    d = np.diff(pts, axis=0)
+    heading = np.arctan2(d[:, 1], d[:, 0])
+    return np.abs(np.angle(np.exp(1j * np.diff(heading))))
+
+
+def smoothness(path: np.ndarray, spacing: float = 1.0) -> dict[str, float]:
+    """Smoothness and curvature on the path resampled every ``spacing`` metres.
+
+    - ``smoothness_deg_per_m``: total absolute heading change / length (the paper's sense of
+      smoothness; lower is smoother, and set largely by the maze's corners);
+    - ``max_turn_deg``: the largest single heading change between 1 m chords;
+    - ``curvature_p95_deg_per_m`` / ``curvature_max_deg_per_m``: heading change per metre;
+    - ``min_turning_radius_m``: the equivalent smallest turning radius (``inf`` if straight).
+    """
+    turns = heading_changes(path, spacing)
+    length = path_length(path)
+    total = float(np.degrees(turns.sum()))
+    per_m = np.degrees(turns) / spacing
+    cmax = float(per_m.max()) if len(per_m) else 0.0
+    radius = float(spacing / turns.max()) if len(turns) and turns.max() > 1e-12 else float("inf")
+    return {
+        "smoothness_deg_per_m": total / length if length > 0 else 0.0,
+        "total_turning_deg": total,
+        "max_turn_deg": float(np.degrees(turns.max())) if len(turns) else 0.0,
+        "curvature_p95_deg_per_m": float(np.percentile(per_m, 95)) if len(per_m) else 0.0,
+        "curvature_max_deg_per_m": cmax,
+        "min_turning_radius_m": radius,
+    }

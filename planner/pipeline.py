@@ -1,0 +1,202 @@
+"""The front door: ``plan(maze, start, goal, params)`` for RRT-GPMP2, RRT global and GPMP2.
+
+Every returned path has passed the independent fine-resolution clearance check with the
+robot's radius; anything else is a ``failure`` with the reason.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from . import hybrid
+from .collision import ClearanceChecker
+from .geodesic import GeodesicError
+from .init import INITIALISERS, InitProblem
+from .maze import Maze
+from .metrics import path_length, smoothness
+from .problem import Deadline, PlanError, PlanParams, PlanResult
+from .rrt import plan_rrt
+from .sdf import cached_sdf
+from .trace import FinalPath, GPMP2Path, InitialPath, Note, RRTPath, RRTTree, SplicedPath, Trace
+
+
+def check_endpoint(checker: ClearanceChecker, point: object, name: str) -> np.ndarray:
+    """A start or goal as an array, or a ``PlanError`` naming what is wrong with it."""
+    try:
+        p = np.asarray(point, dtype=float).reshape(2)
+    except (TypeError, ValueError):
+        raise PlanError(name, "must be a pair of numbers [x, y]") from None
+    if not np.all(np.isfinite(p)):
+        raise PlanError(name, "must be finite numbers")
+    w, h = checker.maze.extent
+    if not (0 <= p[0] <= w and 0 <= p[1] <= h):
+        raise PlanError(name, f"({p[0]:g}, {p[1]:g}) is outside the map [0, {w:g}] x [0, {h:g}]")
+    clearance = float(checker.clearance(p[None, :])[0])
+    if clearance <= 0:
+        raise PlanError(name, f"({p[0]:g}, {p[1]:g}) is inside an obstacle")
+    if clearance < checker.radius:
+        raise PlanError(
+            name,
+            f"({p[0]:g}, {p[1]:g}) is {clearance:.2f} m from an obstacle, closer than the "
+            f"robot radius {checker.radius:g} m",
+        )
+    return p
+
+
+def safety_margin(params: PlanParams, resolution: float) -> float:
+    """Metres beyond the robot radius where GPMP2's hinge starts to push."""
+    if params.safety_margin is not None:
+        return params.safety_margin
+    return max(resolution, 0.5 * params.robot_radius)
+
+
+def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParams()) -> PlanResult:
+    """Plan a collision-free path from ``start`` to ``goal`` (world metres) in ``maze``.
+
+    Raises ``PlanError`` for a malformed problem (bad parameters, start or goal outside the
+    map or too close to a wall); returns a ``failure`` result when no path is found in time.
+    """
+    params.validate()
+    t0 = time.perf_counter()
+    checker = ClearanceChecker(maze, params.robot_radius)
+    s = check_endpoint(checker, start, "start")
+    g = check_endpoint(checker, goal, "goal")
+    deadline = Deadline(params.time_limit_s)
+    trace = Trace(enabled=params.trace)
+    metrics: dict = {"planner": params.planner, "init": params.init}
+    if params.planner == "rrt":
+        result = _plan_rrt_global(checker, s, g, params, deadline, trace, metrics)
+    else:
+        result = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics)
+    result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
+    return result
+
+
+# ----------------------------------------------------------------------------- helpers
+def _finish(path: np.ndarray, checker: ClearanceChecker, trace: Trace, metrics: dict) -> PlanResult:
+    t = time.perf_counter()
+    free = checker.path_free(path)
+    metrics["verify_ms"] = (time.perf_counter() - t) * 1e3
+    if not free:  # never hand out an unverified path
+        return _failure("the final path failed the independent collision check", trace, metrics)
+    metrics.update(path_metrics(path, checker))
+    metrics["success"] = True
+    trace.add(FinalPath(path))
+    return PlanResult("success", None, path, metrics, trace)
+
+
+def _failure(reason: str, trace: Trace, metrics: dict) -> PlanResult:
+    metrics["success"] = False
+    trace.add(Note(reason))
+    return PlanResult("failure", reason, np.zeros((0, 2)), metrics, trace)
+
+
+def path_metrics(path: np.ndarray, checker: ClearanceChecker) -> dict:
+    """Length, smoothness/curvature and minimum clearance of a path."""
+    out = {"path_length_m": path_length(path)}
+    out.update(smoothness(path))
+    out["min_clearance_m"] = checker.min_clearance(path)
+    out["waypoints"] = int(len(path))
+    return out
+
+
+def _plan_rrt_global(checker, s, g, params, deadline, trace, metrics) -> PlanResult:
+    settings = replace(params.rrt, seed=params.seed, time_limit=deadline.remaining())
+    result = plan_rrt(checker, s, g, settings)
+    trace.add(RRTTree(-1, 0, result.bounds, result.vertices, result.parents, result.solved))
+    metrics.update(
+        gpmp2_ms=0.0,
+        rrt_ms=result.time_ms,
+        smoothing_ms=0.0,
+        paper_total_ms=result.time_ms,
+        replanned_parts=0,
+        rrt_vertices=int(len(result.vertices)),
+    )
+    if not result.solved:
+        return _failure(result.reason or "RRT found no path", trace, metrics)
+    trace.add(RRTPath(-1, result.path))
+    return _finish(result.path, checker, trace, metrics)
+
+
+def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) -> PlanResult:
+    margin = safety_margin(params, maze.resolution)
+    settings = replace(params.gpmp2, epsilon=params.robot_radius + margin)
+    metrics["epsilon_m"] = settings.epsilon
+    t = time.perf_counter()
+    sdf = cached_sdf(maze)
+    metrics["sdf_ms"] = (time.perf_counter() - t) * 1e3
+
+    # 1. initial trajectory (the pluggable step)
+    t = time.perf_counter()
+    problem = InitProblem(maze, checker, s, g, params.n_support, params.support_spacing)
+    try:
+        points = INITIALISERS[params.init](problem)
+    except GeodesicError as exc:
+        metrics["init_ms"] = (time.perf_counter() - t) * 1e3
+        metrics.update(gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, replanned_parts=0)
+        return _failure(f"no path exists: {exc}", trace, metrics)
+    metrics["init_ms"] = (time.perf_counter() - t) * 1e3
+    trace.add(InitialPath("global", params.init, points))
+
+    # 2. GPMP2 global planning
+    if params.init == "straight":
+        run_settings = settings  # the paper: a fixed horizon over n_support states
+    else:
+        run_settings = replace(settings, total_time=float(len(points) - 1))
+    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace)
+    metrics["gpmp2_ms"] = gres.time_ms
+    metrics["gpmp2_iterations"] = gres.iterations
+    metrics["support_states"] = int(len(points))
+    waypoints = hybrid.dense_path(gres, run_settings, maze.resolution)
+
+    # 3. waypoint finder
+    parts = hybrid.find_parts(checker, waypoints)
+    trace.add(GPMP2Path("global", waypoints, not parts))
+    hybrid.record_parts(waypoints, parts, trace)
+    metrics["replanned_parts"] = len(parts)
+    metrics["rrt_ms"] = 0.0
+    metrics["smoothing_ms"] = 0.0
+    if not parts:
+        metrics["paper_total_ms"] = metrics["gpmp2_ms"]
+        return _finish(waypoints, checker, trace, metrics)
+    if params.planner == "gpmp2":
+        metrics["paper_total_ms"] = metrics["gpmp2_ms"]
+        return _failure(f"the GPMP2 path collides in {len(parts)} part(s)", trace, metrics)
+
+    # 4. RRT local re-planning of every part
+    rrt_settings = replace(params.rrt, seed=params.seed)
+    locals_ = []
+    for k, part in enumerate(parts):
+        local = hybrid.replan_part(checker, waypoints, part, k, rrt_settings, deadline, trace)
+        metrics["rrt_ms"] += local.time_ms
+        if not local.solved:
+            metrics["paper_total_ms"] = metrics["gpmp2_ms"] + metrics["rrt_ms"]
+            return _failure(f"no local path for collision part {k}: {local.reason}", trace, metrics)
+        locals_.append(local.path)
+    metrics["paper_total_ms"] = metrics["gpmp2_ms"] + metrics["rrt_ms"]
+
+    # 5. trimmer + integrator
+    spliced = hybrid.splice(waypoints, parts, locals_)
+    spliced_free = checker.path_free(spliced)
+    trace.add(SplicedPath(spliced, spliced_free))
+    if not spliced_free:
+        return _failure("the spliced path failed the independent collision check", trace, metrics)
+    for key, value in path_metrics(spliced, checker).items():
+        metrics[f"spliced_{key}"] = value
+    if not params.smooth:
+        metrics["smoothed"] = False
+        return _finish(spliced, checker, trace, metrics)
+
+    # 6. beyond the paper: a final GPMP2 pass over the whole spliced path
+    smoothed, smooth_ms = hybrid.smoothing_pass(
+        sdf, checker, spliced, settings, params.support_spacing, trace
+    )
+    metrics["smoothing_ms"] = smooth_ms
+    metrics["smoothed"] = smoothed is not None
+    if smoothed is None:
+        trace.add(Note("smoothing pass did not verify; keeping the spliced path"))
+        return _finish(spliced, checker, trace, metrics)
+    return _finish(smoothed, checker, trace, metrics)

@@ -1,0 +1,134 @@
+"""A planning problem's parameters and result, as plain frozen data."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .gpmp2 import GPMP2Settings
+from .rrt import ALGORITHMS, RRTSettings
+from .trace import Trace
+
+PLANNERS = ("rrt-gpmp2", "rrt", "gpmp2")
+INITS = ("geodesic", "straight")
+DEFAULT_INIT = "geodesic"
+
+
+class PlanError(ValueError):
+    """The problem is malformed (``field`` names what is wrong), not merely unsolvable."""
+
+    def __init__(self, field: str, message: str) -> None:
+        super().__init__(f"{field}: {message}")
+        self.field = field
+        self.message = message
+
+
+@dataclass(frozen=True)
+class PlanParams:
+    """Everything that chooses how a plan is made. Defaults follow the paper where it says.
+
+    ``safety_margin``: metres beyond the robot radius at which GPMP2's hinge starts pushing
+    (``epsilon = robot_radius + safety_margin``); ``None`` picks it from the resolution.
+    """
+
+    planner: str = "rrt-gpmp2"
+    init: str = DEFAULT_INIT
+    robot_radius: float = 2.5
+    seed: int = 0
+    time_limit_s: float = 10.0
+    rrt: RRTSettings = field(default_factory=RRTSettings)
+    gpmp2: GPMP2Settings = field(default_factory=GPMP2Settings)
+    safety_margin: float | None = None
+    n_support: int = 51
+    support_spacing: float | None = None
+    smooth: bool = True
+    trace: bool = True
+
+    def validate(self) -> None:
+        if self.planner not in PLANNERS:
+            raise PlanError("planner", f"unknown planner {self.planner!r}; one of {PLANNERS}")
+        if self.init not in INITS:
+            raise PlanError("init", f"unknown initialisation {self.init!r}; one of {INITS}")
+        for name in ("robot_radius", "time_limit_s"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise PlanError(name, "must be a finite number")
+        if self.robot_radius < 0:
+            raise PlanError("robot_radius", "must be >= 0")
+        if self.time_limit_s <= 0:
+            raise PlanError("time_limit_s", "must be > 0")
+        if self.n_support < 2:
+            raise PlanError("n_support", "must be >= 2")
+        if self.support_spacing is not None and not self.support_spacing > 0:
+            raise PlanError("support_spacing", "must be > 0")
+        if self.safety_margin is not None and not self.safety_margin >= 0:
+            raise PlanError("safety_margin", "must be >= 0")
+        if self.rrt.algorithm not in ALGORITHMS:
+            raise PlanError("rrt.algorithm", f"unknown algorithm {self.rrt.algorithm!r}")
+        try:
+            self.rrt.validate()
+        except ValueError as exc:
+            raise PlanError("rrt", str(exc)) from None
+        try:
+            self.gpmp2.validate()
+        except ValueError as exc:
+            raise PlanError("gpmp2", str(exc)) from None
+
+    def with_(self, **changes) -> PlanParams:
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """``status`` is ``success`` or ``failure`` (with ``reason``); ``path`` is ``(N, 2)``.
+
+    A path is only ever returned with ``success``, after the independent check passed.
+    """
+
+    status: str
+    reason: str | None
+    path: np.ndarray
+    metrics: dict
+    trace: Trace
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "success"
+
+    def to_dict(self, *, include_trace: bool = True) -> dict:
+        return {
+            "status": self.status,
+            "reason": self.reason,
+            "path": np.round(self.path, 4).tolist(),
+            "metrics": {k: _finite(v) for k, v in self.metrics.items()},
+            "trace": self.trace.to_dict() if include_trace and self.trace.enabled else None,
+        }
+
+
+def _finite(value):
+    """JSON has no inf/nan: report them as None."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return _finite(value.item())
+    return value
+
+
+class Deadline:
+    """A wall-clock budget shared by the stages of one plan."""
+
+    def __init__(self, seconds: float) -> None:
+        self.t0 = time.perf_counter()
+        self.end = self.t0 + seconds
+
+    def remaining(self) -> float:
+        return max(self.end - time.perf_counter(), 0.0)
+
+    def expired(self) -> bool:
+        return time.perf_counter() >= self.end
+
+    def elapsed_ms(self) -> float:
+        return (time.perf_counter() - self.t0) * 1e3

@@ -1,0 +1,144 @@
+"""Trace events: plain records a viewer can replay in order.
+
+Arrays are ``(N, 2)`` world points in metres. ``to_dict`` gives JSON-ready data; the API and
+the scene consume the same events.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+
+def _plain(value):
+    if isinstance(value, np.ndarray):
+        return np.round(value, 4).tolist()
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True)
+class Event:
+    kind = "event"
+
+    def to_dict(self) -> dict:
+        out = {"kind": self.kind}
+        for f in fields(self):
+            out[f.name] = _plain(getattr(self, f.name))
+        return out
+
+
+@dataclass(frozen=True)
+class InitialPath(Event):
+    """The trajectory GPMP2 starts from (``method``: straight / geodesic / spliced)."""
+
+    kind = "initial_path"
+    stage: str
+    method: str
+    points: np.ndarray
+
+
+@dataclass(frozen=True)
+class GPMP2Iterate(Event):
+    """One accepted Levenberg-Marquardt iterate (iteration 0 is the initial trajectory)."""
+
+    kind = "gpmp2_iterate"
+    stage: str  # "global" or "smoothing"
+    iteration: int
+    cost: float
+    points: np.ndarray  # support-state positions
+
+
+@dataclass(frozen=True)
+class GPMP2Path(Event):
+    """The optimised trajectory, GP-interpolated densely, and whether it is collision-free."""
+
+    kind = "gpmp2_path"
+    stage: str
+    points: np.ndarray
+    collision_free: bool
+
+
+@dataclass(frozen=True)
+class CollisionPartFound(Event):
+    """A colliding part: ``start``/``goal`` are the free waypoints around it (RRT's ends)."""
+
+    kind = "collision_part"
+    index: int
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    points: np.ndarray  # the waypoints cut out, start and goal included
+
+
+@dataclass(frozen=True)
+class RRTTree(Event):
+    """An OMPL tree in insertion order: ``vertices[k]`` joined ``vertices[parents[k]]``."""
+
+    kind = "rrt_tree"
+    part: int  # collision part index, -1 for global planning
+    attempt: int
+    bounds: tuple[float, float, float, float]
+    vertices: np.ndarray
+    parents: np.ndarray
+    solved: bool
+
+
+@dataclass(frozen=True)
+class RRTPath(Event):
+    kind = "rrt_path"
+    part: int
+    points: np.ndarray
+
+
+@dataclass(frozen=True)
+class SplicedPath(Event):
+    """GPMP2 waypoints with each colliding part replaced by its RRT path (paper's result)."""
+
+    kind = "spliced_path"
+    points: np.ndarray
+    collision_free: bool
+
+
+@dataclass(frozen=True)
+class SmoothedPath(Event):
+    """The final GPMP2 pass over the spliced path; kept only if ``accepted``."""
+
+    kind = "smoothed_path"
+    points: np.ndarray
+    accepted: bool
+
+
+@dataclass(frozen=True)
+class FinalPath(Event):
+    kind = "final_path"
+    points: np.ndarray
+
+
+@dataclass(frozen=True)
+class Note(Event):
+    """Something the planner decided that a user should see (a fallback, a widening)."""
+
+    kind = "note"
+    message: str
+
+
+@dataclass
+class Trace:
+    """Ordered events of one planning run; ``enabled=False`` records nothing."""
+
+    enabled: bool = True
+    events: list[Event] = field(default_factory=list)
+
+    def add(self, event: Event) -> None:
+        if self.enabled:
+            self.events.append(event)
+
+    def of_kind(self, kind: str) -> list[Event]:
+        return [e for e in self.events if e.kind == kind]
+
+    def to_dict(self) -> dict:
+        return {"events": [e.to_dict() for e in self.events]}

@@ -1,0 +1,354 @@
+"""Closed-loop mission: LOS guidance + autopilot + 3-DOF dynamics along a planned path.
+
+The loop runs on plain floats (no numpy per step); after the run the hull footprint is checked
+against the maze and the VRX-wayfinding-style score is computed, both vectorised over every
+integration step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..maze import Maze
+from .control import AutopilotGains, _autopilot
+from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
+from .guidance import PolylinePath, _los
+from .params import WAMV20, BoatParams
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Mission settings (SI units).
+
+    - ``dt``: integration and control step, s; ``max_time``: mission time limit, s.
+    - ``cruise_speed``: surge set-point, m/s. It is scaled by the smallest of
+      ``cos(heading error)``, ``1 - turn_slowdown * (1 - cos(turn)) / 2`` (``turn``: the path's
+      direction change between the active segment and the aim point; 0 = off, 2 = ``cos(turn)``)
+      and, if ``approach_distance`` > 0 (m), ``max(path left, distance to goal) /
+      approach_distance``, but never below ``min_speed_fraction``.
+    - ``lookahead``: LOS lookahead, m; ``window``: how far ahead (m of path) the projection may
+      jump, default ``2 * lookahead``; ``los_integral_gain``: integral LOS gain (0 = plain LOS),
+      which removes the steady cross-track offset a current or wind causes.
+    - ``goal_tolerance``: arrival radius around the last path point, m.
+    - ``record_every``: keep every n-th step in the result series.
+    - ``score_spacing``: waypoint spacing of the wayfinding score, m.
+    - ``initial_speed``: surge at the start, m/s; ``gains``: the autopilot's PID gains.
+    """
+
+    dt: float = 0.05
+    max_time: float = 1200.0
+    cruise_speed: float = 2.0
+    lookahead: float = 8.0
+    window: float | None = None
+    goal_tolerance: float = 3.0
+    record_every: int = 4
+    score_spacing: float = 10.0
+    min_speed_fraction: float = 0.25
+    initial_speed: float = 0.0
+    turn_slowdown: float = 2.0
+    approach_distance: float = 0.0
+    los_integral_gain: float = 0.1
+    gains: AutopilotGains = field(default_factory=AutopilotGains)
+
+    def __post_init__(self) -> None:
+        for name in ("dt", "max_time", "lookahead", "goal_tolerance", "score_spacing"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
+        if not (math.isfinite(self.cruise_speed) and self.cruise_speed > 0):
+            raise ValueError(f"cruise_speed must be > 0, got {self.cruise_speed!r}")
+        for name in ("approach_distance", "los_integral_gain", "initial_speed"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a number >= 0, got {value!r}")
+        if not 0.0 <= self.turn_slowdown <= 2.0:
+            raise ValueError(f"turn_slowdown must be in [0, 2], got {self.turn_slowdown!r}")
+        if not 0.0 <= self.min_speed_fraction <= 1.0:
+            raise ValueError("min_speed_fraction must be in [0, 1]")
+        if int(self.record_every) != self.record_every or self.record_every < 1:
+            raise ValueError(f"record_every must be an integer >= 1, got {self.record_every!r}")
+        if self.window is not None and not self.window > 0:
+            raise ValueError(f"window must be > 0, got {self.window!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class MissionResult:
+    """A simulated mission. Series are decimated by ``record_every`` (the last step is always
+    kept); the statistics, collision and score use every integration step.
+
+    ``times`` (T,) s; ``states`` (T, 6) ``[x, y, psi, u, v, r]``; ``thrusts`` (T, 2) port and
+    starboard thrust (N) applied from each time on; ``real_path`` (T, 2) m; ``cross_track``
+    (T,) unsigned distance (m) to the path near the boat's progress; ``waypoints`` (K, 3)
+    ``[x, y, heading]`` of the score and ``waypoint_errors`` (K,) the smallest position error (m)
+    + heading error (rad, 1 m per rad) reached for each; ``score`` their mean.
+    """
+
+    desired_path: np.ndarray
+    times: np.ndarray
+    states: np.ndarray
+    thrusts: np.ndarray
+    cross_track: np.ndarray
+    cross_track_mean: float
+    cross_track_max: float
+    reached_goal: bool
+    time_to_goal: float | None
+    mission_time: float
+    hull_collision: bool
+    collision_time: float | None
+    waypoints: np.ndarray
+    waypoint_errors: np.ndarray
+    score: float
+    dt: float
+
+    @property
+    def real_path(self) -> np.ndarray:
+        """(T, 2) positions, m."""
+        return self.states[:, :2]
+
+    def to_dict(self) -> dict:
+        """Plain JSON-able data (lists, floats, bools, None)."""
+
+        def num(v: float | None) -> float | None:
+            return None if v is None else float(v)
+
+        return {
+            "desired_path": self.desired_path.tolist(),
+            "times": self.times.tolist(),
+            "states": self.states.tolist(),
+            "thrusts": self.thrusts.tolist(),
+            "real_path": self.real_path.tolist(),
+            "cross_track": self.cross_track.tolist(),
+            "cross_track_mean": float(self.cross_track_mean),
+            "cross_track_max": float(self.cross_track_max),
+            "reached_goal": bool(self.reached_goal),
+            "time_to_goal": num(self.time_to_goal),
+            "mission_time": float(self.mission_time),
+            "hull_collision": bool(self.hull_collision),
+            "collision_time": num(self.collision_time),
+            "waypoints": self.waypoints.tolist(),
+            "waypoint_errors": self.waypoint_errors.tolist(),
+            "score": float(self.score),
+            "dt": float(self.dt),
+        }
+
+
+def simulate_mission(
+    path: np.ndarray,
+    *,
+    maze: Maze | None = None,
+    params: BoatParams = WAMV20,
+    settings: SimSettings = SimSettings(),
+    disturbance: Disturbance | None = None,
+) -> MissionResult:
+    """Follow ``path`` (N, 2) (m) from its first point, heading along the first segment, at rest
+    (or at ``settings.initial_speed``), until within ``goal_tolerance`` of its last point or
+    ``max_time``. With a ``maze``, the hull footprint is checked against its blocked cells."""
+    poly = PolylinePath(np.asarray(path, dtype=float))
+    st = settings
+    k = model_constants(params, disturbance)
+    hg, sg = st.gains.heading, st.gains.surge
+    fast = poly._fast
+    dt, la = float(st.dt), float(st.lookahead)
+    window = 2.0 * la if st.window is None else float(st.window)
+    cruise, fmin = float(st.cruise_speed), float(st.min_speed_fraction)
+    tol = float(st.goal_tolerance)
+    slow = 0.5 * float(st.turn_slowdown)
+    gx, gy = (float(c) for c in poly.points[-1])
+    total = poly.length
+    near_end = total - tol - la
+    approach = float(st.approach_distance)
+    ty_arm = params.thruster_y
+    n_steps = int(math.ceil(st.max_time / dt - 1e-9))
+
+    x, y = (float(c) for c in poly.points[0])
+    psi = math.atan2(poly.directions[0, 1], poly.directions[0, 0])
+    u, v, r = float(st.initial_speed), 0.0, 0.0
+    seg, prog, ix, iy, h_int, s_int = 0, 0.0, 0.0, 0.0, 0.0, 0.0
+    sigma = float(st.los_integral_gain)
+    traj: list[tuple[float, ...]] = []
+    thrusts: list[tuple[float, float]] = []
+    cross: list[float] = []
+    reached = False
+    left = right = 0.0
+    for _ in range(n_steps + 1):
+        psi_d, e, seg, prog, ix, iy, turn = _los(
+            fast, seg, prog, ix, iy, x, y, la, window, sigma, dt
+        )
+        traj.append((x, y, psi, u, v, r))
+        cross.append(abs(e))
+        d_goal = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
+        if prog >= near_end and d_goal <= tol:
+            reached = True
+            break
+        if len(traj) > n_steps:
+            break
+        c = math.cos(wrap_angle(psi_d - psi))
+        c2 = 1.0 - slow * (1.0 - turn)
+        if c2 < c:
+            c = c2
+        if approach > 0.0:
+            c2 = max(total - prog, d_goal) / approach
+            if c2 < c:
+                c = c2
+        u_d = cruise * (c if c > fmin else fmin)
+        left, right, h_int, s_int = _autopilot(
+            hg, sg, params, h_int, s_int, psi, r, u, psi_d, u_d, dt
+        )
+        thrusts.append((left, right))
+        x, y, psi, u, v, r = _rk4(
+            x, y, psi, u, v, r, left + right, 0.0, ty_arm * (right - left), dt, k
+        )
+        if psi >= math.pi or psi < -math.pi:
+            psi = wrap_angle(psi)
+    thrusts.append((0.0, 0.0) if reached else (left, right))
+
+    states = np.array(traj)
+    n = len(states)
+    times = np.arange(n) * dt
+    cross_arr = np.array(cross)
+    hits = (
+        hull_collisions(maze, states[:, :3], params)
+        if maze is not None
+        else np.zeros(n, dtype=bool)
+    )
+    first_hit = int(np.argmax(hits)) if hits.any() else None
+    waypoints = score_waypoints(poly, st.score_spacing)
+    errors = wayfinding_errors(waypoints, states[:, :3])
+    keep = np.arange(0, n, int(st.record_every))
+    if keep[-1] != n - 1:
+        keep = np.append(keep, n - 1)
+    return MissionResult(
+        desired_path=poly.points,
+        times=times[keep],
+        states=states[keep],
+        thrusts=np.array(thrusts)[keep],
+        cross_track=cross_arr[keep],
+        cross_track_mean=float(cross_arr.mean()),
+        cross_track_max=float(cross_arr.max()),
+        reached_goal=reached,
+        time_to_goal=float(times[-1]) if reached else None,
+        mission_time=float(times[-1]),
+        hull_collision=first_hit is not None,
+        collision_time=None if first_hit is None else float(times[first_hit]),
+        waypoints=waypoints,
+        waypoint_errors=errors,
+        score=float(errors.mean()),
+        dt=dt,
+    )
+
+
+def hull_footprint(pose: np.ndarray, params: BoatParams = WAMV20) -> np.ndarray:
+    """Corners ``(4, 2)`` (m) of the hull rectangle at ``pose`` ``[x, y, psi]``, counter-clockwise
+    from the starboard bow."""
+    x, y, psi = (float(p) for p in pose[:3])
+    a, b = 0.5 * params.length, 0.5 * params.beam
+    c, s = math.cos(psi), math.sin(psi)
+    local = np.array([[a, -b], [a, b], [-a, b], [-a, -b]])
+    return np.array([x, y]) + local @ np.array([[c, s], [-s, c]])
+
+
+def hull_collisions(
+    maze: Maze, poses: np.ndarray, params: BoatParams = WAMV20, *, chunk_cells: int = 2_000_000
+) -> np.ndarray:
+    """Whether the hull rectangle (``length`` x ``beam``, oriented by psi) at each pose
+    ``(T, 3)`` ``[x, y, psi]`` overlaps a blocked cell or leaves the map: ``(T,)`` bool.
+
+    Exact rectangle-vs-cell separating-axis test (touching edges do not count). A summed-area
+    table over the grid first discards poses whose bounding box holds no blocked cell.
+    """
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    out = np.zeros(len(poses), dtype=bool)
+    if len(poses) == 0:
+        return out
+    res = maze.resolution
+    a, b = 0.5 * params.length, 0.5 * params.beam
+    reach = math.hypot(a, b)
+    pad = int(math.ceil(reach / res)) + 2
+    occ = np.pad(maze.occupancy, pad, constant_values=True)  # [ix + pad, iy + pad]
+    sat = np.zeros((occ.shape[0] + 1, occ.shape[1] + 1), dtype=np.int64)
+    sat[1:, 1:] = occ.cumsum(0).cumsum(1)
+
+    x, y, psi = poses[:, 0], poses[:, 1], poses[:, 2]
+    c, s = np.cos(psi), np.sin(psi)
+    ex = a * np.abs(c) + b * np.abs(s)
+    ey = a * np.abs(s) + b * np.abs(c)
+    lo_i = np.floor((x - ex) / res).astype(np.int64) + pad
+    hi_i = np.ceil((x + ex) / res).astype(np.int64) - 1 + pad
+    lo_j = np.floor((y - ey) / res).astype(np.int64) + pad
+    hi_j = np.ceil((y + ey) / res).astype(np.int64) - 1 + pad
+    nx, ny = occ.shape
+    width_m, height_m = maze.extent
+    outside = ~((x >= 0) & (x <= width_m) & (y >= 0) & (y <= height_m))
+    out[outside] = True  # centre off the map: so is part of the hull
+    # with the centre on the map the bounding box lies within the padding: no clipping needed
+    lo_i, hi_i = np.clip(lo_i, 0, nx - 1), np.clip(hi_i, 0, nx - 1)
+    lo_j, hi_j = np.clip(lo_j, 0, ny - 1), np.clip(hi_j, 0, ny - 1)
+    count = sat[hi_i + 1, hi_j + 1] - sat[lo_i, hi_j + 1] - sat[hi_i + 1, lo_j] + sat[lo_i, lo_j]
+    cand = np.flatnonzero((count > 0) & ~outside)
+    if len(cand) == 0:
+        return out
+    width = 2 * int(math.ceil(reach / res)) + 2
+    di, dj = np.meshgrid(np.arange(width), np.arange(width), indexing="ij")
+    di, dj = di.ravel(), dj.ravel()
+    step = max(1, chunk_cells // (width * width))
+    for start in range(0, len(cand), step):
+        idx = cand[start : start + step]
+        ii = lo_i[idx, None] + di
+        jj = lo_j[idx, None] + dj
+        inside = (ii <= hi_i[idx, None]) & (jj <= hi_j[idx, None])
+        blocked = occ[np.minimum(ii, nx - 1), np.minimum(jj, ny - 1)] & inside
+        rx = (ii - pad + 0.5) * res - x[idx, None]
+        ry = (jj - pad + 0.5) * res - y[idx, None]
+        ci, si = c[idx, None], s[idx, None]
+        half = 0.5 * res * (np.abs(ci) + np.abs(si))
+        hit = (np.abs(rx * ci + ry * si) < a + half) & (np.abs(ry * ci - rx * si) < b + half)
+        out[idx] = (blocked & hit).any(axis=1)
+    return out
+
+
+def score_waypoints(path: PolylinePath, spacing: float) -> np.ndarray:
+    """Wayfinding waypoints ``(K, 3)`` ``[x, y, heading]`` every ``spacing`` m along the path."""
+    n = max(1, math.ceil(path.length / spacing - 1e-9))
+    s = np.linspace(0.0, path.length, n + 1)
+    return np.column_stack([path.point_at(s), path.heading_at(s)])
+
+
+def wayfinding_errors(waypoints: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """For each waypoint ``(K, 3)``, the smallest position error (m) + |heading error| (rad)
+    over the trajectory ``(T, 3)``, interpolated linearly between consecutive poses: ``(K,)``."""
+    wp = np.atleast_2d(np.asarray(waypoints, dtype=float))
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    pos, head = poses[:, :2], poses[:, 2]
+    if len(poses) == 1:
+        d = np.hypot(*(wp[:, :2] - pos[0]).T)
+        return d + np.abs(_wrap(wp[:, 2] - head[0]))
+    seg = np.diff(pos, axis=0)
+    seg_len2 = (seg**2).sum(1)
+    dhead = _wrap(np.diff(head))
+    tree = cKDTree(pos)
+    dist0, near = tree.query(wp[:, :2])
+    upper = dist0 + np.abs(_wrap(wp[:, 2] - head[near]))
+    radius = upper + math.sqrt(float(seg_len2.max())) + 1e-9
+    errors = np.empty(len(wp))
+    last = len(seg) - 1
+    for k, members in enumerate(tree.query_ball_point(wp[:, :2], radius)):
+        m = np.asarray(members, dtype=np.int64)
+        i = np.unique(np.clip(np.concatenate([m - 1, m]), 0, last))
+        rel = wp[k, :2] - pos[i]
+        t = np.divide(
+            (rel * seg[i]).sum(1), seg_len2[i], out=np.zeros(len(i)), where=seg_len2[i] > 0
+        )
+        t = np.clip(t, 0.0, 1.0)
+        p = pos[i] + t[:, None] * seg[i]
+        h = head[i] + t * dhead[i]
+        e = np.hypot(*(wp[k, :2] - p).T) + np.abs(_wrap(wp[k, 2] - h))
+        errors[k] = min(float(e.min()), float(upper[k]))
+    return errors
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2.0 * np.pi) - np.pi

@@ -96,9 +96,7 @@ def grid_path(maze: Maze, clearance: float) -> np.ndarray:
     return pts[corner]
 
 
-def run(
-    name: str, path: np.ndarray, maze: Maze, disturbance, repeats: int, cruise: float
-) -> None:
+def run(name: str, path: np.ndarray, maze: Maze, disturbance, repeats: int, cruise: float) -> None:
     """Simulate ``repeats`` times and print the medians."""
     settings = SimSettings(max_time=1800.0, cruise_speed=cruise)
     walls, results = [], []
@@ -118,17 +116,27 @@ def run(
     print(f"== {name}: {PolylinePath(path).length:.0f} m, {len(path)} vertices")
     print(f"repeats            : {len(walls)} (dt {settings.dt} s, cruise {cruise} m/s)")
     print(f"wall-clock median  : {wall:.3f} s")
-    print(f"mission time median: {mission:.1f} s ({mission / 60:.1f} min); "
-          f"reached goal {reached}/{len(results)}")  # fmt: skip
+    print(
+        f"mission time median: {mission:.1f} s ({mission / 60:.1f} min); "
+        f"reached goal {reached}/{len(results)}"
+    )
     print(f"speed-up median    : {mission / wall:.0f}x real time")
-    print(f"cross-track median : mean {med(r.cross_track_mean for r in results):.2f} m, "
-          f"max {med(r.cross_track_max for r in results):.2f} m")  # fmt: skip
-    print(f"wayfinding median  : {med(r.score for r in results):.3f} "
-          f"(mean over {len(results[0].waypoints)} waypoints)")  # fmt: skip
-    print(f"hull collision     : {len(collided)}/{len(results)}"
-          + (f" (first at {collided[0].collision_time:.1f} s)" if collided else ""))
-    print(f"wall / 1 s target  : {wall:.3f} (scaled to a 10-min mission: "
-          f"{wall * 600.0 / mission:.3f})")  # fmt: skip
+    print(
+        f"cross-track median : mean {med(r.cross_track_mean for r in results):.2f} m, "
+        f"max {med(r.cross_track_max for r in results):.2f} m"
+    )
+    print(
+        f"wayfinding median  : {med(r.score for r in results):.3f} "
+        f"(mean over {len(results[0].waypoints)} waypoints)"
+    )
+    print(
+        f"hull collision     : {len(collided)}/{len(results)}"
+        + (f" (first at {collided[0].collision_time:.1f} s)" if collided else "")
+    )
+    print(
+        f"wall / 1 s target  : {wall:.3f} (scaled to a 10-min mission: "
+        f"{wall * 600.0 / mission:.3f})"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -153,7 +161,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"seed {args.seed}; environment: {disturbance or 'calm'}")
 
     path = serpentine(rng)
-    run("serpentine in a corridor maze", path, corridor_maze(path), disturbance, args.repeats, args.cruise)
+    run(
+        "serpentine in a corridor maze",
+        path,
+        corridor_maze(path),
+        disturbance,
+        args.repeats,
+        args.cruise,
+    )
 
     demo = Path(args.maze) if args.maze else DEMO
     if demo.exists() and not args.no_demo:

@@ -10,6 +10,7 @@ that passes is kept, so the result is deterministic.
 from __future__ import annotations
 
 import math
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -214,7 +215,9 @@ def main(names: list[str]) -> int:
             print(f"unknown maze {name!r}; known: {', '.join(BUILDERS)}", file=sys.stderr)
             return 2
         maze = BUILDERS[name]()
-        maze.save(HERE / f"{name}.json")
+        path = HERE / f"{name}.json"
+        maze.save(path)
+        os.chmod(path, 0o644)  # Maze.save writes through a private temp file
         seed = maze.meta.get("seed", "-")
         length = _path_length(maze)
         print(

@@ -63,5 +63,7 @@ __all__ = [
     "surge_feedforward",
     "thrust_to_tau",
     "wamv20",
+    "score_waypoints",
     "wayfinding_errors",
+    "wrap_angle",
 ]

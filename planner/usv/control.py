@@ -107,24 +107,48 @@ def autopilot_step(
 ) -> tuple[float, float, AutopilotState]:
     """``(port thrust N, starboard thrust N, new state)`` for one control period ``dt`` (s)."""
     left, right, hi, si = _autopilot(
-        gains.heading, gains.surge, params, state.heading_integral, state.surge_integral,
-        heading, yaw_rate, surge, desired_heading, desired_speed, dt,
-    )  # fmt: skip
+        gains.heading,
+        gains.surge,
+        params,
+        state.heading_integral,
+        state.surge_integral,
+        heading,
+        yaw_rate,
+        surge,
+        desired_heading,
+        desired_speed,
+        dt,
+    )
     return left, right, AutopilotState(hi, si)
 
 
 def _autopilot(
-    hg: PIDGains, sg: PIDGains, params: BoatParams, h_int: float, s_int: float,
-    psi: float, r: float, u: float, psi_d: float, u_d: float, dt: float,
-) -> tuple[float, float, float, float]:  # fmt: skip
+    hg: PIDGains,
+    sg: PIDGains,
+    params: BoatParams,
+    h_int: float,
+    s_int: float,
+    psi: float,
+    r: float,
+    u: float,
+    psi_d: float,
+    u_d: float,
+    dt: float,
+) -> tuple[float, float, float, float]:
     """Float core of :func:`autopilot_step`: ``(left, right, heading_int, surge_int)``."""
     n_max = params.max_yaw_moment
     moment, h_int = pid_step(hg, h_int, wrap_angle(psi_d - psi), -r, dt, -n_max, n_max)
     hi, lo = params.max_forward_thrust, -params.max_reverse_thrust
     d = min(abs(moment) / (2.0 * params.thruster_y), 0.5 * (hi - lo))
     force, s_int = pid_step(
-        sg, s_int, u_d - u, 0.0, dt, 2.0 * (lo + d), 2.0 * (hi - d),
+        sg,
+        s_int,
+        u_d - u,
+        0.0,
+        dt,
+        2.0 * (lo + d),
+        2.0 * (hi - d),
         surge_feedforward(params, u_d),
-    )  # fmt: skip
+    )
     left, right = mix_thrusters(force, moment, params)
     return left, right, h_int, s_int

@@ -29,9 +29,10 @@ class Disturbance:
     ``current``: water velocity (m/s) in the world frame; drag acts on the velocity relative to it.
     ``wind_force`` (N, world frame) and ``wind_moment`` (N m): a constant external load.
     ``wind_speed`` (m/s) blowing *towards* ``wind_direction`` (rad, world frame, from +x
-    counter-clockwise): VRX-style body-frame load ``X = cx w_x|w_x|, Y = cy w_y|w_y|,
-    N = -2 cn w_x w_y`` with ``wind_coeff = (cx, cy, cn)`` (N s^2/m^2; VRX uses 0.5, 0.5, 0.33)
-    and ``(w_x, w_y)`` the wind velocity in the body frame.
+    counter-clockwise): the load of VRX's ``usv_wind_plugin``, ``X = cx w_x|w_x|,
+    Y = cy w_y|w_y|, N = -2 cn w_x w_y`` with ``wind_coeff = (cx, cy, cn)`` (N s^2/m^2; VRX
+    uses 0.5, 0.5, 0.33) and ``(w_x, w_y)`` the true wind velocity in the body frame (like the
+    classic plugin, not the apparent wind).
     """
 
     current: tuple[float, float] = (0.0, 0.0)
@@ -79,11 +80,26 @@ def model_constants(params: BoatParams = WAMV20, disturbance: Disturbance | None
     wx, wy = d.wind_velocity
     kx, ky, kn = d.wind_coeff
     return (
-        params.m11, params.m22, params.m33,
-        params.x_u, params.x_uu, params.y_v, params.y_vv, params.n_r, params.n_rr,
-        d.current[0], d.current[1], d.wind_force[0], d.wind_force[1], d.wind_moment,
-        wx, wy, kx, ky, kn,
-    )  # fmt: skip
+        params.m11,
+        params.m22,
+        params.m33,
+        params.x_u,
+        params.x_uu,
+        params.y_v,
+        params.y_vv,
+        params.n_r,
+        params.n_rr,
+        d.current[0],
+        d.current[1],
+        d.wind_force[0],
+        d.wind_force[1],
+        d.wind_moment,
+        wx,
+        wy,
+        kx,
+        ky,
+        kn,
+    )
 
 
 def _derivative(
@@ -111,18 +127,30 @@ def _derivative(
 
 
 def _rk4(
-    x: float, y: float, psi: float, u: float, v: float, r: float,
-    tx: float, ty: float, tn: float, dt: float, k: Consts,
-) -> tuple[float, float, float, float, float, float]:  # fmt: skip
+    x: float,
+    y: float,
+    psi: float,
+    u: float,
+    v: float,
+    r: float,
+    tx: float,
+    ty: float,
+    tn: float,
+    dt: float,
+    k: Consts,
+) -> tuple[float, float, float, float, float, float]:
     """One classical Runge-Kutta step of length ``dt`` (s) with the thrust held constant."""
     h = 0.5 * dt
     a0, a1, a2, a3, a4, a5 = _derivative(psi, u, v, r, tx, ty, tn, k)
-    b0, b1, b2, b3, b4, b5 = _derivative(psi + h * a2, u + h * a3, v + h * a4, r + h * a5,
-                                         tx, ty, tn, k)  # fmt: skip
-    c0, c1, c2, c3, c4, c5 = _derivative(psi + h * b2, u + h * b3, v + h * b4, r + h * b5,
-                                         tx, ty, tn, k)  # fmt: skip
-    d0, d1, d2, d3, d4, d5 = _derivative(psi + dt * c2, u + dt * c3, v + dt * c4, r + dt * c5,
-                                         tx, ty, tn, k)  # fmt: skip
+    b0, b1, b2, b3, b4, b5 = _derivative(
+        psi + h * a2, u + h * a3, v + h * a4, r + h * a5, tx, ty, tn, k
+    )
+    c0, c1, c2, c3, c4, c5 = _derivative(
+        psi + h * b2, u + h * b3, v + h * b4, r + h * b5, tx, ty, tn, k
+    )
+    d0, d1, d2, d3, d4, d5 = _derivative(
+        psi + dt * c2, u + dt * c3, v + dt * c4, r + dt * c5, tx, ty, tn, k
+    )
     w = dt / 6.0
     return (
         x + w * (a0 + 2.0 * (b0 + c0) + d0),
@@ -210,5 +238,6 @@ def simulate_open_loop(
 def kinetic_energy(states: np.ndarray, params: BoatParams = WAMV20) -> np.ndarray:
     """``0.5 (m11 u^2 + m22 v^2 + m33 r^2)`` (J) of states ``(..., 6)``."""
     s = np.asarray(states, dtype=float)
-    return 0.5 * (params.m11 * s[..., 3] ** 2 + params.m22 * s[..., 4] ** 2
-                  + params.m33 * s[..., 5] ** 2)  # fmt: skip
+    return 0.5 * (
+        params.m11 * s[..., 3] ** 2 + params.m22 * s[..., 4] ** 2 + params.m33 * s[..., 5] ** 2
+    )

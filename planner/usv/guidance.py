@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-
 STRAIGHT_COS = math.cos(math.radians(10.0))
 
 
@@ -45,15 +44,21 @@ class PolylinePath:
         lengths = np.hypot(d[:, 0], d[:, 1])
         cum = np.concatenate([[0.0], np.cumsum(lengths)])
         for name, value in (
-            ("points", p), ("cumulative", cum), ("directions", d / lengths[:, None]),
+            ("points", p),
+            ("cumulative", cum),
+            ("directions", d / lengths[:, None]),
             ("lengths", lengths),
-        ):  # fmt: skip
+        ):
             value.setflags(write=False)
             object.__setattr__(self, name, value)
         fast = (
-            p[:, 0].tolist(), p[:, 1].tolist(), self.directions[:, 0].tolist(),
-            self.directions[:, 1].tolist(), lengths.tolist(), cum.tolist(),
-        )  # fmt: skip
+            p[:, 0].tolist(),
+            p[:, 1].tolist(),
+            self.directions[:, 0].tolist(),
+            self.directions[:, 1].tolist(),
+            lengths.tolist(),
+            cum.tolist(),
+        )
         object.__setattr__(self, "_fast", fast)
 
     @property
@@ -77,11 +82,6 @@ class PolylinePath:
         s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
         k = np.clip(np.searchsorted(self.cumulative, s, side="right") - 1, 0, self.segments - 1)
         return np.arctan2(self.directions[k, 1], self.directions[k, 0])
-
-    def resample(self, spacing: float) -> np.ndarray:
-        """Points ``(K, 2)`` every ``spacing`` m of arc length, both ends included."""
-        n = max(1, math.ceil(self.length / spacing - 1e-9))
-        return self.point_at(np.linspace(0.0, self.length, n + 1))
 
 
 @dataclass(frozen=True)
@@ -153,10 +153,8 @@ def _los(
     if k == last and best_raw > ln[last]:
         tx, ty = px[last + 1], py[last + 1]  # past the end: turn back to the goal
     else:
-        t = target - cum[j]
-        if t > ln[j] and j < last:
-            t = ln[j]
-        tx = px[j] + t * dx[j]  # beyond the goal, the aim point runs on along the last leg
+        t = target - cum[j]  # <= ln[j] except on the last leg, which runs on past the goal
+        tx = px[j] + t * dx[j]
         ty = py[j] + t * dy[j]
     if (tx - x) ** 2 + (ty - y) ** 2 > 1e-18:
         heading = math.atan2(ty - y, tx - x)
@@ -203,9 +201,18 @@ def los_step(
     x, y = float(position[0]), float(position[1])
     ix, iy = state.integral
     heading, cross, k, progress, ix, iy, _ = _los(
-        path._fast, state.segment, state.progress, float(ix), float(iy), x, y,
-        float(lookahead), window, float(integral_gain), float(dt),
-    )  # fmt: skip
+        path._fast,
+        state.segment,
+        state.progress,
+        float(ix),
+        float(iy),
+        x,
+        y,
+        float(lookahead),
+        window,
+        float(integral_gain),
+        float(dt),
+    )
     end = path.points[-1]
     return LOSOutput(
         heading, cross, math.hypot(end[0] - x, end[1] - y), LOSState(k, progress, (ix, iy))

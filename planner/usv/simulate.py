@@ -257,8 +257,9 @@ def hull_collisions(
     """Whether the hull rectangle (``length`` x ``beam``, oriented by psi) at each pose
     ``(T, 3)`` ``[x, y, psi]`` overlaps a blocked cell or leaves the map: ``(T,)`` bool.
 
-    Exact rectangle-vs-cell separating-axis test (touching edges do not count). A summed-area
-    table over the grid first discards poses whose bounding box holds no blocked cell.
+    Exact rectangle-vs-cell separating-axis test (touching edges do not count); a centre off the
+    map is a collision. A summed-area table over the grid (padded with blocked cells) first
+    discards poses whose bounding box holds no blocked cell.
     """
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     out = np.zeros(len(poses), dtype=bool)

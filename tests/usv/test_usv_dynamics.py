@@ -110,8 +110,14 @@ def test_boat_moving_with_the_current_feels_no_drag():
     psi = 0.5
     u = cx * math.cos(psi) + cy * math.sin(psi)
     v = -cx * math.sin(psi) + cy * math.cos(psi)
-    states = simulate_open_loop(np.array([1.0, 2.0, psi, u, v, 0.0]), (0.0, 0.0), DT, 1000,
-                                WAMV20, Disturbance(current=(cx, cy)))
+    states = simulate_open_loop(
+        np.array([1.0, 2.0, psi, u, v, 0.0]),
+        (0.0, 0.0),
+        DT,
+        1000,
+        WAMV20,
+        Disturbance(current=(cx, cy)),
+    )
     t = 1000 * DT
     assert states[-1, :2] == pytest.approx([1.0 + cx * t, 2.0 + cy * t], abs=1e-9)
 

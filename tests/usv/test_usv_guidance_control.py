@@ -109,8 +109,17 @@ def test_mixer_respects_thruster_limits_and_gives_yaw_priority():
 
 def test_autopilot_turns_towards_the_desired_heading():
     gains = AutopilotGains()
-    left, right, state = autopilot_step(gains, WAMV20, AutopilotState(), 0.0, 0.0, 2.0,
-                                        desired_heading=0.5, desired_speed=2.0, dt=0.05)
+    left, right, state = autopilot_step(
+        gains,
+        WAMV20,
+        AutopilotState(),
+        0.0,
+        0.0,
+        2.0,
+        desired_heading=0.5,
+        desired_speed=2.0,
+        dt=0.05,
+    )
     assert right > left  # counter-clockwise turn
     left, right, _ = autopilot_step(gains, WAMV20, state, 0.0, 0.0, 2.0, -0.5, 2.0, 0.05)
     assert left > right

@@ -38,8 +38,9 @@ def test_straight_line_is_tracked_exactly_in_calm_water():
 
 
 def test_straight_line_in_a_cross_current_settles_within_1_m():
-    r = simulate_mission(np.array([[0.0, 0.0], [300.0, 0.0]]),
-                         disturbance=Disturbance(current=(0.0, 0.2)))
+    r = simulate_mission(
+        np.array([[0.0, 0.0], [300.0, 0.0]]), disturbance=Disturbance(current=(0.0, 0.2))
+    )
     assert r.reached_goal
     settled = r.times > 60.0
     assert r.cross_track[settled].max() < 1.0  # bound: 1 m after 60 s (measured ~0.4 m)
@@ -138,8 +139,9 @@ def test_exact_hull_test_agrees_with_dense_sampling(res):
     rng = np.random.default_rng(7)
     grid = rng.random((int(30 / res), int(40 / res))) < 0.02
     maze = Maze(blocked=grid, resolution=res)
-    poses = np.column_stack([rng.uniform(3, 37, 400), rng.uniform(3, 27, 400),
-                             rng.uniform(-math.pi, math.pi, 400)])
+    poses = np.column_stack(
+        [rng.uniform(3, 37, 400), rng.uniform(3, 27, 400), rng.uniform(-math.pi, math.pi, 400)]
+    )
     exact = hull_collisions(maze, poses)
     # reference: the rectangle sampled every 2 cm; outside the map is blocked
     a = np.linspace(-WAMV20.length / 2, WAMV20.length / 2, 246)
@@ -177,16 +179,19 @@ def test_wayfinding_score_grows_with_drift():
         for c in (0.0, 0.1, 0.2, 0.4)
     ]
     assert scores[0] < 0.05  # perfectly followed; only the 0.5 m arrival radius is left
-    assert all(b > a + 0.1 for a, b in zip(scores, scores[1:]))
+    assert all(b > a + 0.1 for a, b in zip(scores, scores[1:], strict=False))
     assert scores[-1] > 0.5
 
 
 def test_to_dict_is_json():
     grid = np.zeros((30, 60), dtype=bool)
     grid[:, 15:18] = True
-    r = simulate_mission(np.array([[10.0, 15.0], [55.0, 15.0]]), maze=Maze(blocked=grid),
-                         disturbance=Disturbance(wind_speed=5.0, wind_direction=1.0),
-                         settings=SimSettings(max_time=10.0))
+    r = simulate_mission(
+        np.array([[10.0, 15.0], [55.0, 15.0]]),
+        maze=Maze(blocked=grid),
+        disturbance=Disturbance(wind_speed=5.0, wind_direction=1.0),
+        settings=SimSettings(max_time=10.0),
+    )
     data = json.loads(json.dumps(r.to_dict(), allow_nan=False))
     assert data["hull_collision"] is True and isinstance(data["collision_time"], float)
     assert data["reached_goal"] is False and data["time_to_goal"] is None

@@ -39,10 +39,10 @@ class GPMP2Settings:
     check_inter: int = 5  # interpolated obstacle checks per interval
     fix_sigma: float = 1e-4  # start/goal prior sigma
     max_iterations: int = 100
-    lambda_initial: float = 1e-3
+    lambda_initial: float = 10.0
     lambda_factor: float = 10.0
     lambda_upper: float = 1e8
-    relative_tol: float = 1e-4
+    relative_tol: float = 5e-3
     absolute_tol: float = 1e-6
     solver: str = "linear-graph"  # or "gtsam-lm"
 
@@ -197,14 +197,36 @@ def _solve_damped(problem: _Problem, x: np.ndarray, lam: float, blocks) -> np.nd
     return np.asarray(graph.optimize().vector()).reshape(n, 4)
 
 
+def _predicted_decrease(problem: _Problem, x: np.ndarray, dx: np.ndarray, blocks) -> float:
+    """Decrease of the linearised cost for step ``dx``: 0.5 (|r|^2 - |r + J dx|^2)."""
+    a1, a2, res, (r_last, g_last) = blocks
+    lin = res + np.einsum("nma,na->nm", a1, dx[:-1]) + np.einsum("nma,na->nm", a2, dx[1:])
+    w = 1.0 / problem.s.fix_sigma
+    r_end0 = (x[0] - problem.start) * w
+    r_end1 = (x[-1] - problem.goal) * w
+    last = r_last + g_last @ dx[-1, :2]
+    before = (res**2).sum() + r_last**2 + (r_end0**2).sum() + (r_end1**2).sum()
+    after = (lin**2).sum() + last**2 + (((x[0] + dx[0] - problem.start) * w) ** 2).sum() + (
+        ((x[-1] + dx[-1] - problem.goal) * w) ** 2
+    ).sum()
+    return 0.5 * float(before - after)
+
+
 def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
-    """Levenberg-Marquardt with gtsam's schedule (lambda up/down by a factor, relative tol)."""
+    """Levenberg-Marquardt, with the trust region steered by the gain ratio.
+
+    ``lambda`` follows Nielsen's rule (as gtsam's LM with ``useFixedLambdaFactor=false``):
+    after an accepted step it shrinks by up to 3x depending on how well the linear model
+    predicted the decrease; after a rejected one it grows by a doubling factor. Stops on
+    the relative or absolute decrease, like gtsam.
+    """
     s = problem.s
     x = x0.copy()
     err = problem.cost(x)
     iterates = [x[:, :2].copy()]
     errors = [err]
     lam = s.lambda_initial
+    nu = 2.0
     iterations = 0
     while iterations < s.max_iterations:
         iterations += 1
@@ -214,11 +236,15 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
             dx = _solve_damped(problem, x, lam, blocks)
             x_new = x + dx
             err_new = problem.cost(x_new)
-            if err_new < err:
+            predicted = _predicted_decrease(problem, x, dx, blocks)
+            rho = (err - err_new) / predicted if predicted > 0 else -1.0
+            if err_new < err and rho > 0:
                 improved = True
-                lam = max(lam / s.lambda_factor, 1e-12)
+                lam = max(lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 1e-12)
+                nu = 2.0
                 break
-            lam *= s.lambda_factor
+            lam *= nu
+            nu *= 2.0
         if not improved:
             break
         decrease = err - err_new

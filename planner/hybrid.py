@@ -104,15 +104,15 @@ def replan_part(
     boxes = widening_boxes(
         waypoints[part.before : part.after + 1], settings.step, checker.maze.extent
     )
-    shares = np.linspace(1.0, 2.0, len(boxes))
-    shares = shares / shares.sum()
-    budget = min(deadline.remaining(), settings.time_limit)
+    # a box that cannot hold a path keeps RRT sampling until its limit: keep local tries
+    # short (they succeed in milliseconds when they can) and leave the rest to the fallback
+    caps = [0.1, 0.5]
     result: RRTResult | None = None
     spent = 0.0
-    for attempt, (box, share) in enumerate(zip(boxes, shares)):
+    for attempt, box in enumerate(boxes):
         last = attempt == len(boxes) - 1
-        limit = deadline.remaining() if last else budget * share
-        limit = min(limit, settings.time_limit, deadline.remaining())
+        limit = deadline.remaining() if last else min(caps[min(attempt, 1)],
+                                                       0.25 * deadline.remaining())
         if limit <= 1e-3:
             break
         run = replace(settings, time_limit=limit, seed=settings.seed + 7919 * index + attempt)

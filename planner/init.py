@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import ClearanceChecker
-from .geodesic import grid_path, pull_taut
+from .geodesic import GeodesicError, grid_path, pull_taut
 from .maze import Maze
 
 
@@ -28,6 +28,7 @@ class InitProblem:
     goal: np.ndarray
     n_support: int  # used by the straight line
     spacing: float | None  # support spacing (m) for path-following initialisers; None = auto
+    clearance: float | None = None  # preferred clearance (GPMP2's epsilon), >= robot radius
 
 
 def straight_line(problem: InitProblem) -> np.ndarray:
@@ -37,18 +38,34 @@ def straight_line(problem: InitProblem) -> np.ndarray:
 
 
 def geodesic(problem: InitProblem) -> np.ndarray:
-    """Fast-marching grid path for the robot radius, pulled taut, resampled along its legs."""
-    raw = grid_path(problem.maze, problem.start, problem.goal, problem.checker.radius)
-    taut = pull_taut(raw, problem.checker)
+    """Fast-marching grid path, pulled taut, resampled along its legs.
+
+    The path is sought for the preferred clearance first (GPMP2's safety distance, so the
+    optimiser starts outside its hinge and converges in a few steps) and for the robot
+    radius if no such path exists (narrow doors).
+    """
+    radius = problem.checker.radius
+    wish = max(problem.clearance or radius, radius)
+    raw = None
+    if wish > radius:
+        try:
+            raw = grid_path(problem.maze, problem.start, problem.goal, wish)
+            checker = ClearanceChecker(problem.maze, wish)
+        except GeodesicError:
+            raw = None
+    if raw is None:
+        raw = grid_path(problem.maze, problem.start, problem.goal, radius)
+        checker = problem.checker
+    taut = pull_taut(raw, checker)
     spacing = problem.spacing or auto_spacing(taut, problem.checker)
     return resample_keep_vertices(taut, spacing)
 
 
 def auto_spacing(path: np.ndarray, checker: ClearanceChecker) -> float:
-    """Support spacing from the room around the path: ~1.5x the median clearance, bounded."""
+    """Support spacing from the room around the path: ~2.5x the median clearance, bounded."""
     room = float(np.median(checker.clearance(checker.densify(path))))
     res = checker.res
-    return float(np.clip(1.5 * room, 2.0 * res, 12.0 * res))
+    return float(np.clip(2.5 * room, 2.0 * res, 20.0 * res))
 
 
 def resample_keep_vertices(path: np.ndarray, spacing: float) -> np.ndarray:

@@ -131,7 +131,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
 
     # 1. initial trajectory (the pluggable step)
     t = time.perf_counter()
-    problem = InitProblem(maze, checker, s, g, params.n_support, params.support_spacing)
+    problem = InitProblem(maze, checker, s, g, params.n_support, params.support_spacing,
+                          clearance=settings.epsilon)
     try:
         points = INITIALISERS[params.init](problem)
     except GeodesicError as exc:

@@ -1,0 +1,492 @@
+"""A bounded worker pool for CPU-bound planning, shared by the REST routes and the scene.
+
+Jobs run in worker processes, so a long plan never blocks the event loop or the GIL of the
+server, and a crash in native code (gtsam, OMPL) takes down one worker, not the server.
+
+- The queue is bounded: a full pool raises ``QueueFull`` at once (the API answers 503).
+- A job may carry a hard ``timeout`` (seconds from the moment a worker takes it): a worker
+  that overruns it is killed and replaced, and the job's future raises ``JobTimeout``.
+- A worker that dies mid-job (segfault, ``os._exit``, OOM kill) is replaced and the future
+  raises ``WorkerCrashed``; the other workers and queued jobs are not affected.
+- Exceptions raised by the job come back as themselves when they pickle (``PlanError`` is
+  rebuilt by hand, its constructor takes two arguments), else as ``WorkerError``.
+
+Each worker slot is a thread in the server that owns one process and a pipe to it; the
+process imports the engine once at start-up, so requests never pay for gtsam's import.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import multiprocessing
+import os
+import pickle
+import queue
+import signal
+import threading
+import time
+import traceback
+from concurrent.futures import Future
+from dataclasses import dataclass, field
+from multiprocessing.connection import Connection
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from planner.maze import Maze
+    from planner.problem import PlanParams, PlanResult
+    from planner.usv import Disturbance, MissionResult, SimSettings
+
+log = logging.getLogger(__name__)
+
+_STOP = object()
+STARTUP_TIMEOUT_S = 120.0  # a worker's engine import (gtsam, OMPL) on a busy machine
+
+
+class QueueFull(RuntimeError):
+    """All workers are busy and the waiting queue is full."""
+
+
+class JobTimeout(TimeoutError):
+    """The job ran past its hard timeout; its worker was killed and replaced."""
+
+
+class WorkerCrashed(RuntimeError):
+    """The worker process died while running the job (it has been replaced)."""
+
+
+class WorkerError(RuntimeError):
+    """The job raised an exception that could not be sent back as itself."""
+
+    def __init__(self, type_name: str, message: str, tb: str = "") -> None:
+        super().__init__(f"{type_name}: {message}")
+        self.type_name = type_name
+        self.message = message
+        self.traceback = tb
+
+
+@dataclass(frozen=True)
+class PlanJob:
+    """One planning problem, picklable for a worker."""
+
+    maze: Maze
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    params: PlanParams
+
+
+@dataclass(frozen=True)
+class SimJob:
+    """Sail ``path`` (or the path ``plan`` finds) with the simulated USV."""
+
+    settings: SimSettings
+    disturbance: Disturbance
+    path: tuple[tuple[float, float], ...] | None = None
+    plan: PlanJob | None = None
+    maze: Maze | None = None  # for the hull collision check when a path is given
+
+
+@dataclass
+class SimOutcome:
+    """A simulation job's result: the plan (if one was made), the mission and the path used."""
+
+    plan: PlanResult | None
+    mission: MissionResult | None
+    path: Any = field(default=None)  # (N, 2) array
+
+    @property
+    def status(self) -> str:
+        return "success" if self.mission is not None else "failure"
+
+    @property
+    def reason(self) -> str | None:
+        if self.mission is not None:
+            return None
+        if self.plan is not None and self.plan.reason:
+            return f"planning failed: {self.plan.reason}"
+        return "planning failed"
+
+    def to_dict(self) -> dict:
+        """``{"status", "reason", "path", "plan", "mission"}``: the API and CLI JSON."""
+        import numpy as np
+
+        path = [] if self.path is None else np.round(np.asarray(self.path), 4).tolist()
+        return {
+            "status": self.status,
+            "reason": self.reason,
+            "path": path,
+            "plan": None if self.plan is None else self.plan.to_dict(include_trace=False),
+            "mission": None if self.mission is None else self.mission.to_dict(),
+        }
+
+
+# ----------------------------------------------------------------------------- job bodies
+def run_plan(job: PlanJob) -> PlanResult:
+    """Plan in this process (what a worker runs for ``submit_plan``)."""
+    import numpy as np
+
+    from planner.pipeline import plan
+
+    return plan(job.maze, np.asarray(job.start), np.asarray(job.goal), job.params)
+
+
+def run_simulation(job: SimJob) -> SimOutcome:
+    """Plan if asked, then simulate the mission; a failed plan gives ``mission=None``."""
+    import numpy as np
+
+    from planner.usv import simulate_mission
+
+    maze, result = job.maze, None
+    if job.plan is not None:
+        result = run_plan(job.plan)
+        maze = job.plan.maze
+        if not result.ok:
+            return SimOutcome(result, None, None)
+        path = result.path
+    else:
+        path = np.asarray(job.path, dtype=float)
+    mission = simulate_mission(
+        path, maze=maze, settings=job.settings, disturbance=job.disturbance
+    )
+    return SimOutcome(result, mission, path)
+
+
+def simulate_to_dict(job: SimJob) -> dict:
+    """``run_simulation`` as plain JSON data (built in the worker, not in the server)."""
+    return run_simulation(job).to_dict()
+
+
+# ----------------------------------------------------------------------------- worker side
+def _rss_mb() -> float:
+    try:
+        with open("/proc/self/statm", encoding="ascii") as f:
+            pages = int(f.read().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+def _encode_error(exc: BaseException) -> tuple:
+    from planner.problem import PlanError
+
+    if isinstance(exc, PlanError):
+        return ("plan_error", exc.field, exc.message)
+    tb = traceback.format_exc()
+    try:
+        blob = pickle.dumps(exc)
+        pickle.loads(blob)  # some exceptions pickle but cannot be rebuilt
+    except Exception:
+        blob = None
+    return ("error", type(exc).__name__, str(exc), tb, blob)
+
+
+def _worker_main(conn: Connection, max_rss_mb: float) -> None:
+    """A worker's loop: receive ``(fn, args)``, send back ``("ok", result)`` or an error."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the server's to handle
+    import planner.pipeline  # noqa: F401  (the heavy imports; preloaded by the fork server)
+
+    try:
+        import planner.usv  # noqa: F401
+    except Exception:  # noqa: BLE001  (simulation jobs will report it)
+        pass
+
+    conn.send(("ready",))
+    while True:
+        try:
+            message = conn.recv()
+        except (EOFError, OSError):
+            return
+        if message is None:
+            return
+        fn, args = message
+        try:
+            reply: tuple = ("ok", fn(*args))
+        except BaseException as exc:  # noqa: BLE001  (everything goes back to the caller)
+            reply = _encode_error(exc)
+        retire = _rss_mb() > max_rss_mb
+        try:
+            conn.send((*reply, retire) if reply[0] != "ok" else ("ok", reply[1], retire))
+        except Exception as exc:  # the result did not pickle
+            conn.send(("error", type(exc).__name__, f"unpicklable result: {exc}", "", None, retire))
+        if retire:
+            return
+
+
+def _decode(reply: tuple) -> tuple[bool, Any]:
+    """``(ok, value_or_exception)`` from a worker's reply (the trailing retire flag removed)."""
+    kind = reply[0]
+    if kind == "ok":
+        return True, reply[1]
+    if kind == "plan_error":
+        from planner.problem import PlanError
+
+        return False, PlanError(reply[1], reply[2])
+    _, type_name, message, tb, blob, *_ = reply
+    if blob is not None:
+        exc = pickle.loads(blob)
+        try:
+            exc.__notes__ = [f"raised in a planner worker:\n{tb}"]
+        except (AttributeError, TypeError):
+            pass
+        return False, exc
+    return False, WorkerError(type_name, message, tb)
+
+
+# ----------------------------------------------------------------------------- server side
+def _context() -> Any:
+    """The forkserver context, preloading the engine so a new worker starts in milliseconds.
+
+    The fork server imports gtsam, OMPL and numpy once; workers are forked from it, never
+    from the (threaded) server. The preload list only applies if the fork server is not
+    already running.
+    """
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["__main__", "planner.pipeline", "planner.usv"])
+    return ctx
+
+
+class _Worker:
+    """One worker process and the server's end of its pipe."""
+
+    def __init__(self, ctx: Any, max_rss_mb: float) -> None:
+        self.conn, child = ctx.Pipe(duplex=True)
+        self.proc = ctx.Process(
+            target=_worker_main, args=(child, max_rss_mb), daemon=True, name="rrt-gpmp2-worker"
+        )
+        self.proc.start()
+        child.close()
+        self.ready = False
+
+    def wait_ready(self, timeout: float) -> None:
+        """Block until the process has imported the engine; raises ``WorkerCrashed``."""
+        if self.ready:
+            return
+        try:
+            if self.conn.poll(timeout) and self.conn.recv() == ("ready",):
+                self.ready = True
+                return
+        except (EOFError, OSError):
+            pass
+        raise WorkerCrashed(f"the planner worker did not start (exit code {self.proc.exitcode})")
+
+    def kill(self) -> None:
+        try:
+            self.proc.kill()
+            self.proc.join(timeout=5)
+        except (OSError, ValueError, AssertionError):
+            pass
+        self.conn.close()
+
+    def stop(self) -> None:
+        try:
+            self.conn.send(None)
+        except (OSError, ValueError):
+            pass
+        self.proc.join(timeout=2)
+        if self.proc.is_alive():
+            self.kill()
+        else:
+            self.conn.close()
+
+
+@dataclass
+class _Item:
+    future: Future
+    fn: Any
+    args: tuple
+    timeout: float | None
+
+
+class JobPool:
+    """``workers`` processes plus at most ``queue_size`` waiting jobs."""
+
+    def __init__(self, workers: int = 2, queue_size: int = 8, *, max_rss_mb: float = 2048) -> None:
+        self.workers = max(int(workers), 1)
+        self.queue_size = max(int(queue_size), 0)
+        self.max_rss_mb = float(max_rss_mb)
+        self._ctx = _context()
+        self._lock = threading.Lock()
+        self._in_flight = 0
+        self._running = 0
+        self._closed = False
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._procs: list[_Worker | None] = [None] * self.workers
+        self.stats = {"done": 0, "timeouts": 0, "crashes": 0, "restarts": 0}
+        self._threads = [
+            threading.Thread(target=self._slot, args=(i,), daemon=True, name=f"job-slot-{i}")
+            for i in range(self.workers)
+        ]
+        for t in self._threads:
+            t.start()
+
+    # ------------------------------------------------------------------ public API
+    @property
+    def in_flight(self) -> int:
+        """Jobs submitted and not finished (running plus queued)."""
+        return self._in_flight
+
+    @property
+    def running(self) -> int:
+        return self._running
+
+    @property
+    def capacity(self) -> int:
+        return self.workers + self.queue_size
+
+    def submit(self, fn: Any, *args: Any, timeout: float | None = None) -> Future:
+        """Run ``fn(*args)`` (picklable, module level) in a worker; raises ``QueueFull``.
+
+        ``timeout``: seconds the job may run once a worker has taken it (``None``: no limit).
+        """
+        if timeout is not None and not (math.isfinite(timeout) and timeout > 0):
+            raise ValueError(f"timeout must be a positive number, got {timeout!r}")
+        future: Future = Future()
+        with self._lock:
+            if self._closed:
+                raise RuntimeError("the job pool is shut down")
+            if self._in_flight >= self.capacity:
+                raise QueueFull(f"{self._in_flight} jobs in flight, capacity {self.capacity}")
+            self._in_flight += 1
+        future.add_done_callback(self._done)
+        self._queue.put(_Item(future, fn, args, timeout))
+        return future
+
+    def submit_plan(self, job: PlanJob, timeout: float | None = None) -> Future:
+        """Plan in a worker; the future's result is a ``PlanResult`` (or raises PlanError)."""
+        return self.submit(run_plan, job, timeout=timeout)
+
+    def submit_simulation(self, job: SimJob, timeout: float | None = None) -> Future:
+        """Simulate in a worker; the future's result is ``SimOutcome.to_dict()``."""
+        return self.submit(simulate_to_dict, job, timeout=timeout)
+
+    def shutdown(self, wait: bool = False) -> None:
+        """Cancel queued jobs, stop the workers (killing busy ones) and the slot threads."""
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+        pending: list[_Item] = []
+        while True:
+            try:
+                item = self._queue.get_nowait()
+            except queue.Empty:
+                break
+            if isinstance(item, _Item):
+                pending.append(item)
+        for item in pending:
+            item.future.cancel()
+        for _ in self._threads:
+            self._queue.put(_STOP)
+        for w in list(self._procs):
+            if w is not None and w.proc.is_alive():
+                w.proc.kill()  # a busy slot sees EOF and exits; an idle one reads _STOP
+        if wait:
+            for t in self._threads:
+                t.join(timeout=5)
+
+    # ------------------------------------------------------------------ internals
+    def _done(self, _future: Future) -> None:
+        with self._lock:
+            self._in_flight -= 1
+
+    def _count(self, *keys: str) -> None:
+        with self._lock:
+            for key in keys:
+                self.stats[key] += 1
+
+    def _spawn(self, index: int) -> _Worker:
+        worker = _Worker(self._ctx, self.max_rss_mb)
+        self._procs[index] = worker
+        return worker
+
+    def _slot(self, index: int) -> None:
+        """One worker slot: take jobs from the queue and run them in this slot's process."""
+        worker: _Worker | None = None
+        try:
+            worker = self._spawn(index)
+        except Exception:
+            log.exception("could not start planner worker %d", index)
+        while True:
+            item = self._queue.get()
+            if item is _STOP:
+                break
+            if not item.future.set_running_or_notify_cancel():
+                continue  # cancelled while it waited
+            with self._lock:
+                self._running += 1
+            try:
+                worker = self._run(index, worker, item)
+            finally:
+                with self._lock:
+                    self._running -= 1
+                self._count("done")
+        if worker is not None:
+            worker.stop()
+        self._procs[index] = None
+
+    def _run(self, index: int, worker: _Worker | None, item: _Item) -> _Worker | None:
+        """Run one job; returns the slot's (possibly new) worker."""
+        if self._closed:
+            item.future.set_exception(RuntimeError("the job pool is shut down"))
+            return worker
+        try:
+            if worker is None or not worker.proc.is_alive():
+                if worker is not None:
+                    worker.kill()
+                worker = self._spawn(index)
+            try:
+                worker.wait_ready(STARTUP_TIMEOUT_S)
+                worker.conn.send((item.fn, item.args))
+            except (BrokenPipeError, ConnectionResetError, EOFError, WorkerCrashed):
+                worker.kill()  # died while idle: one fresh try
+                worker = self._spawn(index)
+                worker.wait_ready(STARTUP_TIMEOUT_S)
+                worker.conn.send((item.fn, item.args))
+        except (pickle.PicklingError, TypeError, AttributeError) as exc:
+            item.future.set_exception(exc)  # the job itself does not pickle
+            return worker
+        except Exception as exc:  # noqa: BLE001  (could not start a worker)
+            log.exception("planner worker %d could not take a job", index)
+            if worker is not None:
+                worker.kill()
+            item.future.set_exception(
+                exc if isinstance(exc, WorkerCrashed) else WorkerCrashed(str(exc))
+            )
+            return None
+
+        t0 = time.monotonic()
+        try:
+            ready = worker.conn.poll(item.timeout)
+            reply = worker.conn.recv() if ready else None
+        except (EOFError, OSError):
+            reply = "crash"
+        if reply is None:  # overran its hard timeout
+            self._count("timeouts", "restarts")
+            log.warning("job ran %.1f s, past its %.1f s timeout; killing worker %d",
+                        time.monotonic() - t0, item.timeout, index)
+            worker.kill()
+            item.future.set_exception(JobTimeout(f"the job ran past its {item.timeout:g} s limit"))
+            return None if self._closed else self._spawn(index)
+        if reply == "crash":
+            worker.kill()
+            if self._closed:
+                item.future.set_exception(RuntimeError("the job pool is shut down"))
+                return None
+            self._count("crashes", "restarts")
+            code = worker.proc.exitcode
+            log.error("planner worker %d died (exit code %s) during a job; restarting it",
+                      index, code)
+            item.future.set_exception(WorkerCrashed(f"the planner worker died (exit code {code})"))
+            return self._spawn(index)
+        retire = bool(reply[-1])
+        ok, value = _decode(reply[:-1])
+        if ok:
+            item.future.set_result(value)
+        else:
+            item.future.set_exception(value)
+        if retire:
+            log.info("planner worker %d is over %d MB; replacing it", index, self.max_rss_mb)
+            worker.stop()
+            self._count("restarts")
+            return None if self._closed else self._spawn(index)
+        return worker

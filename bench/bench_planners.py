@@ -1,0 +1,208 @@
+"""Reproduce the paper's Tables 2-5 and compare initialisations and baselines, side by side.
+
+For each problem and seed, every planner runs on the same maze in the same process:
+
+- ``rrt-gpmp2 (geodesic)``: the default (grid-geodesic initialisation, final smoothing);
+- ``rrt-gpmp2 (paper)``: the paper's exact method (straight-line initialisation, no
+  smoothing), and ``rrt-gpmp2 (paper+smooth)`` with the final GPMP2 smoothing pass;
+- ``rrt global``: OMPL RRT start -> goal, the paper's baseline (raw path);
+- ``rrtconnect+simplify``: OMPL RRTConnect with OMPL's path simplifier.
+
+Every reported path was verified by the planner's independent fine-resolution check and is
+re-verified here. Lengths are also given as a ratio to the reference optimum: the fast
+marching geodesic length on a 2x refined grid for the robot's radius.
+
+    python bench/bench_planners.py --seeds 50                 # paper-1, paper-2
+    python bench/bench_planners.py --movingai --seeds 5       # + Moving AI maps
+    python bench/bench_planners.py --write docs/benchmarks.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from planner.collision import ClearanceChecker  # noqa: E402
+from planner.geodesic import geodesic_length  # noqa: E402
+from planner.maze import Maze, bundled_maze_path, load_maze  # noqa: E402
+from planner.pipeline import plan  # noqa: E402
+from planner.problem import PlanParams  # noqa: E402
+
+MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
+
+
+@dataclass(frozen=True)
+class Problem:
+    name: str
+    maze: Maze
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    radius: float
+    step: float
+
+
+def planners(time_limit: float) -> dict[str, PlanParams]:
+    base = PlanParams(time_limit_s=time_limit, trace=False)
+    return {
+        "rrt-gpmp2 (geodesic)": base,
+        "rrt-gpmp2 (paper)": replace(base, init="straight", smooth=False),
+        "rrt-gpmp2 (paper+smooth)": replace(base, init="straight", smooth=True),
+        "rrt global": replace(base, planner="rrt"),
+        "rrtconnect+simplify": replace(
+            base, planner="rrt", rrt=replace(base.rrt, algorithm="rrtconnect", simplify=True)
+        ),
+    }
+
+
+def paper_problems() -> list[Problem]:
+    out = []
+    for name in ("paper-1", "paper-2"):
+        maze = load_maze(bundled_maze_path(name))
+        out.append(Problem(name, maze, maze.start, maze.goal, maze.robot_radius, 10.0))
+    return out
+
+
+def movingai_problems(per_map: int, seed: int) -> list[Problem]:
+    """Long problems (top buckets) from each Moving AI map, radius 0.4 cells."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for path in sorted(MOVINGAI.glob("*.map")):
+        maze = load_maze(path)
+        scen = path.with_suffix(".map.scen")
+        rows = [ln.split("\t") for ln in scen.read_text().splitlines()[1:] if ln.strip()]
+        top = max(int(r[0]) for r in rows)
+        long_rows = [r for r in rows if int(r[0]) >= top - 5]
+        for k in rng.choice(len(long_rows), size=min(per_map, len(long_rows)), replace=False):
+            r = long_rows[int(k)]
+            sx, sy, gx, gy = (int(v) for v in r[4:8])
+            h = maze.height
+            start = (sx + 0.5, h - sy - 0.5)
+            goal = (gx + 0.5, h - gy - 0.5)
+            out.append(Problem(f"{path.stem}#{int(k)}", maze, start, goal, 0.4, 10.0))
+    return out
+
+
+def run(problems: list[Problem], seeds: int, time_limit: float) -> dict:
+    table: dict = {}
+    for prob in problems:
+        optimum = geodesic_length(prob.maze, np.array(prob.start), np.array(prob.goal),
+                                  prob.radius)
+        checker = ClearanceChecker(prob.maze, prob.radius)
+        for label, params in planners(time_limit).items():
+            params = replace(params, robot_radius=prob.radius,
+                             rrt=replace(params.rrt, step=prob.step))
+            plan(prob.maze, prob.start, prob.goal, replace(params, seed=10_000))  # warm caches
+            rows = []
+            for seed in range(seeds):
+                t = time.perf_counter()
+                res = plan(prob.maze, prob.start, prob.goal, replace(params, seed=seed))
+                wall = (time.perf_counter() - t) * 1e3
+                ok = res.ok and checker.path_free(res.path)
+                rows.append((ok, wall, res.metrics))
+            table[(prob.name, label)] = (rows, optimum)
+            print(summary_line(prob.name, label, rows, optimum), flush=True)
+    return table
+
+
+def med(values: list[float]) -> float:
+    return statistics.median(values) if values else float("nan")
+
+
+def summarise(rows, optimum) -> dict:
+    good = [m for ok, _, m in rows if ok]
+    return {
+        "success": sum(ok for ok, _, _ in rows) / len(rows),
+        "gpmp2_ms": med([m.get("gpmp2_ms", 0.0) for m in good]),
+        "rrt_ms": med([m.get("rrt_ms", 0.0) for m in good]),
+        "smoothing_ms": med([m.get("smoothing_ms", 0.0) for m in good]),
+        "paper_total_ms": med([m.get("paper_total_ms", 0.0) for m in good]),
+        "total_ms": med([w for ok, w, _ in rows if ok]),
+        "length": med([m["path_length_m"] for m in good]),
+        "ratio": med([m["path_length_m"] for m in good]) / optimum,
+        "smooth": med([m["smoothness_deg_per_m"] for m in good]),
+        "curv95": med([m["curvature_p95_deg_per_m"] for m in good]),
+        "curvmax": med([m["curvature_max_deg_per_m"] for m in good]),
+        "parts": med([m.get("replanned_parts", 0) for m in good]),
+    }
+
+
+def summary_line(name, label, rows, optimum) -> str:
+    s = summarise(rows, optimum)
+    return (f"{name:18s} {label:26s} ok {s['success']:.0%} total {s['total_ms']:8.1f} ms "
+            f"gpmp2 {s['gpmp2_ms']:6.1f} rrt {s['rrt_ms']:8.1f} len {s['length']:7.1f} "
+            f"({s['ratio']:.3f}x opt) smooth {s['smooth']:.2f} curvmax {s['curvmax']:.1f}")
+
+
+HEADER = ("| problem | planner | success | GPMP2 ms | RRT ms | smoothing ms | total ms | "
+          "length m | / optimum | smoothness deg/m | curvature p95 / max deg/m | parts |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+
+
+def markdown(table: dict) -> str:
+    lines = [HEADER]
+    for (name, label), (rows, optimum) in table.items():
+        s = summarise(rows, optimum)
+        lines.append(
+            f"| {name} | {label} | {s['success']:.0%} | {s['gpmp2_ms']:.1f} | {s['rrt_ms']:.1f} "
+            f"| {s['smoothing_ms']:.1f} | {s['total_ms']:.1f} | {s['length']:.1f} | "
+            f"{s['ratio']:.3f} | {s['smooth']:.2f} | {s['curv95']:.1f} / {s['curvmax']:.1f} | "
+            f"{s['parts']:.0f} |\n"
+        )
+    return "".join(lines)
+
+
+def ratios(table: dict) -> str:
+    """The paper's two ratios, and the issue's targets, per problem."""
+    out = ["| problem | comparison | time ratio | length ratio | smoothness ratio (RRT / it) |\n",
+           "|---|---|---|---|---|\n"]
+    names = sorted({name for name, _ in table})
+    for name in names:
+        rrt = table.get((name, "rrt global"))
+        if not rrt:
+            continue
+        r = summarise(*rrt)
+        for label in ("rrt-gpmp2 (paper)", "rrt-gpmp2 (paper+smooth)", "rrt-gpmp2 (geodesic)"):
+            if (name, label) not in table:
+                continue
+            s = summarise(*table[(name, label)])
+            out.append(f"| {name} | {label} vs rrt global | {s['total_ms'] / r['total_ms']:.2%} "
+                       f"| {s['length'] / r['length']:.2%} | {r['smooth'] / s['smooth']:.1f}x |\n")
+    return "".join(out)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, default=50, help="seeds per planner and problem")
+    ap.add_argument("--time-limit", type=float, default=20.0, help="seconds per plan")
+    ap.add_argument("--movingai", action="store_true", help="also run the Moving AI maps")
+    ap.add_argument("--per-map", type=int, default=2, help="Moving AI problems per map")
+    ap.add_argument("--no-paper", action="store_true", help="skip paper-1 / paper-2")
+    ap.add_argument("--seed", type=int, default=0, help="seed for choosing Moving AI problems")
+    ap.add_argument("--write", type=Path, help="write the markdown tables to this file")
+    args = ap.parse_args()
+    problems = [] if args.no_paper else paper_problems()
+    if args.movingai:
+        problems += movingai_problems(args.per_map, args.seed)
+    table = run(problems, args.seeds, args.time_limit)
+    text = markdown(table) + "\n" + ratios(table)
+    print("\n" + text)
+    if args.write:
+        args.write.parent.mkdir(parents=True, exist_ok=True)
+        args.write.write_text(
+            f"<!-- generated by bench/bench_planners.py --seeds {args.seeds}"
+            f"{' --movingai' if args.movingai else ''} on a 2-core machine -->\n\n" + text
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

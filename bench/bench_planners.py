@@ -10,7 +10,7 @@ For each problem and seed, every planner runs on the same maze in the same proce
 
 Every reported path was verified by the planner's independent fine-resolution check and is
 re-verified here. Lengths are also given as a ratio to the reference optimum: the fast
-marching geodesic length on a 2x refined grid for the robot's radius.
+marching geodesic length on a 3x refined grid for the robot's radius.
 
     python bench/bench_planners.py --seeds 50                 # paper-1, paper-2
     python bench/bench_planners.py --movingai --seeds 5       # + Moving AI maps

@@ -67,7 +67,11 @@ _NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1,
 
 
 def descend(dist: np.ndarray, source: tuple[int, int]) -> list[tuple[int, int]]:
-    """Steepest descent over 8-neighbours from ``source`` to the field's zero."""
+    """Steepest descent over 8-neighbours from ``source`` to the field's zero.
+
+    A diagonal step is taken only when both cells beside it are open (finite), so the path
+    never cuts a wall corner.
+    """
     h, w = dist.shape
     cells = [source]
     cur = source
@@ -78,8 +82,13 @@ def descend(dist: np.ndarray, source: tuple[int, int]) -> list[tuple[int, int]]:
         best, best_val = None, dist[cur]
         for dy, dx in _NEIGHBOURS:
             y, x = cur[0] + dy, cur[1] + dx
-            if 0 <= y < h and 0 <= x < w and dist[y, x] < best_val:
-                best, best_val = (y, x), dist[y, x]
+            if not (0 <= y < h and 0 <= x < w) or dist[y, x] >= best_val:
+                continue
+            if dy and dx and not (
+                np.isfinite(dist[cur[0] + dy, cur[1]]) and np.isfinite(dist[cur[0], cur[1] + dx])
+            ):
+                continue
+            best, best_val = (y, x), dist[y, x]
         if best is None:
             raise GeodesicError("fast-marching descent stalled")
         cur = best
@@ -94,8 +103,10 @@ def grid_path(
 
     Marches on a grid coarsened to at most ``max_cells`` cells first (conservative: a coarse
     cell is open only if all its cells are), and on the full grid if that finds no path.
-    Start and goal cells are always unmasked.
+    Start and goal cells are always unmasked. A coarse path that fails the clearance check
+    (a coarse cell centre sits on a corner of the fine grid) falls back to the full grid.
     """
+    checker = ClearanceChecker(maze, radius)
     fine = traversable(maze, radius)
     total = fine.size
     factors = [1]
@@ -123,7 +134,8 @@ def grid_path(
         pts = np.stack([(idx[:, 1] + 0.5) * cell, (idx[:, 0] + 0.5) * cell], axis=1)
         pts[0] = start
         pts[-1] = goal
-        return pts
+        if factor == 1 or checker.path_free(pts):
+            return pts
     raise GeodesicError(f"no path between start and goal for a robot radius of {radius:g} m")
 
 
@@ -157,9 +169,12 @@ def pull_taut(path: np.ndarray, checker: ClearanceChecker) -> np.ndarray:
 
 
 def geodesic_length(
-    maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *, refine: int = 2
+    maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *, refine: int = 3
 ) -> float:
     """Reference optimum: fast-marching geodesic distance (metres) on a ``refine``x grid.
+
+    ``refine`` is odd so a sub-cell centre lies on every cell centre line: a one-cell door
+    stays open for any radius below half a cell.
 
     First-order fast marching overestimates slightly along diagonals; on a refined grid the
     error is a fraction of a percent, which is what the benchmark ratios need.

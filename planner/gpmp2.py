@@ -84,10 +84,14 @@ class _Problem:
         goal: np.ndarray,
         n: int,
         settings: GPMP2Settings,
+        anchors: np.ndarray | None = None,
+        anchor_pos: np.ndarray | None = None,
     ) -> None:
         self.sdf = sdf
         self.s = settings
         self.n = n
+        self.anchor_w = np.zeros(n) if anchors is None else np.asarray(anchors, dtype=float)
+        self.anchor_pos = np.zeros((n, 2)) if anchor_pos is None else np.asarray(anchor_pos)
         self.dt = settings.total_time / (n - 1)
         self.start = start
         self.goal = goal
@@ -124,7 +128,8 @@ class _Problem:
         inter = self.obstacle_points(x).reshape(-1, 2)
         r_int, _ = self.hinge(inter)
         r_sup, _ = self.hinge(x[:, :2])
-        return np.concatenate([prior.ravel(), ends, r_int, r_sup])
+        anchor = (self.anchor_w[:, None] * (x[:, :2] - self.anchor_pos))[:-1].ravel()
+        return np.concatenate([prior.ravel(), ends, r_int, r_sup, anchor])
 
     def cost(self, x: np.ndarray) -> float:
         r = self.residuals(x)
@@ -133,7 +138,8 @@ class _Problem:
     def linear_blocks(self, x: np.ndarray):
         """Per-interval Jacobian blocks ``A1, A2 (N-1, m, 4)`` and residuals ``(N-1, m)``.
 
-        Rows of interval i: 4 prior, K interpolated obstacle, 1 support obstacle of x_i.
+        Rows of interval i: 4 prior, K interpolated obstacle, 1 support obstacle of x_i,
+        2 anchor rows of x_i (zero weight where it is not anchored).
         The last support's obstacle row and the goal prior come back separately.
         """
         n, k = self.n, self.s.check_inter
@@ -143,15 +149,19 @@ class _Problem:
         r_int = r_int.reshape(n - 1, k)
         g_int = g_int.reshape(n - 1, k, 2)
         r_sup, g_sup = self.hinge(x[:, :2])
-        a1 = np.zeros((n - 1, 4 + k + 1, 4))
-        a2 = np.zeros((n - 1, 4 + k + 1, 4))
+        a1 = np.zeros((n - 1, 4 + k + 3, 4))
+        a2 = np.zeros((n - 1, 4 + k + 3, 4))
         a1[:, :4] = self.prior_a1
         a2[:, :4] = self.prior_a2
         if k:
             a1[:, 4 : 4 + k] = np.einsum("nkp,kpa->nka", g_int, self.lam)
             a2[:, 4 : 4 + k] = np.einsum("nkp,kpa->nka", g_int, self.psi)
         a1[:, 4 + k, :2] = g_sup[:-1]
-        res = np.concatenate([prior_r, r_int, r_sup[:-1, None]], axis=1)
+        w = self.anchor_w[:-1]
+        a1[:, 5 + k, 0] = w
+        a1[:, 6 + k, 1] = w
+        anchor_r = w[:, None] * (x[:-1, :2] - self.anchor_pos[:-1])
+        res = np.concatenate([prior_r, r_int, r_sup[:-1, None], anchor_r], axis=1)
         last = (r_sup[-1], g_sup[-1])
         return a1, a2, res, last
 
@@ -333,11 +343,17 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
 
 # ----------------------------------------------------------------------------- front door
 def optimise(
-    sdf: SignedDistanceField, initial: np.ndarray, settings: GPMP2Settings = GPMP2Settings()
+    sdf: SignedDistanceField,
+    initial: np.ndarray,
+    settings: GPMP2Settings = GPMP2Settings(),
+    *,
+    anchors: np.ndarray | None = None,
 ) -> GPMP2Result:
     """Optimise the trajectory from initial support states ``(N, 4)`` (N >= 2).
 
     The first and last initial states are the start and goal the priors hold fixed.
+    ``anchors`` ``(N,)``: optional weights (1/sigma, 1/m) of priors holding support positions
+    at their initial values (0 = free); used to keep a verified path through narrow doors.
     """
     settings.validate()
     x0 = np.asarray(initial, dtype=float)
@@ -346,7 +362,14 @@ def optimise(
     if not np.all(np.isfinite(x0)):
         raise ValueError("initial states must be finite")
     t0 = time.perf_counter()
-    problem = _Problem(sdf, x0[0].copy(), x0[-1].copy(), len(x0), settings)
+    if anchors is not None:
+        anchors = np.asarray(anchors, dtype=float)
+        if anchors.shape != (len(x0),) or np.any(anchors < 0) or not np.all(np.isfinite(anchors)):
+            raise ValueError("anchors must be (N,) finite weights >= 0")
+        if settings.solver == "gtsam-lm" and np.any(anchors > 0):
+            raise ValueError("anchors are only supported by the linear-graph solver")
+    problem = _Problem(sdf, x0[0].copy(), x0[-1].copy(), len(x0), settings, anchors,
+                       x0[:, :2].copy())
     run = _optimise_gtsam_lm if settings.solver == "gtsam-lm" else _optimise_linear_graph
     x, iterates, errors, iterations = run(problem, x0)
     elapsed = (time.perf_counter() - t0) * 1e3

@@ -11,7 +11,7 @@ import numpy as np
 from . import gp
 from .collision import ClearanceChecker, path_mask
 from .gpmp2 import GPMP2Result, GPMP2Settings, optimise
-from .init import auto_spacing, resample_keep_vertices, support_states
+from .init import place_supports, support_states
 from .geodesic import pull_taut
 from .problem import Deadline
 from .rrt import RRTResult, RRTSettings, plan_rrt
@@ -159,13 +159,31 @@ def run_gpmp2(
     settings: GPMP2Settings,
     stage: str,
     trace: Trace,
+    *,
+    anchor_below: float | None = None,
 ) -> GPMP2Result:
-    """GPMP2 from a polyline of support positions; records every iterate."""
+    """GPMP2 from a polyline of support positions; records every iterate.
+
+    ``anchor_below``: support states whose initial clearance (SDF) is below this many metres
+    are held near their initial positions: in a door narrower than the safety distance the
+    hinge alone cannot centre the path to the precision the robot radius needs.
+    """
     states = support_states(points, settings.total_time)
-    result = optimise(sdf, states, settings)
+    anchors = None
+    if anchor_below is not None:
+        room = sdf.distance(points)
+        anchors = np.where(room < anchor_below, 1.0 / (0.02 * sdf.cell * 3), 0.0)
+    result = optimise(sdf, states, settings, anchors=anchors)
     for k, (pts, err) in enumerate(zip(result.iterates, result.errors)):
         trace.add(GPMP2Iterate(stage, k, float(err), pts))
     return result
+
+
+def follow_settings(settings: GPMP2Settings, points: np.ndarray, resolution: float):
+    """Settings for a path-following run: dt = 1 per interval, obstacle checks <= 1 cell apart."""
+    spacing = float(np.max(np.hypot(*np.diff(points, axis=0).T), initial=0.0))
+    check_inter = int(np.clip(np.ceil(spacing / resolution) - 1, settings.check_inter, 30))
+    return replace(settings, total_time=float(len(points) - 1), check_inter=check_inter)
 
 
 def dense_path(result: GPMP2Result, settings: GPMP2Settings, resolution: float) -> np.ndarray:
@@ -189,12 +207,11 @@ def smoothing_pass(
     (``None``) if neither verifies; the caller keeps the spliced path then.
     """
     taut = pull_taut(spliced, checker)
-    base = spacing or auto_spacing(taut, checker)
     total_ms = 0.0
     for factor in (1.0, 0.5):
-        points = resample_keep_vertices(taut, base * factor)
+        points = place_supports(taut, checker, sdf, spacing, scale=factor)
         trace.add(InitialPath("smoothing", "spliced", points))
-        run_settings = replace(settings, total_time=float(len(points) - 1))
+        run_settings = follow_settings(settings, points, checker.res)
         result = run_gpmp2(sdf, points, run_settings, "smoothing", trace)
         total_ms += result.time_ms
         dense = dense_path(result, run_settings, checker.res)

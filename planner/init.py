@@ -18,6 +18,7 @@ import numpy as np
 from .collision import ClearanceChecker
 from .geodesic import GeodesicError, grid_path, pull_taut
 from .maze import Maze
+from .sdf import SignedDistanceField
 
 
 @dataclass(frozen=True)
@@ -29,6 +30,7 @@ class InitProblem:
     n_support: int  # used by the straight line
     spacing: float | None  # support spacing (m) for path-following initialisers; None = auto
     clearance: float | None = None  # preferred clearance (GPMP2's epsilon), >= robot radius
+    sdf: SignedDistanceField | None = None  # for clearance-adaptive support spacing
 
 
 def straight_line(problem: InitProblem) -> np.ndarray:
@@ -57,8 +59,43 @@ def geodesic(problem: InitProblem) -> np.ndarray:
         raw = grid_path(problem.maze, problem.start, problem.goal, radius)
         checker = problem.checker
     taut = pull_taut(raw, checker)
-    spacing = problem.spacing or auto_spacing(taut, problem.checker)
-    return resample_keep_vertices(taut, spacing)
+    return place_supports(taut, problem.checker, problem.sdf, problem.spacing)
+
+
+def place_supports(
+    path: np.ndarray,
+    checker: ClearanceChecker,
+    sdf: SignedDistanceField | None,
+    spacing: float | None = None,
+    scale: float = 1.0,
+) -> np.ndarray:
+    """Support positions along a free polyline: every vertex, and points between them.
+
+    With a fixed ``spacing`` the legs are split evenly. Otherwise the spacing follows the room
+    around the path, ``2.5 x clearance`` (from the SDF), between 1 and 20 cells, times
+    ``scale``: dense in doors and tight corners, sparse in open corridors.
+    """
+    if spacing is not None:
+        return resample_keep_vertices(path, spacing * scale)
+    if sdf is None:
+        return resample_keep_vertices(path, auto_spacing(path, checker) * scale)
+    res = checker.res
+    pieces = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        length = float(np.hypot(*(b - a)))
+        n = max(int(np.ceil(length / (0.5 * res))), 1)
+        t = np.linspace(0.0, 1.0, n + 1)
+        pts = a[None, :] * (1 - t[:, None]) + b[None, :] * t[:, None]
+        room = np.maximum(sdf.distance(pts), 0.0)
+        h = np.clip(2.5 * room, res, 20.0 * res) * scale
+        # arc length measured in units of the local spacing; a support at each whole unit
+        ds = length / n
+        units = np.concatenate([[0.0], np.cumsum(ds / (0.5 * (h[1:] + h[:-1])))])
+        count = max(int(np.ceil(units[-1])), 1)
+        marks = np.linspace(0.0, units[-1], count + 1)[1:]
+        s = np.interp(marks, units, t)
+        pieces.append(a[None, :] * (1 - s[:, None]) + b[None, :] * s[:, None])
+    return np.vstack(pieces)
 
 
 def auto_spacing(path: np.ndarray, checker: ClearanceChecker) -> float:

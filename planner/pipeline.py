@@ -53,6 +53,11 @@ def safety_margin(params: PlanParams, resolution: float) -> float:
     return max(resolution, 0.5 * params.robot_radius)
 
 
+def sdf_refine(radius: float, resolution: float) -> int:
+    """A finer (odd, so cell centre lines are sampled) SDF when the robot is under a cell."""
+    return 1 if radius >= resolution else 3
+
+
 def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParams()) -> PlanResult:
     """Plan a collision-free path from ``start`` to ``goal`` (world metres) in ``maze``.
 
@@ -126,13 +131,13 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     settings = replace(params.gpmp2, epsilon=params.robot_radius + margin)
     metrics["epsilon_m"] = settings.epsilon
     t = time.perf_counter()
-    sdf = cached_sdf(maze)
+    sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))
     metrics["sdf_ms"] = (time.perf_counter() - t) * 1e3
 
     # 1. initial trajectory (the pluggable step)
     t = time.perf_counter()
     problem = InitProblem(maze, checker, s, g, params.n_support, params.support_spacing,
-                          clearance=settings.epsilon)
+                          clearance=settings.epsilon, sdf=sdf)
     try:
         points = INITIALISERS[params.init](problem)
     except GeodesicError as exc:
@@ -146,8 +151,9 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     if params.init == "straight":
         run_settings = settings  # the paper: a fixed horizon over n_support states
     else:
-        run_settings = replace(settings, total_time=float(len(points) - 1))
-    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace)
+        run_settings = hybrid.follow_settings(settings, points, maze.resolution)
+    narrow = settings.epsilon if params.init != "straight" else None
+    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, anchor_below=narrow)
     metrics["gpmp2_ms"] = gres.time_ms
     metrics["gpmp2_iterations"] = gres.iterations
     metrics["support_states"] = int(len(points))

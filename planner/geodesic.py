@@ -52,7 +52,7 @@ def _pool_min(mask: np.ndarray, factor: int) -> np.ndarray:
 
 
 def distance_to(mask: np.ndarray, cell: float, target: tuple[int, int]) -> np.ndarray:
-    """Fast-marching distance ``[iy, ix]`` (metres) from ``target`` through ``mask``; inf elsewhere."""
+    """Fast-marching distance ``[iy, ix]`` (m) from ``target`` through ``mask``; inf elsewhere."""
     phi = np.ones(mask.shape)
     phi[target] = -1.0
     blocked = ~mask

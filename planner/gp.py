@@ -21,7 +21,7 @@ def transition(dt: float) -> np.ndarray:
 
 
 def process_covariance(dt: float, qc: float) -> np.ndarray:
-    """``Q(dt)``, the ``(4, 4)`` covariance accumulated over ``dt`` for power spectral density qc."""
+    """``Q(dt)``, the ``(4, 4)`` covariance gathered over ``dt`` for spectral density ``qc``."""
     eye = np.eye(DIM) * qc
     return np.block([[dt**3 / 3.0 * eye, dt**2 / 2.0 * eye], [dt**2 / 2.0 * eye, dt * eye]])
 

@@ -10,9 +10,9 @@ import numpy as np
 
 from . import gp
 from .collision import ClearanceChecker, path_mask
+from .geodesic import pull_taut
 from .gpmp2 import GPMP2Result, GPMP2Settings, optimise
 from .init import place_supports, support_states
-from .geodesic import pull_taut
 from .problem import Deadline
 from .rrt import RRTResult, RRTSettings, plan_rrt
 from .sdf import SignedDistanceField

@@ -7,6 +7,7 @@ text row 0 is the northmost, as printed.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
@@ -298,10 +299,8 @@ def write_atomic(path: Path, text: str) -> None:
             os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:
-        try:
+        with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        except FileNotFoundError:
-            pass
         raise
 
 

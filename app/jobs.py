@@ -5,9 +5,9 @@ server, and a crash in native code (gtsam, OMPL) takes down one worker, not the 
 
 - The queue is bounded: a full pool raises ``QueueFull`` at once (the API answers 503).
 - A job may carry a hard ``timeout`` (seconds from the moment a worker takes it): a worker
-  that overruns it is killed and replaced, and the job's future raises ``JobTimeout``.
+  that overruns it is killed and replaced, and the job's future raises ``JobTimeoutError``.
 - A worker that dies mid-job (segfault, ``os._exit``, OOM kill) is replaced and the future
-  raises ``WorkerCrashed``; the other workers and queued jobs are not affected.
+  raises ``WorkerCrashError``; the other workers and queued jobs are not affected.
 - Exceptions raised by the job come back as themselves when they pickle (``PlanError`` is
   rebuilt by hand, its constructor takes two arguments), else as ``WorkerError``.
 
@@ -17,6 +17,7 @@ process imports the engine once at start-up, so requests never pay for gtsam's i
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import multiprocessing
@@ -43,15 +44,15 @@ _STOP = object()
 STARTUP_TIMEOUT_S = 120.0  # a worker's engine import (gtsam, OMPL) on a busy machine
 
 
-class QueueFull(RuntimeError):
+class QueueFull(RuntimeError):  # noqa: N818  (public name)
     """All workers are busy and the waiting queue is full."""
 
 
-class JobTimeout(TimeoutError):
+class JobTimeoutError(TimeoutError):
     """The job ran past its hard timeout; its worker was killed and replaced."""
 
 
-class WorkerCrashed(RuntimeError):
+class WorkerCrashError(RuntimeError):
     """The worker process died while running the job (it has been replaced)."""
 
 
@@ -185,10 +186,8 @@ def _worker_main(conn: Connection, max_rss_mb: float) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the server's to handle
     import planner.pipeline  # noqa: F401  (the heavy imports; preloaded by the fork server)
 
-    try:
+    with contextlib.suppress(Exception):  # if it fails, simulation jobs will report it
         import planner.usv  # noqa: F401
-    except Exception:  # noqa: BLE001  (simulation jobs will report it)
-        pass
 
     conn.send(("ready",))
     while True:
@@ -223,11 +222,12 @@ def _decode(reply: tuple) -> tuple[bool, Any]:
         return False, PlanError(reply[1], reply[2])
     _, type_name, message, tb, blob, *_ = reply
     if blob is not None:
-        exc = pickle.loads(blob)
         try:
+            exc = pickle.loads(blob)
+        except Exception:  # its class cannot be imported here
+            return False, WorkerError(type_name, message, tb)
+        with contextlib.suppress(AttributeError, TypeError):
             exc.__notes__ = [f"raised in a planner worker:\n{tb}"]
-        except (AttributeError, TypeError):
-            pass
         return False, exc
     return False, WorkerError(type_name, message, tb)
 
@@ -258,7 +258,7 @@ class _Worker:
         self.ready = False
 
     def wait_ready(self, timeout: float) -> None:
-        """Block until the process has imported the engine; raises ``WorkerCrashed``."""
+        """Block until the process has imported the engine; raises ``WorkerCrashError``."""
         if self.ready:
             return
         try:
@@ -267,7 +267,8 @@ class _Worker:
                 return
         except (EOFError, OSError):
             pass
-        raise WorkerCrashed(f"the planner worker did not start (exit code {self.proc.exitcode})")
+        self.proc.join(timeout=1)
+        raise WorkerCrashError(f"the planner worker did not start (exit code {self.proc.exitcode})")
 
     def kill(self) -> None:
         try:
@@ -278,10 +279,8 @@ class _Worker:
         self.conn.close()
 
     def stop(self) -> None:
-        try:
+        with contextlib.suppress(OSError, ValueError):
             self.conn.send(None)
-        except (OSError, ValueError):
-            pass
         self.proc.join(timeout=2)
         if self.proc.is_alive():
             self.kill()
@@ -416,6 +415,13 @@ class JobPool:
                 self._running += 1
             try:
                 worker = self._run(index, worker, item)
+            except Exception as exc:  # a bug here must not kill the slot
+                log.exception("planner slot %d failed on a job", index)
+                if not item.future.done():
+                    item.future.set_exception(WorkerError(type(exc).__name__, str(exc)))
+                if worker is not None:
+                    worker.kill()
+                worker = None
             finally:
                 with self._lock:
                     self._running -= 1
@@ -437,7 +443,7 @@ class JobPool:
             try:
                 worker.wait_ready(STARTUP_TIMEOUT_S)
                 worker.conn.send((item.fn, item.args))
-            except (BrokenPipeError, ConnectionResetError, EOFError, WorkerCrashed):
+            except (BrokenPipeError, ConnectionResetError, EOFError, WorkerCrashError):
                 worker.kill()  # died while idle: one fresh try
                 worker = self._spawn(index)
                 worker.wait_ready(STARTUP_TIMEOUT_S)
@@ -450,7 +456,7 @@ class JobPool:
             if worker is not None:
                 worker.kill()
             item.future.set_exception(
-                exc if isinstance(exc, WorkerCrashed) else WorkerCrashed(str(exc))
+                exc if isinstance(exc, WorkerCrashError) else WorkerCrashError(str(exc))
             )
             return None
 
@@ -460,12 +466,16 @@ class JobPool:
             reply = worker.conn.recv() if ready else None
         except (EOFError, OSError):
             reply = "crash"
+        except Exception as exc:  # the reply was read but does not unpickle here
+            item.future.set_exception(WorkerError(type(exc).__name__, f"unreadable result: {exc}"))
+            return worker
         if reply is None:  # overran its hard timeout
             self._count("timeouts", "restarts")
             log.warning("job ran %.1f s, past its %.1f s timeout; killing worker %d",
                         time.monotonic() - t0, item.timeout, index)
             worker.kill()
-            item.future.set_exception(JobTimeout(f"the job ran past its {item.timeout:g} s limit"))
+            limit = f"{item.timeout:g}"
+            item.future.set_exception(JobTimeoutError(f"the job ran past its {limit} s limit"))
             return None if self._closed else self._spawn(index)
         if reply == "crash":
             worker.kill()
@@ -476,7 +486,8 @@ class JobPool:
             code = worker.proc.exitcode
             log.error("planner worker %d died (exit code %s) during a job; restarting it",
                       index, code)
-            item.future.set_exception(WorkerCrashed(f"the planner worker died (exit code {code})"))
+            crash = WorkerCrashError(f"the planner worker died (exit code {code})")
+            item.future.set_exception(crash)
             return self._spawn(index)
         retire = bool(reply[-1])
         ok, value = _decode(reply[:-1])

@@ -280,11 +280,12 @@ def load_maze(path: str | os.PathLike, *, resolution: float | None = None) -> Ma
     if suffix == ".map":
         return parse_movingai(
             path.read_text(encoding="utf-8", errors="replace"),
-            resolution=resolution or 1.0,
+            resolution=1.0 if resolution is None else resolution,
             name=path.stem,
         )
     if suffix == ".png":
-        return parse_png(path.read_bytes(), resolution=resolution or 1.0, name=path.stem)
+        res = 1.0 if resolution is None else resolution
+        return parse_png(path.read_bytes(), resolution=res, name=path.stem)
     raise MazeError(f"unknown maze file type {suffix!r}: use .json, .map or .png")
 
 

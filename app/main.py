@@ -1,0 +1,204 @@
+"""The ASGI app: ``app.main:app`` (``uvicorn app.main:app``), or ``create_app(settings)``.
+
+Importing this module builds the app object only: the worker pool starts in the lifespan,
+nothing is read from or written to disk until a request needs it.
+"""
+
+from __future__ import annotations
+
+import html
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
+from fastapi.staticfiles import StaticFiles
+from starlette.exceptions import HTTPException
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from planner import __version__
+from planner.maze import MazeError
+from planner.problem import PlanError
+
+from .jobs import JobPool, QueueFull
+from .routes import ROUTERS
+from .routes.common import OverloadedError
+from .schemas import FieldError, plan_error
+from .settings import Settings
+from .store import MazeStore, StoreError
+
+log = logging.getLogger(__name__)
+
+DESCRIPTION = """\
+RRT-GPMP2 motion planning as a service: GPMP2 global planning (gtsam) with RRT local
+re-planning (OMPL) in occupancy-grid mazes, plus a simulated WAM-V 20 USV sailing the result.
+
+World frame: metres, origin at the maze's south-west corner, x east, y north; maze text row 0
+is the northmost. Every error names its field: `{"detail": [{"loc", "msg", "type"}]}`.
+"""
+
+
+class BodyLimit:
+    """Reject request bodies over ``settings.max_request_bytes`` with 413 (read per request)."""
+
+    def __init__(self, app: ASGIApp, settings: Settings) -> None:
+        self.app = app
+        self.settings = settings
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        limit = self.settings.max_request_bytes
+        for key, value in scope.get("headers", []):
+            if key == b"content-length":
+                try:
+                    declared = int(value)
+                except ValueError:
+                    declared = 0
+                if declared > limit:
+                    await _too_large(declared, limit)(scope, receive, send)
+                    return
+        received = 0
+
+        async def limited() -> Message:
+            nonlocal received
+            message = await receive()
+            if message["type"] == "http.request":
+                received += len(message.get("body", b""))
+                if received > limit:
+                    raise HTTPException(413, _too_large_detail(received, limit))
+            return message
+
+        await self.app(scope, limited, send)
+
+
+def _too_large_detail(size: int, limit: int) -> list[dict]:
+    return [{"loc": ["body"], "msg": f"request body of {size} bytes is over the limit of "
+             f"{limit} bytes", "type": "too_large"}]
+
+
+def _too_large(size: int, limit: int) -> Response:
+    return JSONResponse({"detail": _too_large_detail(size, limit)}, status_code=413)
+
+
+def _validation_items(exc: RequestValidationError) -> list[dict]:
+    """FastAPI's errors without ``input`` (may be huge, or NaN that JSON cannot carry)."""
+    items = []
+    for err in exc.errors():
+        msg = str(err.get("msg", "invalid"))
+        ctx = err.get("ctx") or {}
+        if err.get("type") == "json_invalid" and "error" in ctx:
+            msg = f"{msg}: {ctx['error']}"
+        loc = [p if isinstance(p, (int, str)) else str(p) for p in err.get("loc", ())]
+        items.append({"loc": loc, "msg": msg, "type": str(err.get("type", "value_error"))})
+    return items
+
+
+def _install_handlers(app: FastAPI, settings: Settings) -> None:
+    retry = {"Retry-After": str(settings.retry_after_s)}
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(_: Request, exc: RequestValidationError) -> Response:
+        return JSONResponse({"detail": _validation_items(exc)}, status_code=422)
+
+    @app.exception_handler(FieldError)
+    async def _field(_: Request, exc: FieldError) -> Response:
+        return JSONResponse({"detail": exc.detail()}, status_code=exc.status)
+
+    @app.exception_handler(PlanError)
+    async def _plan(_: Request, exc: PlanError) -> Response:  # normally converted in routes
+        return JSONResponse({"detail": plan_error(exc).detail()}, status_code=422)
+
+    @app.exception_handler(MazeError)
+    async def _maze(_: Request, exc: MazeError) -> Response:  # normally converted in schemas
+        return JSONResponse(
+            {"detail": [{"loc": ["body"], "msg": str(exc), "type": "value_error"}]}, 422
+        )
+
+    @app.exception_handler(StoreError)
+    async def _store(_: Request, exc: StoreError) -> Response:
+        if exc.status == 422:
+            return JSONResponse(
+                {"detail": [{"loc": ["path", "name"], "msg": exc.message, "type": "value_error"}]},
+                status_code=422,
+            )
+        return JSONResponse({"detail": exc.message}, status_code=exc.status)
+
+    @app.exception_handler(QueueFull)
+    async def _full(_: Request, exc: QueueFull) -> Response:
+        log.info("503: %s", exc)
+        return JSONResponse(
+            {"detail": "all planner workers are busy and the queue is full; retry later"},
+            status_code=503, headers=retry,
+        )
+
+    @app.exception_handler(OverloadedError)
+    async def _overloaded(_: Request, exc: OverloadedError) -> Response:
+        return JSONResponse({"detail": f"{exc}; retry later"}, status_code=503, headers=retry)
+
+
+def _install_pages(app: FastAPI, settings: Settings) -> None:
+    """The scene's page at ``/`` and ``/static`` (if present), and ``/benchmarks``."""
+    index = settings.static_dir / "index.html"
+    if index.is_file():
+
+        @app.get("/", include_in_schema=False)
+        async def _index() -> Response:
+            return FileResponse(index, media_type="text/html")
+
+    if settings.static_dir.is_dir():
+        app.mount("/static", StaticFiles(directory=settings.static_dir), name="static")
+
+    @app.get("/benchmarks", include_in_schema=False)
+    async def _benchmarks(request: Request) -> Response:
+        path = settings.benchmarks_file
+        if not path.is_file():
+            return JSONResponse({"detail": "no benchmarks have been written yet"}, 404)
+        text = path.read_text(encoding="utf-8", errors="replace")
+        if "text/html" in request.headers.get("accept", ""):
+            return HTMLResponse(
+                "<!doctype html><meta charset=utf-8><title>RRT-GPMP2 benchmarks</title>"
+                f"<pre style='white-space:pre-wrap'>{html.escape(text)}</pre>"
+            )
+        return Response(text, media_type="text/markdown; charset=utf-8")
+
+
+def create_app(settings: Settings | None = None, *, pool: JobPool | None = None) -> FastAPI:
+    """The FastAPI app. ``pool``: share an existing pool (it is then not shut down here)."""
+    settings = settings or Settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        own = pool is None
+        app.state.pool = pool or JobPool(
+            settings.workers, settings.queue_size, max_rss_mb=settings.worker_max_rss_mb
+        )
+        log.info("planner pool: %d workers, queue %d", settings.workers, settings.queue_size)
+        try:
+            yield
+        finally:
+            if own:
+                app.state.pool.shutdown()
+            app.state.pool = None
+
+    app = FastAPI(
+        title="RRT-GPMP2",
+        version=__version__,
+        description=DESCRIPTION,
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    app.state.store = MazeStore(settings.data_dir, max_user_mazes=settings.max_user_mazes)
+    app.state.pool = None
+    app.add_middleware(BodyLimit, settings=settings)
+    _install_handlers(app, settings)
+    for router in ROUTERS:
+        app.include_router(router, prefix="/api")
+    _install_pages(app, settings)
+    return app
+
+
+app = create_app()

@@ -1,0 +1,96 @@
+"""Helpers shared by the routers: app state, the maze resolver, running pool jobs, JSON."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+from collections.abc import Callable
+from concurrent.futures import Future
+from typing import Any
+
+from fastapi import Request
+from fastapi.responses import Response
+
+from planner.maze import Maze
+
+from ..jobs import JobPool, JobTimeoutError, QueueFull
+from ..settings import Settings
+from ..store import MazeStore, StoreError
+
+
+class OverloadedError(Exception):
+    """No worker took the job within ``queue_wait_s`` (answered 503 like a full queue)."""
+
+
+def settings_of(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+def store_of(request: Request) -> MazeStore:
+    return request.app.state.store
+
+
+def pool_of(request: Request) -> JobPool:
+    pool = getattr(request.app.state, "pool", None)
+    if pool is None:  # the lifespan has not started it (or has stopped it)
+        raise QueueFull("the planner pool is not running")
+    return pool
+
+
+def resolver(store: MazeStore) -> Callable[[str], Maze]:
+    """``name -> Maze`` for the schemas: ``LookupError`` with a sentence if there is none."""
+
+    def resolve(name: str) -> Maze:
+        try:
+            return store.get(name)
+        except StoreError as exc:
+            raise LookupError(exc.message) from None
+
+    return resolve
+
+
+async def await_job(future: Future, settings: Settings, hard_timeout: float) -> Any:
+    """The job's result without blocking the loop.
+
+    The pool kills a job ``hard_timeout`` s after a worker takes it; this also gives up (503)
+    on a job still queued after ``queue_wait_s``, and never waits longer than both together.
+    """
+    wrapped = asyncio.wrap_future(future)
+    try:
+        return await asyncio.wait_for(
+            asyncio.shield(wrapped), timeout=settings.queue_wait_s + hard_timeout
+        )
+    except asyncio.TimeoutError:
+        if future.cancel():
+            raise OverloadedError("no planner worker became free in time") from None
+        raise JobTimeoutError("the job did not finish in time") from None
+    except asyncio.CancelledError:  # the client went away: drop the job if it is queued
+        future.cancel()
+        raise
+
+
+def _json_safe(value: Any) -> Any:
+    """Non-finite floats as ``None``, numpy values as Python ones (JSON has no NaN)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if hasattr(value, "tolist"):  # numpy arrays and scalars
+        return _json_safe(value.tolist())
+    return value
+
+
+def render(data: Any) -> bytes:
+    """Strict JSON bytes; falls back to a sanitising pass only when needed."""
+    try:
+        text = json.dumps(data, allow_nan=False, separators=(",", ":"))
+    except (ValueError, TypeError):
+        text = json.dumps(_json_safe(data), allow_nan=False, separators=(",", ":"), default=str)
+    return text.encode("utf-8")
+
+
+def json_response(body: bytes, status: int = 200, headers: dict | None = None) -> Response:
+    return Response(body, status_code=status, media_type="application/json", headers=headers)

@@ -1,0 +1,75 @@
+"""``POST /api/simulate``: sail the simulated WAM-V 20 along a path (or a fresh plan)."""
+
+from __future__ import annotations
+
+import logging
+import time
+
+from fastapi import APIRouter, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import Response
+
+from planner.problem import PlanError
+
+from ..jobs import JobTimeoutError, WorkerCrashError
+from ..schemas import SimulateRequest, SimulateResponse, plan_error, to_sim_job
+from .common import (
+    OverloadedError,
+    await_job,
+    json_response,
+    pool_of,
+    render,
+    resolver,
+    settings_of,
+    store_of,
+)
+from .plan import ERROR_RESPONSES
+
+log = logging.getLogger(__name__)
+router = APIRouter(tags=["simulate"])
+
+
+def _failure(reason: str, path: list | None = None) -> dict:
+    return {"status": "failure", "reason": reason, "path": path or [], "plan": None,
+            "mission": None}
+
+
+@router.post(
+    "/simulate", response_model=SimulateResponse, responses=ERROR_RESPONSES,
+    summary="Simulate a USV mission",
+)
+async def post_simulate(body: SimulateRequest, request: Request) -> Response:
+    """Plan (if given a ``plan`` request), then run LOS guidance + autopilot + 3-DOF dynamics.
+
+    ``mission`` is ``MissionResult.to_dict()``: times, states, thrusts, real path, cross-track
+    error, reached goal, hull collision and the wayfinding score. ``status: failure`` means
+    no mission was sailed (the plan failed, or the run overran its time budget).
+    """
+    settings = settings_of(request)
+    t0 = time.perf_counter()
+    job = await run_in_threadpool(
+        to_sim_job, body, resolver(store_of(request)), cap=settings.cell_cap,
+        max_time_limit_s=settings.max_time_limit_s,
+    )
+    pool = pool_of(request)
+    hard = settings.sim_time_limit_s + settings.plan_grace_s
+    if job.plan is not None:
+        hard += job.plan.params.time_limit_s
+    future = pool.submit_simulation(job, timeout=hard)
+    try:
+        data = await await_job(future, settings, hard)
+    except PlanError as exc:
+        raise plan_error(exc, ("body", "plan")) from None
+    except JobTimeoutError:
+        data = _failure("time limit reached")
+    except WorkerCrashError as exc:
+        log.error("simulation crashed its worker: %s", exc)
+        data = _failure(f"the simulator crashed ({exc}); the worker was restarted")
+    except OverloadedError:
+        raise
+    except Exception as exc:  # an engine bug must not become a 500
+        log.exception("the engine raised on a simulate request")
+        data = _failure(f"simulation error: {type(exc).__name__}: {exc}")
+    ms = (time.perf_counter() - t0) * 1e3
+    payload = await run_in_threadpool(render, data)
+    return json_response(payload, headers={"Server-Timing": f"total;dur={ms:.1f}"})

@@ -1,0 +1,115 @@
+"""Where the scene finds and keeps mazes: the bundled ones plus a user store.
+
+The scene talks to the store only through this small interface; ``serve`` wires it to the
+same store the REST API uses, so a maze saved in the scene is listed by ``GET /api/mazes``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import logging
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, Protocol
+
+from planner.maze import (
+    Maze,
+    MazeError,
+    bundled_maze_names,
+    bundled_maze_path,
+    load_maze,
+    parse_movingai,
+    parse_png,
+)
+
+log = logging.getLogger(__name__)
+
+
+class MazeLibrary(Protocol):
+    def names(self) -> list[str]: ...
+
+    def load(self, name: str) -> Maze: ...
+
+    def save(self, maze: Maze, name: str) -> str: ...
+
+
+class BundledLibrary:
+    """Bundled mazes, plus user mazes saved through ``saver`` (or kept in memory)."""
+
+    def __init__(
+        self,
+        *,
+        saver: Callable[[Maze, str], str] | None = None,
+        lister: Callable[[], list[str]] | None = None,
+        loader: Callable[[str], Maze] | None = None,
+    ) -> None:
+        self._saver = saver
+        self._lister = lister
+        self._loader = loader
+        self._memory: dict[str, Maze] = {}
+
+    def names(self) -> list[str]:
+        names = list(bundled_maze_names())
+        extra = self._lister() if self._lister is not None else list(self._memory)
+        return names + sorted(n for n in extra if n not in names)
+
+    def load(self, name: str) -> Maze:
+        if name in bundled_maze_names():
+            return load_maze(bundled_maze_path(name))
+        if name in self._memory:
+            return self._memory[name]
+        if self._loader is not None:
+            return self._loader(name)
+        raise MazeError(f"no maze named {name!r}")
+
+    def save(self, maze: Maze, name: str) -> str:
+        if self._saver is not None:
+            return self._saver(maze, name)
+        self._memory[name] = maze
+        return f"kept {name!r} for this server's lifetime"
+
+
+class StoreLibrary:
+    """The REST API's :class:`app.store.MazeStore`: bundled plus user mazes, same names."""
+
+    def __init__(self, store: Any) -> None:
+        self.store = store
+
+    def names(self) -> list[str]:
+        return [info.name for info in self.store.entries()]
+
+    def load(self, name: str) -> Maze:
+        from app.store import StoreError
+
+        try:
+            return self.store.get(name)
+        except StoreError as exc:
+            raise MazeError(exc.message) from None
+
+    def save(self, maze: Maze, name: str) -> str:
+        from app.store import StoreError
+
+        try:
+            created = self.store.put(name, maze)
+        except StoreError as exc:
+            raise MazeError(exc.message) from None
+        verb = "saved" if created else "replaced"
+        return f"{verb} {name!r}: GET /api/mazes/{name}"
+
+
+def parse_upload(filename: str, content: bytes, *, resolution: float = 1.0) -> Maze:
+    """A maze from an uploaded file: maze JSON, Moving AI ``.map`` or a PNG image."""
+    stem = Path(filename).stem or "upload"
+    suffix = Path(filename).suffix.lower()
+    if suffix == ".json":
+        try:
+            data = json.load(io.BytesIO(content))
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise MazeError(f"{filename} is not valid JSON: {exc}") from None
+        return Maze.from_dict(data, name=data.get("name") if isinstance(data, dict) else stem)
+    if suffix == ".map":
+        return parse_movingai(content.decode("utf-8", "replace"), resolution=resolution, name=stem)
+    if suffix == ".png":
+        return parse_png(content, resolution=resolution, name=stem)
+    raise MazeError(f"unknown maze file type {suffix!r}: use .json, .map or .png")

@@ -1,0 +1,308 @@
+"""The GUI panel of one session: status, the Plan / Watch / Draw / Compare / Sail tabs and
+the legend. Controls post their work to the session; the session calls back the ``set_*`` /
+``show_*`` methods to update what the panel shows."""
+
+from __future__ import annotations
+
+import logging
+from typing import TYPE_CHECKING
+
+import numpy as np
+import viser
+
+from planner.generate import KINDS, MAX_SIDE, MIN_SIDE
+from planner.problem import PlanResult
+
+from . import style
+from .boat import SailOptions
+
+if TYPE_CHECKING:
+    from .session import Session
+
+log = logging.getLogger(__name__)
+
+PLANNER_LABELS = {"RRT-GPMP2": "rrt-gpmp2", "RRT global": "rrt", "GPMP2 alone": "gpmp2"}
+INIT_LABELS = {"geodesic": "geodesic", "straight (paper)": "straight"}
+STATUS_COLOURS = {"ok": "#1b7f3b", "error": "#c62828", "info": "#37474f", "busy": "#1565c0"}
+
+
+def _status_html(text: str, kind: str) -> str:
+    colour = STATUS_COLOURS.get(kind, STATUS_COLOURS["info"])
+    safe = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    return (f'<div id="plan-status" data-kind="{kind}" style="color:{colour};font-size:13px;'
+            f'font-weight:600;padding:2px 4px">{safe}</div>')  # fmt: skip
+
+
+class Panels:
+    """Builds the GUI in ``gui`` (a client's ``GuiApi``) for ``session``."""
+
+    def __init__(self, gui: viser.GuiApi, session: Session) -> None:
+        self.gui = gui
+        self.session = s = session
+        gui.configure_theme(control_width="large", show_share_button=False,
+                            brand_color=(140, 40, 200))  # fmt: skip
+        gui.set_panel_label("RRT-GPMP2")
+        self.status = gui.add_html(_status_html("starting...", "info"))
+        self.maze_info = gui.add_markdown("")
+        self.step_label = gui.add_markdown("")
+        self.progress = gui.add_progress_bar(100.0, animated=True, visible=False)
+        tabs = gui.add_tab_group()
+
+        with tabs.add_tab("Plan", icon=viser.Icon.ROUTE):
+            self.planner = gui.add_dropdown("Planner", tuple(PLANNER_LABELS),
+                                            initial_value="RRT-GPMP2")  # fmt: skip
+            self.init = gui.add_dropdown(
+                "GPMP2 init", tuple(INIT_LABELS), initial_value="geodesic",
+                hint="geodesic: GPMP2 starts from the shortest path around the walls (better); "
+                "straight: the paper's straight line from start to goal",
+            )
+            self.step = gui.add_number("RRT step (m)", 10.0, min=0.1, max=1000.0, step=0.5)
+            self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
+            self.radius = gui.add_number("Robot radius (m)", 2.5, min=0.0, max=100.0, step=0.1)
+            self.auto_margin = gui.add_checkbox("Auto safety distance", True)
+            self.margin = gui.add_number("Safety distance (m)", 1.25, min=0.0, max=100.0,
+                                         step=0.05, disabled=True)  # fmt: skip
+            self.n_support = gui.add_number("Support states", 51, min=2, max=2000, step=1)
+            self.time_limit = gui.add_number("Time limit (s)", 10.0, min=0.5, max=60.0, step=0.5)
+            self.plan_button = gui.add_button("Plan", icon=viser.Icon.PLAYER_PLAY, color="violet")
+            self.result = gui.add_markdown("")
+
+        with tabs.add_tab("Watch", icon=viser.Icon.EYE):
+            self.play = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
+            self.speed = gui.add_slider("Speed (steps/s)", 1, 240, 1, 30)
+            self.step_slider = gui.add_slider("Step", 0, 1, 1, 0)
+            self.to_end = gui.add_button("Skip to end", icon=viser.Icon.PLAYER_SKIP_FORWARD)
+
+        with tabs.add_tab("Draw", icon=viser.Icon.PENCIL):
+            self.mode = gui.add_button_group("Paint", ("Wall", "Erase"))
+            self.mode_text = gui.add_markdown("painting **walls**")
+            self.brush = gui.add_slider("Brush (cells)", 1, 25, 1, 1)
+            gui.add_markdown("Click or drag on the maze to paint; **shift-drag** fills (or "
+                             "clears) a rectangle. Right-drag pans, the wheel zooms.")
+            self.clear = gui.add_button("Clear all walls", icon=viser.Icon.ERASER, color="red")
+            with gui.add_folder("Generate", expand_by_default=False):
+                self.gen_kind = gui.add_dropdown("Kind", KINDS, initial_value="perfect")
+                self.gen_seed = gui.add_number("Seed ", 1, min=0, max=2**31 - 1, step=1)
+                self.gen_size = gui.add_number("Size (cells)", 200, min=MIN_SIDE, max=MAX_SIDE,
+                                               step=1)  # fmt: skip
+                self.gen_button = gui.add_button("Generate", icon=viser.Icon.DICE)
+            with gui.add_folder("Library", expand_by_default=True):
+                names = s.library.names() or ["paper-1"]
+                self.library = gui.add_dropdown("Maze", tuple(names), initial_value=names[0])
+                self.load_button = gui.add_button("Load", icon=viser.Icon.FOLDER_OPEN)
+                self.upload = gui.add_upload_button(
+                    "Upload (.json, .map, .png)", icon=viser.Icon.UPLOAD,
+                    mime_type=".json,.map,.png,application/json,image/png,text/plain",
+                )
+                self.save_name = gui.add_text("Save as", "")
+                self.save_button = gui.add_button("Save maze", icon=viser.Icon.DEVICE_FLOPPY)
+
+        with tabs.add_tab("Compare", icon=viser.Icon.CHART_BAR):
+            gui.add_markdown("Runs RRT-GPMP2 and RRT global on the same problem and settings.")
+            self.compare_button = gui.add_button("Compare", icon=viser.Icon.SCALE)
+            self.chart = gui.add_image(np.full((8, 8, 3), 255, np.uint8), format="png",
+                                       visible=False)  # fmt: skip
+            self.table = gui.add_markdown("")
+
+        with tabs.add_tab("Sail", icon=viser.Icon.SAILBOAT):
+            self.speedup = gui.add_slider("Speed-up (x)", 1, 200, 1, 20)
+            self.cruise = gui.add_slider("Cruise speed (m/s)", 0.5, 4.0, 0.1, 2.0)
+            self.current = gui.add_slider("Current (m/s)", 0.0, 1.5, 0.05, 0.0)
+            self.current_dir = gui.add_slider("Current towards (deg)", 0, 359, 1, 0)
+            self.wind = gui.add_slider("Wind (m/s)", 0.0, 20.0, 0.5, 0.0)
+            self.wind_dir = gui.add_slider("Wind towards (deg)", 0, 359, 1, 0)
+            self.sail_button = gui.add_button("Sail", icon=viser.Icon.SAILBOAT, color="teal")
+            self.stop_button = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP)
+            self.sail_text = gui.add_markdown("")
+
+        with gui.add_folder("Legend", expand_by_default=True):
+            gui.add_html(style.legend_html())
+        self._bind()
+
+    # ---------------------------------------------------------------- callbacks
+    def _bind(self) -> None:
+        s = self.session
+
+        @self.plan_button.on_click
+        def _(_: viser.GuiEvent) -> None:
+            self._read_form()
+            s.post(s.plan)
+
+        @self.auto_margin.on_update
+        def _(_: viser.GuiEvent) -> None:
+            self.margin.disabled = self.auto_margin.value
+
+        @self.radius.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is None:  # set by the session itself
+                return
+            if self.auto_margin.value:
+                self.margin.value = round(max(s.resolution, 0.5 * float(self.radius.value)), 3)
+            s.post(s.set_form, robot_radius=float(self.radius.value))
+
+        @self.play.on_click
+        def _(_: viser.GuiEvent) -> None:
+            if s.player.playing:
+                s.player.pause()
+            else:
+                s.player.play()
+            self._sync_play()
+
+        @self.speed.on_update
+        def _(_: viser.GuiEvent) -> None:
+            s.player.speed = float(self.speed.value)
+
+        @self.step_slider.on_update
+        def _(event: viser.GuiEvent) -> None:
+            k = int(self.step_slider.value)
+            if event.client is not None and k != s.player.step:
+                s.player.pause()
+                s.player.show(k)
+                self._sync_play()
+
+        @self.to_end.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.player.pause()
+            s.player.show(s.player.n_steps - 1)
+            self._sync_play()
+
+        @self.mode.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.wall_mode = self.mode.value == "Wall"
+            self.mode_text.content = "painting **walls**" if s.wall_mode else "**erasing** walls"
+
+        @self.brush.on_update
+        def _(_: viser.GuiEvent) -> None:
+            s.brush = int(self.brush.value)
+
+        @self.clear.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.post(s.clear_all)
+
+        @self.gen_button.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.post(s.generate, self.gen_kind.value, int(self.gen_seed.value),
+                   int(self.gen_size.value))  # fmt: skip
+
+        @self.load_button.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.post(s.load_named, self.library.value)
+
+        @self.upload.on_upload
+        def _(_: viser.GuiEvent) -> None:
+            f = self.upload.value
+            s.post(s.upload, f.name, f.content)
+
+        @self.save_button.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.post(s.save, self.save_name.value)
+
+        @self.compare_button.on_click
+        def _(_: viser.GuiEvent) -> None:
+            self._read_form()
+            s.post(s.compare)
+
+        @self.speedup.on_update
+        def _(_: viser.GuiEvent) -> None:
+            s.boat.speedup = float(self.speedup.value)
+
+        @self.sail_button.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.boat.speedup = float(self.speedup.value)
+            s.sail_options = SailOptions(
+                cruise_speed=float(self.cruise.value), current_speed=float(self.current.value),
+                current_dir_deg=float(self.current_dir.value), wind_speed=float(self.wind.value),
+                wind_dir_deg=float(self.wind_dir.value),
+            )
+            s.post(s.sail)
+
+        @self.stop_button.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.boat.stop()
+
+    def _read_form(self) -> None:
+        self.session.set_form(
+            planner=PLANNER_LABELS[self.planner.value], init=INIT_LABELS[self.init.value],
+            step=float(self.step.value), seed=int(self.seed.value),
+            robot_radius=float(self.radius.value),
+            safety_margin=None if self.auto_margin.value else float(self.margin.value),
+            n_support=int(self.n_support.value), time_limit_s=float(self.time_limit.value),
+        )
+
+    def _sync_play(self) -> None:
+        playing = self.session.player.playing
+        self.play.label = "Pause" if playing else "Play"
+        self.play.icon = viser.Icon.PLAYER_PAUSE if playing else viser.Icon.PLAYER_PLAY
+
+    # ---------------------------------------------------------------- session -> panel
+    def set_status(self, text: str, kind: str = "info") -> None:
+        self.status.content = _status_html(text, kind)
+
+    def set_busy(self, text: str) -> None:
+        self.set_status(text, "busy")
+        self.progress.visible = True
+        self.plan_button.disabled = True
+        self.compare_button.disabled = True
+
+    def set_idle(self) -> None:
+        self.progress.visible = False
+        self.plan_button.disabled = False
+        self.compare_button.disabled = False
+
+    def maze_loaded(self, s: Session) -> None:
+        self.radius.value = s.form.robot_radius
+        if self.auto_margin.value:
+            self.margin.value = round(max(s.resolution, 0.5 * s.form.robot_radius), 3)
+        names = s.library.names()
+        if names and tuple(names) != tuple(self.library.options):
+            self.library.options = tuple(names)
+        self.maze_edited(s)
+        self.result.content = ""
+        self.chart.visible = False
+        self.table.content = ""
+        self.sail_text.content = ""
+
+    def maze_edited(self, s: Session) -> None:
+        h, w = s.grid.shape
+        edited = " (edited)" if s.edited else ""
+        self.maze_info.content = (
+            f"**{s.maze_name}**{edited} · {w} x {h} cells · {s.resolution:g} m/cell · "
+            f"walls: {s.walls} cells"
+        )
+
+    def show_step(self, k: int, n: int, label: str) -> None:
+        if self.step_slider.max != max(n - 1, 1):
+            self.step_slider.max = max(n - 1, 1)
+        if int(self.step_slider.value) != k:
+            self.step_slider.value = k
+        self.step_label.content = f"step {k + 1} / {n}: {label}"
+        self._sync_play()
+
+    def show_result(self, result: PlanResult) -> None:
+        m = result.metrics
+
+        def ms(key: str) -> str:
+            v = m.get(key)
+            return f"{v:.0f}" if isinstance(v, (int, float)) else "-"
+
+        lines = [f"**{result.status}**" + (f": {result.reason}" if result.reason else "")]
+        if result.ok:
+            lines.append(
+                f"length {m['path_length_m']:.1f} m · smoothness "
+                f"{m['smoothness_deg_per_m']:.2f} deg/m · min clearance "
+                f"{m['min_clearance_m']:.2f} m"
+            )
+        lines.append(
+            f"GPMP2 {ms('gpmp2_ms')} ms · RRT {ms('rrt_ms')} ms · smoothing "
+            f"{ms('smoothing_ms')} ms · total {ms('total_ms')} ms · parts "
+            f"{m.get('replanned_parts', 0)}"
+        )
+        self.result.content = "\n\n".join(lines)
+
+    def show_compare(self, chart: np.ndarray, table: str) -> None:
+        self.chart.image = chart
+        self.chart.visible = True
+        self.table.content = table
+
+    def set_sail_text(self, text: str) -> None:
+        self.sail_text.content = text

@@ -1,0 +1,585 @@
+"""One browser tab's session: its own maze, start, goal, plans and views.
+
+All edits arrive through :meth:`Session.post` and run in order on the session's own worker
+thread, so pointer events never block viser's event loop and two gestures never interleave.
+The direct methods (``paint_at``, ``fill_rect``, ``plan``...) are what that worker calls and
+what the tests drive. Planning goes through the shared :class:`app.jobs.JobPool`.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import queue
+import threading
+from collections.abc import Callable
+from concurrent.futures import Future
+from dataclasses import dataclass, replace
+from typing import Any, Protocol
+
+import numpy as np
+import viser
+
+from app.jobs import PlanJob, QueueFull
+from planner.generate import clearance_at, generate, pick_endpoints
+from planner.maze import Maze, MazeError
+from planner.problem import DEFAULT_INIT, PlanError, PlanParams, PlanResult
+from planner.usv import MissionResult
+
+from . import style
+from .boat import BoatView, SailOptions, simulate
+from .compare import PLANNERS as COMPARED
+from .compare import CompareView, chart_png, metrics_markdown
+from .library import BundledLibrary, MazeLibrary, parse_upload
+from .markers import Endpoint
+from .maze_view import MazeView
+from .trace_player import TracePlayer
+
+log = logging.getLogger(__name__)
+
+XY = tuple[float, float]
+MAX_BRUSH = 50
+PLAN_GRACE_S = 10.0  # a worker's hard timeout beyond the plan's own time limit
+
+
+class PlanPool(Protocol):
+    def submit_plan(self, job: PlanJob, timeout: float | None = None) -> Future: ...
+
+
+@dataclass(frozen=True)
+class PlanForm:
+    """The Plan panel's choices. ``safety_margin`` ``None`` lets the planner pick it."""
+
+    planner: str = "rrt-gpmp2"
+    init: str = DEFAULT_INIT
+    step: float = 10.0
+    seed: int = 0
+    robot_radius: float = 2.5
+    safety_margin: float | None = None
+    n_support: int = 51
+    time_limit_s: float = 10.0
+
+    def params(self, planner: str | None = None) -> PlanParams:
+        base = PlanParams()
+        return replace(
+            base, planner=planner or self.planner, init=self.init, seed=int(self.seed),
+            robot_radius=float(self.robot_radius), safety_margin=self.safety_margin,
+            n_support=int(self.n_support), time_limit_s=float(self.time_limit_s),
+            rrt=replace(base.rrt, step=float(self.step)),
+        )
+
+
+def summary(result: PlanResult) -> str:
+    """``success: 913 m in 804 ms`` or ``failure: <reason>``."""
+    if result.ok:
+        m = result.metrics
+        return f"success: {m['path_length_m']:.0f} m in {m.get('total_ms', 0):.0f} ms"
+    return f"failure: {result.reason}"
+
+
+class Session:
+    """The state and views of one client. ``client`` is a ``viser.ClientHandle``."""
+
+    def __init__(
+        self,
+        client: viser.ClientHandle,
+        pool: PlanPool,
+        maze: Maze,
+        *,
+        library: MazeLibrary | None = None,
+        plan_on_connect: bool = True,
+    ) -> None:
+        from .panels import Panels
+
+        self.client = client
+        self.pool = pool
+        self.library: MazeLibrary = library or BundledLibrary()
+        self.lock = threading.RLock()
+        self.closed = False
+        self.grid = np.array(maze.blocked, dtype=bool)
+        self.resolution = maze.resolution
+        self.maze_name = maze.name
+        self.walls = int(self.grid.sum())
+        self.start: XY = (0.0, 0.0)
+        self.goal: XY = (0.0, 0.0)
+        self.form = PlanForm()
+        self.wall_mode = True  # paint walls (False: erase)
+        self.brush = 1
+        self.result: PlanResult | None = None
+        self.compared: dict[str, PlanResult | None] = {}
+        self.mission: MissionResult | None = None
+        self.sail_options = SailOptions()
+        self.edited = False
+        self._token = 0
+        self._last_stroke: XY | None = None
+        self._dirty: list[int] | None = None  # [r0, r1, c0, c1] awaiting a texture refresh
+        self._deferred = False
+        self._queue: queue.Queue[tuple[Callable[..., Any], tuple, dict] | None] = queue.Queue()
+        self._idle = threading.Event()
+        self._idle.set()
+        self._worker = threading.Thread(
+            target=self._work, name=f"session-{client.client_id}", daemon=True
+        )
+
+        scene = client.scene
+        self.ui = Panels(client.gui, self)
+        self.view = MazeView(
+            scene, camera=self._camera_position, on_click=lambda xy: self.post(self.paint_at, xy),
+            on_stroke=lambda phase, xy: self.post(self.stroke, phase, xy),
+            on_rect=lambda phase, a, b: self.post(self.rect_gesture, phase, a, b),
+        )
+        self.player = TracePlayer(scene, client.atomic, on_step=self.ui.show_step)
+        self.compare_view = CompareView(scene)
+        self.boat = BoatView(scene, on_progress=self._sail_progress)
+        self.markers = {
+            name: Endpoint(
+                scene, name, colour, validate=self.endpoint_problem,
+                on_moved=self._endpoint_moved, on_refused=self._endpoint_refused,
+            )
+            for name, colour in (("start", style.START), ("goal", style.GOAL))
+        }
+        self._worker.start()
+        self.load_maze(maze, plan=plan_on_connect)
+
+    # ---------------------------------------------------------------- plumbing
+    def post(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> None:
+        """Run ``fn(*args, **kwargs)`` on this session's worker, after everything posted
+        before."""
+        if not self.closed:
+            self._idle.clear()
+            self._queue.put((fn, args, kwargs))
+
+    def wait_idle(self, timeout: float = 10.0) -> bool:
+        """Block until every posted call has run (for tests and shutdown)."""
+        return self._idle.wait(timeout)
+
+    def _work(self) -> None:
+        """Run posted calls; a burst of queued edits shares one texture refresh."""
+        while True:
+            item = self._queue.get()
+            self._deferred = True
+            while item is not None:
+                fn, args, kwargs = item
+                try:
+                    fn(*args, **kwargs)
+                except Exception:  # a bad gesture must not kill the session
+                    log.exception("session %s: %s failed", self.client.client_id, fn.__name__)
+                try:
+                    item = self._queue.get_nowait()
+                except queue.Empty:
+                    break
+            self._deferred = False
+            try:
+                self._flush()
+            except Exception:
+                log.exception("texture refresh failed")
+            if self._queue.empty():
+                self._idle.set()
+            if item is None:
+                return
+
+    def close(self) -> None:
+        """Stop threads; pending plan results are dropped."""
+        with self.lock:
+            self.closed = True
+            self._token += 1
+        self._queue.put(None)
+        self.player.close()
+        self.boat.stop()
+        self._worker.join(timeout=2.0)
+
+    def _camera_position(self) -> np.ndarray | None:
+        try:
+            pos = np.asarray(self.client.camera.position, dtype=float)
+        except Exception:  # no camera message yet
+            return None
+        return pos if pos.shape == (3,) and np.any(pos != 0) else None
+
+    def notify(self, title: str, body: str, *, error: bool = False) -> None:
+        log.info("session %s: %s: %s", self.client.client_id, title, body)
+        try:
+            self.client.add_notification(
+                title, body, color="red" if error else "blue", auto_close_seconds=6.0
+            )
+        except Exception:  # the tab went away
+            log.debug("notification not delivered", exc_info=True)
+
+    # ---------------------------------------------------------------- the maze
+    def maze(self) -> Maze:
+        """A frozen snapshot of the current grid and problem."""
+        with self.lock:
+            return Maze(
+                blocked=self.grid.copy(), resolution=self.resolution, name=self.maze_name,
+                start=self.start, goal=self.goal, robot_radius=self.form.robot_radius,
+            )
+
+    @property
+    def extent(self) -> tuple[float, float]:
+        return self.grid.shape[1] * self.resolution, self.grid.shape[0] * self.resolution
+
+    def load_maze(self, maze: Maze, *, plan: bool = False) -> None:
+        """Show ``maze`` (its start, goal and robot radius when it has them) and fit the view."""
+        with self.lock:
+            self._token += 1
+            self.grid = np.array(maze.blocked, dtype=bool)
+            self.resolution = maze.resolution
+            self.maze_name = maze.name
+            self.walls = int(self.grid.sum())
+            self._dirty = None
+            if maze.robot_radius is not None:
+                self.form = replace(self.form, robot_radius=maze.robot_radius)
+            self.result, self.compared, self.mission, self.edited = None, {}, None, False
+            self.player.load([])
+            self.compare_view.hide()
+            self.boat.hide()
+            with self.client.atomic():
+                self.view.show(self.grid, self.resolution)
+                start, goal = maze.start, maze.goal
+                if start is None or goal is None:
+                    try:
+                        start, goal = pick_endpoints(
+                            self.grid, self.resolution, self.form.robot_radius
+                        )
+                    except ValueError:
+                        start, goal = (0.0, 0.0), self.extent
+                self.start, self.goal = tuple(start), tuple(goal)  # type: ignore[assignment]
+                self._place_markers()
+                self.boat.set_scale(max(self.extent))
+            self.fit_camera()
+            self.ui.maze_loaded(self)
+            self.ui.set_status(f"{maze.name}: press Plan", "info")
+        if plan:
+            self.plan()
+
+    def _place_markers(self) -> None:
+        size = max(self.form.robot_radius, 0.018 * max(self.extent))
+        for name, xy in (("start", self.start), ("goal", self.goal)):
+            self.markers[name].place(xy, size=size, limits=self.extent)
+
+    def fit_camera(self) -> None:
+        """Top-down view of the whole maze, north up, left of the GUI panel on wide screens."""
+        w, h = self.extent
+        cam = self.client.camera
+        try:
+            fov = float(cam.fov) or math.radians(75)
+            aspect = float(cam.aspect) if cam.image_height else 1.6
+        except Exception:  # no camera message yet
+            fov, aspect = math.radians(75), 1.6
+        tan = math.tan(fov / 2)
+        shift = 0.17 if aspect > 1.2 else 0.0  # the panel covers about a third on the right
+        dist = 0.66 * max(h, w / max(aspect * (1 - 2 * shift), 0.5)) / tan
+        cx = w / 2 + shift * 2 * dist * tan * aspect
+        # order matters: the client ignores an up direction set before the pose
+        cy = 0.46 * h  # a little room below for the scale bar
+        cam.position = (cx, cy - 1e-3 * dist, dist)
+        cam.look_at = (cx, cy, 0.0)
+        cam.up_direction = (0.0, 0.0, 1.0)
+        cam.far = max(4 * dist, 1000.0)
+
+    def _mark(self, rows: slice, cols: slice) -> None:
+        r0, r1, _ = rows.indices(self.grid.shape[0])
+        c0, c1, _ = cols.indices(self.grid.shape[1])
+        if self._dirty is None:
+            self._dirty = [r0, r1, c0, c1]
+        else:
+            d = self._dirty
+            self._dirty = [min(d[0], r0), max(d[1], r1), min(d[2], c0), max(d[3], c1)]
+
+    def _flush(self) -> None:
+        """Re-encode the texture tiles that edits touched since the last flush."""
+        with self.lock:
+            if self._dirty is None or self.closed:
+                return
+            r0, r1, c0, c1 = self._dirty
+            self._dirty = None
+            self.view.refresh(self.grid, slice(r0, r1), slice(c0, c1))
+            self.ui.maze_edited(self)
+
+    def paint_cells(self, rows: slice, cols: slice, wall: bool) -> int:
+        """Set ``grid[rows, cols]``; returns how many cells changed."""
+        with self.lock:
+            block = self.grid[rows, cols]
+            changed = int(np.count_nonzero(block != wall))
+            if changed:
+                self.grid[rows, cols] = wall
+                self.walls += changed if wall else -changed
+                self.edited = True
+                self._mark(rows, cols)
+                if not self._deferred:
+                    self._flush()
+            return changed
+
+    def _brush_box(self, xy: XY, brush: int) -> tuple[slice, slice] | None:
+        w, h = self.extent
+        if not (0 <= xy[0] <= w and 0 <= xy[1] <= h):
+            return None
+        row, col = (int(v[0]) for v in self.maze_cell(xy))
+        lo = (brush - 1) // 2
+        hi = brush - lo
+        H, W = self.grid.shape  # noqa: N806
+        return slice(max(row - lo, 0), min(row + hi, H)), slice(max(col - lo, 0), min(col + hi, W))
+
+    def maze_cell(self, xy: XY) -> tuple[np.ndarray, np.ndarray]:
+        """Text ``(row, col)`` of the cell holding world point ``xy``."""
+        res, (H, W) = self.resolution, self.grid.shape  # noqa: N806
+        col = np.clip(np.floor(np.array([xy[0]]) / res).astype(int), 0, W - 1)
+        iy = np.clip(np.floor(np.array([xy[1]]) / res).astype(int), 0, H - 1)
+        return H - 1 - iy, col
+
+    def paint_at(self, xy: XY, wall: bool | None = None, brush: int | None = None) -> int:
+        """Paint (or erase) a square brush centred on the cell under ``xy``."""
+        box = self._brush_box(xy, int(brush or self.brush))
+        if box is None:
+            return 0
+        return self.paint_cells(*box, self.wall_mode if wall is None else wall)
+
+    def stroke(self, phase: str, xy: XY) -> int:
+        """A drag: paint along the pointer's track, every half cell."""
+        with self.lock:
+            last = self._last_stroke if phase != "start" else None
+            self._last_stroke = None if phase == "end" else xy
+            if last is None:
+                return self.paint_at(xy)
+            dist = math.hypot(xy[0] - last[0], xy[1] - last[1])
+            n = max(1, int(math.ceil(dist / (0.5 * self.resolution))))
+            changed = 0
+            deferred, self._deferred = self._deferred, True
+            try:
+                for t in np.linspace(0.0, 1.0, n + 1)[1:]:
+                    p = (last[0] + t * (xy[0] - last[0]), last[1] + t * (xy[1] - last[1]))
+                    changed += self.paint_at(p)
+            finally:
+                self._deferred = deferred
+            if not deferred:
+                self._flush()
+            return changed
+
+    def fill_rect(self, a: XY, b: XY, wall: bool | None = None) -> int:
+        """Fill (or clear) every cell the rectangle with corners ``a`` and ``b`` touches."""
+        with self.lock:
+            (ra,), (ca,) = self.maze_cell(a)
+            (rb,), (cb,) = self.maze_cell(b)
+            rows = slice(int(min(ra, rb)), int(max(ra, rb)) + 1)
+            cols = slice(int(min(ca, cb)), int(max(ca, cb)) + 1)
+            return self.paint_cells(rows, cols, self.wall_mode if wall is None else wall)
+
+    def rect_gesture(self, phase: str, a: XY, b: XY) -> None:
+        if phase == "end":
+            n = self.fill_rect(a, b)
+            verb = "filled" if self.wall_mode else "cleared"
+            self.ui.set_status(f"{verb} {n} cells", "info")
+
+    def clear_all(self) -> int:
+        """Erase every wall."""
+        return self.paint_cells(slice(None), slice(None), False)
+
+    def generate(self, kind: str, seed: int, size: int) -> Maze | None:
+        """Show a new seeded maze from :func:`planner.generate.generate`."""
+        try:
+            maze = generate(kind, seed=int(seed), size=int(size))
+        except ValueError as exc:
+            self.notify("Cannot generate", str(exc), error=True)
+            return None
+        self.load_maze(maze)
+        return maze
+
+    def load_named(self, name: str, *, plan: bool = False) -> Maze | None:
+        try:
+            maze = self.library.load(name)
+        except (MazeError, OSError) as exc:
+            self.notify("Cannot load maze", str(exc), error=True)
+            return None
+        self.load_maze(maze, plan=plan)
+        return maze
+
+    def upload(self, filename: str, content: bytes) -> Maze | None:
+        """Load an uploaded maze file (JSON, Moving AI ``.map``, PNG)."""
+        try:
+            maze = parse_upload(filename, content)
+        except MazeError as exc:
+            self.notify("Cannot read the maze file", str(exc), error=True)
+            return None
+        self.load_maze(maze)
+        return maze
+
+    def save(self, name: str) -> bool:
+        name = name.strip()
+        if not name:
+            self.notify("Cannot save", "give the maze a name first", error=True)
+            return False
+        try:
+            message = self.library.save(replace(self.maze(), name=name), name)
+        except Exception as exc:  # the store's own validation (name, size, quota)
+            self.notify("Cannot save", str(exc), error=True)
+            return False
+        self.maze_name = name
+        self.notify("Maze saved", message)
+        self.ui.maze_loaded(self)
+        return True
+
+    # ---------------------------------------------------------------- start and goal
+    def endpoint_problem(self, xy: XY) -> str | None:
+        """Why ``xy`` cannot be a start or goal (``None`` if it can)."""
+        w, h = self.extent
+        if not (0 <= xy[0] <= w and 0 <= xy[1] <= h):
+            return "outside the map"
+        clearance = clearance_at(self.grid, self.resolution, xy)
+        if clearance <= 0:
+            return "inside a wall"
+        if clearance < self.form.robot_radius:
+            return (f"{clearance:.1f} m from a wall, closer than the robot radius "
+                    f"{self.form.robot_radius:g} m")  # fmt: skip
+        return None
+
+    def move_endpoint(self, which: str, xy: XY) -> bool:
+        """Drop ``start`` or ``goal`` at ``xy``; a refused drop snaps back with a notification."""
+        return self.markers[which].drop(xy)
+
+    def _endpoint_moved(self, which: str, xy: XY) -> None:
+        with self.lock:
+            setattr(self, which, xy)
+        self.ui.set_status(f"{which} moved to ({xy[0]:.1f}, {xy[1]:.1f}): press Plan", "info")
+
+    def _endpoint_refused(self, which: str, xy: XY, reason: str) -> None:
+        self.ui.set_status(f"{which} refused at ({xy[0]:.1f}, {xy[1]:.1f}): {reason}", "error")
+        self.notify(f"{which.capitalize()} refused", f"({xy[0]:.1f}, {xy[1]:.1f}) is {reason}",
+                    error=True)  # fmt: skip
+
+    def set_form(self, **changes: Any) -> None:
+        with self.lock:
+            self.form = replace(self.form, **changes)
+            if "robot_radius" in changes:
+                self._place_markers()
+
+    # ---------------------------------------------------------------- planning
+    def _problem_error(self) -> str | None:
+        for name in ("start", "goal"):
+            reason = self.endpoint_problem(getattr(self, name))
+            if reason:
+                return f"{name} is {reason}"
+        return None
+
+    def _submit(self, planner: str) -> Future | None:
+        job = PlanJob(self.maze(), self.start, self.goal, self.form.params(planner))
+        try:
+            return self.pool.submit_plan(job, timeout=self.form.time_limit_s + PLAN_GRACE_S)
+        except QueueFull:
+            self.notify("Planner busy", "every worker is busy; try again in a moment", error=True)
+            self.ui.set_status("planner busy: try again", "error")
+            return None
+
+    def plan(self, planner: str | None = None) -> Future | None:
+        """Plan with the form's settings; the result replays in the trace player."""
+        with self.lock:
+            problem = self._problem_error()
+            if problem:
+                self.ui.set_status(f"cannot plan: {problem}", "error")
+                self.notify("Cannot plan", problem, error=True)
+                return None
+            self._token += 1
+            token = self._token
+            planner = planner or self.form.planner
+            future = self._submit(planner)
+            if future is None:
+                return None
+            self.ui.set_busy(f"planning with {planner}...")
+        future.add_done_callback(lambda f: self._planned(f, token))
+        return future
+
+    def _planned(self, future: Future, token: int) -> None:
+        with self.lock:
+            if token != self._token or self.closed:
+                return
+            self.ui.set_idle()
+            try:
+                result: PlanResult = future.result()
+            except PlanError as exc:
+                self.ui.set_status(f"error: {exc}", "error")
+                self.notify("Cannot plan", str(exc), error=True)
+                return
+            except Exception as exc:
+                log.exception("plan failed")
+                self.ui.set_status(f"error: {exc}", "error")
+                return
+            self.result = result
+            self.compare_view.hide()
+            self.boat.hide()
+            self.player.load(result.trace.events, scale=max(self.extent))
+            self.ui.set_status(summary(result), "ok" if result.ok else "error")
+            self.ui.show_result(result)
+
+    def compare(self) -> list[Future] | None:
+        """Plan with RRT-GPMP2 and RRT global on the same problem and chart both."""
+        with self.lock:
+            problem = self._problem_error()
+            if problem:
+                self.notify("Cannot compare", problem, error=True)
+                return None
+            self._token += 1
+            token = self._token
+            futures = {name: self._submit(name) for name in COMPARED}
+            if any(f is None for f in futures.values()):
+                return None
+            self.compared = {}
+            self.ui.set_busy("comparing RRT-GPMP2 with RRT global...")
+        for name, future in futures.items():
+            future.add_done_callback(  # type: ignore[union-attr]
+                lambda f, name=name: self._compared_one(name, f, token)
+            )
+        return list(futures.values())  # type: ignore[arg-type]
+
+    def _compared_one(self, name: str, future: Future, token: int) -> None:
+        with self.lock:
+            if token != self._token or self.closed:
+                return
+            try:
+                self.compared[name] = future.result()
+            except Exception as exc:
+                log.info("compare %s failed: %s", name, exc)
+                self.compared[name] = None
+            if len(self.compared) < len(COMPARED):
+                return
+            results = {n: self.compared[n] for n in COMPARED}
+            self.ui.set_idle()
+            self.player.clear()
+            self.boat.hide()
+            self.compare_view.show(results)
+            self.ui.show_compare(chart_png(results), metrics_markdown(results))
+            self.ui.set_status(
+                " | ".join(f"{n}: {summary(r) if r else 'error'}" for n, r in results.items()),
+                "ok" if all(r is not None and r.ok for r in results.values()) else "error",
+            )
+
+    # ---------------------------------------------------------------- sailing
+    def sail(self, options: SailOptions | None = None, *, animate: bool = True):
+        """Simulate the WAM-V 20 along the current path and replay it."""
+        options = options or self.sail_options
+        with self.lock:
+            path = self.result.path if self.result is not None and self.result.ok else None
+        if path is None or len(path) < 2:
+            self.notify("Nothing to sail", "plan a path first", error=True)
+            return None
+        self.ui.set_sail_text("simulating...")
+        try:
+            mission = simulate(path, self.maze(), options)
+        except ValueError as exc:
+            self.notify("Cannot sail", str(exc), error=True)
+            return None
+        self.mission = mission
+        if animate:
+            self.boat.start(mission)
+        else:
+            self.boat.show_pose(mission, len(mission.times) - 1)
+            self._sail_progress(float(mission.times[-1]), float(mission.cross_track[-1]), True,
+                                mission)  # fmt: skip
+        return mission
+
+    def _sail_progress(self, t: float, cte: float, done: bool, mission: MissionResult) -> None:
+        text = f"t = {t:.0f} s · cross-track {cte:.2f} m"
+        if done:
+            outcome = "reached the goal" if mission.reached_goal else "did not reach the goal"
+            if mission.hull_collision:
+                outcome += f", hull hit a wall at {mission.collision_time:.0f} s"
+            text += (f"\n\n{outcome}; mean cross-track {mission.cross_track_mean:.2f} m, "
+                     f"max {mission.cross_track_max:.2f} m")  # fmt: skip
+        self.ui.set_sail_text(text)

@@ -1,0 +1,344 @@
+"""Replays a plan's trace events as steps: GPMP2 iterates bending the purple path, the red
+collision parts, each RRT tree growing in insertion order (cyan), the blue local paths, the
+splice, the smoothing pass and the final path.
+
+Step ``k`` is a pure function of the events, so the slider can jump anywhere; handles are
+created once and updated (``handle.points = ...``), never re-added.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import viser
+
+from planner.trace import Event
+
+from . import style
+
+log = logging.getLogger(__name__)
+
+EDGES_PER_STEP = 400
+MAX_TREE_STEPS = 25
+
+
+@dataclass(frozen=True)
+class Step:
+    """Events ``[0, event]`` shown, the last one ``fraction`` done (trees grow over steps)."""
+
+    event: int
+    fraction: float
+    label: str
+
+
+def _tree_edges(event: Event) -> int:
+    return int(np.count_nonzero(np.asarray(event.parents) >= 0))  # type: ignore[attr-defined]
+
+
+def _label(event: Event) -> str:
+    kind = event.kind
+    if kind == "initial_path":
+        return f"{event.stage}: initial trajectory ({event.method})"  # type: ignore[attr-defined]
+    if kind == "gpmp2_iterate":
+        return f"GPMP2 {event.stage} iteration {event.iteration}, cost {event.cost:.3g}"  # type: ignore[attr-defined]
+    if kind == "gpmp2_path":
+        free = "collision-free" if event.collision_free else "collides"  # type: ignore[attr-defined]
+        return f"GPMP2 {event.stage} path: {free}"  # type: ignore[attr-defined]
+    if kind == "collision_part":
+        return f"collision part {event.index}"  # type: ignore[attr-defined]
+    if kind == "rrt_tree":
+        where = "global" if event.part < 0 else f"part {event.part}"  # type: ignore[attr-defined]
+        ok = "solved" if event.solved else "no path"  # type: ignore[attr-defined]
+        return f"RRT tree ({where}, attempt {event.attempt}): {len(event.vertices)} vertices, {ok}"  # type: ignore[attr-defined]
+    if kind == "rrt_path":
+        where = "global" if event.part < 0 else f"part {event.part}"  # type: ignore[attr-defined]
+        return f"RRT path ({where})"
+    if kind == "spliced_path":
+        return "spliced: GPMP2 waypoints with the RRT paths put in"
+    if kind == "smoothed_path":
+        return "smoothing pass " + ("accepted" if event.accepted else "rejected")  # type: ignore[attr-defined]
+    if kind == "final_path":
+        return f"final path: {len(event.points)} waypoints"  # type: ignore[attr-defined]
+    if kind == "note":
+        return f"note: {event.message}"  # type: ignore[attr-defined]
+    return kind
+
+
+def build_steps(events: Sequence[Event]) -> list[Step]:
+    """One step per event; an RRT tree takes several, growing ``EDGES_PER_STEP`` at a time."""
+    steps: list[Step] = []
+    for i, event in enumerate(events):
+        label = _label(event)
+        if event.kind == "rrt_tree":
+            n = min(MAX_TREE_STEPS, max(1, math.ceil(_tree_edges(event) / EDGES_PER_STEP)))
+            steps.extend(Step(i, (k + 1) / n, label) for k in range(n))
+        else:
+            steps.append(Step(i, 1.0, label))
+    return steps
+
+
+@dataclass
+class Frame:
+    """What is drawn at one step (arrays are ``(N, 2)`` world points)."""
+
+    initial: np.ndarray | None = None
+    gpmp2: np.ndarray | None = None
+    gpmp2_support: bool = False
+    parts: list[np.ndarray] | None = None
+    trees: dict[int, tuple[int, int]] | None = None  # event index -> (vertex count, part)
+    solved_parts: set[int] | None = None  # parts whose RRT path is in
+    rrt_paths: list[np.ndarray] | None = None
+    spliced: np.ndarray | None = None
+    smoothing: np.ndarray | None = None
+    final: np.ndarray | None = None
+
+
+def frame_at(events: Sequence[Event], step: Step) -> Frame:
+    """The layers' contents after ``events[: step.event + 1]``."""
+    f = Frame(parts=[], trees={}, rrt_paths=[], solved_parts=set())
+    latest_tree: dict[int, int] = {}
+    for i, e in enumerate(events[: step.event + 1]):
+        kind = e.kind
+        stage = getattr(e, "stage", None)
+        if kind == "initial_path" and stage == "global":
+            f.initial = e.points  # type: ignore[attr-defined]
+        elif kind in ("gpmp2_iterate", "gpmp2_path") and stage == "global":
+            f.gpmp2 = e.points  # type: ignore[attr-defined]
+            f.gpmp2_support = kind == "gpmp2_iterate"
+        elif stage == "smoothing" or kind == "smoothed_path":
+            f.smoothing = e.points  # type: ignore[attr-defined]
+        elif kind == "collision_part":
+            f.parts.append(e.points)  # type: ignore[attr-defined]
+        elif kind == "rrt_tree":
+            latest_tree[e.part] = i  # type: ignore[attr-defined]
+        elif kind == "rrt_path":
+            f.rrt_paths.append(e.points)  # type: ignore[attr-defined]
+            f.solved_parts.add(e.part)  # type: ignore[attr-defined]
+        elif kind == "spliced_path":
+            f.spliced = e.points  # type: ignore[attr-defined]
+        elif kind == "final_path":
+            f.final = e.points  # type: ignore[attr-defined]
+    for part, i in latest_tree.items():
+        n = len(events[i].vertices)  # type: ignore[attr-defined]
+        if i == step.event:
+            n = max(1, int(round(n * step.fraction)))
+        f.trees[i] = (n, part)
+    return f
+
+
+class TracePlayer:
+    """Plays a trace into the scene. ``on_step(k, n, label)`` reports progress to the GUI."""
+
+    def __init__(
+        self,
+        scene: viser.SceneApi,
+        atomic: Callable[[], object] | None = None,
+        *,
+        on_step: Callable[[int, int, str], None] | None = None,
+    ) -> None:
+        self.scene = scene
+        self.atomic = atomic
+        self.on_step = on_step
+        self.events: list[Event] = []
+        self.steps: list[Step] = []
+        self.step = -1
+        self.speed = 30.0  # steps per second
+        self._lock = threading.RLock()
+        self._playing = threading.Event()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.scale = 1.0
+        self.layers = {
+            "initial": self._lines("/trace/initial", style.INITIAL, 1.5),
+            "gpmp2": self._lines("/trace/gpmp2", style.GPMP2, 6.0),
+            "parts": self._lines("/trace/parts", style.PART, 5.0),
+            "rrt": self._lines("/trace/rrt_paths", style.RRT, 4.0),
+            "spliced": self._lines("/trace/spliced", style.SPLICED, 2.0),
+            "smoothing": self._lines("/trace/smoothing", style.SMOOTHING, 3.0),
+            "final": self._lines("/trace/final", style.FINAL, 2.5),
+        }
+        self.support = scene.add_point_cloud(
+            "/trace/support", np.zeros((1, 3), np.float32), colors=style.GPMP2, point_size=1.0,
+            point_shape="circle", visible=False,
+        )
+        self.trees: dict[int, viser.LineSegmentsHandle] = {}
+        self._tree_counts: dict[int, int] = {}
+        self._tree_colours: dict[int, style.Rgb] = {}
+
+    def _lines(self, name: str, colour: style.Rgb, width: float) -> viser.LineSegmentsHandle:
+        return self.scene.add_line_segments(
+            name, style.EMPTY_SEGMENTS, colour, thickness=width, thickness_units="screen",
+            visible=False,
+        )
+
+    # ---------------------------------------------------------------- loading
+    @property
+    def n_steps(self) -> int:
+        return len(self.steps)
+
+    @property
+    def playing(self) -> bool:
+        return self._playing.is_set()
+
+    def load(self, events: Sequence[Event], *, scale: float = 1.0, autoplay: bool = True) -> None:
+        """Take a new trace (``scale``: the map's size, for point sizes); shows step 0."""
+        with self._lock:
+            self.pause()
+            for handle in self.trees.values():
+                handle.remove()
+            self.trees.clear()
+            self._tree_counts.clear()
+            self._tree_colours.clear()
+            self.events = list(events)
+            self.steps = build_steps(self.events)
+            self.scale = scale
+            self.support.point_size = max(scale * 0.006, 0.5)
+            self.step = -1
+        if not self.steps:
+            self.clear()
+            return
+        if autoplay:
+            self.show(0)
+            self.play()
+        else:
+            self.show(self.n_steps - 1)
+
+    def clear(self) -> None:
+        """Hide every layer (the trace stays loaded)."""
+        with self._lock:
+            self.pause()
+            for handle in (*self.layers.values(), *self.trees.values(), self.support):
+                handle.visible = False
+
+    # ---------------------------------------------------------------- drawing
+    def show(self, k: int) -> None:
+        """Draw step ``k`` (clipped to the trace)."""
+        with self._lock:
+            if not self.steps:
+                return
+            k = int(min(max(k, 0), self.n_steps - 1))
+            step = self.steps[k]
+            frame = frame_at(self.events, step)
+            ctx = self.atomic() if self.atomic is not None else None
+            if ctx is not None:
+                with ctx:  # type: ignore[attr-defined]
+                    self._draw(frame)
+            else:
+                self._draw(frame)
+            self.step = k
+        if self.on_step is not None:
+            self.on_step(k, self.n_steps, step.label)
+
+    def _set(self, name: str, segments: np.ndarray | None) -> None:
+        handle = self.layers[name]
+        if segments is None or len(segments) == 0:
+            handle.visible = False
+            return
+        handle.points = segments
+        handle.visible = True
+
+    def _draw(self, f: Frame) -> None:
+        def poly(points: np.ndarray | None, z: float, dashed: bool = False) -> np.ndarray | None:
+            return None if points is None else style.polyline_segments(points, z, dashed=dashed)
+
+        self._set("initial", poly(f.initial, style.Z_INITIAL))
+        self._set("gpmp2", poly(f.gpmp2, style.Z_GPMP2))
+        if f.gpmp2 is not None and f.gpmp2_support:
+            pts = np.zeros((len(f.gpmp2), 3), np.float32)
+            pts[:, :2] = f.gpmp2
+            pts[:, 2] = style.Z_GPMP2
+            self.support.points = pts
+            self.support.visible = True
+        else:
+            self.support.visible = False
+        parts = [style.polyline_segments(p, style.Z_PART) for p in f.parts or []]
+        self._set("parts", np.concatenate(parts) if parts else None)
+        rrt = [style.polyline_segments(p, style.Z_RRT) for p in f.rrt_paths or []]
+        self._set("rrt", np.concatenate(rrt) if rrt else None)
+        self._set("spliced", poly(f.spliced, style.Z_SPLICED, dashed=True))
+        self._set("smoothing", poly(f.smoothing, style.Z_SMOOTHING))
+        self._set("final", poly(f.final, style.Z_FINAL))
+        shown = f.trees or {}
+        for i, handle in self.trees.items():
+            if i not in shown:
+                handle.visible = False
+        for i, (count, part) in shown.items():
+            handle = self.trees.get(i)
+            colour = style.TREE_DONE if part in (f.solved_parts or ()) else style.TREE
+            if handle is not None and self._tree_counts.get(i) == count:
+                self._tree_colour(i, handle, colour)
+                handle.visible = True
+                continue
+            e = self.events[i]
+            seg = style.tree_segments(e.vertices, e.parents, count, style.Z_TREE)  # type: ignore[attr-defined]
+            if handle is None:
+                handle = self.scene.add_line_segments(
+                    f"/trace/tree/{i}", style.or_placeholder(seg), colour, thickness=1.0,
+                    thickness_units="screen",
+                )
+                self.trees[i] = handle
+                self._tree_colours[i] = colour
+            else:
+                handle.points = style.or_placeholder(seg)
+                self._tree_colour(i, handle, colour)
+            self._tree_counts[i] = count
+            handle.visible = True
+
+    def _tree_colour(self, i: int, handle: viser.LineSegmentsHandle, colour: style.Rgb) -> None:
+        if self._tree_colours.get(i) != colour:
+            handle.colors = np.array(colour, np.uint8)
+            self._tree_colours[i] = colour
+
+    def tree_edge_count(self, event_index: int) -> int:
+        """Edges currently drawn for the tree of ``events[event_index]`` (0 if hidden)."""
+        handle = self.trees.get(event_index)
+        if handle is None or not handle.visible:
+            return 0
+        pts = np.asarray(handle.points)
+        return int(np.count_nonzero(np.any(pts[:, 0] != pts[:, 1], axis=1)))
+
+    def tree_points(self, event_index: int) -> np.ndarray:
+        """The segments drawn for a tree, ``(E, 2, 3)``."""
+        handle = self.trees.get(event_index)
+        return np.zeros((0, 2, 3)) if handle is None else np.asarray(handle.points)
+
+    # ---------------------------------------------------------------- playback
+    def play(self) -> None:
+        if not self.steps:
+            return
+        if self.step >= self.n_steps - 1:
+            self.show(0)
+        self._playing.set()
+        if self._thread is None or not self._thread.is_alive():
+            self._stop.clear()
+            self._thread = threading.Thread(target=self._run, name="trace-player", daemon=True)
+            self._thread.start()
+
+    def pause(self) -> None:
+        self._playing.clear()
+
+    def close(self) -> None:
+        self._stop.set()
+        self._playing.set()  # wake the thread so it sees the stop
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            if not self._playing.wait(timeout=0.5):
+                continue
+            if self._stop.is_set():
+                return
+            with self._lock:
+                if self.step >= self.n_steps - 1:
+                    self._playing.clear()
+                    if self.on_step is not None:
+                        self.on_step(self.step, self.n_steps, self.steps[self.step].label)
+                    continue
+                self.show(self.step + 1)
+            self._stop.wait(1.0 / max(self.speed, 0.1))

@@ -1,0 +1,649 @@
+"""Request and response models of the REST API, and the only place they meet the engine.
+
+Every request model is strict (no string-to-number coercion, unknown keys rejected), every
+float is finite, every point has two coordinates, and every number has the range that
+``GET /api/planners`` reports (it is generated from these models). ``to_plan_job`` and
+``to_sim_job`` turn validated requests into engine jobs, raising ``FieldError`` (which the
+app answers as 422, or 413 for an over-sized maze) with the location of the bad field.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import types
+import typing
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Annotated, Any, Literal
+
+import annotated_types as at
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    WithJsonSchema,
+    field_validator,
+    model_validator,
+)
+
+from planner.gpmp2 import GPMP2Settings
+from planner.maze import Maze, MazeError, parse_movingai, parse_rows
+from planner.problem import INITS, PLANNERS, PlanError, PlanParams
+from planner.rrt import ALGORITHMS, RRTSettings
+
+from .jobs import PlanJob, SimJob
+from .store import NAME_PATTERN
+
+Loc = tuple[str | int, ...]
+
+
+class FieldError(Exception):
+    """A request field is wrong: answered as ``{"detail": [{"loc", "msg", "type"}]}``."""
+
+    def __init__(self, loc: Loc, msg: str, *, status: int = 422, type: str = "value_error"):
+        super().__init__(f"{'.'.join(map(str, loc))}: {msg}")
+        self.loc = tuple(loc)
+        self.msg = msg
+        self.status = status
+        self.type = type
+
+    def detail(self) -> list[dict]:
+        return [{"loc": list(self.loc), "msg": self.msg, "type": self.type}]
+
+
+# ----------------------------------------------------------------------------- ranges
+COORD_MAX = 1e7  # m, any coordinate
+RADIUS_MAX = 1000.0  # m
+RESOLUTION_MAX = 1000.0  # m per cell
+TIME_LIMIT_MAX = 3600.0  # s (the server also caps it at settings.max_time_limit_s)
+SEED_MAX = 2**31 - 1
+CURRENT_MAX = 3.0  # m/s per component
+WIND_MAX = 40.0  # m/s per component
+SPEED_MAX = 5.0  # m/s cruise speed
+SIM_TIME_MAX = 3600.0  # s of simulated mission
+PATH_MAX_POINTS = 100_000
+
+_RRT = RRTSettings()
+_GP = GPMP2Settings()
+_PLAN = PlanParams()
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Coord = Annotated[float, Field(ge=-COORD_MAX, le=COORD_MAX, allow_inf_nan=False)]
+Point = Annotated[
+    list[Coord], Field(min_length=2, max_length=2, description="[x, y] in metres (world frame)")
+]
+Radius = Annotated[float, Field(ge=0, le=RADIUS_MAX, allow_inf_nan=False)]
+# the pattern is documented (clients and fuzzers see it) but checked by the engine's parser,
+# whose messages name the row, column and character
+GridRow = Annotated[
+    str, WithJsonSchema({"type": "string", "minLength": 1, "pattern": "^[.GS@#OTW]+$"})
+]
+MazeName = Annotated[str, Field(pattern=NAME_PATTERN, description="a maze in the library")]
+
+
+def _unit(unit: str) -> dict:
+    return {"unit": unit}
+
+
+class StrictModel(BaseModel):
+    model_config = ConfigDict(strict=True, extra="forbid")
+
+
+# ----------------------------------------------------------------------------- mazes
+class MazeIn(StrictModel):
+    """A maze in the maze-file format: ``rows`` of text, or a Moving AI ``.map`` text.
+
+    Free cells: ``.`` ``G`` ``S``; blocked: ``@`` ``#`` ``O`` ``T`` ``W``. Text row 0 is north;
+    the world origin is the south-west corner.
+    """
+
+    name: str | None = Field(None, max_length=200, description="informative only")
+    resolution: float = Field(
+        1.0, gt=0, le=RESOLUTION_MAX, allow_inf_nan=False, description="metres per cell",
+        json_schema_extra=_unit("m"),
+    )
+    rows: list[GridRow] | None = Field(None, min_length=1, description="text rows, north first")
+    map: str | None = Field(None, min_length=1, description="Moving AI .map file text")
+    start: Point | None = Field(None, description="default start, m")
+    goal: Point | None = Field(None, description="default goal, m")
+    robot_radius: Radius | None = Field(None, description="default robot radius, m")
+
+    @model_validator(mode="after")
+    def _one_grid(self) -> MazeIn:
+        if (self.rows is None) == (self.map is None):
+            raise ValueError("give exactly one of 'rows' (text rows) or 'map' (Moving AI text)")
+        return self
+
+
+class MazeOut(BaseModel):
+    """A maze file: what ``GET /api/mazes/{name}`` returns and ``PUT`` accepts."""
+
+    name: str
+    resolution: float
+    rows: list[str]
+    start: list[float] | None = None
+    goal: list[float] | None = None
+    robot_radius: float | None = None
+
+
+class MazeInfoOut(BaseModel):
+    name: str
+    source: Literal["bundled", "user"]
+    read_only: bool
+    width: int = Field(description="cells")
+    height: int = Field(description="cells")
+    cells: int
+    resolution: float
+    extent_m: list[float] = Field(description="[width, height] in metres")
+    start: list[float] | None
+    goal: list[float] | None
+    robot_radius: float | None
+
+
+class MazeList(BaseModel):
+    mazes: list[MazeInfoOut]
+
+
+class MazeSaved(BaseModel):
+    created: bool
+    maze: MazeInfoOut
+
+
+_MOVINGAI_DIM = re.compile(r"^\s*(height|width)\s+(\d+)\s*$", re.IGNORECASE | re.MULTILINE)
+
+
+def _movingai_cells(text: str) -> int | None:
+    """Cells a Moving AI header declares (``None`` if it does not say), read before parsing."""
+    head = text[: text.lower().find("\nmap") + 1] if "\nmap" in text.lower() else text[:1024]
+    dims = {k.lower(): int(v) for k, v in _MOVINGAI_DIM.findall(head[:4096])}
+    if "height" in dims and "width" in dims:
+        return dims["height"] * dims["width"]
+    return None
+
+
+def _too_large(loc: Loc, cells: int, cap: int) -> FieldError:
+    return FieldError(
+        loc, f"maze has {cells} cells, over the limit of {cap}", status=413, type="too_large"
+    )
+
+
+def to_maze(m: MazeIn, *, cap: int, loc: Loc = ("body",), name: str | None = None) -> Maze:
+    """Build an engine ``Maze``; ``FieldError`` 413 over ``cap`` cells, 422 if malformed."""
+    label = name or m.name or "maze"
+    if m.rows is not None:
+        cells = len(m.rows) * len(m.rows[0])
+        if cells > cap:
+            raise _too_large((*loc, "rows"), cells, cap)
+        try:
+            grid = parse_rows(m.rows)
+        except MazeError as exc:
+            raise FieldError((*loc, "rows"), str(exc)) from None
+    else:
+        text = m.map or ""
+        cells = _movingai_cells(text)
+        if cells is not None and cells > cap:
+            raise _too_large((*loc, "map"), cells, cap)
+        try:
+            grid = parse_movingai(text, resolution=m.resolution, name=label).blocked
+        except MazeError as exc:
+            raise FieldError((*loc, "map"), str(exc)) from None
+    if grid.size > cap:
+        raise _too_large((*loc, "rows" if m.rows is not None else "map"), grid.size, cap)
+    try:
+        return Maze(
+            blocked=grid, resolution=m.resolution, name=label,
+            start=None if m.start is None else tuple(m.start),
+            goal=None if m.goal is None else tuple(m.goal),
+            robot_radius=m.robot_radius,
+        )
+    except MazeError as exc:  # the model's ranges make this unreachable; kept for safety
+        raise FieldError(loc, str(exc)) from None
+
+
+# ----------------------------------------------------------------------------- planning
+class PlanParamsIn(StrictModel):
+    """GPMP2 and RRT knobs; every one is optional and defaults to the engine's value."""
+
+    init: Literal[INITS] = Field(  # type: ignore[valid-type]
+        _PLAN.init, description="GPMP2 initial trajectory: geodesic (grid shortest path) or "
+        "the paper's straight line",
+    )
+    step: float = Field(
+        _RRT.step, gt=0, le=10_000, allow_inf_nan=False, json_schema_extra=_unit("m"),
+        description="RRT step length (OMPL range)",
+    )
+    rrt_algorithm: Literal[tuple(sorted(ALGORITHMS))] = Field(  # type: ignore[valid-type]
+        _RRT.algorithm, description="OMPL planner of the RRT stages (the paper: rrt)",
+    )
+    goal_bias: float = Field(
+        _RRT.goal_bias, ge=0, le=1, allow_inf_nan=False, description="RRT goal sampling bias"
+    )
+    smooth: bool = Field(
+        _PLAN.smooth, description="final GPMP2 smoothing pass over the spliced path (rrt-gpmp2)"
+    )
+    safety_margin: float | None = Field(
+        _PLAN.safety_margin, ge=0, le=RADIUS_MAX, allow_inf_nan=False,
+        json_schema_extra=_unit("m"),
+        description="metres beyond the robot radius where GPMP2's hinge starts "
+        "(null: max(resolution, radius / 2))",
+    )
+    n_support: int = Field(
+        _PLAN.n_support, ge=2, le=2000, description="GPMP2 support states (straight init)"
+    )
+    support_spacing: float | None = Field(
+        _PLAN.support_spacing, gt=0, le=10_000, allow_inf_nan=False,
+        json_schema_extra=_unit("m"),
+        description="metres between support states along the geodesic (null: automatic)",
+    )
+    check_inter: int = Field(
+        _GP.check_inter, ge=0, le=50, description="interpolated obstacle checks per interval"
+    )
+    obstacle_sigma: float = Field(
+        _GP.obstacle_sigma, gt=0, le=100, allow_inf_nan=False, description="obstacle factor sigma"
+    )
+    qc: float = Field(
+        _GP.qc, gt=0, le=10_000, allow_inf_nan=False, description="GP power spectral density"
+    )
+    max_iterations: int = Field(
+        _GP.max_iterations, ge=0, le=1000, description="Levenberg-Marquardt iterations"
+    )
+
+
+class PlanRequest(StrictModel):
+    """A planning problem: an inline ``maze`` or a library ``maze_id``, start, goal, knobs.
+
+    ``start``, ``goal`` and ``robot_radius`` default to the maze's own (else radius 2.5 m).
+    """
+
+    maze: MazeIn | None = Field(None, description="inline maze (instead of maze_id)")
+    maze_id: MazeName | None = Field(None, description="a maze from the library (GET /api/mazes)")
+    start: Point | None = Field(None, description="start [x, y], m (default: the maze's)")
+    goal: Point | None = Field(None, description="goal [x, y], m (default: the maze's)")
+    robot_radius: Radius | None = Field(
+        None, description="robot radius, m (default: the maze's, else 2.5)",
+        json_schema_extra=_unit("m"),
+    )
+    planner: Literal[PLANNERS] = Field(_PLAN.planner)  # type: ignore[valid-type]
+    seed: int = Field(_PLAN.seed, ge=0, le=SEED_MAX, description="RRT random seed")
+    time_limit_s: float = Field(
+        _PLAN.time_limit_s, gt=0, le=TIME_LIMIT_MAX, allow_inf_nan=False,
+        json_schema_extra=_unit("s"),
+        description="wall-clock budget of the plan (the server caps it)",
+    )
+    params: PlanParamsIn = Field(default_factory=PlanParamsIn)
+    trace: bool = Field(False, description="include the algorithm trace in the answer")
+
+    @model_validator(mode="after")
+    def _one_maze(self) -> PlanRequest:
+        if (self.maze is None) == (self.maze_id is None):
+            raise ValueError("give exactly one of 'maze' (inline) or 'maze_id' (library)")
+        return self
+
+
+class PlanResponse(BaseModel):
+    """The same object ``rrt-gpmp2 plan --json`` prints. ``failure`` is an answer, not an error."""
+
+    status: Literal["success", "failure"]
+    reason: str | None = Field(description="why it failed (null on success)")
+    path: list[list[float]] = Field(description="[[x, y], ...] in metres; empty on failure")
+    metrics: dict[str, Any]
+    trace: dict[str, Any] | None
+
+
+# where an engine PlanError's field lives in a PlanRequest
+_PLAN_FIELD_LOCS: dict[str, Loc] = {
+    "start": ("start",),
+    "goal": ("goal",),
+    "robot_radius": ("robot_radius",),
+    "time_limit_s": ("time_limit_s",),
+    "planner": ("planner",),
+    "seed": ("seed",),
+    "init": ("params", "init"),
+    "n_support": ("params", "n_support"),
+    "support_spacing": ("params", "support_spacing"),
+    "safety_margin": ("params", "safety_margin"),
+    "rrt.algorithm": ("params", "rrt_algorithm"),
+    "rrt": ("params",),
+    "gpmp2": ("params",),
+}
+
+
+def plan_error(exc: PlanError, prefix: Loc = ("body",)) -> FieldError:
+    """An engine ``PlanError`` as a ``FieldError`` at the request field it names."""
+    loc = _PLAN_FIELD_LOCS.get(exc.field, (exc.field,))
+    return FieldError((*prefix, *loc), exc.message)
+
+
+Resolver = Callable[[str], Maze]
+
+
+def to_plan_job(
+    req: PlanRequest,
+    resolve: Resolver,
+    *,
+    cap: int,
+    max_time_limit_s: float,
+    prefix: Loc = ("body",),
+) -> PlanJob:
+    """The engine job for a request; ``resolve(maze_id)`` raises ``LookupError`` if unknown."""
+    if req.maze is not None:
+        maze = to_maze(req.maze, cap=cap, loc=(*prefix, "maze"), name="inline")
+    else:
+        try:
+            maze = resolve(req.maze_id or "")
+        except LookupError as exc:
+            raise FieldError((*prefix, "maze_id"), str(exc.args[0] if exc.args else exc)) from None
+        if maze.blocked.size > cap:
+            raise _too_large((*prefix, "maze_id"), maze.blocked.size, cap)
+    start = req.start if req.start is not None else maze.start
+    goal = req.goal if req.goal is not None else maze.goal
+    for name, value in (("start", start), ("goal", goal)):
+        if value is None:
+            raise FieldError(
+                (*prefix, name), "field required: the maze has no default " + name,
+                type="missing",
+            )
+    radius = req.robot_radius
+    if radius is None:
+        radius = maze.robot_radius if maze.robot_radius is not None else 2.5
+    p = req.params
+    params = replace(
+        _PLAN,
+        planner=req.planner,
+        init=p.init,
+        robot_radius=float(radius),
+        seed=req.seed,
+        time_limit_s=min(float(req.time_limit_s), float(max_time_limit_s)),
+        rrt=replace(_RRT, algorithm=p.rrt_algorithm, step=p.step, goal_bias=p.goal_bias),
+        gpmp2=replace(
+            _GP, qc=p.qc, obstacle_sigma=p.obstacle_sigma, check_inter=p.check_inter,
+            max_iterations=p.max_iterations,
+        ),
+        safety_margin=p.safety_margin,
+        n_support=p.n_support,
+        support_spacing=p.support_spacing,
+        smooth=p.smooth,
+        trace=req.trace,
+    )
+    try:
+        params.validate()
+    except PlanError as exc:
+        raise plan_error(exc, prefix) from None
+    return PlanJob(maze, (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1])),
+                   params)
+
+
+# ----------------------------------------------------------------------------- simulation
+Current = Annotated[
+    list[Annotated[float, Field(ge=-CURRENT_MAX, le=CURRENT_MAX, allow_inf_nan=False)]],
+    Field(min_length=2, max_length=2),
+]
+Wind = Annotated[
+    list[Annotated[float, Field(ge=-WIND_MAX, le=WIND_MAX, allow_inf_nan=False)]],
+    Field(min_length=2, max_length=2),
+]
+
+
+class SimulateRequest(StrictModel):
+    """Sail the simulated WAM-V 20 along a ``path``, or along the path a ``plan`` request finds.
+
+    With a ``path``, an optional ``maze`` or ``maze_id`` enables the hull collision check.
+    """
+
+    path: list[Point] | None = Field(
+        None, min_length=2, max_length=PATH_MAX_POINTS, description="[[x, y], ...] in metres"
+    )
+    plan: PlanRequest | None = Field(None, description="plan first, then sail the result")
+    maze: MazeIn | None = Field(None, description="with path: the maze for collision checks")
+    maze_id: MazeName | None = Field(None, description="with path: a library maze")
+    current: Current = Field(
+        [0.0, 0.0], description="water current [vx, vy], m/s, world frame",
+        json_schema_extra=_unit("m/s"),
+    )
+    wind: Wind = Field(
+        [0.0, 0.0], description="wind velocity [vx, vy], m/s, world frame",
+        json_schema_extra=_unit("m/s"),
+    )
+    speed: float | None = Field(
+        None, gt=0, le=SPEED_MAX, allow_inf_nan=False, json_schema_extra=_unit("m/s"),
+        description="cruise speed, m/s (default: the simulator's)",
+    )
+    max_time_s: float = Field(
+        1200.0, gt=0, le=SIM_TIME_MAX, allow_inf_nan=False, json_schema_extra=_unit("s"),
+        description="mission time limit (simulated seconds)",
+    )
+
+    @field_validator("path")
+    @classmethod
+    def _distinct(cls, path: list[list[float]] | None) -> list[list[float]] | None:
+        if path is not None and all(p == path[0] for p in path):
+            raise ValueError("path needs at least two distinct points")
+        return path
+
+    @model_validator(mode="after")
+    def _one_source(self) -> SimulateRequest:
+        if (self.path is None) == (self.plan is None):
+            raise ValueError("give exactly one of 'path' or 'plan'")
+        if self.plan is not None and (self.maze is not None or self.maze_id is not None):
+            raise ValueError("'maze'/'maze_id' go inside 'plan' when planning")
+        if self.maze is not None and self.maze_id is not None:
+            raise ValueError("give at most one of 'maze' or 'maze_id'")
+        return self
+
+
+class SimulateResponse(BaseModel):
+    """``status`` is ``success`` when a mission was simulated (see ``mission.reached_goal``)."""
+
+    status: Literal["success", "failure"]
+    reason: str | None
+    path: list[list[float]] = Field(description="the path sailed, m")
+    plan: dict[str, Any] | None = Field(description="the plan result (without trace), if planned")
+    mission: dict[str, Any] | None = Field(description="MissionResult.to_dict()")
+
+
+def disturbance(current: list[float] | tuple, wind: list[float] | tuple):
+    """An engine ``Disturbance`` from world-frame current and wind velocities (m/s)."""
+    from planner.usv import Disturbance
+
+    wx, wy = float(wind[0]), float(wind[1])
+    return Disturbance(
+        current=(float(current[0]), float(current[1])),
+        wind_speed=math.hypot(wx, wy),
+        wind_direction=math.atan2(wy, wx),
+    )
+
+
+def sim_settings(speed: float | None, max_time_s: float | None = None):
+    """Engine ``SimSettings`` with a cruise speed and mission time limit (defaults otherwise)."""
+    from planner.usv import SimSettings
+
+    changes: dict[str, float] = {}
+    if speed is not None:
+        changes["cruise_speed"] = float(speed)
+    if max_time_s is not None:
+        changes["max_time"] = float(max_time_s)
+    return SimSettings(**changes)
+
+
+def to_sim_job(
+    req: SimulateRequest, resolve: Resolver, *, cap: int, max_time_limit_s: float
+) -> SimJob:
+    plan = None
+    maze = None
+    if req.plan is not None:
+        plan = to_plan_job(
+            req.plan, resolve, cap=cap, max_time_limit_s=max_time_limit_s,
+            prefix=("body", "plan"),
+        )
+    elif req.maze is not None:
+        maze = to_maze(req.maze, cap=cap, loc=("body", "maze"), name="inline")
+    elif req.maze_id is not None:
+        try:
+            maze = resolve(req.maze_id)
+        except LookupError as exc:
+            raise FieldError(("body", "maze_id"), str(exc.args[0] if exc.args else exc)) from None
+    try:
+        settings = sim_settings(req.speed, req.max_time_s)
+    except ValueError as exc:
+        raise FieldError(("body", "speed"), str(exc)) from None
+    path = None if req.path is None else tuple((float(x), float(y)) for x, y in req.path)
+    return SimJob(settings, disturbance(req.current, req.wind), path, plan, maze)
+
+
+# ----------------------------------------------------------------------------- health, planners
+class Health(BaseModel):
+    status: Literal["ok"]
+    version: str
+    workers: int
+    in_flight: int = Field(description="plans running or queued")
+    capacity: int = Field(description="workers + queue size")
+
+
+class ParamSpec(BaseModel):
+    """One form field: its type, default, range (inclusive unless exclusive_*) and choices."""
+
+    name: str
+    type: Literal["number", "integer", "boolean", "string", "point"]
+    default: Any = None
+    nullable: bool = False
+    minimum: int | float | None = None
+    maximum: int | float | None = None
+    exclusive_minimum: int | float | None = None
+    exclusive_maximum: int | float | None = None
+    choices: list[str] | None = None
+    unit: str | None = None
+    description: str | None = None
+
+
+class PlannerInfo(BaseModel):
+    name: str
+    description: str
+    params: list[str] = Field(description="the params this planner uses")
+
+
+class PlannersResponse(BaseModel):
+    planners: list[PlannerInfo]
+    max_time_limit_s: float = Field(description="this server's cap on time_limit_s")
+    request: list[ParamSpec] = Field(description="top-level fields of POST /api/plan")
+    params: list[ParamSpec] = Field(description="fields of the 'params' object")
+    simulate: list[ParamSpec] = Field(description="disturbance fields of POST /api/simulate")
+
+
+_GPMP2_KNOBS = ["init", "n_support", "support_spacing", "check_inter", "obstacle_sigma", "qc",
+                "max_iterations", "safety_margin"]
+_RRT_KNOBS = ["step", "rrt_algorithm", "goal_bias"]
+PLANNER_INFO = [
+    PlannerInfo(
+        name="rrt-gpmp2",
+        description="GPMP2 global plan; RRT re-plans the colliding parts, then a smoothing pass",
+        params=[*_GPMP2_KNOBS, *_RRT_KNOBS, "smooth"],
+    ),
+    PlannerInfo(name="rrt", description="OMPL RRT over the whole map", params=_RRT_KNOBS),
+    PlannerInfo(
+        name="gpmp2", description="GPMP2 alone: fails if the optimised path collides",
+        params=list(_GPMP2_KNOBS),
+    ),
+]
+
+
+def _kind(annotation: Any) -> tuple[str, bool, list[str] | None]:
+    """``(type, nullable, choices)`` of a field annotation."""
+    args = typing.get_args(annotation)
+    origin = typing.get_origin(annotation)
+    if origin in (typing.Union, types.UnionType):
+        kind, _, choices = _kind(next(a for a in args if a is not type(None)))
+        return kind, type(None) in args, choices
+    if origin is Annotated:
+        return _kind(args[0])
+    if origin is Literal:
+        return "string", False, [str(a) for a in args]
+    if origin is list:
+        return "point", False, None
+    names = {bool: "boolean", int: "integer", float: "number", str: "string"}
+    return names.get(annotation, "string"), False, None
+
+
+def describe(model: type[BaseModel], names: list[str] | None = None,
+             overrides: dict[str, dict] | None = None) -> list[ParamSpec]:
+    """Form-field specs generated from a model's own constraints (so they always match)."""
+    out = []
+    for name, info in model.model_fields.items():
+        if names is not None and name not in names:
+            continue
+        kind, nullable, choices = _kind(info.annotation)
+        spec: dict[str, Any] = {
+            "name": name, "type": kind, "nullable": nullable, "choices": choices,
+            "description": info.description,
+        }
+        if not info.is_required() and info.default_factory is None:
+            spec["default"] = info.default
+        extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
+        spec["unit"] = extra.get("unit")
+        spec.update(_bounds(info.annotation, info.metadata))
+        spec.update((overrides or {}).get(name, {}))
+        out.append(ParamSpec(**spec))
+    return out
+
+
+_BOUND_KEYS = {at.Ge: ("minimum", "ge"), at.Gt: ("exclusive_minimum", "gt"),
+               at.Le: ("maximum", "le"), at.Lt: ("exclusive_maximum", "lt")}
+
+
+def _bounds(annotation: Any, metadata: list) -> dict:
+    """Numeric bounds of a field (of each component, for a point), wherever pydantic keeps them."""
+    found: dict = {}
+
+    def take(items: Any) -> None:
+        for m in items:
+            key = _BOUND_KEYS.get(type(m))
+            if key is not None:
+                found.setdefault(key[0], getattr(m, key[1]))
+            elif hasattr(m, "metadata"):  # a FieldInfo inside Annotated
+                take(m.metadata)
+
+    def walk(a: Any) -> None:
+        if typing.get_origin(a) is Annotated:
+            take(a.__metadata__)
+        for arg in typing.get_args(a):
+            walk(arg)
+
+    take(metadata)
+    walk(annotation)
+    return found
+
+
+def planners_response(max_time_limit_s: float) -> PlannersResponse:
+    limit = min(TIME_LIMIT_MAX, max_time_limit_s)
+    return PlannersResponse(
+        planners=PLANNER_INFO,
+        request=describe(
+            PlanRequest, ["start", "goal", "robot_radius", "planner", "seed", "time_limit_s",
+                          "trace"],
+            {"time_limit_s": {"description": f"wall-clock budget of the plan, s; this server "
+                                             f"caps it at {limit:g}"},
+             "planner": {"choices": list(PLANNERS)}},
+        ),
+        max_time_limit_s=limit,
+        params=describe(PlanParamsIn),
+        simulate=describe(SimulateRequest, ["current", "wind", "speed", "max_time_s"]),
+    )
+
+
+# ----------------------------------------------------------------------------- errors
+class ErrorItem(BaseModel):
+    loc: list[str | int]
+    msg: str
+    type: str
+
+
+class ValidationErrorOut(BaseModel):
+    """422 (and 413 for an over-sized maze or body): what is wrong, and where."""
+
+    detail: list[ErrorItem]
+
+
+class MessageOut(BaseModel):
+    """403, 404, 503, 507: a sentence."""
+
+    detail: str

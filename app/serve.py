@@ -1,0 +1,146 @@
+"""``rrt-gpmp2 serve``: the REST API (FastAPI on uvicorn) and the viser scene in one process.
+
+Both share one planner ``JobPool`` and one maze store. The page at ``/`` shows the scene in a
+full-size frame; it learns the scene's port from ``GET /scene-info``. Blocks until Ctrl-C or
+SIGTERM, then shuts everything down.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import socket
+import webbrowser
+from types import FrameType
+from typing import Any
+
+import uvicorn
+
+log = logging.getLogger(__name__)
+
+DEFAULT_MAZE = "paper-1"
+
+
+def _settings(host: str | None, port: int | None, viser_port: int | None) -> Any:
+    """``app.settings.Settings`` (env ``RRT_GPMP2_*``) with the command line's overrides."""
+    changes = {k: v for k, v in (("host", host), ("port", port), ("viser_port", viser_port))
+               if v is not None}  # fmt: skip
+    try:
+        from app.settings import Settings
+    except ImportError:  # a bare install without the API's settings
+        from types import SimpleNamespace
+
+        env = os.environ.get
+        base = SimpleNamespace(
+            host=env("RRT_GPMP2_HOST", "127.0.0.1"), port=int(env("RRT_GPMP2_PORT", "8000")),
+            viser_port=int(env("RRT_GPMP2_VISER_PORT", "8080")), workers=2, queue_size=8,
+            worker_max_rss_mb=2048,
+        )
+        base.__dict__.update(changes)
+        return base
+    return Settings().model_copy(update=changes)
+
+
+def _load_first_maze(maze: str | None):
+    from planner.maze import bundled_maze_path, load_maze
+
+    value = maze or DEFAULT_MAZE
+    if value.lower().endswith((".json", ".map", ".png")):
+        return load_maze(value)
+    return load_maze(bundled_maze_path(value))
+
+
+def _bind(host: str, port: int) -> socket.socket:
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    sock.bind((host, port))
+    sock.listen(128)
+    sock.set_inheritable(True)
+    return sock
+
+
+def _url(host: str, port: int, path: str = "/") -> str:
+    shown = "127.0.0.1" if host in ("0.0.0.0", "") else host
+    if ":" in shown:
+        shown = f"[{shown}]"
+    return f"http://{shown}:{port}{path}"
+
+
+class _Server(uvicorn.Server):
+    """uvicorn's server, minus re-raising SIGTERM/SIGINT after its own shutdown: ``serve``
+    still has the scene and the worker pool to stop, and then exits with 0."""
+
+    def handle_exit(self, sig: int, frame: FrameType | None) -> None:
+        if self.should_exit and sig == signal.SIGINT:
+            self.force_exit = True  # a second Ctrl-C
+        else:
+            self.should_exit = True
+
+
+def build_app(settings: Any, pool: Any, viser_port: int):
+    """The FastAPI app (``app.main.create_app`` when present) plus ``GET /scene-info``."""
+    from fastapi import FastAPI
+
+    try:
+        from app.main import create_app
+    except ImportError:
+        app = FastAPI(title="RRT-GPMP2")
+        app.state.store = None
+    else:
+        app = create_app(settings, pool=pool)
+
+    @app.get("/scene-info", include_in_schema=False)
+    async def scene_info() -> dict:
+        """Where the viser scene listens (the page frames it on the same host)."""
+        return {"viser_port": viser_port}
+
+    return app
+
+
+def serve(
+    host: str | None = None,
+    port: int | None = None,
+    viser_port: int | None = None,
+    maze: str | None = None,
+    open_browser: bool = False,
+) -> int:
+    """Run the API on ``host:port`` and the scene on ``host:viser_port`` until stopped."""
+    import viser
+
+    from app.jobs import JobPool
+    from app.scene import SceneApp
+    from app.scene.library import BundledLibrary, StoreLibrary
+
+    settings = _settings(host, port, viser_port)
+    first = _load_first_maze(maze)
+    sock = _bind(settings.host, int(settings.port))
+    api_port = sock.getsockname()[1]
+    pool = JobPool(settings.workers, settings.queue_size, max_rss_mb=settings.worker_max_rss_mb)
+    scene_server = viser.ViserServer(host=settings.host, port=int(settings.viser_port),
+                                     label="RRT-GPMP2", verbose=False)  # fmt: skip
+    scene_port = scene_server.get_port()
+    if settings.viser_port and scene_port != settings.viser_port:
+        log.warning("viser port %s was taken; the scene is on %s", settings.viser_port, scene_port)
+    app = build_app(settings, pool, scene_port)
+    store = getattr(app.state, "store", None)
+    library = StoreLibrary(store) if store is not None else BundledLibrary()
+    scene = SceneApp(scene_server, pool, maze=first, library=library)
+    server = _Server(uvicorn.Config(app, log_level="info", lifespan="on"))
+
+    page = _url(settings.host, api_port)
+    print(f"rrt-gpmp2: page and API  {page}  (docs {_url(settings.host, api_port, '/docs')})",
+          flush=True)  # fmt: skip
+    print(f"rrt-gpmp2: viser scene   {_url(settings.host, scene_port)}", flush=True)
+    if open_browser:
+        webbrowser.open(page)
+    try:
+        server.run(sockets=[sock])  # handles SIGINT and SIGTERM
+    finally:
+        log.info("shutting down")
+        scene.close()
+        scene_server.stop()
+        pool.shutdown()
+        sock.close()
+    return 0

@@ -1,0 +1,59 @@
+"""Server settings: environment variables ``RRT_GPMP2_*`` (e.g. ``RRT_GPMP2_PORT=9000``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import platformdirs
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+from planner.maze import MAX_CELLS
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+def default_data_dir() -> Path:
+    """Where user mazes are saved: ``<user data dir>/rrt-gpmp2/mazes``."""
+    return Path(platformdirs.user_data_dir("rrt-gpmp2")) / "mazes"
+
+
+class Settings(BaseSettings):
+    """Everything configurable about the service; defaults are safe for a laptop."""
+
+    model_config = SettingsConfigDict(env_prefix="RRT_GPMP2_", extra="ignore")
+
+    host: str = Field("127.0.0.1", description="bind address of the REST API")
+    port: int = Field(8000, ge=0, le=65535, description="REST API port")
+    viser_port: int = Field(8080, ge=0, le=65535, description="viser scene port")
+    data_dir: Path = Field(default_factory=default_data_dir, description="user maze folder")
+    workers: int = Field(2, ge=1, le=64, description="planner worker processes")
+    queue_size: int = Field(8, ge=0, le=10_000, description="jobs that may wait for a worker")
+    max_time_limit_s: float = Field(60.0, gt=0, le=3600, description="cap on time_limit_s")
+    plan_grace_s: float = Field(
+        3.0, gt=0, le=600, description="hard timeout of a job = its time limit + this grace"
+    )
+    queue_wait_s: float = Field(
+        60.0, gt=0, le=3600, description="longest wait for a free worker before a 503"
+    )
+    sim_time_limit_s: float = Field(
+        30.0, gt=0, le=3600, description="wall-clock budget of one USV simulation"
+    )
+    retry_after_s: int = Field(1, ge=0, le=3600, description="Retry-After of a 503")
+    max_cells: int = Field(MAX_CELLS, ge=1, description="largest maze accepted (cells)")
+    max_request_bytes: int = Field(
+        16 * 1024 * 1024, ge=1024, description="largest request body accepted (bytes)"
+    )
+    max_user_mazes: int = Field(1000, ge=0, description="how many user mazes may be saved")
+    worker_max_rss_mb: int = Field(
+        2048, ge=64, description="a worker above this resident memory is replaced"
+    )
+    static_dir: Path = Field(REPO_ROOT / "static", description="the scene's web page")
+    benchmarks_file: Path = Field(
+        REPO_ROOT / "docs" / "benchmarks.md", description="served at /benchmarks"
+    )
+
+    @property
+    def cell_cap(self) -> int:
+        """The maze size cap actually enforced (never above the engine's own limit)."""
+        return min(self.max_cells, MAX_CELLS)

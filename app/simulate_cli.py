@@ -1,0 +1,117 @@
+"""``rrt-gpmp2 simulate``: plan, then sail the simulated WAM-V 20 along the path.
+
+Exit code 0 when the boat reached the goal without a hull collision, 1 otherwise (or when no
+path was found), 2 for bad input (printed by ``app.cli.main``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+from dataclasses import replace
+from pathlib import Path
+
+from planner.problem import PlanError
+
+log = logging.getLogger(__name__)
+
+
+def _check_pair(value: object, name: str, bound: float) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in value)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise PlanError(name, "must be two numbers VX VY") from None
+    for v in (x, y):
+        if not math.isfinite(v) or abs(v) > bound:
+            raise PlanError(name, f"components must be finite and within +-{bound:g} m/s")
+    return x, y
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    """Plan with ``args`` (as ``rrt-gpmp2 plan``), simulate, print a summary or JSON."""
+    from app.cli import problem_from_args
+    from app.jobs import PlanJob, SimJob, run_simulation
+    from app.schemas import CURRENT_MAX, SPEED_MAX, WIND_MAX, disturbance, sim_settings
+
+    current = _check_pair(getattr(args, "current", (0.0, 0.0)), "current", CURRENT_MAX)
+    wind = _check_pair(getattr(args, "wind", (0.0, 0.0)), "wind", WIND_MAX)
+    speed = getattr(args, "speed", None)
+    if speed is not None and not (math.isfinite(speed) and 0 < speed <= SPEED_MAX):
+        raise PlanError("speed", f"must be in (0, {SPEED_MAX:g}] m/s, got {speed!r}")
+
+    maze, start, goal, params = problem_from_args(args)
+    params = replace(params, trace=False)
+    job = SimJob(
+        settings=sim_settings(speed),
+        disturbance=disturbance(current, wind),
+        plan=PlanJob(maze, start, goal, params),
+    )
+    outcome = run_simulation(job)
+    mission = outcome.mission
+
+    if getattr(args, "json", False):
+        print(json.dumps(outcome.to_dict()))
+    else:
+        plan_status = outcome.plan.status if outcome.plan else "-"
+        print(f"{params.planner} on {maze.name}: plan {plan_status}"
+              + (f" ({outcome.reason})" if outcome.reason else ""))
+        if mission is not None:
+            arrival = (f"reached the goal in {mission.time_to_goal:.1f} s" if mission.reached_goal
+                       else f"did NOT reach the goal ({mission.mission_time:.1f} s simulated)")
+            hull = ("hull collision at "
+                    f"{mission.collision_time:.1f} s" if mission.hull_collision
+                    else "no hull collision")
+            print(f"  mission time {mission.mission_time:.1f} s: {arrival}, {hull}")
+            print(f"  cross-track mean {mission.cross_track_mean:.2f} m, max "
+                  f"{mission.cross_track_max:.2f} m, wayfinding score {mission.score:.2f}")
+            print(f"  current ({current[0]:g}, {current[1]:g}) m/s, wind ({wind[0]:g}, "
+                  f"{wind[1]:g}) m/s, cruise {job.settings.cruise_speed:g} m/s")
+
+    plot = getattr(args, "plot", None)
+    if plot:
+        save_mission_figure(plot, maze, outcome, start, goal)
+        if not getattr(args, "json", False):
+            print(f"  figure written to {plot}")
+    if mission is None:
+        return 1
+    return 0 if mission.reached_goal and not mission.hull_collision else 1
+
+
+def save_mission_figure(path: str | Path, maze, outcome, start, goal) -> None:
+    """Desired path (purple) vs the boat's real path (blue) over the maze; start green, goal
+    red."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from planner.plot import COLOURS, draw_maze
+
+    fig, ax = plt.subplots(figsize=(7, 7))
+    try:
+        draw_maze(ax, maze)
+        if outcome.path is not None and len(outcome.path):
+            ax.plot(*outcome.path.T, color=COLOURS["gpmp2"], lw=1.6, label="desired path")
+        if outcome.mission is not None:
+            real = outcome.mission.real_path
+            ax.plot(*real.T, color=COLOURS["rrt"], lw=1.2, label="real path")
+            if outcome.mission.hull_collision and outcome.mission.collision_time is not None:
+                times = outcome.mission.times
+                i = min(int(np.searchsorted(times, outcome.mission.collision_time)), len(real) - 1)
+                ax.plot(*real[i], "x", color=COLOURS["collision"], ms=10, mew=2,
+                        label="hull collision")
+        ax.plot(*start, "o", color=COLOURS["start"], ms=8, label="start")
+        ax.plot(*goal, "o", color=COLOURS["goal"], ms=8, label="goal")
+        status = outcome.reason or (
+            "reached goal" if outcome.mission and outcome.mission.reached_goal else "not reached"
+        )
+        ax.set_title(f"{maze.name}: USV mission ({status})")
+        ax.legend(loc="best", fontsize=8)
+        fig.tight_layout()
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=120)
+    finally:
+        plt.close(fig)

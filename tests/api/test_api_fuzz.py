@@ -1,0 +1,231 @@
+"""Fuzzing /api/plan, /api/mazes and /api/simulate: no input may produce a 5xx.
+
+Two generators: schemathesis, driven by the app's own OpenAPI document (valid and invalid
+bodies, names, parameters), and hypothesis strategies of arbitrary JSON (NaN and infinities
+included) around the request fields. Time limits are capped at 0.5 s so it stays quick.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from collections import Counter
+from pathlib import Path
+
+import pytest
+import schemathesis
+from api_helpers import make_settings, open_rows
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from app.main import create_app
+
+FUZZ_SETTINGS = make_settings(
+    Path(tempfile.mkdtemp(prefix="rrt-gpmp2-fuzz-")), workers=1, queue_size=16,
+    max_time_limit_s=0.5, plan_grace_s=2.0, max_cells=20_000,
+)
+schema_app = create_app(FUZZ_SETTINGS)  # its lifespan is run by schemathesis
+fuzz_app = create_app(FUZZ_SETTINGS)  # its lifespan is run by a TestClient
+schema = schemathesis.openapi.from_asgi("/openapi.json", schema_app)
+SEEN: Counter = Counter()  # (test, status) of every fuzzed request
+ENGINE_ERRORS: dict[str, str] = {}  # engine exceptions met (answered as failures), for the log
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _stop_fuzz_app():
+    """schemathesis starts the app's lifespan (its worker pool) itself: stop it afterwards."""
+    yield
+    from schemathesis.python import asgi
+
+    stop = getattr(asgi, "shutdown_lifespans", None)
+    if stop is not None:
+        stop()
+
+
+@schema.include(path_regex=r"^/api/(plan|mazes)").parametrize()
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+def test_openapi_driven(case):
+    response = case.call()
+    SEEN[(f"{case.method} {case.path}", response.status_code)] += 1
+    assert response.status_code < 500, (case.method, case.path, response.text[:500])
+
+
+# ----------------------------------------------------------------- hypothesis: arbitrary JSON
+scalars = (
+    st.none() | st.booleans() | st.integers(-(2**70), 2**70)
+    | st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=12)
+)
+anything = st.recursive(
+    scalars,
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner,
+                                                                 max_size=4),
+    max_leaves=12,
+)
+numbers = st.floats(allow_nan=True, allow_infinity=True) | st.integers(-5, 50) | anything
+points = st.lists(numbers, min_size=0, max_size=3) | anything
+rows = st.lists(st.text(alphabet=".@#GSx ", min_size=1, max_size=12), min_size=1, max_size=8)
+mazes = st.fixed_dictionaries(
+    {}, optional={"rows": rows | anything, "map": st.text(max_size=60) | anything,
+                  "resolution": numbers, "start": points, "goal": points,
+                  "robot_radius": numbers, "name": anything},
+) | anything
+params = st.fixed_dictionaries(
+    {}, optional={k: anything | numbers for k in (
+        "init", "step", "rrt_algorithm", "goal_bias", "smooth", "safety_margin", "n_support",
+        "support_spacing", "check_inter", "obstacle_sigma", "qc", "max_iterations")},
+) | anything
+plan_bodies = st.fixed_dictionaries(
+    {}, optional={"maze": mazes, "maze_id": st.sampled_from(["small-perfect", "nope", "..", ""])
+                  | anything, "start": points, "goal": points, "robot_radius": numbers,
+                  "planner": st.sampled_from(["rrt", "gpmp2", "rrt-gpmp2", "x"]) | anything,
+                  "seed": numbers, "time_limit_s": numbers, "params": params,
+                  "trace": anything, "extra": anything},
+)
+sim_bodies = st.fixed_dictionaries(
+    {}, optional={"path": st.lists(points, max_size=4) | anything, "plan": plan_bodies | anything,
+                  "maze": mazes, "maze_id": anything, "current": points, "wind": points,
+                  "speed": numbers, "max_time_s": st.floats(0.1, 5) | numbers},
+)
+
+
+
+
+@st.composite
+def problems(draw) -> dict:
+    """A well-formed request on a random small grid: it plans, fails or hits an obstacle."""
+    w, h = draw(st.integers(3, 24)), draw(st.integers(3, 16))
+    cells = draw(st.lists(st.sampled_from("....@"), min_size=w * h, max_size=w * h))
+    res = draw(st.sampled_from([0.5, 1.0, 2.0]))
+    grid = ["".join(cells[r * w : (r + 1) * w]) for r in range(h)]
+
+    free = [i for i, c in enumerate(cells) if c == "."] or [0]
+
+    def point():  # mostly a free cell's centre, sometimes anywhere near the map
+        if draw(st.integers(0, 4)) == 0:
+            return [draw(st.floats(-1, w * res + 1)), draw(st.floats(-1, h * res + 1))]
+        k = draw(st.sampled_from(free))
+        return [(k % w + 0.5) * res, (h - 1 - k // w + 0.5) * res]
+
+    knobs = {
+        "init": st.sampled_from(["geodesic", "straight"]), "step": st.floats(0.1, 20),
+        "rrt_algorithm": st.sampled_from(["rrt", "rrtconnect", "rrtstar"]),
+        "goal_bias": st.floats(0, 1), "smooth": st.booleans(), "n_support": st.integers(2, 80),
+        "check_inter": st.integers(0, 8), "max_iterations": st.integers(0, 60),
+        "safety_margin": st.none() | st.floats(0, 3), "qc": st.floats(0.01, 10),
+        "obstacle_sigma": st.floats(0.01, 1), "support_spacing": st.none() | st.floats(0.2, 5),
+    }
+    params = draw(st.fixed_dictionaries({}, optional=knobs))
+    return {
+        "maze": {"rows": grid, "resolution": res}, "start": point(), "goal": point(),
+        "robot_radius": draw(st.floats(0, 0.45 * res)),
+        "planner": draw(st.sampled_from(["rrt-gpmp2", "rrt", "gpmp2"])),
+        "seed": draw(st.integers(0, 1000)), "time_limit_s": 0.5, "params": params,
+        "trace": draw(st.booleans()),
+    }
+
+
+@st.composite
+def mutated(draw, base: st.SearchStrategy) -> dict:
+    """A well-formed request with one field (maybe nested) dropped or replaced by junk."""
+    body = json.loads(json.dumps(draw(base)))
+    target = body
+    keys = list(body)
+    key = draw(st.sampled_from(keys))
+    if isinstance(body[key], dict) and body[key] and draw(st.booleans()):
+        target, key = body[key], draw(st.sampled_from(sorted(body[key])))
+    if draw(st.booleans()):
+        target.pop(key)
+    else:
+        target[key] = draw(anything)
+    return body
+
+
+def _post(client, url: str, body) -> int:
+    text = json.dumps(body, allow_nan=True)
+    r = client.post(url, content=text, headers={"content-type": "application/json"})
+    SEEN[(url, r.status_code)] += 1
+    assert r.status_code < 500, (url, text[:300], r.text[:300])
+    data = json.loads(r.text)  # always strict JSON
+    reason = data.get("reason") if isinstance(data, dict) else None
+    if reason and ("error" in reason or "crashed" in reason):
+        ENGINE_ERRORS[reason[:160]] = text[:400]
+    return r.status_code
+
+
+@pytest.fixture(scope="module")
+def fuzz_client():
+    from fastapi.testclient import TestClient
+
+    with TestClient(fuzz_app) as c:
+        yield c
+
+
+HYP = settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+
+
+@HYP
+@given(body=plan_bodies)
+def test_plan_arbitrary_json(fuzz_client, body):
+    _post(fuzz_client, "/api/plan", body)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+@given(body=problems())
+def test_plan_random_problems(fuzz_client, body):
+    code = _post(fuzz_client, "/api/plan", body)
+    assert code in (200, 422)
+
+
+@HYP
+@given(body=mutated(problems()))
+def test_plan_mutated_problems(fuzz_client, body):
+    _post(fuzz_client, "/api/plan", body)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
+@given(body=mutated(st.builds(lambda p, c, w: {"plan": p, "current": c, "wind": w}, problems(),
+                              st.lists(st.floats(-3, 3), min_size=2, max_size=2),
+                              st.lists(st.floats(-40, 40), min_size=2, max_size=2))))
+def test_simulate_mutated(fuzz_client, body):
+    _post(fuzz_client, "/api/simulate", body)
+
+
+@HYP
+@given(body=sim_bodies)
+def test_simulate_arbitrary_json(fuzz_client, body):
+    _post(fuzz_client, "/api/simulate", body)
+
+
+@HYP
+@given(name=st.text(max_size=70), body=mazes)
+def test_mazes_arbitrary_names_and_bodies(fuzz_client, name, body):
+    from urllib.parse import quote
+
+    url = "/api/mazes/" + quote(name, safe="")
+    text = json.dumps(body, allow_nan=True)
+    for method in ("GET", "PUT", "DELETE"):
+        r = fuzz_client.request(method, url, content=text if method == "PUT" else None,
+                                headers={"content-type": "application/json"})
+        assert r.status_code < 500, (method, url, r.text[:300])
+
+
+def test_near_valid_plans_answer(fuzz_client):
+    """Valid requests right at the edges of the ranges plan (or fail) without error."""
+    base = {"maze": {"rows": open_rows()}, "start": [2, 2], "goal": [17, 9],
+            "robot_radius": 0.5, "time_limit_s": 0.5}
+    edges = [{"params": {"n_support": 2}}, {"params": {"check_inter": 0}},
+             {"params": {"max_iterations": 0}}, {"params": {"goal_bias": 1.0}},
+             {"params": {"step": 1e-3}, "planner": "rrt"}, {"robot_radius": 0},
+             {"params": {"init": "straight", "n_support": 400}},
+             {"params": {"support_spacing": 1e-3}}, {"params": {"qc": 1e4}}]
+    for change in edges:
+        assert _post(fuzz_client, "/api/plan", {**base, **change}) in (200, 422)
+
+
+def test_the_fuzzers_reached_the_planner():
+    """Guard against a vacuous pass: some fuzzed requests were valid and were planned."""
+    print(sorted(SEEN.items()))
+    for reason, body in ENGINE_ERRORS.items():
+        print("ENGINE ERROR:", reason, "<-", body)
+    assert SEEN[("/api/plan", 200)] > 20 and SEEN[("/api/simulate", 200)] > 0
+    assert SEEN[("POST /api/plan", 503)] == 0 and SEEN[("/api/plan", 503)] == 0

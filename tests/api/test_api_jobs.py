@@ -1,0 +1,98 @@
+"""app.jobs.JobPool: errors come back intact, crashes and overruns are contained."""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+
+import pytest
+
+from app.jobs import JobPool, JobTimeoutError, PlanJob, QueueFull, WorkerCrashError, WorkerError
+from planner.maze import Maze
+from planner.problem import PlanError, PlanParams
+
+MAZE = Maze.from_rows(["." * 20] * 12)
+
+
+@pytest.fixture(scope="module")
+def pool():
+    p = JobPool(1, 2)
+    yield p
+    p.shutdown(wait=True)
+
+
+def test_plan_result(pool):
+    job = PlanJob(MAZE, (2.0, 2.0), (17.0, 9.0), PlanParams(robot_radius=0.5, trace=False))
+    result = pool.submit_plan(job, timeout=30).result(30)
+    assert result.ok and len(result.path) >= 2
+
+
+def test_plan_error_keeps_its_field(pool):
+    job = PlanJob(MAZE, (100.0, 1.0), (7.0, 3.0), PlanParams(robot_radius=0.3))
+    with pytest.raises(PlanError) as info:
+        pool.submit_plan(job).result(30)
+    assert info.value.field == "start" and "outside the map" in info.value.message
+
+
+def test_exceptions_come_back_as_themselves(pool):
+    with pytest.raises(ZeroDivisionError):
+        pool.submit(divmod, 1, 0).result(30)
+
+
+def test_unpicklable_result_is_a_worker_error(pool):
+    with pytest.raises(WorkerError):
+        pool.submit(threading.Lock).result(30)  # a lock cannot be pickled back
+
+
+def test_crash_then_recovery(pool):
+    with pytest.raises(WorkerCrashError):
+        pool.submit(os._exit, 3).result(30)
+    assert pool.submit(divmod, 7, 2).result(30) == (3, 1)
+
+
+def test_timeout_kills_and_replaces_the_worker(pool):
+    t0 = time.monotonic()
+    with pytest.raises(JobTimeoutError):
+        pool.submit(time.sleep, 30, timeout=0.3).result(30)
+    assert time.monotonic() - t0 < 10
+    assert pool.submit(divmod, 9, 4).result(30) == (2, 1)
+
+
+def test_queue_bound_and_cancel(pool):
+    running = pool.submit(time.sleep, 0.8)
+    queued = [pool.submit(divmod, 1, 1), pool.submit(divmod, 2, 1)]
+    with pytest.raises(QueueFull):
+        pool.submit(divmod, 3, 1)
+    assert queued[1].cancel()  # a queued job can be dropped, freeing its place
+    again = pool.submit(divmod, 4, 1)
+    assert running.result(10) is None
+    assert queued[0].result(10) == (1, 0) and again.result(10) == (4, 0)
+    assert pool.in_flight == 0
+
+
+def test_bad_timeout_is_rejected(pool):
+    with pytest.raises(ValueError):
+        pool.submit(divmod, 1, 1, timeout=float("nan"))
+
+
+def test_shutdown_cancels_queued_jobs():
+    p = JobPool(1, 3)
+    running = p.submit(time.sleep, 5)
+    queued = p.submit(divmod, 1, 1)
+    time.sleep(0.2)
+    p.shutdown(wait=True)
+    assert queued.cancelled()
+    assert running.done()
+    with pytest.raises(RuntimeError):
+        p.submit(divmod, 1, 1)
+
+
+def test_worker_over_its_memory_cap_is_replaced():
+    p = JobPool(1, 1, max_rss_mb=1)  # every worker is over 1 MB: replaced after each job
+    try:
+        assert p.submit(divmod, 5, 2).result(30) == (2, 1)
+        assert p.submit(divmod, 6, 2).result(30) == (3, 0)
+        assert p.stats["restarts"] >= 1
+    finally:
+        p.shutdown(wait=True)

@@ -1,0 +1,164 @@
+"""The maze library: listing, bundled read-only, user round trip, safe names, atomic writes."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from api_helpers import open_rows
+
+from planner.maze import bundled_maze_names
+
+USER_MAZE = {"resolution": 0.5, "rows": ["....", ".@@.", "...."], "start": [0.25, 0.25],
+             "goal": [1.75, 1.25], "robot_radius": 0.1}
+
+
+def test_list_has_every_bundled_maze_with_sizes(client):
+    r = client.get("/api/mazes")
+    assert r.status_code == 200
+    mazes = {m["name"]: m for m in r.json()["mazes"]}
+    assert set(bundled_maze_names()) <= set(mazes)
+    paper = mazes["paper-1"]
+    assert paper["source"] == "bundled" and paper["read_only"] is True
+    assert (paper["width"], paper["height"], paper["cells"]) == (500, 500, 250_000)
+    assert paper["extent_m"] == [500.0, 500.0]
+    assert paper["start"] == [400.0, 400.0]
+
+
+def test_get_a_bundled_maze(client):
+    r = client.get("/api/mazes/small-perfect")
+    assert r.status_code == 200
+    maze = r.json()
+    assert maze["name"] == "small-perfect"
+    assert len(maze["rows"]) == 64 and {len(row) for row in maze["rows"]} == {64}
+    assert set("".join(maze["rows"])) <= {".", "@"}
+
+
+def test_unknown_maze_is_404(client):
+    r = client.get("/api/mazes/no-such-maze")
+    assert r.status_code == 404
+    assert "no-such-maze" in r.json()["detail"]
+
+
+@pytest.mark.parametrize("method", ["put", "delete"])
+def test_bundled_mazes_are_read_only(client, method):
+    kwargs = {"json": USER_MAZE} if method == "put" else {}
+    r = getattr(client, method)("/api/mazes/paper-1", **kwargs)
+    assert r.status_code == 403
+    assert "read-only" in r.json()["detail"]
+    assert client.get("/api/mazes/paper-1").json()["rows"][0]  # untouched
+
+
+def test_put_get_list_delete_round_trip(client, data_dir):
+    r = client.put("/api/mazes/my-room_1", json=USER_MAZE)
+    assert r.status_code == 201, r.text
+    saved = r.json()
+    assert saved["created"] is True
+    assert saved["maze"]["source"] == "user" and saved["maze"]["width"] == 4
+
+    got = client.get("/api/mazes/my-room_1").json()
+    assert got == {"name": "my-room_1", **USER_MAZE}
+    names = [m["name"] for m in client.get("/api/mazes").json()["mazes"]]
+    assert "my-room_1" in names
+
+    changed = {**USER_MAZE, "rows": ["....", "....", "...."]}
+    r = client.put("/api/mazes/my-room_1", json=changed)
+    assert r.status_code == 200 and r.json()["created"] is False
+    assert client.get("/api/mazes/my-room_1").json()["rows"] == changed["rows"]
+
+    plan = client.post("/api/plan", json={"maze_id": "my-room_1", "planner": "rrt"}).json()
+    assert plan["status"] == "success"
+
+    assert client.delete("/api/mazes/my-room_1").status_code == 204
+    assert client.get("/api/mazes/my-room_1").status_code == 404
+    assert client.delete("/api/mazes/my-room_1").status_code == 404
+    assert not (data_dir / "my-room_1.json").exists()
+
+
+def test_put_a_moving_ai_map(client):
+    text = "type octile\nheight 3\nwidth 4\nmap\n....\n.TT.\n....\n"
+    r = client.put("/api/mazes/from-map", json={"map": text, "resolution": 2.0})
+    assert r.status_code == 201, r.text
+    got = client.get("/api/mazes/from-map").json()
+    assert got["rows"] == ["....", ".@@.", "...."] and got["resolution"] == 2.0
+    client.delete("/api/mazes/from-map")
+
+
+def test_put_validates_the_maze(client):
+    r = client.put("/api/mazes/bad", json={"rows": ["...", ".."]})
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "rows"]
+    assert "ragged" in r.json()["detail"][0]["msg"]
+    r = client.put("/api/mazes/bad", json={**USER_MAZE, "start": [10.0, 0.5]})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "start"]
+    assert client.get("/api/mazes/bad").status_code == 404
+
+
+def test_put_over_the_size_cap_is_413(client, api_app, monkeypatch):
+    monkeypatch.setattr(api_app.state.settings, "max_cells", 10)
+    r = client.put("/api/mazes/big", json={"rows": open_rows(5, 3)})
+    assert r.status_code == 413
+    assert r.json()["detail"][0]["loc"] == ["body", "rows"]
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["..", ".hidden", "-dash", "_under", "a.b", "a b", "x" * 65, "%2e%2e", "..%2F..%2Fetc",
+     "a%2Fb", "%00", "caf%C3%A9", "..%5C..%5Cwin"],
+)
+def test_unsafe_names_are_rejected(client, data_dir, name):
+    outside = data_dir.parent
+    before = set(os.listdir(outside))
+    for method in ("get", "put", "delete"):
+        kwargs = {"json": USER_MAZE} if method == "put" else {}
+        r = getattr(client, method)(f"/api/mazes/{name}", **kwargs)
+        assert r.status_code in (404, 405, 422), (method, name, r.status_code)
+        assert r.status_code != 422 or r.json()["detail"][0]["loc"] == ["path", "name"]
+    assert set(os.listdir(outside)) == before
+
+
+def test_atomic_write_leaves_no_temp_files(client, data_dir):
+    for i in range(3):
+        assert client.put(f"/api/mazes/atomic-{i}", json=USER_MAZE).status_code == 201
+    files = sorted(os.listdir(data_dir))
+    assert all(not f.startswith(".") and f.endswith(".json") for f in files), files
+    for i in range(3):
+        client.delete(f"/api/mazes/atomic-{i}")
+
+
+def test_failed_write_keeps_the_old_file_and_no_temp(client, data_dir, monkeypatch):
+    assert client.put("/api/mazes/crashy", json=USER_MAZE).status_code == 201
+    before = (data_dir / "crashy.json").read_bytes()
+
+    def broken_replace(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", broken_replace)
+    r = client.put("/api/mazes/crashy", json={**USER_MAZE, "rows": ["....", "....", "...."]})
+    assert r.status_code == 507
+    assert "No space left" in r.json()["detail"]
+    monkeypatch.undo()
+    assert (data_dir / "crashy.json").read_bytes() == before
+    assert [f for f in os.listdir(data_dir) if f.startswith(".")] == []
+    client.delete("/api/mazes/crashy")
+
+
+def test_library_size_cap(client, api_app, monkeypatch):
+    store = api_app.state.store
+    monkeypatch.setattr(store, "max_user_mazes", 0)
+    r = client.put("/api/mazes/one-too-many", json=USER_MAZE)
+    assert r.status_code == 507 and "full" in r.json()["detail"]
+
+
+def test_a_corrupt_user_file_is_skipped_not_fatal(client, data_dir):
+    data_dir.mkdir(parents=True, exist_ok=True)
+    (data_dir / "corrupt.json").write_text('{"rows": ["..", "."]}')
+    try:
+        names = [m["name"] for m in client.get("/api/mazes").json()["mazes"]]
+        assert "corrupt" not in names and "paper-1" in names
+        r = client.get("/api/mazes/corrupt")
+        assert r.status_code == 422 and "invalid" in r.json()["detail"][0]["msg"]
+        r = client.post("/api/plan", json={"maze_id": "corrupt"})
+        assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "maze_id"]
+    finally:
+        (data_dir / "corrupt.json").unlink()

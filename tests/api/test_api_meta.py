@@ -1,0 +1,124 @@
+"""GET /api/planners (ranges match validation), health, OpenAPI, docs, static hooks."""
+
+from __future__ import annotations
+
+import pytest
+from api_helpers import make_settings, small_problem
+from fastapi.testclient import TestClient
+from pydantic import ValidationError
+
+from app.main import create_app
+from app.schemas import PlanParamsIn, PlanRequest, SimulateRequest
+
+
+def test_health(client):
+    r = client.get("/api/health")
+    assert r.status_code == 200
+    data = r.json()
+    assert data["status"] == "ok" and data["workers"] == 2 and data["capacity"] == 10
+
+
+def test_planners_lists_every_planner_and_knob(client):
+    data = client.get("/api/planners").json()
+    assert [p["name"] for p in data["planners"]] == ["rrt-gpmp2", "rrt", "gpmp2"]
+    knobs = {p["name"]: p for p in data["params"]}
+    assert set(knobs) == set(PlanParamsIn.model_fields)
+    for planner in data["planners"]:
+        assert set(planner["params"]) <= set(knobs)
+    assert knobs["init"]["choices"] == ["geodesic", "straight"]
+    assert knobs["goal_bias"]["minimum"] == 0 and knobs["goal_bias"]["maximum"] == 1
+    assert knobs["step"]["exclusive_minimum"] == 0 and knobs["step"]["unit"] == "m"
+    assert knobs["safety_margin"]["nullable"] is True
+    assert data["max_time_limit_s"] == 10.0
+    sim = {p["name"]: p for p in data["simulate"]}
+    assert sim["current"]["maximum"] == 3.0 and sim["wind"]["minimum"] == -40.0
+
+
+def _valid(model, section: str, name: str, value) -> bool:
+    base = {"params": {}, **small_problem()}
+    if section == "params":
+        body = {**base, "params": {name: value}}
+    elif section == "request":
+        body = {**base, name: value}
+    else:
+        model, body = SimulateRequest, {"path": [[0, 0], [1, 1]], name: value}
+    try:
+        model.model_validate(body)
+    except ValidationError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize("section", ["request", "params", "simulate"])
+def test_reported_ranges_are_the_validated_ranges(client, section):
+    """At each reported bound the value is accepted; just beyond it, rejected."""
+    for spec in client.get("/api/planners").json()[section]:
+        name = spec["name"]
+        wrap = (lambda v: [v, v]) if spec["type"] == "point" else (lambda v: v)
+        step = 1 if spec["type"] == "integer" else 1e-6
+        for key, inside, beyond in (
+            ("minimum", 0, -step), ("maximum", 0, step),
+            ("exclusive_minimum", step, 0), ("exclusive_maximum", -step, 0),
+        ):
+            bound = spec.get(key)
+            if bound is None:
+                continue
+            if spec["type"] == "integer":
+                bound = int(bound)
+            assert _valid(PlanRequest, section, name, wrap(bound + inside)), (name, key)
+            assert not _valid(PlanRequest, section, name, wrap(bound + beyond)), (name, key)
+        for choice in spec.get("choices") or []:
+            assert _valid(PlanRequest, section, name, choice)
+        if spec.get("choices"):
+            assert not _valid(PlanRequest, section, name, "not-a-choice")
+
+
+def test_openapi_documents_the_api(client):
+    spec = client.get("/openapi.json").json()
+    paths = spec["paths"]
+    for path in ("/api/plan", "/api/simulate", "/api/mazes", "/api/mazes/{name}",
+                 "/api/health", "/api/planners"):
+        assert path in paths
+    assert set(paths["/api/mazes/{name}"]) == {"get", "put", "delete"}
+    plan = paths["/api/plan"]["post"]["responses"]
+    assert {"200", "413", "422", "503"} <= set(plan)
+    assert client.get("/docs").status_code == 200
+
+
+def test_static_hooks(tmp_path):
+    static = tmp_path / "static"
+    static.mkdir()
+    (static / "index.html").write_text("<!doctype html><title>scene</title>")
+    (static / "app.js").write_text("console.log(1)")
+    bench = tmp_path / "benchmarks.md"
+    settings = make_settings(tmp_path, static_dir=static, benchmarks_file=bench)
+    client = TestClient(create_app(settings))  # no lifespan needed
+    assert client.get("/benchmarks").status_code == 404
+    bench.write_text("# Benchmarks\n\n| a | b |\n")
+    r = client.get("/benchmarks")
+    assert r.status_code == 200 and r.headers["content-type"].startswith("text/markdown")
+    assert r.text.startswith("# Benchmarks")
+    r = client.get("/benchmarks", headers={"accept": "text/html"})
+    assert r.headers["content-type"].startswith("text/html") and "<pre" in r.text
+    r = client.get("/")
+    assert r.status_code == 200 and "scene" in r.text
+    assert client.get("/static/app.js").text == "console.log(1)"
+
+
+def test_no_index_page_without_the_file(tmp_path):
+    settings = make_settings(tmp_path, static_dir=tmp_path / "missing")
+    client = TestClient(create_app(settings))
+    assert client.get("/").status_code == 404
+    assert client.get("/api/health").status_code == 200
+
+
+def test_settings_from_the_environment(monkeypatch, tmp_path):
+    from app.settings import Settings
+
+    monkeypatch.setenv("RRT_GPMP2_PORT", "9123")
+    monkeypatch.setenv("RRT_GPMP2_DATA_DIR", str(tmp_path / "d"))
+    monkeypatch.setenv("RRT_GPMP2_WORKERS", "3")
+    s = Settings()
+    assert (s.port, s.workers, s.data_dir) == (9123, 3, tmp_path / "d")
+    assert s.host == "127.0.0.1" and s.viser_port == 8080
+    assert Settings.model_fields["data_dir"].default_factory().name == "mazes"

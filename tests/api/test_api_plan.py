@@ -1,0 +1,121 @@
+"""Contract of POST /api/plan: happy paths, failure answers and the response shape."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import pytest
+from api_helpers import open_rows, small_problem, split_rows
+
+from app.cli import main as cli_main
+
+KEYS = {"status", "reason", "path", "metrics", "trace"}
+
+
+def _close(a, b, tol=1e-6) -> bool:
+    return math.dist(a, b) <= tol
+
+
+@pytest.mark.parametrize("planner", ["rrt-gpmp2", "rrt", "gpmp2"])
+def test_inline_maze_every_planner(client, planner):
+    r = client.post("/api/plan", json=small_problem(planner=planner))
+    assert r.status_code == 200, r.text
+    data = r.json()
+    assert set(data) == KEYS
+    assert data["status"] == "success" and data["reason"] is None
+    assert _close(data["path"][0], [2, 2], 1e-3) and _close(data["path"][-1], [17, 9], 1e-3)
+    assert data["metrics"]["planner"] == planner
+    assert data["metrics"]["min_clearance_m"] >= 0.5
+    assert data["trace"] is None
+    assert "engine;dur=" in r.headers["server-timing"]
+
+
+def test_maze_id_uses_the_maze_defaults(client):
+    r = client.post("/api/plan", json={"maze_id": "small-perfect"})
+    assert r.status_code == 200, r.text
+    data = r.json()
+    assert data["status"] == "success"
+    maze = client.get("/api/mazes/small-perfect").json()
+    assert _close(data["path"][0], maze["start"], 1e-3)
+    assert _close(data["path"][-1], maze["goal"], 1e-3)
+
+
+def test_maze_id_open_field_with_overrides(client):
+    body = {"maze_id": "open-field", "start": [30, 30], "goal": [170, 170], "robot_radius": 1.5,
+            "planner": "rrt", "seed": 3, "params": {"rrt_algorithm": "rrtconnect", "step": 15}}
+    data = client.post("/api/plan", json=body).json()
+    assert data["status"] == "success"
+    assert _close(data["path"][0], [30, 30], 1e-3)
+    assert data["metrics"]["min_clearance_m"] >= 1.5
+
+
+def test_moving_ai_map_text(client):
+    text = "type octile\nheight 12\nwidth 20\nmap\n" + "\n".join(open_rows()) + "\n"
+    body = small_problem(maze={"map": text, "resolution": 1.0})
+    data = client.post("/api/plan", json=body).json()
+    assert data["status"] == "success"
+
+
+def test_resolution_scales_the_world(client):
+    body = small_problem(maze={"rows": open_rows(), "resolution": 0.5}, start=[1, 1],
+                         goal=[9, 5], robot_radius=0.2)
+    data = client.post("/api/plan", json=body).json()
+    assert data["status"] == "success"
+    assert all(0 <= x <= 10 and 0 <= y <= 6 for x, y in data["path"])
+
+
+def test_trace_is_included_on_request(client):
+    data = client.post("/api/plan", json=small_problem(trace=True)).json()
+    assert data["status"] == "success"
+    assert isinstance(data["trace"], dict) and data["trace"]
+
+
+def test_same_seed_same_path(client):
+    body = small_problem(planner="rrt", seed=7)
+    a = client.post("/api/plan", json=body).json()
+    b = client.post("/api/plan", json=body).json()
+    assert a["path"] == b["path"]
+
+
+@pytest.mark.parametrize("planner", ["rrt-gpmp2", "rrt"])
+def test_unsolvable_is_a_failure_within_its_time_limit(client, planner):
+    body = small_problem(maze={"rows": split_rows()}, planner=planner, time_limit_s=1.0)
+    t0 = time.perf_counter()
+    r = client.post("/api/plan", json=body)
+    elapsed = time.perf_counter() - t0
+    assert r.status_code == 200, r.text
+    data = r.json()
+    assert data["status"] == "failure"
+    assert data["reason"]
+    assert data["path"] == []
+    assert elapsed < 1.0 + 2.0  # the limit plus the grace
+
+
+def test_time_limit_is_capped_by_the_server(client, api_settings):
+    body = small_problem(time_limit_s=3000)  # valid, but above max_time_limit_s
+    assert client.post("/api/plan", json=body).json()["status"] == "success"
+    assert api_settings.max_time_limit_s < 3000
+
+
+def test_same_shape_as_cli_plan_json(client, capsys):
+    r = client.post("/api/plan", json={"maze_id": "narrow-door", "planner": "rrt", "seed": 1})
+    api = r.json()
+    code = cli_main(["plan", "--maze", "narrow-door", "--planner", "rrt", "--seed", "1", "--json"])
+    cli = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert set(api) == set(cli) == KEYS
+    assert api["status"] == cli["status"] == "success"
+    assert set(api["metrics"]) == set(cli["metrics"])
+    assert api["path"] == cli["path"]  # same seed, same engine
+
+
+def test_engine_exception_on_a_tiny_maze_is_an_answer(client):
+    """An 8 x 4 room with the goal in a corner makes the geodesic init raise a ValueError
+    from scikit-fmm inside the engine (see the report); the API answers, never 500s."""
+    body = {"maze": {"rows": ["." * 8] * 4}, "start": [1, 1], "goal": [7, 3],
+            "robot_radius": 0.3}
+    r = client.post("/api/plan", json=body)
+    assert r.status_code == 200
+    assert r.json()["status"] in ("success", "failure")

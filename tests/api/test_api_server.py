@@ -1,0 +1,111 @@
+"""Against a real uvicorn process on 127.0.0.1: start it, wait for health, plan, stop it."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.server
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    port = free_port()
+    env = {
+        **os.environ,
+        "RRT_GPMP2_DATA_DIR": str(tmp_path_factory.mktemp("server") / "mazes"),
+        "RRT_GPMP2_WORKERS": "1",
+        "RRT_GPMP2_QUEUE_SIZE": "2",
+        "RRT_GPMP2_PORT": str(port),
+    }
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port",
+         str(port), "--log-level", "warning"],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    )
+    base = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60
+    try:
+        while True:
+            if proc.poll() is not None:
+                out = proc.stdout.read().decode(errors="replace") if proc.stdout else ""
+                pytest.fail(f"uvicorn exited with {proc.returncode}:\n{out}")
+            try:
+                if httpx.get(f"{base}/api/health", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            if time.monotonic() > deadline:
+                pytest.fail("uvicorn did not answer /api/health within 60 s")
+            time.sleep(0.1)
+        yield base, proc
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(5)
+
+
+def test_plan_over_http(server):
+    base, _ = server
+    r = httpx.post(f"{base}/api/plan", json={"maze_id": "small-perfect"}, timeout=60)
+    assert r.status_code == 200, r.text
+    data = r.json()
+    assert data["status"] == "success" and len(data["path"]) > 2
+    assert "total;dur=" in r.headers["server-timing"]
+
+
+def test_health_answers_during_a_plan(server):
+    base, _ = server
+    done = threading.Event()
+    # a split-maze RRT plan uses its whole time limit
+    split = {"maze": {"rows": ["." * 10 + "@" + "." * 9] * 12}, "start": [2, 2],
+             "goal": [17, 9], "robot_radius": 0.5, "planner": "rrt", "time_limit_s": 1.5}
+    t = threading.Thread(target=lambda: (httpx.post(f"{base}/api/plan", json=split, timeout=30),
+                                         done.set()))
+    t.start()
+    time.sleep(0.3)
+    t0 = time.perf_counter()
+    r = httpx.get(f"{base}/api/health", timeout=5)
+    assert r.status_code == 200 and time.perf_counter() - t0 < 0.5
+    assert not done.is_set()
+    t.join(30)
+    assert done.is_set()
+
+
+def test_maze_round_trip_and_errors_over_http(server):
+    base, _ = server
+    maze = {"rows": ["......", ".@@...", "......"], "resolution": 1.0}
+    assert httpx.put(f"{base}/api/mazes/http-maze", json=maze).status_code == 201
+    assert httpx.get(f"{base}/api/mazes/http-maze").json()["rows"][1] == ".@@..."
+    assert httpx.delete(f"{base}/api/mazes/http-maze").status_code == 204
+    r = httpx.post(f"{base}/api/plan", content=b'{"maze_id": "small-perfect", "start": [NaN, 1]}',
+                   headers={"content-type": "application/json"})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "start", 0]
+
+
+def test_stops_cleanly(server):
+    base, proc = server
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(20) == 0
+    with pytest.raises(httpx.HTTPError):
+        httpx.get(f"{base}/api/health", timeout=1)

@@ -1,0 +1,109 @@
+"""POST /api/simulate: a path or a planning request in, the mission out; and the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from api_helpers import open_rows, small_problem
+
+from app.cli import main as cli_main
+
+MISSION_KEYS = {"desired_path", "times", "states", "thrusts", "real_path", "cross_track",
+                "cross_track_mean", "cross_track_max", "reached_goal", "time_to_goal",
+                "mission_time", "hull_collision", "collision_time", "waypoints",
+                "waypoint_errors", "score", "dt"}
+LANE = [[10.0, 20.0], [60.0, 20.0], [90.0, 30.0]]
+WATER = {"rows": open_rows(100, 40), "resolution": 1.0}
+
+
+def test_sail_a_given_path(client):
+    r = client.post("/api/simulate", json={"path": LANE, "maze": WATER, "speed": 2.0})
+    assert r.status_code == 200, r.text
+    data = r.json()
+    assert data["status"] == "success" and data["plan"] is None
+    assert data["path"] == LANE
+    mission = data["mission"]
+    assert set(mission) == MISSION_KEYS
+    assert mission["reached_goal"] is True and mission["hull_collision"] is False
+    assert mission["cross_track_max"] < 3.0
+
+
+def test_plan_then_sail(client):
+    body = {"plan": {"maze_id": "open-field", "robot_radius": 3.0}, "current": [0.2, -0.1],
+            "wind": [4.0, 2.0]}
+    data = client.post("/api/simulate", json=body).json()
+    assert data["status"] == "success"
+    assert data["plan"]["status"] == "success" and data["plan"]["trace"] is None
+    assert data["path"] == data["plan"]["path"]
+    assert data["mission"]["reached_goal"] is True
+
+
+def test_failed_plan_is_a_failure_answer(client):
+    rows = ["." * 10 + "@" + "." * 9] * 12
+    body = {"plan": small_problem(maze={"rows": rows}, time_limit_s=1.0)}
+    data = client.post("/api/simulate", json=body).json()
+    assert data["status"] == "failure" and data["reason"].startswith("planning failed")
+    assert data["mission"] is None and data["plan"]["status"] == "failure"
+
+
+def test_a_current_pushes_the_boat_off_the_line(client):
+    calm = client.post("/api/simulate", json={"path": LANE}).json()["mission"]
+    pushed = client.post("/api/simulate", json={"path": LANE, "current": [0.0, 0.8]}).json()
+    assert pushed["mission"]["cross_track_mean"] > calm["cross_track_mean"]
+
+
+@pytest.mark.parametrize(
+    ("change", "loc"),
+    [({"current": [3.5, 0]}, ["body", "current", 0]),
+     ({"wind": [0, -41]}, ["body", "wind", 1]),
+     ({"current": [1.0]}, ["body", "current"]),
+     ({"speed": 0}, ["body", "speed"]),
+     ({"speed": 9}, ["body", "speed"]),
+     ({"max_time_s": -1}, ["body", "max_time_s"]),
+     ({"path": [[0, 0]]}, ["body", "path"]),
+     ({"path": [[1, 1], [1, 1]]}, ["body", "path"]),
+     ({"path": [[0, 0], [1]]}, ["body", "path", 1]),
+     ({"maze_id": "nope"}, ["body", "maze_id"]),
+     ({"plan": {"maze_id": "small-perfect"}}, ["body"]),
+     ({"path": None}, ["body"])],
+)
+def test_validation(client, change, loc):
+    body = {"path": LANE, **change}
+    r = client.post("/api/simulate", json=body)
+    assert r.status_code == 422, r.text
+    assert any(d["loc"][: len(loc)] == loc for d in r.json()["detail"]), r.json()
+
+
+def test_nan_current(client):
+    text = json.dumps({"path": LANE, "current": [0.0, "__T__"]}).replace('"__T__"', "NaN")
+    r = client.post("/api/simulate", content=text, headers={"content-type": "application/json"})
+    assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "current", 1]
+
+
+def test_plan_errors_are_located_inside_plan(client):
+    r = client.post("/api/simulate", json={"plan": small_problem(start=[99.0, 1.0])})
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "plan", "start"]
+
+
+def test_cli_simulate_summary_plot_and_json(tmp_path, capsys):
+    out = tmp_path / "mission.png"
+    code = cli_main(["simulate", "--maze", "open-field", "--robot-radius", "3", "--wind", "3",
+                     "1", "--plot", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "mission time" in text and "reached the goal" in text
+    assert "cross-track mean" in text and "wayfinding score" in text
+    assert out.stat().st_size > 10_000
+
+    code = cli_main(["simulate", "--maze", "open-field", "--robot-radius", "3", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and data["mission"]["reached_goal"] is True
+    assert set(data) == {"status", "reason", "path", "plan", "mission"}
+
+
+def test_cli_simulate_bad_input_exits_2(capsys):
+    code = cli_main(["simulate", "--maze", "small-perfect", "--current", "9", "0"])
+    assert code == 2
+    assert "current" in capsys.readouterr().err

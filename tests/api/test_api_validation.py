@@ -1,0 +1,212 @@
+"""Every bad field gives a 422 whose ``loc`` names the field and whose ``msg`` the problem."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from api_helpers import open_rows, small_problem
+
+
+def _post_raw(client, text: str, url: str = "/api/plan"):
+    return client.post(url, content=text, headers={"content-type": "application/json"})
+
+
+def _detail(r, status: int = 422) -> list[dict]:
+    assert r.status_code == status, r.text
+    detail = r.json()["detail"]
+    assert isinstance(detail, list) and detail
+    for item in detail:
+        assert set(item) == {"loc", "msg", "type"}
+    return detail
+
+
+def _one(r, loc: list, *words: str, status: int = 422) -> dict:
+    detail = _detail(r, status)
+    hits = [d for d in detail if d["loc"][: len(loc)] == loc]
+    assert hits, f"no error at {loc}: {detail}"
+    msg = " ".join(d["msg"] for d in hits).lower()
+    for word in words:
+        assert word.lower() in msg, f"{word!r} not in {msg!r}"
+    return hits[0]
+
+
+# ----------------------------------------------------------------- engine-side checks
+@pytest.mark.parametrize("field", ["start", "goal"])
+def test_point_outside_the_map(client, field):
+    r = client.post("/api/plan", json=small_problem(**{field: [50.0, 3.0]}))
+    _one(r, ["body", field], "outside the map")
+
+
+@pytest.mark.parametrize("field", ["start", "goal"])
+def test_point_inside_an_obstacle(client, field):
+    rows = open_rows()
+    rows[12 - 1 - 5] = "." * 10 + "@@@" + "." * 7  # cells x 10..13, y 5..6
+    r = client.post("/api/plan", json=small_problem(maze={"rows": rows}, **{field: [11.5, 5.5]}))
+    _one(r, ["body", field], "inside an obstacle")
+
+
+def test_point_closer_than_the_radius(client):
+    r = client.post("/api/plan", json=small_problem(start=[0.3, 6.0]))
+    _one(r, ["body", "start"], "closer than the robot radius")
+
+
+def test_missing_start_without_a_maze_default(client):
+    body = small_problem()
+    del body["start"]
+    _one(client.post("/api/plan", json=body), ["body", "start"], "no default")
+
+
+# ----------------------------------------------------------------- maze grids
+def test_ragged_rows(client):
+    rows = open_rows()
+    rows[3] = "." * 19
+    _one(client.post("/api/plan", json=small_problem(maze={"rows": rows})),
+         ["body", "maze", "rows"], "ragged", "row 3")
+
+
+def test_unknown_character(client):
+    rows = open_rows()
+    rows[2] = "." * 5 + "x" + "." * 14
+    _one(client.post("/api/plan", json=small_problem(maze={"rows": rows})),
+         ["body", "maze", "rows"], "unknown character", "'x'")
+
+
+def test_rows_and_map_together(client):
+    body = small_problem(maze={"rows": open_rows(), "map": "type octile"})
+    _one(client.post("/api/plan", json=body), ["body", "maze"], "exactly one")
+
+
+def test_malformed_moving_ai_map(client):
+    body = small_problem(maze={"map": "type octile\nheight 2\nwidth 3\nmap\n...\n"})
+    _one(client.post("/api/plan", json=body), ["body", "maze", "map"], "height 2")
+
+
+@pytest.mark.parametrize("value", [0, -1.0])
+def test_non_positive_resolution(client, value):
+    body = small_problem(maze={"rows": open_rows(), "resolution": value})
+    _one(client.post("/api/plan", json=body), ["body", "maze", "resolution"], "greater than 0")
+
+
+# ----------------------------------------------------------------- numbers
+def test_negative_radius(client):
+    _one(client.post("/api/plan", json=small_problem(robot_radius=-0.5)),
+         ["body", "robot_radius"], "greater than or equal to 0")
+
+
+@pytest.mark.parametrize(
+    ("field", "token"),
+    [("start", "[NaN, 2.0]"), ("goal", "[2.0, Infinity]"), ("robot_radius", "NaN"),
+     ("time_limit_s", "Infinity"), ("time_limit_s", "-Infinity")],
+)
+def test_nan_and_infinity_are_rejected(client, field, token):
+    body = small_problem()
+    body[field] = "__TOKEN__"
+    text = json.dumps(body).replace('"__TOKEN__"', token)
+    item = _one(_post_raw(client, text), ["body", field], "finite")
+    assert item["type"] == "finite_number"
+
+
+def test_nan_inside_params(client):
+    text = json.dumps(small_problem(params={"qc": "__T__"})).replace('"__T__"', "NaN")
+    _one(_post_raw(client, text), ["body", "params", "qc"], "finite")
+
+
+@pytest.mark.parametrize("point", [[1.0], [1.0, 2.0, 3.0], [], "1,2", {"x": 1, "y": 2}])
+def test_points_have_two_numbers(client, point):
+    _detail(client.post("/api/plan", json=small_problem(start=point)))
+    r = client.post("/api/plan", json=small_problem(start=point))
+    assert r.json()["detail"][0]["loc"][:2] == ["body", "start"]
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("seed", "5"), ("seed", 1.5), ("seed", True), ("time_limit_s", "10"), ("trace", "yes"),
+     ("robot_radius", "1")],
+)
+def test_no_type_coercion(client, field, value):
+    _one(client.post("/api/plan", json=small_problem(**{field: value})), ["body", field])
+
+
+def test_zero_time_limit(client):
+    _one(client.post("/api/plan", json=small_problem(time_limit_s=0)),
+         ["body", "time_limit_s"], "greater than 0")
+
+
+# ----------------------------------------------------------------- choices and names
+def test_unknown_planner(client):
+    item = _one(client.post("/api/plan", json=small_problem(planner="astar")),
+                ["body", "planner"], "rrt-gpmp2")
+    assert item["type"] == "literal_error"
+
+
+def test_unknown_maze_id(client):
+    body = {"maze_id": "no-such-maze"}
+    _one(client.post("/api/plan", json=body), ["body", "maze_id"], "unknown maze", "no-such-maze")
+
+
+@pytest.mark.parametrize("name", ["../paper-1", "..", "a/b", ".hidden", "x" * 65, "a b"])
+def test_maze_id_must_be_a_safe_name(client, name):
+    _one(client.post("/api/plan", json={"maze_id": name}), ["body", "maze_id"], "pattern")
+
+
+def test_maze_and_maze_id_together(client):
+    body = small_problem(maze_id="small-perfect")
+    _one(client.post("/api/plan", json=body), ["body"], "exactly one")
+
+
+def test_neither_maze_nor_maze_id(client):
+    body = small_problem()
+    del body["maze"]
+    _one(client.post("/api/plan", json=body), ["body"], "exactly one")
+
+
+def test_unknown_fields_are_rejected(client):
+    _one(client.post("/api/plan", json=small_problem(colour="red")), ["body", "colour"],
+         "extra")
+    _one(client.post("/api/plan", json=small_problem(params={"stepp": 3})),
+         ["body", "params", "stepp"], "extra")
+
+
+@pytest.mark.parametrize(
+    ("param", "value", "words"),
+    [("goal_bias", 1.5, "less than or equal to 1"), ("step", 0, "greater than 0"),
+     ("n_support", 1, "greater than or equal to 2"), ("init", "spline", "geodesic"),
+     ("rrt_algorithm", "prm", "rrtconnect"), ("max_iterations", 10**6, "less than"),
+     ("safety_margin", -1, "greater than or equal to 0"), ("qc", 0, "greater than 0")],
+)
+def test_params_ranges(client, param, value, words):
+    r = client.post("/api/plan", json=small_problem(params={param: value}))
+    _one(r, ["body", "params", param], words)
+
+
+# ----------------------------------------------------------------- bodies
+@pytest.mark.parametrize("text", ["", "{", "[1, 2]", "null", '"maze"', "{'a': 1}"])
+def test_malformed_bodies(client, text):
+    _detail(_post_raw(client, text))
+
+
+def test_maze_over_the_size_cap_is_413(client, api_app, monkeypatch):
+    monkeypatch.setattr(api_app.state.settings, "max_cells", 100)
+    item = _one(client.post("/api/plan", json=small_problem()), ["body", "maze", "rows"],
+                "240 cells", "limit of 100", status=413)
+    assert item["type"] == "too_large"
+    text = "type octile\nheight 12\nwidth 20\nmap\n" + "\n".join(open_rows()) + "\n"
+    _one(client.post("/api/plan", json=small_problem(maze={"map": text})),
+         ["body", "maze", "map"], "limit of 100", status=413)
+    _one(client.post("/api/plan", json={"maze_id": "small-perfect"}), ["body", "maze_id"],
+         "limit of 100", status=413)
+
+
+def test_body_over_the_byte_cap_is_413(client, api_app, monkeypatch):
+    monkeypatch.setattr(api_app.state.settings, "max_request_bytes", 2000)
+    body = small_problem(maze={"rows": open_rows(200, 50)})
+    _one(client.post("/api/plan", json=body), ["body"], "over the limit", status=413)
+
+    def chunks():  # no Content-Length: counted while streaming
+        text = json.dumps(body).encode()
+        for i in range(0, len(text), 500):
+            yield text[i : i + 500]
+
+    r = client.post("/api/plan", content=chunks(), headers={"content-type": "application/json"})
+    _one(r, ["body"], "over the limit", status=413)

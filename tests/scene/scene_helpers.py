@@ -1,0 +1,110 @@
+"""Helpers of the scene tests: a minimal websocket client standing in for a browser tab and a
+thread pool standing in for the process pool."""
+
+from __future__ import annotations
+
+import threading
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+
+import msgspec
+import numpy as np
+import viser
+import zstandard
+from viser import _messages
+from websockets.sync.client import connect
+
+from app.jobs import PlanJob
+from app.scene import SceneApp, Session
+
+
+class ThreadPlanPool:
+    """``JobPool.submit_plan`` on a thread (the engine is the real one, only cheaper to start)."""
+
+    def __init__(self) -> None:
+        self.executor = ThreadPoolExecutor(max_workers=2)
+        self.jobs: list[PlanJob] = []
+
+    def submit_plan(self, job: PlanJob, timeout: float | None = None) -> Future:
+        from planner.pipeline import plan
+
+        self.jobs.append(job)
+        return self.executor.submit(plan, job.maze, job.start, job.goal, job.params)
+
+    def shutdown(self) -> None:
+        self.executor.shutdown(wait=True, cancel_futures=True)
+
+
+class FakeBrowser:
+    """A viser client without a browser: it connects, reports a camera (which is when viser
+    calls ``on_client_connect``) and keeps reading, recording what the server sent."""
+
+    def __init__(self, port: int) -> None:
+        self.ws = connect(
+            f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"],  # type: ignore[list-item]
+            max_size=None, open_timeout=10,
+        )
+        self.messages: list[dict] = []
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._drain, daemon=True)
+        self._thread.start()
+        self.send(_messages.ViewerCameraMessage(
+            wxyz=(1.0, 0.0, 0.0, 0.0), position=(3.0, 3.0, 3.0), fov=1.3, near=0.01, far=1000.0,
+            image_height=800, image_width=1280, look_at=(0.0, 0.0, 0.0),
+            up_direction=(0.0, 0.0, 1.0),
+        ))  # fmt: skip
+
+    def send(self, message: _messages.Message) -> None:
+        self.ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
+
+    def _drain(self) -> None:
+        dctx = zstandard.ZstdDecompressor()
+        try:
+            for raw in self.ws:
+                assert isinstance(raw, bytes)
+                size = int.from_bytes(raw[:8], "little")
+                clen = int.from_bytes(raw[8:16], "little")
+                inner = msgspec.msgpack.decode(
+                    dctx.decompress(raw[16 : 16 + clen], max_output_size=size)
+                )
+                with self._lock:
+                    self.messages.extend(inner["messages"])
+        except Exception:  # closed
+            return
+
+    def names(self, type_name: str) -> list[str]:
+        """Names of the scene nodes of one message type received so far."""
+        with self._lock:
+            return [m.get("name", "") for m in self.messages if m.get("type") == type_name]
+
+    def close(self) -> None:
+        self.ws.close()
+        self._thread.join(timeout=5)
+
+
+def session_of(app: SceneApp, timeout: float = 10.0) -> Session:
+    """The newest session (after a FakeBrowser connected)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if app.sessions:
+            return app.sessions[max(app.sessions)]
+        time.sleep(0.02)
+    raise TimeoutError("no client connected")
+
+
+def wait_for(predicate, timeout: float = 15.0, what: str = "condition") -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def free_xy(session: Session) -> tuple[float, float]:
+    """The centre of a free cell far from walls."""
+    from planner.generate import clearance_grid
+
+    clear = clearance_grid(session.grid, session.resolution)
+    r, c = np.unravel_index(int(np.argmax(clear)), clear.shape)
+    return tuple(session.maze().cell_center(np.array([r]), np.array([c]))[0])  # type: ignore[return-value]

@@ -1,0 +1,265 @@
+"""Scene logic against a real viser server (port 0) with websocket clients standing in for
+browser tabs: the maze texture, painting, start/goal refusal, planning and the trace player,
+comparing, sailing, and per-tab sessions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scene_helpers import FakeBrowser, free_xy, session_of, wait_for
+from viser import _messages
+
+from app.scene import style
+from app.scene.maze_view import TILE, texture_factor, tiles_for
+from app.scene.trace_player import build_steps, frame_at
+from planner.maze import Maze, to_png
+
+
+def _wall_xy(session) -> tuple[float, float]:
+    rows, cols = np.nonzero(session.grid)
+    return tuple(session.maze().cell_center(rows[:1], cols[:1])[0])
+
+
+# ------------------------------------------------------------------------------------ texture
+def test_texture_matches_the_grid(session, browser: FakeBrowser) -> None:
+    h, w = session.grid.shape
+    f = texture_factor((h, w))
+    assert f == 8  # 40 x 60 cells: small mazes are upscaled to stay crisp
+    tile = session.view.tiles["r0c0"]
+    assert tile.image.shape == (h * f, w * f, 3)
+    res = session.resolution
+    assert (tile.render_width, tile.render_height) == (w * res, h * res)
+    # viser draws image row 0 at -y: text row 0 (north) is the texture's last row
+    expected = np.where(session.grid[::-1].repeat(f, 0).repeat(f, 1)[..., None],
+                        np.array(style.WALL, np.uint8), np.array(style.FREE, np.uint8))
+    np.testing.assert_array_equal(tile.image, expected)
+    wait_for(lambda: "/maze/r0c0" in browser.names("ImageMessage"), what="tile sent")
+
+
+def test_large_mazes_are_tiled(session) -> None:
+    grid = np.zeros((600, 300), dtype=bool)
+    grid[0] = grid[-1] = True
+    session.load_maze(Maze(grid, name="tall"))
+    assert len(session.view.tiles) == len(tiles_for((600, 300))) == 3 * 2
+    assert texture_factor((600, 300)) == 3
+    assert texture_factor((1024, 1024)) == 2
+    assert session.view.tiles["r512c256"].image.shape == ((600 - 512) * 3, (300 - TILE) * 3, 3)
+
+
+# ------------------------------------------------------------------------------------ painting
+def test_click_paints_one_cell_and_updates_texture_and_count(session) -> None:
+    xy = free_xy(session)
+    walls = session.walls
+    (row,), (col,) = session.maze_cell(xy)
+    assert session.paint_at(xy) == 1
+    assert session.grid[row, col]
+    assert session.walls == walls + 1 == int(session.grid.sum())
+    f, h = session.view.factor, session.grid.shape[0]
+    pixel = session.view.tiles["r0c0"].image[(h - 1 - row) * f, col * f]
+    assert tuple(pixel) == style.WALL
+    assert f"walls: {walls + 1} cells" in session.ui.maze_info.content
+    session.wall_mode = False
+    assert session.paint_at(xy) == 1 and not session.grid[row, col]
+
+
+def test_brush_and_drag_stroke(session) -> None:
+    session.clear_all()
+    assert session.walls == 0
+    session.brush = 3
+    assert session.paint_at((30.5, 20.5)) == 9
+    session.brush = 1
+    session.stroke("start", (5.5, 10.5))
+    session.stroke("update", (15.5, 10.5))
+    session.stroke("end", (15.5, 10.5))
+    (row,), _ = session.maze_cell((5.5, 10.5))
+    assert session.grid[row, 5:16].all()  # no gaps along the drag
+    assert session.walls == 9 + 11
+
+
+def test_rectangle_fill_and_clear(session) -> None:
+    session.clear_all()
+    assert session.fill_rect((10.2, 5.2), (19.8, 14.8)) == 100
+    session.wall_mode = False
+    assert session.fill_rect((12.5, 7.5), (16.5, 11.5)) == 25
+    assert session.walls == 75
+
+
+def test_posted_gestures_run_in_order(session) -> None:
+    session.clear_all()
+    session.post(session.stroke, "start", (5.5, 30.5))
+    for x in range(6, 40):
+        session.post(session.stroke, "update", (x + 0.5, 30.5))
+    session.post(session.stroke, "end", (39.5, 30.5))
+    assert session.wait_idle()
+    (row,), _ = session.maze_cell((5.5, 30.5))
+    assert session.grid[row, 5:40].all() and session.walls == 35
+
+
+# ------------------------------------------------------------------------------------ start/goal
+def test_start_in_a_wall_is_refused_visibly(session, browser: FakeBrowser) -> None:
+    before = session.start
+    assert not session.move_endpoint("start", _wall_xy(session))
+    assert session.start == before
+    np.testing.assert_allclose(session.markers["start"].gizmo.position[:2], before)
+    assert "refused" in session.ui.status.content and "inside a wall" in session.ui.status.content
+    wait_for(lambda: any(m.get("type") == "NotificationShowMessage" for m in browser.messages),
+             what="a notification")
+
+
+def test_endpoint_closer_than_robot_radius_is_refused(session) -> None:
+    session.set_form(robot_radius=3.0)
+    assert session.endpoint_problem((1.5, 20.5)) is not None  # 0.5 m from the west wall
+    assert not session.move_endpoint("goal", (1.5, 20.5))
+    xy = free_xy(session)
+    assert session.move_endpoint("goal", xy) and session.goal == xy
+
+
+# ------------------------------------------------------------------------------------ planning
+@pytest.fixture
+def planned(session):
+    """narrow-door with the paper's straight init: collision parts, RRT trees, a splice."""
+    session.set_form(init="straight")
+    future = session.plan()
+    assert future is not None
+    result = future.result(timeout=30)
+    wait_for(lambda: session.result is result, what="the result in the session")
+    session.player.pause()
+    return session, result
+
+
+def test_plan_goes_through_the_pool_and_reports(planned, pool) -> None:
+    session, result = planned
+    assert result.ok, result.reason
+    assert len(pool.jobs) == 1 and pool.jobs[0].params.init == "straight"
+    assert session.ui.status.content.count("success:")
+    assert f"{result.metrics['path_length_m']:.0f} m" in session.ui.status.content
+
+
+def test_trace_player_steps_through_gpmp2_iterates(planned) -> None:
+    session, result = planned
+    player = session.player
+    events = result.trace.events
+    iterates = [i for i, e in enumerate(events) if e.kind == "gpmp2_iterate"
+                and e.stage == "global"]  # fmt: skip
+    steps = [k for k, s in enumerate(player.steps) if s.event in iterates]
+    assert len(steps) == len(iterates) >= 2
+    for k, i in zip(steps, iterates, strict=True):
+        player.show(k)
+        drawn = np.asarray(player.layers["gpmp2"].points)[:, 0, :2]
+        np.testing.assert_allclose(drawn, events[i].points[:-1], atol=1e-4)
+        assert player.layers["gpmp2"].visible and not player.layers["final"].visible
+    player.show(player.n_steps - 1)
+    assert player.layers["final"].visible
+    np.testing.assert_allclose(np.asarray(player.layers["final"].points)[-1, 1, :2],
+                               result.path[-1], atol=1e-4)  # fmt: skip
+    assert player.layers["parts"].visible and player.layers["rrt"].visible
+
+
+def test_rrt_tree_grows_in_insertion_order(planned) -> None:
+    session, result = planned
+    player = session.player
+    trees = [i for i, e in enumerate(result.trace.events) if e.kind == "rrt_tree"]
+    assert trees
+    i = max(trees, key=lambda j: len(result.trace.events[j].vertices))
+    tree = result.trace.events[i]
+    steps = [k for k, s in enumerate(player.steps) if s.event == i]
+    counts = []
+    for k in steps:
+        player.show(k)
+        seg = player.tree_points(i)
+        n = player.tree_edge_count(i)
+        counts.append(n)
+        # the drawn edges are the first ones added, each child joined to its parent
+        child = np.flatnonzero(tree.parents >= 0)[:n]
+        np.testing.assert_allclose(seg[:n, 1, :2], tree.vertices[child], atol=1e-4)
+        np.testing.assert_allclose(seg[:n, 0, :2], tree.vertices[tree.parents[child]], atol=1e-4)
+    assert counts == sorted(counts) and counts[-1] == int((tree.parents >= 0).sum())
+    player.show(steps[0] - 1)
+    assert player.tree_edge_count(i) == 0  # stepping back hides a tree not yet grown
+
+
+def test_frames_are_a_function_of_the_step(planned) -> None:
+    _, result = planned
+    steps = build_steps(result.trace.events)
+    last = frame_at(result.trace.events, steps[-1])
+    assert last.final is not None and last.spliced is not None and last.parts
+    first = frame_at(result.trace.events, steps[0])
+    assert first.final is None and not first.trees
+
+
+def test_plan_button_over_the_wire(session, browser: FakeBrowser) -> None:
+    uuid = session.ui.plan_button._impl.uuid
+    browser.send(_messages.GuiUpdateMessage(uuid, {"value": True}))
+    wait_for(lambda: session.result is not None, timeout=30, what="a plan")
+    assert "success:" in session.ui.status.content
+
+
+def test_refuses_to_plan_from_a_walled_start(session) -> None:
+    session.post(session.paint_at, session.start, True, 5)
+    assert session.wait_idle()
+    assert session.plan() is None
+    assert "cannot plan" in session.ui.status.content
+
+
+def test_compare_charts_both_planners(session) -> None:
+    futures = session.compare()
+    assert futures is not None and len(futures) == 2
+    wait_for(lambda: session.ui.chart.visible, timeout=40, what="the chart")
+    assert set(session.compared) == {"rrt-gpmp2", "rrt"}
+    assert session.ui.chart.image.shape[2] == 3 and session.ui.chart.image.shape[1] > 300
+    assert "RRT global" in session.ui.table.content
+    assert all(h.visible for h in session.compare_view.paths.values())
+
+
+def test_sail_animates_the_boat_along_the_path(session) -> None:
+    session.load_named("open-field")  # the WAM-V (4.9 x 2.4 m) does not fit narrow-door's door
+    future = session.plan()
+    assert future is not None
+    future.result(timeout=30)
+    wait_for(lambda: session.result is not None, what="the result")
+    mission = session.sail(animate=False)
+    assert mission is not None and mission.reached_goal and not mission.hull_collision
+    assert session.boat.frame.visible
+    np.testing.assert_allclose(session.boat.frame.position[:2], mission.states[-1, :2])
+    assert len(session.boat.wake.points) == len(mission.times) - 1
+    assert "cross-track" in session.ui.sail_text.content
+
+
+# ------------------------------------------------------------------------------------ mazes
+def test_generate_upload_save_and_load(session) -> None:
+    maze = session.generate("perfect", seed=3, size=32)
+    assert maze is not None and session.grid.shape == (32, 32)
+    text = "type octile\nheight 3\nwidth 4\nmap\n@@@@\n@..@\n@@@@\n"
+    assert session.upload("tiny.map", text.encode()) is not None
+    assert session.grid.shape == (3, 4) and session.maze_name == "tiny"
+    grid = np.zeros((20, 30), dtype=bool)
+    grid[:, 0] = True
+    assert session.upload("img.png", to_png(Maze(grid))) is not None
+    assert session.grid.shape == (20, 30) and session.grid[:, 0].all()
+    assert session.upload("bad.json", b"{not json") is None
+    assert session.grid.shape == (20, 30)
+    assert session.save("my-room")
+    assert "my-room" in session.library.names()
+    session.load_named("narrow-door")
+    assert session.grid.shape == (40, 60)
+    session.load_named("my-room")
+    assert session.grid.shape == (20, 30)
+
+
+# ------------------------------------------------------------------------------------ sessions
+def test_two_tabs_have_independent_sessions(scene_app, session, server) -> None:
+    other = FakeBrowser(server.get_port())
+    try:
+        wait_for(lambda: len(scene_app.sessions) == 2, what="a second session")
+        second = session_of(scene_app)
+        assert second is not session and second.client.client_id != session.client.client_id
+        session.clear_all()
+        assert session.walls == 0 and second.walls > 0
+        xy = free_xy(second)
+        assert second.move_endpoint("start", xy)
+        assert session.start != second.start
+        assert session.view.tiles["r0c0"] is not second.view.tiles["r0c0"]
+    finally:
+        other.close()
+    wait_for(lambda: len(scene_app.sessions) == 1, what="the disconnect")
+    assert second.closed and not session.closed

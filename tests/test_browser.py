@@ -1,0 +1,156 @@
+"""The app the README way, in headless Chromium: ``rrt-gpmp2 serve``, open the page, wait for
+the scene, press Plan, wait for the path, paint a wall with a click, keep a screenshot.
+
+Uses Debian's ``/usr/bin/chromium`` through Playwright (never a downloaded browser). The
+screenshot is kept as ``artifacts/browser.png``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+ARTIFACTS = Path(__file__).resolve().parent.parent / "artifacts"
+CHROMIUM_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
+    "--use-gl=swiftshader", "--enable-unsafe-swiftshader",
+]  # fmt: skip
+WALL_RGB = np.array((38, 42, 50))
+FREE_RGB = np.array((246, 246, 240))
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.server,
+    pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"no Chromium at {CHROMIUM}"),
+]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture
+def app_server(tmp_path) -> Iterator[tuple[str, subprocess.Popen]]:
+    """``rrt-gpmp2 serve`` on free ports; yields the page URL once both servers answer."""
+    port, viser_port = _free_port(), _free_port()
+    exe = shutil.which("rrt-gpmp2") or sys.executable
+    cmd = [exe] if exe != sys.executable else [exe, "-m", "app.cli"]
+    env = dict(os.environ, RRT_GPMP2_WORKERS="1", RRT_GPMP2_DATA_DIR=str(tmp_path / "mazes"))
+    proc = subprocess.Popen(
+        [*cmd, "serve", "--port", str(port), "--viser-port", str(viser_port)],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
+    )
+    lines: list[str] = []
+    threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True).start()  # type: ignore[arg-type]
+    url = f"http://127.0.0.1:{port}/"
+    deadline = time.monotonic() + 60
+    while True:
+        try:
+            with urllib.request.urlopen(url + "scene-info", timeout=2) as r:
+                assert json.load(r)["viser_port"] == viser_port
+            with urllib.request.urlopen(f"http://127.0.0.1:{viser_port}/", timeout=2):
+                break
+        except OSError:
+            if proc.poll() is not None or time.monotonic() > deadline:
+                proc.kill()
+                pytest.fail("rrt-gpmp2 serve did not start:\n" + "".join(lines))
+            time.sleep(0.3)
+    try:
+        yield url, proc
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            code = proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            pytest.fail("rrt-gpmp2 serve did not stop on SIGTERM:\n" + "".join(lines))
+        assert code == 0, "".join(lines)
+        assert any(f"127.0.0.1:{viser_port}" in ln for ln in lines), "viser URL not printed"
+
+
+def _walls(frame) -> int:
+    text = frame.get_by_text(re.compile(r"walls: \d+ cells")).inner_text()
+    return int(re.search(r"walls: (\d+) cells", text).group(1))  # type: ignore[union-attr]
+
+
+def _free_spot(png: bytes, box: dict) -> tuple[float, float]:
+    """A page point inside ``box`` over open floor: no wall, path or marker within 10 px."""
+    from PIL import Image
+    from scipy import ndimage
+
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    free = np.abs(img - FREE_RGB).sum(axis=2) < 40
+    clear = ndimage.binary_erosion(free | (np.abs(img - (205, 210, 220)).sum(axis=2) < 60),
+                                   np.ones((21, 21), bool))  # fmt: skip
+    clear &= free
+    inside = np.zeros_like(clear)
+    x0, y0 = int(box["x"]), int(box["y"])
+    x1, y1 = int(box["x"] + 0.62 * box["width"]), int(box["y"] + box["height"])  # not the panel
+    inside[y0:y1, x0:x1] = True
+    ys, xs = np.nonzero(clear & inside)
+    assert len(ys), "no open floor visible"
+    cx, cy = box["x"] + 0.3 * box["width"], box["y"] + 0.5 * box["height"]
+    k = int(np.argmin((ys - cy) ** 2 + (xs - cx) ** 2))
+    return float(xs[k]), float(ys[k])
+
+
+def test_browser_plan_and_paint(app_server) -> None:
+    from playwright.sync_api import sync_playwright
+
+    url, _ = app_server
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 860})
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(url)
+            assert page.get_by_role("link", name="API docs").get_attribute("href") == "/docs"
+            assert page.get_by_role("link", name="Benchmarks").count() == 1
+            frame = page.frame_locator("#scene")
+            frame.locator("canvas").first.wait_for(timeout=45_000)
+            status = frame.locator("#plan-status")
+            # the scene opens on paper-1, planned
+            status.filter(has_text="success:").wait_for(timeout=60_000)
+            close = frame.locator("#webgl-software-rendering .mantine-Notification-closeButton")
+            if close.count():
+                close.first.click()
+
+            frame.get_by_role("button", name="Plan", exact=True).click()
+            status.filter(has_text="planning").wait_for(timeout=15_000)
+            status.filter(has_text=re.compile(r"success: \d+ m")).wait_for(timeout=60_000)
+            frame.get_by_text(re.compile(r"step \d+ / \d+: final path")).wait_for(timeout=30_000)
+
+            walls = _walls(frame)
+            canvas = frame.locator("canvas").first
+            box = canvas.bounding_box()
+            assert box is not None
+            x, y = _free_spot(page.screenshot(), box)
+            page.mouse.click(x, y)
+            frame.get_by_text(re.compile(rf"walls: {walls + 1} cells")).wait_for(timeout=15_000)
+            assert _walls(frame) == walls + 1
+            time.sleep(1.0)
+            page.screenshot(path=str(ARTIFACTS / "browser.png"))
+            assert not errors, errors
+        finally:
+            browser.close()

@@ -1,0 +1,142 @@
+"""Tests for app.cli: the ``rrt-gpmp2 plan`` command."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.cli import build_parser, main
+from planner.maze import bundled_maze_path, load_maze
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_plan_json_in_a_subprocess(brute):
+    proc = subprocess.run(
+        [sys.executable, "-m", "app.cli", "plan", "--maze", "small-perfect", "--json"],
+        capture_output=True, text=True, timeout=120, cwd=ROOT,
+    )
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert set(data) >= {"status", "reason", "path", "metrics"}
+    assert data["status"] == "success" and data["reason"] is None
+    assert data["trace"] is None  # only with --trace
+    maze = load_maze(bundled_maze_path("small-perfect"))
+    path = np.array(data["path"])
+    assert np.hypot(*(path[0] - maze.start)) < 1e-3
+    assert np.hypot(*(path[-1] - maze.goal)) < 1e-3
+    # the printed path is rounded to 0.1 mm: allow for that in the clearance
+    assert brute.path_clearance(maze, path, maze.robot_radius) >= maze.robot_radius - 1e-3
+    metrics = data["metrics"]
+    assert metrics["path_length_m"] == pytest.approx(
+        float(np.hypot(*np.diff(path, axis=0).T).sum()), rel=1e-4
+    )
+    assert metrics["planner"] == "rrt-gpmp2" and metrics["success"] is True
+
+
+def test_plan_json_with_trace_in_process(capsys):
+    code = main(["plan", "--maze", "narrow-door", "--json", "--trace", "--init", "straight",
+                 "--seed", "2", "--time-limit", "20"])
+    out = capsys.readouterr().out
+    assert code == 0
+    data = json.loads(out)
+    kinds = {e["kind"] for e in data["trace"]["events"]}
+    assert {"initial_path", "gpmp2_iterate", "collision_part", "rrt_tree", "final_path"} <= kinds
+    assert data["metrics"]["init"] == "straight"
+
+
+def test_plan_text_output(capsys):
+    code = main(["plan", "--maze", "small-perfect", "--planner", "rrt"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert out.startswith("rrt on small-perfect: success")
+    assert "length" in out and "min clearance" in out
+
+
+def test_plot_writes_a_png(tmp_path, capsys):
+    out = tmp_path / "figure.png"
+    code = main(["plan", "--maze", "small-perfect", "--plot", str(out)])
+    assert code == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with Image.open(out) as image:
+        assert image.width > 200 and image.height > 200
+        colours = image.convert("RGB").getcolors(maxcolors=1 << 20)
+        assert colours is not None and len(colours) > 10  # a drawing, not a blank canvas
+    assert f"figure written to {out}" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [
+        (["--start", "-5", "3"], "start"),
+        (["--start", "0.5", "0.5"], "start"),  # in the border wall
+        (["--goal", "100", "4"], "goal"),
+    ],
+)
+def test_bad_endpoint_exit_code_2(args, field, capsys):
+    code = main(["plan", "--maze", "small-perfect", *args])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith(f"rrt-gpmp2: error: {field}: ")
+
+
+def test_bad_start_in_a_subprocess():
+    proc = subprocess.run(
+        [sys.executable, "-m", "app.cli", "plan", "--maze", "small-perfect", "--start", "-5", "3"],
+        capture_output=True, text=True, timeout=120, cwd=ROOT,
+    )
+    assert proc.returncode == 2
+    assert "start" in proc.stderr and "outside the map" in proc.stderr
+    assert proc.stdout == ""
+
+
+def test_unknown_maze_exit_code_2(capsys):
+    assert main(["plan", "--maze", "no-such-maze"]) == 2
+    assert "no such maze file" in capsys.readouterr().err
+
+
+def test_failure_exit_code_1(tmp_path, capsys):
+    maze = tmp_path / "split.json"
+    rows = ["." * 15 + "@" + "." * 14] * 30
+    maze.write_text(json.dumps({"resolution": 1.0, "rows": rows}))
+    code = main(["plan", "--maze", str(maze), "--start", "5", "15", "--goal", "25", "15",
+                 "--robot-radius", "0.5", "--json"])
+    assert code == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["status"] == "failure" and "no path" in data["reason"]
+    assert data["path"] == []
+
+
+def test_missing_start_without_default(tmp_path, capsys):
+    maze = tmp_path / "plain.json"
+    maze.write_text(json.dumps({"resolution": 1.0, "rows": ["." * 10] * 10}))
+    assert main(["plan", "--maze", str(maze), "--goal", "5", "5"]) == 2
+    assert "start: not given" in capsys.readouterr().err
+
+
+def test_help(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["--help"])
+    assert info.value.code == 0
+    out = capsys.readouterr().out
+    assert "plan" in out and "usage: rrt-gpmp2" in out
+    with pytest.raises(SystemExit) as info:
+        main(["plan", "--help"])
+    assert info.value.code == 0
+    out = capsys.readouterr().out
+    for option in ("--maze", "--start", "--goal", "--planner", "--init", "--json", "--plot"):
+        assert option in out
+
+
+def test_parser_defaults():
+    args = build_parser().parse_args(["plan", "--maze", "paper-1"])
+    assert args.planner == "rrt-gpmp2" and args.rrt == "rrt" and args.step == 10.0
+    assert args.seed == 0 and not args.json and args.plot is None
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["plan", "--maze", "paper-1", "--planner", "dijkstra"])

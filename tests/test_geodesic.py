@@ -1,0 +1,191 @@
+"""Tests for planner.geodesic: fast-marching grid paths, pull-taut and the reference length."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.collision import ClearanceChecker
+from planner.geodesic import (
+    GeodesicError,
+    geodesic_length,
+    grid_path,
+    pull_taut,
+    traversable,
+)
+from planner.maze import Maze, bundled_maze_path, load_maze
+from planner.metrics import path_length
+from planner.rrt import RRTSettings, plan_rrt
+
+
+def wall_maze() -> Maze:
+    """60 x 60 m, a wall at x in [29, 31] from the south border up to y = 40."""
+    blocked = np.zeros((60, 60), bool)
+    blocked[20:60, 29:31] = True
+    return Maze(blocked=blocked)
+
+
+def split_maze() -> Maze:
+    rows = ["." * 30 for _ in range(30)]
+    return Maze.from_rows([r[:15] + "@" + r[16:] for r in rows])
+
+
+def around_the_wall(start, goal, radius: float) -> float:
+    """Analytic shortest length from start over the wall's top to the mirrored goal.
+
+    The robot's centre keeps ``radius`` from the wall: tangent to the circle round the top-left
+    corner (29, 40), an arc, 2 m along the top, the mirror image down to the goal.
+    """
+    corner = np.array([29.0, 40.0])
+    d = np.asarray(start, float) - corner
+    dist = float(np.hypot(*d))
+    theta = (np.arctan2(d[1], d[0]) - np.arccos(radius / dist)) % (2 * np.pi)
+    return 2.0 * (np.sqrt(dist**2 - radius**2) + radius * (theta - np.pi / 2)) + 2.0
+
+
+def test_traversable_mask():
+    m = wall_maze()
+    mask = traversable(m, 2.0)
+    assert mask.shape == (60, 60)  # [iy, ix], iy = 0 south
+    assert not mask[10, 30] and not mask[10, 27]  # the wall and 1.5 m from it
+    assert mask[10, 26]  # 2.5 m from the wall's face
+    assert not mask[0, 10] and not mask[1, 10] and mask[2, 10]  # the south border
+    assert mask[42, 30] and not mask[41, 30]  # above the wall's top (y = 40)
+    fine = traversable(m, 2.0, refine=2)
+    assert fine.shape == (120, 120)
+    with pytest.raises(ValueError):
+        fine[0, 0] = True  # cached masks are read-only
+
+
+def test_grid_path_on_a_small_maze():
+    m = load_maze(bundled_maze_path("small-perfect"))
+    start, goal = np.array(m.start), np.array(m.goal)
+    path = grid_path(m, start, goal, m.robot_radius)
+    np.testing.assert_array_equal(path[0], start)
+    np.testing.assert_array_equal(path[-1], goal)
+    steps = np.hypot(*np.diff(path[1:-1], axis=0).T)
+    assert np.all(np.isclose(steps, 1.0) | np.isclose(steps, np.sqrt(2.0)))  # 8-neighbours
+    checker = ClearanceChecker(m, m.robot_radius)
+    assert checker.points_free(path).all()  # every cell centre on it is traversable
+    # it is a shortest grid path: within a few percent of the reference geodesic
+    ref = geodesic_length(m, start, goal, m.robot_radius)
+    assert ref <= path_length(path) <= 1.15 * ref
+
+
+def test_grid_path_segments_are_collision_free():
+    """Regression: the descent once stepped diagonally past wall corners (fixed in fa45447)."""
+    # minimal: the wall is the north-west cell; the diagonal (0.5,0.5)-(1.5,1.5) hits its corner
+    m = Maze.from_rows(["@.", ".."])
+    checker = ClearanceChecker(m, 0.2)
+    path = grid_path(m, np.array([0.5, 0.5]), np.array([1.5, 1.5]), 0.2)
+    assert checker.path_free(path), path.tolist()
+    for name in ("small-perfect", "narrow-door"):
+        m = load_maze(bundled_maze_path(name))
+        checker = ClearanceChecker(m, m.robot_radius)
+        path = grid_path(m, np.array(m.start), np.array(m.goal), m.robot_radius)
+        assert checker.path_free(path), name
+
+
+def test_grid_path_collision_free_in_open_rooms(brute):
+    m = load_maze(bundled_maze_path("rooms"))
+    path = grid_path(m, np.array(m.start), np.array(m.goal), m.robot_radius)
+    checker = ClearanceChecker(m, m.robot_radius)
+    assert checker.path_free(path)
+    taut = pull_taut(path, checker)
+    assert brute.path_clearance(m, taut, m.robot_radius) >= m.robot_radius
+
+
+def test_pull_taut_keeps_free_paths_free_and_shortens(brute):
+    m = wall_maze()
+    checker = ClearanceChecker(m, 1.0)
+    start, goal = np.array([15.0, 20.0]), np.array([45.0, 20.0])
+    rrt = plan_rrt(checker, start, goal, RRTSettings(step=3.0, seed=3, time_limit=2.0))
+    assert rrt.solved and checker.path_free(rrt.path)
+    taut = pull_taut(rrt.path, checker)
+    assert checker.path_free(taut)
+    assert brute.path_clearance(m, taut, 1.0) >= 1.0 - 1e-9
+    assert path_length(taut) < path_length(rrt.path)
+    assert len(taut) < len(rrt.path)
+    np.testing.assert_array_equal(taut[0], start)
+    np.testing.assert_array_equal(taut[-1], goal)
+    # the taut path's vertices are the input's, in order
+    idx = [int(np.flatnonzero(np.all(rrt.path == v, axis=1))[0]) for v in taut]
+    assert idx == sorted(idx)
+    # it is close to the true shortest path for radius 1 (a few tangent corners)
+    assert path_length(taut) <= 1.1 * around_the_wall(start, goal, 1.0)
+
+
+def test_pull_taut_straight_line_of_sight():
+    m = Maze(blocked=np.zeros((20, 20), bool))
+    checker = ClearanceChecker(m, 0.5)
+    zigzag = np.array([[2.0, 2.0], [4.0, 5.0], [6.0, 3.0], [9.0, 9.0], [12.0, 4.0], [18, 18]])
+    taut = pull_taut(zigzag, checker)
+    np.testing.assert_array_equal(taut, zigzag[[0, -1]])
+    single = pull_taut(zigzag[:1], checker)
+    np.testing.assert_array_equal(single, zigzag[:1])
+
+
+def test_grid_path_raises_when_no_path():
+    m = split_maze()
+    with pytest.raises(GeodesicError, match="no path between start and goal"):
+        grid_path(m, np.array([5.0, 15.0]), np.array([25.0, 15.0]), 0.5)
+    with pytest.raises(GeodesicError):
+        geodesic_length(m, np.array([5.0, 15.0]), np.array([25.0, 15.0]), 0.5)
+    with pytest.raises(GeodesicError, match="outside the map"):
+        grid_path(m, np.array([5.0, 15.0]), np.array([45.0, 15.0]), 0.5)
+
+
+def test_radius_closes_a_door():
+    door = load_maze(bundled_maze_path("narrow-door"))
+    start, goal = np.array(door.start), np.array(door.goal)
+    assert len(grid_path(door, start, goal, 0.4)) > 2
+    with pytest.raises(GeodesicError):
+        grid_path(door, start, goal, 0.6)
+
+
+@pytest.mark.parametrize("radius", [0.4, 1.0, 2.0, 3.0])
+def test_geodesic_length_around_a_single_wall(radius):
+    m = wall_maze()
+    start, goal = np.array([15.0, 20.0]), np.array([45.0, 20.0])
+    analytic = around_the_wall(start, goal, radius)
+    assert geodesic_length(m, start, goal, radius) == pytest.approx(analytic, rel=0.02)
+    # the radius makes the detour longer
+    assert analytic > around_the_wall(start, goal, radius / 2)
+
+
+@pytest.mark.parametrize(
+    ("start", "goal"), [((5.0, 5.0), (55.0, 55.0)), ((5.0, 30.0), (55.0, 30.0)),
+                        ((5.3, 7.1), (52.2, 41.7))]
+)
+def test_geodesic_length_in_free_space_is_the_straight_distance(start, goal):
+    m = Maze(blocked=np.zeros((60, 60), bool))
+    want = np.hypot(goal[0] - start[0], goal[1] - start[1])
+    assert geodesic_length(m, np.array(start), np.array(goal), 1.0) == pytest.approx(
+        want, rel=0.005
+    )
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ENGINE BUG: a target cell with no open 4-neighbour makes skfmm raise a bare "
+    "ValueError ('no zero contour') instead of GeodesicError",
+)
+def test_isolated_goal_cell_raises_geodesic_error():
+    m = Maze(blocked=np.zeros((10, 10), bool))
+    # the corner cell's neighbours are all closer than 1.5 m to the border
+    with pytest.raises(GeodesicError):
+        grid_path(m, np.array([5.0, 5.0]), np.array([9.5, 9.5]), 1.5)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ENGINE BUG: start and goal in one grid cell give a one-point path (the descent "
+    "returns the start cell only and the goal overwrites it)",
+)
+def test_start_and_goal_in_one_cell():
+    m = Maze(blocked=np.zeros((20, 20), bool))
+    start, goal = np.array([5.2, 5.3]), np.array([5.7, 5.1])
+    path = grid_path(m, start, goal, 0.5)
+    assert len(path) >= 2
+    np.testing.assert_array_equal(path[0], start)
+    np.testing.assert_array_equal(path[-1], goal)

@@ -1,0 +1,275 @@
+"""Tests for planner.gpmp2: Jacobians, the fast solver against gtsam's LM, optimum shape."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from planner import gp
+from planner.collision import ClearanceChecker
+from planner.gpmp2 import GPMP2Settings, _Problem, cost, optimise
+from planner.init import support_states
+from planner.maze import Maze
+from planner.sdf import build_sdf
+
+N = 12
+SETTINGS = GPMP2Settings(total_time=11.0, epsilon=2.0, obstacle_sigma=0.1, check_inter=4)
+
+
+def block_maze() -> Maze:
+    """60 x 60 m with a 10 x 15 m block at x in [25, 35], y in [20, 35]."""
+    blocked = np.zeros((60, 60), bool)
+    blocked[25:40, 25:35] = True
+    return Maze(blocked=blocked)
+
+
+def thin_wall_maze() -> Maze:
+    """60 x 60 m with a 2 m thick wall at x in [29, 31], y in [20, 40]."""
+    blocked = np.zeros((60, 60), bool)
+    blocked[20:40, 29:31] = True
+    return Maze(blocked=blocked)
+
+
+def line_states(start, goal, n: int = N, total_time: float = SETTINGS.total_time):
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    pts = np.asarray(start, float) * (1 - t) + np.asarray(goal, float) * t
+    return support_states(pts, total_time)
+
+
+def obstacle_cost(problem: _Problem, x: np.ndarray) -> float:
+    r = problem.residuals(x)[(problem.n - 1) * 4 + 8 :]
+    return 0.5 * float(r @ r)
+
+
+def normal_equations(problem: _Problem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gradient ``J^T r`` and Gauss-Newton matrix ``J^T J`` assembled from ``linear_blocks``.
+
+    Both are independent of how the rows are ordered, so the check below does not depend on
+    the residual layout; the start/goal priors (added by the solver) are added here.
+    """
+    n = problem.n
+    a1, a2, res, (r_last, g_last) = problem.linear_blocks(x)
+    grad = np.zeros(4 * n)
+    hess = np.zeros((4 * n, 4 * n))
+    for i in range(n - 1):
+        a = np.hstack([a1[i], a2[i]])  # (m, 8) over keys i, i+1
+        sl = slice(4 * i, 4 * i + 8)
+        grad[sl] += a.T @ res[i]
+        hess[sl, sl] += a.T @ a
+    row = np.zeros(4)
+    row[:2] = g_last
+    grad[-4:] += row * r_last
+    hess[-4:, -4:] += np.outer(row, row)
+    w = 1.0 / problem.s.fix_sigma
+    grad[:4] += w * w * (x[0] - problem.start)
+    grad[-4:] += w * w * (x[-1] - problem.goal)
+    hess[:4, :4] += w * w * np.eye(4)
+    hess[-4:, -4:] += w * w * np.eye(4)
+    return grad, hess
+
+
+def numeric_jacobian(problem: _Problem, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    flat = x.ravel()
+    cols = []
+    for j in range(flat.size):
+        e = np.zeros_like(flat)
+        e[j] = h
+        plus = problem.residuals((flat + e).reshape(x.shape))
+        minus = problem.residuals((flat - e).reshape(x.shape))
+        cols.append((plus - minus) / (2 * h))
+    return np.stack(cols, axis=1)
+
+
+def test_blocks_hold_every_residual():
+    sdf = build_sdf(block_maze())
+    x = line_states((10, 33), (50, 33))
+    x[3:6, 1] -= 4.0  # into the block
+    problem = _Problem(sdf, x[0] + 0.01, x[-1], N, SETTINGS)
+    _, _, res, (r_last, _) = problem.linear_blocks(x)
+    assert res.shape[0] == N - 1
+    ends = np.concatenate([x[0] - problem.start, x[-1] - problem.goal]) / SETTINGS.fix_sigma
+    total = float((res**2).sum() + r_last**2 + ends @ ends)
+    r = problem.residuals(x)
+    assert total == pytest.approx(float(r @ r), rel=1e-12)
+    assert problem.cost(x) == pytest.approx(0.5 * float(r @ r))
+    assert cost(sdf, x, SETTINGS) == pytest.approx(
+        _Problem(sdf, x[0], x[-1], N, SETTINGS).cost(x)
+    )
+    # with K interpolated checks, at least the prior and obstacle rows per interval
+    assert res.shape[1] >= 4 + SETTINGS.check_inter + 1
+
+
+def test_jacobian_against_finite_differences():
+    sdf = build_sdf(block_maze(), refine=2)
+    settings = replace(SETTINGS, epsilon=4.0)
+    rng = np.random.default_rng(0)
+    x = line_states((10, 33), (50, 33))
+    x[1:-1, :2] += rng.normal(size=(N - 2, 2)) * 1.5
+    x[:, 2:] += rng.normal(size=(N, 2))
+    problem = _Problem(sdf, x[0] + 0.01, x[-1] - 0.02, N, settings)
+    # the chosen state is away from hinge kinks and bilinear cell lines
+    pts = np.vstack([problem.obstacle_points(x).reshape(-1, 2), x[:, :2]])
+    d = sdf.distance(pts)
+    assert np.all(np.abs(d - settings.epsilon) > 1e-3)
+    frac = ((pts - np.array(sdf.origin)) / sdf.cell - 0.5) % 1.0
+    assert np.all((frac > 1e-4) & (frac < 1 - 1e-4))
+    assert (d < settings.epsilon).sum() >= 10  # obstacle rows are really exercised
+    num = numeric_jacobian(problem, x)
+    r = problem.residuals(x)
+    grad, hess = normal_equations(problem, x)
+    num_grad = num.T @ r
+    num_hess = num.T @ num
+    np.testing.assert_allclose(grad, num_grad, rtol=1e-6, atol=1e-6 * np.abs(num_grad).max())
+    np.testing.assert_allclose(hess, num_hess, rtol=1e-6, atol=1e-7 * np.abs(num_hess).max())
+    # and the gradient of the cost itself, by central differences
+    h = 1e-6
+    flat = x.ravel()
+    fd = np.array(
+        [
+            (problem.cost((flat + h * e).reshape(x.shape))
+             - problem.cost((flat - h * e).reshape(x.shape))) / (2 * h)
+            for e in np.eye(flat.size)
+        ]
+    )
+    np.testing.assert_allclose(grad, fd, rtol=1e-5, atol=1e-5 * np.abs(fd).max())
+    # the obstacle part is a real share of the Gauss-Newton matrix (not just the prior)
+    prior_only = np.zeros_like(hess)
+    a = np.hstack([problem.prior_a1, problem.prior_a2])
+    for i in range(N - 1):
+        prior_only[4 * i : 4 * i + 8, 4 * i : 4 * i + 8] += a.T @ a
+    inner = slice(4, 4 * (N - 1))  # away from the stiff start/goal priors
+    assert np.abs(hess[inner, inner] - prior_only[inner, inner]).max() > 10.0
+
+
+def test_prior_jacobian_blocks():
+    sdf = build_sdf(block_maze())
+    problem = _Problem(sdf, np.zeros(4), np.zeros(4), N, SETTINGS)
+    dt = SETTINGS.total_time / (N - 1)
+    assert problem.dt == pytest.approx(dt)
+    ell = gp.whitening(dt, SETTINGS.qc)
+    np.testing.assert_allclose(problem.prior_a1, -ell @ gp.transition(dt))
+    np.testing.assert_allclose(problem.prior_a2, ell)
+    # the prior rows of the residual are linear: exactly A1 x_i + A2 x_j
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(N, 4)) * 5
+    prior = problem.residuals(x)[: 4 * (N - 1)].reshape(N - 1, 4)
+    want = x[:-1] @ problem.prior_a1.T + x[1:] @ problem.prior_a2.T
+    np.testing.assert_allclose(prior, want, atol=1e-9)
+
+
+def test_fast_solver_matches_gtsam_lm_reference():
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))  # crosses the block 2 m below its top face
+    fast = optimise(sdf, x0, SETTINGS)
+    ref = optimise(sdf, x0, replace(SETTINGS, solver="gtsam-lm"))
+    assert fast.errors[0] == pytest.approx(ref.errors[0])
+    assert fast.errors[-1] < 0.01 * fast.errors[0]  # a real improvement
+    assert fast.errors[-1] == pytest.approx(ref.errors[-1], rel=0.01)
+    np.testing.assert_allclose(fast.states[:, :2], ref.states[:, :2], atol=0.05)
+    assert fast.states.shape == ref.states.shape == (N, 4)
+    assert fast.iterations >= 2 and ref.iterations >= 2
+    # the optimum goes over the block, clear of it
+    dense = fast.dense(10, SETTINGS.qc)
+    assert sdf.distance(dense).min() > 1.5
+    assert ClearanceChecker(block_maze(), 1.0).path_free(dense)
+    assert fast.states[:, 1].max() > 36.0
+
+
+@pytest.mark.parametrize("solver", ["linear-graph", "gtsam-lm"])
+def test_cost_non_increasing_and_consistent(solver):
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))
+    settings = replace(SETTINGS, solver=solver)
+    result = optimise(sdf, x0, settings)
+    errors = np.array(result.errors)
+    assert len(errors) == len(result.iterates) >= 3
+    assert np.all(np.diff(errors) <= 1e-9 * errors[:-1])
+    assert errors[0] == pytest.approx(cost(sdf, x0, settings))
+    problem = _Problem(sdf, x0[0], x0[-1], N, settings)
+    assert errors[-1] == pytest.approx(problem.cost(result.states), rel=1e-9)
+    np.testing.assert_array_equal(result.iterates[0], x0[:, :2])
+    np.testing.assert_allclose(result.iterates[-1], result.states[:, :2])
+    assert result.time_ms > 0
+
+
+@pytest.mark.parametrize("solver", ["linear-graph", "gtsam-lm"])
+def test_start_and_goal_stay_fixed(solver):
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))
+    result = optimise(sdf, x0, replace(SETTINGS, solver=solver))
+    assert np.hypot(*(result.states[0, :2] - [10, 33])) < 1e-3
+    assert np.hypot(*(result.states[-1, :2] - [50, 33])) < 1e-3
+    # and when the start sits inside the hinge region, pushed hard by the obstacle term
+    x1 = line_states((24.0, 37.0), (36.0, 37.0))  # 2 m above the block: inside epsilon
+    result = optimise(sdf, x1, replace(SETTINGS, epsilon=4.0, solver=solver))
+    assert np.hypot(*(result.states[0, :2] - [24, 37])) < 1e-3
+    assert np.hypot(*(result.states[-1, :2] - [36, 37])) < 1e-3
+
+
+def test_straight_line_in_free_space_stays_straight():
+    sdf = build_sdf(Maze(blocked=np.zeros((60, 60), bool)))
+    x0 = line_states((10, 30), (50, 30))
+    result = optimise(sdf, x0, SETTINGS)
+    np.testing.assert_allclose(result.states, x0, atol=1e-6)
+    assert result.errors[-1] < 1e-6  # constant velocity, nothing within epsilon
+
+
+def test_wiggly_line_in_free_space_becomes_straight():
+    sdf = build_sdf(Maze(blocked=np.zeros((60, 60), bool)))
+    x0 = line_states((10, 30), (50, 30))
+    rng = np.random.default_rng(4)
+    x0[1:-1, 1] += rng.normal(size=N - 2) * 2.0
+    result = optimise(sdf, x0, replace(SETTINGS, max_iterations=200, relative_tol=1e-10))
+    np.testing.assert_allclose(result.states[:, 1], 30.0, atol=1e-3)
+    np.testing.assert_allclose(np.diff(result.states[:, 0]), 40.0 / (N - 1), atol=1e-3)
+    assert result.errors[-1] < 1e-4 * result.errors[0]
+
+
+def test_path_through_thin_wall_is_pushed_to_lower_obstacle_cost():
+    maze = thin_wall_maze()
+    sdf = build_sdf(maze)
+    settings = replace(SETTINGS, epsilon=3.0)
+    x0 = line_states((15, 36), (45, 36))
+    problem = _Problem(sdf, x0[0], x0[-1], N, settings)
+    before = obstacle_cost(problem, x0)
+    result = optimise(sdf, x0, settings)
+    after = obstacle_cost(problem, result.states)
+    assert before > 1000
+    assert after < 0.5 * before
+    assert result.errors[-1] < 0.5 * result.errors[0]
+    # support states leave the wall (none inside it any more)
+    assert sdf.distance(result.states[:, :2]).min() > 0
+
+
+def test_settings_and_input_validation():
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))
+    for bad in (
+        {"total_time": 0.0},
+        {"qc": -1.0},
+        {"obstacle_sigma": 0.0},
+        {"epsilon": -0.1},
+        {"check_inter": -1},
+        {"max_iterations": -1},
+        {"solver": "newton"},
+    ):
+        with pytest.raises(ValueError):
+            optimise(sdf, x0, replace(SETTINGS, **bad))
+    with pytest.raises(ValueError, match=r"\(N, 4\)"):
+        optimise(sdf, x0[:1], SETTINGS)
+    with pytest.raises(ValueError, match=r"\(N, 4\)"):
+        optimise(sdf, x0[:, :2], SETTINGS)
+    bad = x0.copy()
+    bad[3, 0] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        optimise(sdf, bad, SETTINGS)
+
+
+def test_no_interpolated_checks_still_works():
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))
+    result = optimise(sdf, x0, replace(SETTINGS, check_inter=0))
+    assert result.errors[-1] < result.errors[0]
+    assert np.hypot(*(result.states[0, :2] - [10, 33])) < 1e-3

@@ -1,0 +1,232 @@
+"""Tests for planner.hybrid: waypoint finder, local boxes, re-planning, splicing, smoothing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.collision import ClearanceChecker, path_mask
+from planner.gpmp2 import GPMP2Settings
+from planner.hybrid import Part, find_parts, replan_part, smoothing_pass, splice, widening_boxes
+from planner.maze import Maze
+from planner.problem import Deadline
+from planner.rrt import RRTSettings, plan_rrt
+from planner.sdf import build_sdf
+from planner.trace import Trace
+
+RADIUS = 0.5
+
+
+def two_walls_maze() -> Maze:
+    """40 x 20 m; walls at x in [10, 11] and x in [25, 26], from y = 4 to y = 16."""
+    blocked = np.zeros((20, 40), bool)
+    blocked[4:16, 10] = True
+    blocked[4:16, 25] = True
+    return Maze(blocked=blocked)
+
+
+def corner_maze() -> Maze:
+    """20 x 20 m, one wall cell at x in [5, 6], y in [5, 6]."""
+    blocked = np.zeros((20, 20), bool)
+    blocked[14, 5] = True
+    return Maze(blocked=blocked)
+
+
+def line(a, b, n: int) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return np.asarray(a, float) * (1 - t) + np.asarray(b, float) * t
+
+
+def check_parts(checker, waypoints, parts) -> None:
+    """Every part is bracketed by free waypoints, and covers every collision."""
+    point_free, segment_free = path_mask(checker, waypoints)
+    for a, b in zip(parts[:-1], parts[1:], strict=True):
+        assert a.after < b.before  # disjoint and not touching (they would have merged)
+    for p in parts:
+        assert 0 <= p.before < p.after < len(waypoints)
+        assert point_free[p.before] and point_free[p.after]
+    for i in np.flatnonzero(~point_free):
+        assert any(p.before < i < p.after for p in parts), i
+    for s in np.flatnonzero(~segment_free):
+        assert any(p.before <= s and s + 1 <= p.after for p in parts), s
+
+
+# --------------------------------------------------------------------------- finder
+def test_two_walls_give_two_parts():
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    waypoints = line((2.0, 10.0), (38.0, 10.0), 91)  # 0.4 m apart
+    parts = find_parts(checker, waypoints)
+    assert len(parts) == 2
+    check_parts(checker, waypoints, parts)
+    xs = [(waypoints[p.before, 0], waypoints[p.after, 0]) for p in parts]
+    # the last and first waypoints at least 0.5 m from the wall faces (x = 10, 11, 25, 26)
+    assert xs[0] == pytest.approx((9.2, 11.6))
+    assert xs[1] == pytest.approx((24.4, 26.8))
+
+
+def test_free_path_has_no_parts():
+    checker = ClearanceChecker(two_walls_maze(), RADIUS)
+    assert find_parts(checker, line((2.0, 18.0), (38.0, 18.0), 50)) == []
+
+
+def test_touching_parts_merge():
+    checker = ClearanceChecker(two_walls_maze(), RADIUS)
+    waypoints = np.array(
+        [
+            [2.0, 10.0],  # 0 free
+            [10.5, 10.0],  # 1 in wall 1
+            [17.0, 10.0],  # 2 free: both parts end/start here
+            [25.5, 10.0],  # 3 in wall 2
+            [38.0, 10.0],  # 4 free
+        ]
+    )
+    assert find_parts(checker, waypoints) == [Part(0, 4)]
+
+
+def test_separated_parts_do_not_merge():
+    checker = ClearanceChecker(two_walls_maze(), RADIUS)
+    waypoints = np.array(
+        [[2.0, 10.0], [10.5, 10.0], [15.0, 10.0], [20.0, 10.0], [25.5, 10.0], [38.0, 10.0]]
+    )
+    assert find_parts(checker, waypoints) == [Part(0, 2), Part(3, 5)]
+
+
+def test_segment_clipping_a_corner_is_a_part():
+    checker = ClearanceChecker(corner_maze(), 0.1)
+    waypoints = np.array([[2.0, 9.0], [4.9, 7.0], [7.0, 4.9], [9.0, 2.0]])
+    assert checker.points_free(waypoints).all()
+    assert find_parts(checker, waypoints) == [Part(1, 2)]
+
+
+def test_colliding_waypoint_and_adjacent_clip_merge():
+    checker = ClearanceChecker(corner_maze(), 0.1)
+    waypoints = np.array([[2.0, 9.0], [4.9, 7.0], [7.0, 4.9], [5.5, 5.5], [9.0, 2.0]])
+    parts = find_parts(checker, waypoints)
+    assert parts == [Part(1, 4)]
+    check_parts(checker, waypoints, parts)
+
+
+def test_path_ends_must_be_free():
+    checker = ClearanceChecker(two_walls_maze(), RADIUS)
+    with pytest.raises(ValueError, match="start and goal must be collision-free"):
+        find_parts(checker, line((10.5, 10.0), (38.0, 10.0), 20))
+    with pytest.raises(ValueError, match="start and goal must be collision-free"):
+        find_parts(checker, line((2.0, 10.0), (25.5, 10.0), 20))
+
+
+# --------------------------------------------------------------------------- boxes
+def test_widening_boxes_end_with_the_whole_map():
+    pts = np.array([[9.0, 9.0], [12.0, 11.0]])
+    boxes = widening_boxes(pts, step=1.0, extent=(100.0, 80.0))
+    assert boxes[-1] == (0.0, 0.0, 100.0, 80.0)
+    assert len(boxes) == 3
+    for box in boxes:
+        assert box[0] <= 9.0 and box[1] <= 9.0 and box[2] >= 12.0 and box[3] >= 11.0
+    areas = [(b[2] - b[0]) * (b[3] - b[1]) for b in boxes[:-1]]
+    assert areas == sorted(areas)
+    # the first box pads the part by at least its size (3 m) on every side
+    b0 = boxes[0]
+    assert b0[0] <= 6.0 and b0[1] <= 6.0 and b0[2] >= 15.0 and b0[3] >= 14.0
+    # the step sets a minimum size
+    wide = widening_boxes(pts, step=10.0, extent=(1000.0, 1000.0))[0]
+    assert wide[0] <= -1.0 and wide[1] <= -1.0 and wide[2] >= 22.0 and wide[3] >= 21.0
+
+
+def test_widening_boxes_covering_the_map_is_just_the_map():
+    pts = np.array([[1.0, 1.0], [9.0, 9.0]])
+    assert widening_boxes(pts, step=1.0, extent=(10.0, 10.0)) == [(0.0, 0.0, 10.0, 10.0)]
+
+
+# --------------------------------------------------------------------------- re-planning
+def test_replan_part_connects_the_free_waypoints(brute):
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    waypoints = line((2.0, 10.0), (38.0, 10.0), 73)
+    part = find_parts(checker, waypoints)[0]
+    trace = Trace()
+    settings = RRTSettings(step=3.0, seed=5, time_limit=3.0)
+    result = replan_part(checker, waypoints, part, 0, settings, Deadline(5.0), trace)
+    assert result.solved
+    np.testing.assert_array_equal(result.path[0], waypoints[part.before])
+    np.testing.assert_array_equal(result.path[-1], waypoints[part.after])
+    assert checker.path_free(result.path)
+    assert brute.path_clearance(m, result.path, RADIUS) >= RADIUS
+    trees = trace.of_kind("rrt_tree")
+    assert trees and trees[-1].solved and all(not t.solved for t in trees[:-1])
+    assert trace.of_kind("rrt_path")[0].part == 0
+    for t in trees:
+        child = t.parents >= 0
+        assert np.all(t.parents[child] < np.flatnonzero(child))
+
+
+def test_replan_part_with_an_expired_deadline():
+    checker = ClearanceChecker(two_walls_maze(), RADIUS)
+    waypoints = line((2.0, 10.0), (38.0, 10.0), 73)
+    part = find_parts(checker, waypoints)[0]
+    result = replan_part(checker, waypoints, part, 0, RRTSettings(), Deadline(1e-9), Trace())
+    assert not result.solved
+    assert result.reason and "time limit" in result.reason
+
+
+# --------------------------------------------------------------------------- splice
+def test_splice_keeps_prefix_suffix_and_local_paths():
+    waypoints = np.column_stack([np.arange(12.0), np.zeros(12)])
+    parts = [Part(2, 5), Part(7, 10)]
+    local1 = np.array([[2.0, 0.0], [3.0, 2.0], [4.0, 2.5], [5.0, 0.0]])
+    local2 = np.array([[7.0, 0.0], [8.5, -3.0], [10.0, 0.0]])
+    out = splice(waypoints, parts, [local1, local2])
+    want = np.vstack(
+        [waypoints[:3], local1[1:-1], waypoints[5:8], local2[1:-1], waypoints[10:]]
+    )
+    np.testing.assert_array_equal(out, want)
+    assert len(out) == 3 + 2 + 3 + 1 + 2
+    assert np.all(np.hypot(*np.diff(out, axis=0).T) > 0)  # no joint twice
+
+
+def test_splice_direct_local_path_and_parts_at_the_ends():
+    waypoints = np.column_stack([np.arange(6.0), np.ones(6)])
+    out = splice(waypoints, [Part(0, 2)], [np.array([[0.0, 1.0], [2.0, 1.0]])])
+    np.testing.assert_array_equal(out, waypoints[[0, 2, 3, 4, 5]])
+    local = np.array([[3.0, 1.0], [4.0, 3.0], [5.0, 1.0]])
+    out = splice(waypoints, [Part(3, 5)], [local])
+    np.testing.assert_array_equal(out, np.vstack([waypoints[:4], [[4.0, 3.0]], waypoints[5:]]))
+
+
+def test_spliced_rrt_repair_is_free():
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    waypoints = line((2.0, 10.0), (38.0, 10.0), 73)
+    parts = find_parts(checker, waypoints)
+    locals_ = []
+    for k, part in enumerate(parts):
+        result = plan_rrt(checker, waypoints[part.before], waypoints[part.after],
+                          RRTSettings(step=3.0, seed=k, time_limit=3.0))
+        assert result.solved
+        locals_.append(result.path)
+    out = splice(waypoints, parts, locals_)
+    assert checker.path_free(out)
+    np.testing.assert_array_equal(out[: parts[0].before + 1], waypoints[: parts[0].before + 1])
+    np.testing.assert_array_equal(out[-(73 - parts[-1].after) :], waypoints[parts[-1].after :])
+
+
+# --------------------------------------------------------------------------- smoothing
+def test_smoothing_pass_returns_a_verified_free_path(brute):
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    start, goal = np.array([2.0, 10.0]), np.array([38.0, 10.0])
+    rrt = plan_rrt(checker, start, goal, RRTSettings(step=3.0, seed=1, time_limit=3.0))
+    assert rrt.solved
+    sdf = build_sdf(m)
+    settings = GPMP2Settings(epsilon=RADIUS + 1.0)
+    trace = Trace()
+    smoothed, ms = smoothing_pass(sdf, checker, rrt.path, settings, None, trace)
+    assert smoothed is not None
+    assert ms > 0
+    assert checker.path_free(smoothed)
+    assert brute.path_clearance(m, smoothed, RADIUS) >= RADIUS
+    assert np.hypot(*(smoothed[0] - start)) < 1e-3
+    assert np.hypot(*(smoothed[-1] - goal)) < 1e-3
+    kinds = [e.kind for e in trace.events]
+    assert "gpmp2_iterate" in kinds and kinds[-1] == "gpmp2_path"
+    assert trace.events[-1].collision_free is True

@@ -1,0 +1,100 @@
+"""Tests for planner.init: the pluggable GPMP2 initialisations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.collision import ClearanceChecker
+from planner.init import (
+    INITIALISERS,
+    InitProblem,
+    auto_spacing,
+    geodesic,
+    resample_keep_vertices,
+    straight_line,
+    support_states,
+)
+from planner.maze import Maze, bundled_maze_path, load_maze
+
+
+def problem(maze: Maze, start, goal, radius: float, n_support: int = 11, spacing=None):
+    return InitProblem(maze, ClearanceChecker(maze, radius), np.asarray(start, float),
+                       np.asarray(goal, float), n_support, spacing)
+
+
+def test_registry():
+    assert INITIALISERS["straight"] is straight_line
+    assert INITIALISERS["geodesic"] is geodesic
+
+
+@pytest.mark.parametrize("n", [2, 3, 11, 51])
+def test_straight_line_endpoints_and_count(n):
+    m = Maze(blocked=np.zeros((10, 10), bool))
+    pts = straight_line(problem(m, (1.0, 2.0), (9.0, 6.0), 0.5, n_support=n))
+    assert pts.shape == (n, 2)
+    np.testing.assert_array_equal(pts[0], [1.0, 2.0])
+    np.testing.assert_allclose(pts[-1], [9.0, 6.0], atol=1e-12)
+    gaps = np.hypot(*np.diff(pts, axis=0).T)
+    np.testing.assert_allclose(gaps, np.hypot(8, 4) / (n - 1))
+    # on the line
+    np.testing.assert_allclose((pts[:, 1] - 2.0) * 8.0, (pts[:, 0] - 1.0) * 4.0, atol=1e-12)
+
+
+def test_straight_line_at_least_two_points():
+    m = Maze(blocked=np.zeros((10, 10), bool))
+    assert straight_line(problem(m, (1, 1), (5, 5), 0.5, n_support=1)).shape == (2, 2)
+
+
+def test_resample_keep_vertices():
+    path = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 3.0], [7.0, 7.0]])
+    spacing = 1.3
+    out = resample_keep_vertices(path, spacing)
+    gaps = np.hypot(*np.diff(out, axis=0).T)
+    assert gaps.max() <= spacing + 1e-12
+    for v in path:
+        assert np.any(np.all(np.isclose(out, v, atol=1e-12), axis=1)), v
+    # each leg is split into equal pieces: ceil(10/1.3)=8, ceil(3/1.3)=3, ceil(5/1.3)=4
+    assert len(out) == 1 + 8 + 3 + 4
+    np.testing.assert_allclose(gaps[:8], 10 / 8)
+    np.testing.assert_allclose(gaps[8:11], 1.0)
+    np.testing.assert_allclose(gaps[11:], 5 / 4)
+    # the points stay on the polyline: the length is unchanged
+    assert gaps.sum() == pytest.approx(10 + 3 + 5)
+
+
+def test_support_states_velocities():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]])
+    states = support_states(pts, total_time=6.0)
+    assert states.shape == (4, 4)
+    np.testing.assert_array_equal(states[:, :2], pts)
+    np.testing.assert_allclose(states[:, 2:], [[0.5, 0.0]] * 4)
+    two = support_states(np.array([[0.0, 0.0], [4.0, 2.0]]), total_time=2.0)
+    np.testing.assert_allclose(two[:, 2:], [[2.0, 1.0], [2.0, 1.0]])
+
+
+def test_auto_spacing_grows_with_room():
+    blocked = np.ones((41, 41), bool)
+    blocked[1:30, 1:-1] = False  # an open room, y in [11, 40]
+    blocked[30:40, 20] = False  # and a one-cell corridor south of it, y in [1, 11]
+    m = Maze(blocked=blocked)
+    checker = ClearanceChecker(m, 0.4)
+    tight = auto_spacing(np.array([[20.5, 2.0], [20.5, 10.0]]), checker)
+    open_ = auto_spacing(np.array([[20.0, 20.0], [20.0, 35.0]]), checker)
+    assert m.resolution <= tight <= 2.0 * m.resolution  # the lower bound: a cell or two
+    assert open_ > tight
+    assert open_ <= 40.0 * m.resolution  # bounded by a few tens of cells at most
+
+
+def test_geodesic_initialisation_on_a_small_maze(brute):
+    m = load_maze(bundled_maze_path("rooms"))
+    p = problem(m, m.start, m.goal, m.robot_radius)
+    pts = geodesic(p)
+    np.testing.assert_allclose(pts[0], m.start)
+    np.testing.assert_allclose(pts[-1], m.goal)
+    assert p.checker.path_free(pts)
+    assert brute.path_clearance(m, pts, m.robot_radius) >= m.robot_radius
+    spacing = auto_spacing(pts, p.checker)
+    assert np.hypot(*np.diff(pts, axis=0).T).max() <= spacing + 1e-9
+    fixed = geodesic(problem(m, m.start, m.goal, m.robot_radius, spacing=2.0))
+    assert np.hypot(*np.diff(fixed, axis=0).T).max() <= 2.0 + 1e-9

@@ -1,0 +1,368 @@
+"""Tests for planner.maze: the world frame, the file formats and every malformed input."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from planner import maze as maze_mod
+from planner.maze import (
+    MAX_CELLS,
+    Maze,
+    MazeError,
+    load_maze,
+    parse_movingai,
+    parse_png,
+    parse_rows,
+    to_png,
+)
+
+MOVINGAI_DIR = Path(__file__).resolve().parents[2] / "shared" / "benchmarks" / "movingai"
+
+ROWS = [
+    "@@@@@",
+    "@..G@",
+    "@.#.@",
+    "@S..T",
+]
+
+
+def small() -> Maze:
+    return Maze.from_rows(ROWS, resolution=0.5, name="small", start=(0.75, 0.75),
+                          goal=(1.75, 1.25), robot_radius=0.2)
+
+
+# --------------------------------------------------------------------------- world frame
+def test_parse_rows_maps_characters():
+    grid = parse_rows(ROWS)
+    assert grid.shape == (4, 5)
+    assert grid.dtype == bool
+    assert grid[0].all()  # '@'
+    assert not grid[1, 3]  # 'G' is free
+    assert not grid[3, 1]  # 'S' is free
+    assert grid[2, 2]  # '#' is a wall
+    assert grid[3, 4]  # 'T' is a wall
+    assert int(grid.sum()) == 5 + 2 + 3 + 2
+
+
+def test_cell_extent_matches_the_world_frame():
+    m = small()
+    h, w, res = m.height, m.width, m.resolution
+    assert m.extent == (w * res, h * res) == (2.5, 2.0)
+    for r in range(h):
+        for c in range(w):
+            centre = m.cell_center(np.array([r]), np.array([c]))[0]
+            # cell (r, c) covers x in [c*res, (c+1)*res], y in [(H-1-r)*res, (H-r)*res]
+            assert centre[0] == pytest.approx((c + 0.5) * res)
+            assert centre[1] == pytest.approx((h - 1 - r + 0.5) * res)
+            corners = np.array(
+                [
+                    [c * res + 1e-9, (h - 1 - r) * res + 1e-9],
+                    [(c + 1) * res - 1e-9, (h - r) * res - 1e-9],
+                ]
+            )
+            rows, cols = m.cell_of(corners)
+            assert rows.tolist() == [r, r]
+            assert cols.tolist() == [c, c]
+
+
+def test_cell_of_and_cell_center_round_trip():
+    m = Maze(blocked=np.zeros((7, 11), bool), resolution=0.3)
+    rr, cc = np.meshgrid(np.arange(7), np.arange(11), indexing="ij")
+    centres = m.cell_center(rr.ravel(), cc.ravel())
+    rows, cols = m.cell_of(centres)
+    assert np.array_equal(rows, rr.ravel())
+    assert np.array_equal(cols, cc.ravel())
+
+
+def test_text_row_zero_is_north():
+    m = Maze.from_rows(["@...", "...."])  # the wall is top-left as printed
+    x, y = m.cell_center(np.array([0]), np.array([0]))[0]
+    assert (x, y) == (0.5, 1.5)
+    assert m.occupancy[0, 1]  # [ix, iy] with iy = 0 the southmost row
+    assert not m.occupancy[0, 0]
+    assert m.occupancy.shape == (4, 2)
+
+
+def test_cell_of_clips_to_the_map():
+    m = Maze(blocked=np.zeros((3, 4), bool))
+    rows, cols = m.cell_of(np.array([[-5.0, -5.0], [4.0, 3.0], [100.0, 1.5]]))
+    assert rows.tolist() == [2, 0, 1]
+    assert cols.tolist() == [0, 3, 3]
+
+
+def test_contains():
+    m = Maze(blocked=np.zeros((3, 4), bool), resolution=2.0)
+    inside = m.contains(np.array([[0, 0], [8, 6], [8.01, 1], [1, -0.01], [4, 3]]))
+    assert inside.tolist() == [True, True, False, False, True]
+
+
+def test_blocked_is_read_only():
+    m = small()
+    with pytest.raises(ValueError):
+        m.blocked[1, 1] = True
+
+
+# --------------------------------------------------------------------------- JSON
+def test_json_dict_round_trip():
+    m = small()
+    data = m.to_dict()
+    assert data["rows"] == ["@@@@@", "@...@", "@.@.@", "@...@"]
+    back = Maze.from_dict(json.loads(json.dumps(data)))
+    assert np.array_equal(back.blocked, m.blocked)
+    assert back.resolution == 0.5
+    assert back.name == "small"
+    assert back.start == (0.75, 0.75)
+    assert back.goal == (1.75, 1.25)
+    assert back.robot_radius == 0.2
+
+
+def test_save_and_load_round_trip(tmp_path):
+    m = small()
+    path = tmp_path / "sub" / "m.json"
+    m.save(path)
+    back = load_maze(path)
+    assert np.array_equal(back.blocked, m.blocked)
+    assert (back.resolution, back.start, back.goal, back.robot_radius) == (
+        0.5, (0.75, 0.75), (1.75, 1.25), 0.2
+    )
+    assert sorted(p.name for p in path.parent.iterdir()) == ["m.json"]  # no temp file left
+
+
+def test_load_json_with_resolution_override(tmp_path):
+    path = tmp_path / "m.json"
+    small().save(path)
+    assert load_maze(path, resolution=2.0).resolution == 2.0
+    with pytest.raises(MazeError, match="resolution must be a positive number"):
+        load_maze(path, resolution=0.0)
+
+
+def test_save_failure_in_rename_leaves_old_file(tmp_path, monkeypatch):
+    path = tmp_path / "m.json"
+    small().save(path)
+    before = path.read_bytes()
+
+    def boom(*args, **kwargs):
+        raise OSError("disk on fire")
+
+    monkeypatch.setattr(maze_mod.os, "replace", boom)
+    other = Maze.from_rows(["...", "..."], name="other")
+    with pytest.raises(OSError, match="disk on fire"):
+        other.save(path)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json"]
+
+
+def test_save_failure_mid_write_leaves_old_file(tmp_path, monkeypatch):
+    path = tmp_path / "m.json"
+    small().save(path)
+    before = path.read_bytes()
+    real_fsync = os.fsync
+
+    def failing_fsync(fd):
+        real_fsync(fd)
+        raise KeyboardInterrupt  # a BaseException, as if the process were interrupted
+
+    monkeypatch.setattr(maze_mod.os, "fsync", failing_fsync)
+    with pytest.raises(KeyboardInterrupt):
+        Maze.from_rows(["." * 50] * 50).save(path)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.json"]
+
+
+def test_load_json_errors(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(MazeError, match="bad.json is not valid JSON"):
+        load_maze(bad)
+    with pytest.raises(MazeError, match="no such maze file"):
+        load_maze(tmp_path / "missing.json")
+    other = tmp_path / "m.txt"
+    other.write_text("...")
+    with pytest.raises(MazeError, match="unknown maze file type '.txt'"):
+        load_maze(other)
+    with pytest.raises(MazeError, match="maze JSON must be an object"):
+        Maze.from_dict([1, 2])  # type: ignore[arg-type]
+    with pytest.raises(MazeError, match="maze JSON has no 'rows'"):
+        Maze.from_dict({"resolution": 1.0})
+    with pytest.raises(MazeError, match=r"start must be a pair of numbers \[x, y\]"):
+        Maze.from_dict({"rows": [".."], "start": [1.0]})
+    with pytest.raises(MazeError, match="goal must be finite"):
+        Maze.from_dict({"rows": [".."], "goal": [1.0, float("inf")]})
+    with pytest.raises(MazeError, match="robot_radius must be >= 0"):
+        Maze.from_dict({"rows": [".."], "robot_radius": -1})
+
+
+# --------------------------------------------------------------------------- malformed grids
+def test_ragged_rows():
+    with pytest.raises(MazeError, match="ragged rows: row 2 has 3 cells, row 0 has 4"):
+        parse_rows(["....", "....", "..."])
+
+
+def test_unknown_character():
+    with pytest.raises(MazeError, match=r"unknown character 'x' at row 1, column 2"):
+        parse_rows(["....", "..x."])
+    with pytest.raises(MazeError, match=r"free: \.GS, blocked: #@OTW"):
+        parse_rows(["é"])
+
+
+def test_row_not_a_string():
+    with pytest.raises(MazeError, match="row 1 is not a string"):
+        parse_rows(["..", 7])
+
+
+@pytest.mark.parametrize("rows", [[], [""], None])
+def test_empty_grid(rows):
+    with pytest.raises(MazeError, match="maze grid is empty"):
+        parse_rows(rows)
+
+
+def test_empty_array():
+    with pytest.raises(MazeError, match="maze grid is empty"):
+        Maze(blocked=np.zeros((0, 5), bool))
+    with pytest.raises(MazeError, match="maze grid is empty"):
+        Maze(blocked=np.zeros(5, bool))
+
+
+@pytest.mark.parametrize("resolution", [0, 0.0, -1.0, float("nan"), float("inf")])
+def test_bad_resolution(resolution):
+    with pytest.raises(MazeError, match="resolution must be a positive number"):
+        Maze(blocked=np.zeros((2, 2), bool), resolution=resolution)
+    with pytest.raises(MazeError, match="resolution must be a positive number"):
+        Maze.from_dict({"rows": [".."], "resolution": resolution})
+
+
+@pytest.mark.parametrize("resolution", ["1", True, None])
+def test_resolution_not_a_number(resolution):
+    with pytest.raises(MazeError, match="resolution must be a number"):
+        Maze.from_dict({"rows": [".."], "resolution": resolution})
+
+
+def test_too_many_cells():
+    msg = f"maze has 4002000 cells, over the limit of {MAX_CELLS}"
+    with pytest.raises(MazeError, match=msg):
+        parse_rows(["." * 2000] * 2001)
+    with pytest.raises(MazeError, match=msg):
+        Maze(blocked=np.zeros((2001, 2000), bool))
+    text = "type octile\nheight 2001\nwidth 2000\nmap\n" + ("." * 2000 + "\n") * 2001
+    with pytest.raises(MazeError, match=msg):
+        parse_movingai(text)
+    buf = io.BytesIO()
+    Image.new("L", (2000, 2001), 255).save(buf, format="PNG")
+    with pytest.raises(MazeError, match=msg):
+        parse_png(buf.getvalue())
+
+
+def test_exactly_the_cell_limit_is_accepted():
+    m = Maze(blocked=np.zeros((2000, 2000), bool))
+    assert m.blocked.size == MAX_CELLS
+
+
+# --------------------------------------------------------------------------- Moving AI
+MAP_TEXT = "type octile\nheight 3\nwidth 4\nmap\n@...\n.T..\n...@\n"
+
+
+def test_parse_small_movingai():
+    m = parse_movingai(MAP_TEXT, resolution=0.25, name="tiny")
+    assert m.shape == (3, 4)
+    assert m.resolution == 0.25
+    assert m.name == "tiny"
+    assert m.to_rows() == ["@...", ".@..", "...@"]
+
+
+def test_parse_movingai_windows_line_endings():
+    m = parse_movingai(MAP_TEXT.replace("\n", "\r\n"))
+    assert m.to_rows() == ["@...", ".@..", "...@"]
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("type octile\nheight 3\nwidth 4\n@...\n", "Moving AI map has no 'map' line"),
+        ("type octile\nheight x\nwidth 4\nmap\n....\n",
+         "Moving AI map header needs integer 'height' and 'width'"),
+        ("type octile\nwidth 4\nmap\n....\n",
+         "Moving AI map header needs integer 'height' and 'width'"),
+        ("type octile\nheight 0\nwidth 4\nmap\n", "maze grid is empty"),
+        ("type octile\nheight 3\nwidth 4\nmap\n....\n....\n",
+         "Moving AI map declares height 3 but has 2 rows"),
+        ("type octile\nheight 2\nwidth 4\nmap\n....\n.....\n",
+         "ragged rows: row 1 has 5 cells, header says 4"),
+        ("type octile\nheight 1\nwidth 4\nmap\n..?.\n", "unknown character '\\?'"),
+    ],
+)
+def test_bad_movingai(text, message):
+    with pytest.raises(MazeError, match=message):
+        parse_movingai(text)
+
+
+def test_real_movingai_benchmark_map():
+    path = MOVINGAI_DIR / "maze512-16-0.map"
+    if not path.is_file():
+        pytest.skip(f"Moving AI benchmark maps not found at {MOVINGAI_DIR}")
+    m = load_maze(path)
+    assert m.shape == (512, 512)
+    assert m.name == "maze512-16-0"
+    assert m.resolution == 1.0
+    # known cells of this map (text row, column): the border row and the first corridor
+    assert m.blocked[0, 0] and m.blocked[0].all()
+    assert not m.blocked[1, 1]
+    assert m.blocked[510, 17] and not m.blocked[510, 18]
+    # and the whole grid against an independent reading of the text
+    lines = path.read_text().splitlines()
+    assert lines[:4] == ["type octile", "height 512", "width 512", "map"]
+    expected = np.array([[ch in "@OTW" for ch in row] for row in lines[4:516]])
+    assert np.array_equal(m.blocked, expected)
+    assert load_maze(path, resolution=0.5).extent == (256.0, 256.0)
+
+
+def test_load_map_rejects_zero_resolution(tmp_path):
+    """Regression: ``resolution or 1.0`` once turned an explicit 0 into 1.0 for .map/.png."""
+    path = tmp_path / "tiny.map"
+    path.write_text(MAP_TEXT)
+    with pytest.raises(MazeError, match="resolution must be a positive number"):
+        load_maze(path, resolution=0.0)
+    png = tmp_path / "tiny.png"
+    png.write_bytes(to_png(parse_movingai(MAP_TEXT)))
+    with pytest.raises(MazeError, match="resolution must be a positive number"):
+        load_maze(png, resolution=0.0)
+    with pytest.raises(MazeError, match="resolution must be a positive number"):
+        load_maze(png, resolution=-2.0)
+
+
+# --------------------------------------------------------------------------- PNG
+def test_png_round_trip(tmp_path):
+    rng = np.random.default_rng(3)
+    m = Maze(blocked=rng.random((13, 21)) < 0.3, resolution=0.5)
+    data = to_png(m)
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    back = parse_png(data, resolution=0.5)
+    assert np.array_equal(back.blocked, m.blocked)
+    image = Image.open(io.BytesIO(data))
+    assert image.size == (21, 13)  # width x height: row 0 is the top of the picture
+    assert image.getpixel((0, 0)) == (0 if m.blocked[0, 0] else 255)
+    path = tmp_path / "m.png"
+    path.write_bytes(data)
+    loaded = load_maze(path, resolution=2.0)
+    assert np.array_equal(loaded.blocked, m.blocked)
+    assert loaded.resolution == 2.0
+    assert loaded.name == "m"
+
+
+def test_png_grey_threshold_and_colour():
+    grey = np.array([[0, 127, 128, 255]], dtype=np.uint8)
+    buf = io.BytesIO()
+    Image.fromarray(grey).convert("RGB").save(buf, format="PNG")
+    m = parse_png(buf.getvalue())
+    assert m.blocked.tolist() == [[True, True, False, False]]
+
+
+def test_png_not_an_image():
+    with pytest.raises(MazeError, match="not a readable image"):
+        parse_png(b"definitely not a png")

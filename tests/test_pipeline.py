@@ -1,0 +1,341 @@
+"""End-to-end tests for planner.pipeline.plan, checked by an independent brute-force model."""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
+from planner.metrics import path_length
+from planner.pipeline import plan
+from planner.problem import PlanError, PlanParams
+from planner.rrt import RRTSettings
+
+SAMPLE = 0.05  # m, the brute-force sampling of every returned path
+
+
+def split_maze() -> Maze:
+    """30 x 30 m cut in two by a wall at x in [15, 16]."""
+    rows = ["." * 30 for _ in range(30)]
+    return Maze.from_rows([r[:15] + "@" + r[16:] for r in rows])
+
+
+def wall_maze() -> Maze:
+    """40 x 30 m, a wall at x in [19, 21] from the south border up to y = 22."""
+    blocked = np.zeros((30, 40), bool)
+    blocked[8:, 19:21] = True
+    return Maze(blocked=blocked)
+
+
+def assert_verified(result, maze: Maze, start, goal, radius: float, brute) -> None:
+    """A success whose path joins start and goal and keeps the radius, by brute force."""
+    assert result.status == "success", result.reason
+    assert result.ok and result.reason is None
+    path = result.path
+    assert path.ndim == 2 and path.shape[1] == 2 and len(path) >= 2
+    assert np.all(np.isfinite(path))
+    assert np.hypot(*(path[0] - np.asarray(start))) < 1e-3
+    assert np.hypot(*(path[-1] - np.asarray(goal))) < 1e-3
+    gaps = np.hypot(*np.diff(path, axis=0).T)
+    assert brute.sample(path, SAMPLE).shape[0] >= len(path)
+    clearance = brute.path_clearance(maze, path, radius, spacing=SAMPLE)
+    assert clearance >= radius - 1e-9, f"path comes {clearance:.4f} m from a wall"
+    m = result.metrics
+    assert m["success"] is True
+    assert m["path_length_m"] == pytest.approx(float(gaps.sum()))
+    assert m["path_length_m"] >= np.hypot(*(np.asarray(goal) - np.asarray(start))) - 1e-6
+    assert m["min_clearance_m"] >= radius - 1e-9
+    assert m["waypoints"] == len(path)
+
+
+def assert_clean_failure(result) -> None:
+    assert result.status == "failure"
+    assert not result.ok
+    assert isinstance(result.reason, str) and len(result.reason) > 10
+    assert result.path.shape == (0, 2)
+    assert result.metrics["success"] is False
+    assert result.trace.of_kind("final_path") == []
+    json.dumps(result.to_dict(), allow_nan=False)
+
+
+# --------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    ("start", "goal", "field", "message"),
+    [
+        ((-1.0, 5.0), (25.0, 15.0), "start", "outside the map"),
+        ((5.0, 5.0), (25.0, 31.0), "goal", "outside the map"),
+        ((15.5, 5.0), (25.0, 15.0), "start", "inside an obstacle"),
+        ((5.0, 5.0), (15.2, 20.0), "goal", "inside an obstacle"),
+        ((16.2, 5.0), (25.0, 15.0), "start", "closer than the robot radius"),
+        ((5.0, 5.0), (29.8, 15.0), "goal", "closer than the robot radius"),  # the map border
+        ((float("nan"), 5.0), (25.0, 15.0), "start", "finite"),
+        ((5.0, 5.0), (1.0, 2.0, 3.0), "goal", "pair of numbers"),
+        ("here", (25.0, 15.0), "start", "pair of numbers"),
+    ],
+)
+def test_bad_endpoints(start, goal, field, message):
+    with pytest.raises(PlanError, match=message) as info:
+        plan(split_maze(), start, goal, PlanParams(robot_radius=0.5))
+    assert info.value.field == field
+    assert str(info.value).startswith(f"{field}: ")
+
+
+@pytest.mark.parametrize(
+    ("params", "field"),
+    [
+        (PlanParams(planner="a-star"), "planner"),
+        (PlanParams(init="random"), "init"),
+        (PlanParams(robot_radius=-1.0), "robot_radius"),
+        (PlanParams(robot_radius=float("nan")), "robot_radius"),
+        (PlanParams(time_limit_s=0.0), "time_limit_s"),
+        (PlanParams(n_support=1), "n_support"),
+    ],
+)
+def test_bad_parameters(params, field):
+    with pytest.raises(PlanError) as info:
+        plan(split_maze(), (5.0, 5.0), (10.0, 5.0), params)
+    assert info.value.field == field
+
+
+# --------------------------------------------------------------------------- no path at all
+@pytest.mark.parametrize(
+    ("planner", "init"), [("rrt-gpmp2", "geodesic"), ("rrt-gpmp2", "straight"), ("rrt", "geodesic")]
+)
+def test_no_path_fails_cleanly_within_the_time_limit(planner, init):
+    t0 = time.perf_counter()
+    result = plan(split_maze(), (5.0, 15.0), (25.0, 15.0),
+                  PlanParams(planner=planner, init=init, robot_radius=0.5, time_limit_s=2.0))
+    elapsed = time.perf_counter() - t0
+    assert elapsed < 5.0
+    assert_clean_failure(result)
+    if init == "geodesic" and planner != "rrt":
+        assert "no path" in result.reason
+        assert elapsed < 1.0  # the grid search proves it at once
+
+
+# --------------------------------------------------------------------------- bundled mazes
+@pytest.fixture(scope="module")
+def bundled():
+    return {name: load_maze(bundled_maze_path(name)) for name in bundled_maze_names()}
+
+
+@pytest.mark.parametrize("name", bundled_maze_names())
+def test_rrt_gpmp2_geodesic_on_every_bundled_maze(name, bundled, brute):
+    m = bundled[name]
+    assert m.start is not None and m.goal is not None and m.robot_radius is not None
+    result = plan(m, m.start, m.goal, PlanParams(robot_radius=m.robot_radius, seed=0))
+    assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
+
+
+@pytest.mark.parametrize("name", bundled_maze_names())
+def test_rrt_gpmp2_straight_on_every_bundled_maze(name, bundled, brute):
+    """The paper's straight start may not finish in a short limit; it must never collide."""
+    m = bundled[name]
+    params = PlanParams(robot_radius=m.robot_radius, init="straight", time_limit_s=2.0)
+    t0 = time.perf_counter()
+    result = plan(m, m.start, m.goal, params)
+    assert time.perf_counter() - t0 < 2.0 + 4.0
+    if result.ok:
+        assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
+    else:
+        assert_clean_failure(result)
+
+
+def test_straight_succeeds_on_an_easy_maze(bundled, brute):
+    m = bundled["narrow-door"]
+    result = plan(m, m.start, m.goal,
+                  PlanParams(robot_radius=m.robot_radius, init="straight", time_limit_s=10.0))
+    assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
+    assert result.metrics["replanned_parts"] >= 1  # the straight line hits the wall
+
+
+def test_global_rrt_on_a_small_maze(bundled, brute):
+    m = bundled["small-perfect"]
+    result = plan(m, m.start, m.goal,
+                  PlanParams(planner="rrt", robot_radius=m.robot_radius, time_limit_s=10.0))
+    assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
+    assert result.metrics["rrt_vertices"] > 10
+    trees = result.trace.of_kind("rrt_tree")
+    assert len(trees) == 1 and trees[0].part == -1 and trees[0].solved
+
+
+def test_gpmp2_alone_on_a_small_maze(bundled, brute):
+    m = bundled["open-field"]
+    result = plan(m, m.start, m.goal, PlanParams(planner="gpmp2", robot_radius=m.robot_radius))
+    assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
+    assert result.metrics["replanned_parts"] == 0
+    assert result.trace.of_kind("rrt_tree") == []
+
+
+def test_gpmp2_alone_reports_collisions_instead_of_a_path():
+    result = plan(wall_maze(), (8.0, 10.0), (32.0, 10.0),
+                  PlanParams(planner="gpmp2", init="straight", robot_radius=0.5, n_support=12))
+    assert_clean_failure(result)
+    assert "collides" in result.reason
+
+
+# --------------------------------------------------------------------------- determinism, trace
+STRAIGHT = PlanParams(init="straight", robot_radius=0.5, n_support=12, time_limit_s=10.0)
+
+
+def test_same_seed_same_path():
+    m = wall_maze()
+    a = plan(m, (8.0, 10.0), (32.0, 10.0), STRAIGHT.with_(seed=3))
+    b = plan(m, (8.0, 10.0), (32.0, 10.0), STRAIGHT.with_(seed=3))
+    assert a.ok and b.ok
+    assert a.metrics["replanned_parts"] >= 1
+    np.testing.assert_array_equal(a.path, b.path)
+    # the solving trees are identical (an unsolved box runs to its time limit, so the size
+    # of such a tree depends on the machine's speed)
+    ta = [e for e in a.trace.events if e.kind == "rrt_tree" and e.solved]
+    tb = [e for e in b.trace.events if e.kind == "rrt_tree" and e.solved]
+    assert len(ta) == len(tb) == a.metrics["replanned_parts"]
+    for x, y in zip(ta, tb, strict=True):
+        assert (x.part, x.attempt, x.bounds) == (y.part, y.attempt, y.bounds)
+        np.testing.assert_array_equal(x.vertices, y.vertices)
+        np.testing.assert_array_equal(x.parents, y.parents)
+
+
+def test_trace_of_a_repaired_plan(brute):
+    m = wall_maze()
+    start, goal = (8.0, 10.0), (32.0, 10.0)
+    result = plan(m, start, goal, STRAIGHT)
+    assert_verified(result, m, start, goal, 0.5, brute)
+    kinds = [e.kind for e in result.trace.events]
+    assert kinds[0] == "initial_path"
+    assert kinds[-1] == "final_path"
+    # GPMP2 iterates: numbered from 0 per stage, costs non-increasing
+    iterates = [e for e in result.trace.events if e.kind == "gpmp2_iterate" and e.stage == "global"]
+    assert len(iterates) >= 2
+    assert [e.iteration for e in iterates] == list(range(len(iterates)))
+    costs = np.array([e.cost for e in iterates])
+    assert np.all(np.diff(costs) <= 1e-9 * costs[:-1])
+    assert iterates[0].points.shape == (12, 2)
+    np.testing.assert_allclose(iterates[0].points[0], start)
+    # the straight line through the wall: collision parts between free waypoints
+    gpath = [e for e in result.trace.events if e.kind == "gpmp2_path" and e.stage == "global"]
+    assert len(gpath) == 1 and gpath[0].collision_free is False
+    parts = result.trace.of_kind("collision_part")
+    assert len(parts) == result.metrics["replanned_parts"] >= 1
+    for p in parts:
+        assert brute.clearance(m, np.array([p.start, p.goal])).min() >= 0.5
+        np.testing.assert_array_equal(p.points[0], p.start)
+        np.testing.assert_array_equal(p.points[-1], p.goal)
+    # RRT trees in insertion order, each rooted at its part's start
+    trees = result.trace.of_kind("rrt_tree")
+    assert trees and any(t.solved for t in trees)
+    for t in trees:
+        assert t.parents[0] == -1
+        child = np.flatnonzero(t.parents >= 0)
+        assert np.all(t.parents[child] < child)
+        np.testing.assert_array_equal(t.vertices[0], parts[t.part].start)
+    assert len(result.trace.of_kind("rrt_path")) == len(parts)
+    spliced = result.trace.of_kind("spliced_path")
+    assert len(spliced) == 1 and spliced[0].collision_free
+    final = result.trace.of_kind("final_path")
+    assert len(final) == 1
+    np.testing.assert_array_equal(final[0].points, result.path)
+    # to_dict is plain JSON, without NaN or infinity
+    data = json.loads(json.dumps(result.to_dict(), allow_nan=False))
+    assert data["status"] == "success" and data["reason"] is None
+    assert len(data["path"]) == len(result.path)
+    assert [e["kind"] for e in data["trace"]["events"]] == kinds
+    assert data["metrics"]["replanned_parts"] == len(parts)
+    assert json.loads(json.dumps(result.to_dict(include_trace=False)))["trace"] is None
+
+
+def test_to_dict_replaces_infinity():
+    # a straight free path has an infinite turning radius: JSON gets null
+    m = Maze(blocked=np.zeros((20, 20), bool))
+    result = plan(m, (3.0, 10.0), (17.0, 10.0),
+                  PlanParams(robot_radius=0.5, planner="gpmp2", init="straight", n_support=8))
+    assert result.ok
+    assert result.metrics["min_turning_radius_m"] == float("inf")
+    data = json.loads(json.dumps(result.to_dict(), allow_nan=False))
+    assert data["metrics"]["min_turning_radius_m"] is None
+
+
+def test_trace_disabled_records_nothing():
+    m = wall_maze()
+    result = plan(m, (8.0, 10.0), (32.0, 10.0), STRAIGHT.with_(trace=False))
+    assert result.ok
+    assert result.trace.events == []
+    assert result.to_dict()["trace"] is None
+
+
+def test_no_smoothing_returns_the_spliced_path():
+    m = wall_maze()
+    result = plan(m, (8.0, 10.0), (32.0, 10.0), STRAIGHT.with_(smooth=False))
+    assert result.ok and result.metrics["smoothed"] is False
+    spliced = result.trace.of_kind("spliced_path")[0]
+    np.testing.assert_array_equal(result.path, spliced.points)
+    assert path_length(result.path) == pytest.approx(result.metrics["spliced_path_length_m"])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ENGINE BUG: robot_radius=0 makes points inside walls read as free "
+    "(ClearanceChecker.points_free), so a path straight through a wall is returned as success",
+)
+def test_radius_zero_never_returns_a_path_through_a_wall(brute):
+    rows = [r[:15] + "@" + r[16:] for r in ["." * 30] * 30]
+    rows[2] = "." * 30  # a gap at the top so a path exists
+    m = Maze.from_rows(rows)
+    result = plan(m, (5.0, 15.0), (25.0, 15.0),
+                  PlanParams(planner="gpmp2", init="straight", robot_radius=0.0))
+    if result.ok:
+        assert brute.path_clearance(m, result.path, 0.0) > 0.0, "the path crosses the wall"
+    else:
+        assert_clean_failure(result)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ENGINE BUG: with the geodesic init, start and goal in one grid cell give a "
+    "one-point initial path and plan() raises ZeroDivisionError in support_states",
+)
+def test_start_and_goal_in_one_cell(brute):
+    m = Maze(blocked=np.zeros((20, 20), bool))
+    result = plan(m, (5.2, 5.3), (5.7, 5.1), PlanParams(robot_radius=0.5))
+    assert_verified(result, m, (5.2, 5.3), (5.7, 5.1), 0.5, brute)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ENGINE BUG: a goal in a corner cell (clearance = radius, valid) makes the "
+    "safety-distance geodesic search raise skfmm's ValueError, which escapes plan()",
+)
+def test_goal_in_a_corner(brute):
+    m = Maze(blocked=np.zeros((10, 10), bool))
+    result = plan(m, (5.0, 5.0), (9.5, 9.5), PlanParams(robot_radius=0.5))
+    assert_verified(result, m, (5.0, 5.0), (9.5, 9.5), 0.5, brute)
+
+
+@pytest.mark.parametrize("resolution", [0.25, 2.0])
+def test_scaled_maze_keeps_units_straight(resolution, bundled, brute):
+    """The same maze at another cell size, start/goal/radius scaled: metres everywhere."""
+    base = bundled["small-perfect"]
+    k = resolution / base.resolution
+    m = replace(base, resolution=resolution)
+    start = tuple(np.array(base.start) * k)
+    goal = tuple(np.array(base.goal) * k)
+    radius = base.robot_radius * k
+    result = plan(m, start, goal, PlanParams(robot_radius=radius))
+    assert_verified(result, m, start, goal, radius, brute)
+    ref = plan(base, base.start, base.goal, PlanParams(robot_radius=base.robot_radius))
+    assert result.metrics["path_length_m"] == pytest.approx(
+        k * ref.metrics["path_length_m"], rel=0.1
+    )
+
+
+def test_rrtconnect_local_planner(brute):
+    m = wall_maze()
+    params = STRAIGHT.with_(rrt=RRTSettings(algorithm="rrtconnect", step=5.0))
+    result = plan(m, (8.0, 10.0), (32.0, 10.0), params)
+    assert_verified(result, m, (8.0, 10.0), (32.0, 10.0), 0.5, brute)
+    trees = [t for t in result.trace.of_kind("rrt_tree") if t.solved]
+    assert trees and all(np.sum(t.parents == -1) == 2 for t in trees)  # two roots

@@ -112,7 +112,8 @@ class ClearanceChecker:
         free = np.zeros(len(p), dtype=bool)
         sel = np.flatnonzero(inside)
         if len(sel):
-            sure = lower[iy[sel] + k, ix[sel] + k] >= self.radius
+            bound = lower[iy[sel] + k, ix[sel] + k]
+            sure = (bound >= self.radius) & (bound > 0)  # radius 0: a wall cell is not free
             free[sel[sure]] = True
             rest = sel[~sure]
             if len(rest):
@@ -125,7 +126,8 @@ class ClearanceChecker:
         ix, iy = int(x // self.res), int(y // self.res)
         if not (0 <= ix < self.maze.width and 0 <= iy < self.maze.height):
             return False
-        if self._lower_rows[iy + self.k][ix + self.k] >= self.radius:
+        bound = self._lower_rows[iy + self.k][ix + self.k]
+        if bound >= self.radius and bound > 0:
             return True
         return bool(self.points_free(np.array([[x, y]]))[0])
 

@@ -57,7 +57,12 @@ def distance_to(mask: np.ndarray, cell: float, target: tuple[int, int]) -> np.nd
     phi[target] = -1.0
     blocked = ~mask
     blocked[target] = False
-    dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=1)
+    try:
+        dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=1)
+    except ValueError:  # the target is walled in: no zero contour to march from
+        out = np.full(mask.shape, np.inf)
+        out[target] = 0.0
+        return out
     out = np.ma.filled(dist.astype(float), np.inf)
     out[target] = 0.0
     return out
@@ -130,6 +135,8 @@ def grid_path(
             cells = descend(dist, s)
         except GeodesicError:
             continue
+        if len(cells) == 1:  # start and goal share a cell
+            return np.array([start, goal], dtype=float)
         idx = np.asarray(cells, dtype=float)
         pts = np.stack([(idx[:, 1] + 0.5) * cell, (idx[:, 0] + 0.5) * cell], axis=1)
         pts[0] = start
@@ -188,7 +195,10 @@ def geodesic_length(
     phi = np.ones(mask.shape)
     phi[g] = -1.0
     blocked = ~mask
-    dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=2)
+    try:
+        dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=2)
+    except ValueError:
+        raise GeodesicError("no path for the reference optimum: the goal is walled in") from None
     value = dist[s]
     if np.ma.is_masked(value) or not np.isfinite(value):
         raise GeodesicError("no path for the reference optimum")

@@ -158,6 +158,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     metrics["gpmp2_iterations"] = gres.iterations
     metrics["support_states"] = int(len(points))
     waypoints = hybrid.dense_path(gres, run_settings, maze.resolution)
+    waypoints[0], waypoints[-1] = s, g  # the priors hold them to ~1e-4 m; make them exact
 
     # 3. waypoint finder
     parts = hybrid.find_parts(checker, waypoints)
@@ -206,4 +207,5 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     if smoothed is None:
         trace.add(Note("smoothing pass did not verify; keeping the spliced path"))
         return _finish(spliced, checker, trace, metrics)
+    smoothed[0], smoothed[-1] = s, g
     return _finish(smoothed, checker, trace, metrics)

@@ -115,11 +115,6 @@ def test_points_free_and_point_free_match_brute_force(radius, brute):
     assert all(type(checker.point_free(float(x), float(y))) is bool for x, y in pts[:20])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ENGINE BUG: with robot_radius=0 the clearance lower bound table (0 in wall "
-    "cells) passes `lower >= radius`, so points inside walls are reported free",
-)
 def test_radius_zero_points_inside_walls_are_not_free():
     checker = ClearanceChecker(one_wall_maze(), 0.0)
     inside = np.array([[5.5, 5.5]])

@@ -165,11 +165,6 @@ def test_geodesic_length_in_free_space_is_the_straight_distance(start, goal):
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ENGINE BUG: a target cell with no open 4-neighbour makes skfmm raise a bare "
-    "ValueError ('no zero contour') instead of GeodesicError",
-)
 def test_isolated_goal_cell_raises_geodesic_error():
     m = Maze(blocked=np.zeros((10, 10), bool))
     # the corner cell's neighbours are all closer than 1.5 m to the border
@@ -177,11 +172,6 @@ def test_isolated_goal_cell_raises_geodesic_error():
         grid_path(m, np.array([5.0, 5.0]), np.array([9.5, 9.5]), 1.5)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ENGINE BUG: start and goal in one grid cell give a one-point path (the descent "
-    "returns the start cell only and the goal overwrites it)",
-)
 def test_start_and_goal_in_one_cell():
     m = Maze(blocked=np.zeros((20, 20), bool))
     start, goal = np.array([5.2, 5.3]), np.array([5.7, 5.1])

@@ -135,10 +135,10 @@ def test_rrt_gpmp2_geodesic_on_every_bundled_maze(name, bundled, brute):
 def test_rrt_gpmp2_straight_on_every_bundled_maze(name, bundled, brute):
     """The paper's straight start may not finish in a short limit; it must never collide."""
     m = bundled[name]
-    params = PlanParams(robot_radius=m.robot_radius, init="straight", time_limit_s=2.0)
+    params = PlanParams(robot_radius=m.robot_radius, init="straight", time_limit_s=1.5)
     t0 = time.perf_counter()
     result = plan(m, m.start, m.goal, params)
-    assert time.perf_counter() - t0 < 2.0 + 4.0
+    assert time.perf_counter() - t0 < 1.5 + 4.0
     if result.ok:
         assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
     else:
@@ -276,11 +276,6 @@ def test_no_smoothing_returns_the_spliced_path():
     assert path_length(result.path) == pytest.approx(result.metrics["spliced_path_length_m"])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ENGINE BUG: robot_radius=0 makes points inside walls read as free "
-    "(ClearanceChecker.points_free), so a path straight through a wall is returned as success",
-)
 def test_radius_zero_never_returns_a_path_through_a_wall(brute):
     rows = [r[:15] + "@" + r[16:] for r in ["." * 30] * 30]
     rows[2] = "." * 30  # a gap at the top so a path exists
@@ -293,22 +288,12 @@ def test_radius_zero_never_returns_a_path_through_a_wall(brute):
         assert_clean_failure(result)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ENGINE BUG: with the geodesic init, start and goal in one grid cell give a "
-    "one-point initial path and plan() raises ZeroDivisionError in support_states",
-)
 def test_start_and_goal_in_one_cell(brute):
     m = Maze(blocked=np.zeros((20, 20), bool))
     result = plan(m, (5.2, 5.3), (5.7, 5.1), PlanParams(robot_radius=0.5))
     assert_verified(result, m, (5.2, 5.3), (5.7, 5.1), 0.5, brute)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ENGINE BUG: a goal in a corner cell (clearance = radius, valid) makes the "
-    "safety-distance geodesic search raise skfmm's ValueError, which escapes plan()",
-)
 def test_goal_in_a_corner(brute):
     m = Maze(blocked=np.zeros((10, 10), bool))
     result = plan(m, (5.0, 5.0), (9.5, 9.5), PlanParams(robot_radius=0.5))

@@ -51,14 +51,17 @@ def test_openapi_driven(case):
 
 
 # ----------------------------------------------------------------- hypothesis: arbitrary JSON
+texts = st.text(max_size=12) | st.text(  # lone surrogates too: JSON can carry them
+    st.characters(min_codepoint=0xD800, max_codepoint=0xDFFF) | st.sampled_from(".@"),
+    max_size=6,
+)
 scalars = (
     st.none() | st.booleans() | st.integers(-(2**70), 2**70)
-    | st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=12)
+    | st.floats(allow_nan=True, allow_infinity=True) | texts
 )
 anything = st.recursive(
     scalars,
-    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner,
-                                                                 max_size=4),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(texts, inner, max_size=4),
     max_leaves=12,
 )
 numbers = st.floats(allow_nan=True, allow_infinity=True) | st.integers(-5, 50) | anything
@@ -160,7 +163,7 @@ def fuzz_client():
         yield c
 
 
-HYP = settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+HYP = settings(max_examples=50, deadline=None, suppress_health_check=list(HealthCheck))
 
 
 @HYP

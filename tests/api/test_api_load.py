@@ -163,10 +163,10 @@ def test_a_job_left_waiting_too_long_is_a_503(tight, monkeypatch):
     pool = tight.app_.state.pool
     monkeypatch.setattr(tight.app_.state.settings, "queue_wait_s", 0.1)
     monkeypatch.setattr(pool, "queue_size", 1)
-    future = _busy(tight, 3.0)
+    future = _busy(tight, 2.0)
     t0 = time.perf_counter()
     r = tight.post("/api/plan", json=small_problem(time_limit_s=0.5))
     assert r.status_code == 503 and "retry-after" in r.headers
-    assert time.perf_counter() - t0 < 2.5  # queue_wait_s + time limit + grace, not 3 s
+    assert time.perf_counter() - t0 < 1.9  # queue_wait_s + time limit + grace, not 2 s
     assert pool.in_flight == 1  # the waiting job was dropped, not left queued
     future.result(10)

@@ -210,3 +210,17 @@ def test_body_over_the_byte_cap_is_413(client, api_app, monkeypatch):
 
     r = client.post("/api/plan", content=chunks(), headers={"content-type": "application/json"})
     _one(r, ["body"], "over the limit", status=413)
+
+
+@pytest.mark.parametrize(
+    "text",
+    ['{"maze": {"rows": ["..\\ud800", "..."]}, "start": [1, 1], "goal": [2, 1]}',
+     '{"maze_id": "small-perfect", "\\udfff": 1}',
+     '{"maze": {"map": "type o\\nheight 1\\nwidth 3\\nmap\\n.\\ud800."}, "start": [1, 0.5]}',
+     '{"maze_id": "\\ud800"}', '{"maze_id": "small-perfect", "planner": "\\ud800"}'],
+)
+def test_lone_surrogates_are_a_422(client, text):
+    """JSON may carry lone surrogates (\\ud800); they must never reach an encoder unchecked."""
+    r = _post_raw(client, text)
+    assert r.status_code == 422, r.text
+    r.json()

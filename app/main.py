@@ -13,7 +13,7 @@ from contextlib import asynccontextmanager
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
+from fastapi.responses import FileResponse, HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -24,7 +24,7 @@ from planner.problem import PlanError
 
 from .jobs import JobPool, QueueFull
 from .routes import ROUTERS
-from .routes.common import OverloadedError
+from .routes.common import OverloadedError, SafeJSONResponse
 from .schemas import FieldError, plan_error
 from .settings import Settings
 from .store import MazeStore, StoreError
@@ -81,7 +81,7 @@ def _too_large_detail(size: int, limit: int) -> list[dict]:
 
 
 def _too_large(size: int, limit: int) -> Response:
-    return JSONResponse({"detail": _too_large_detail(size, limit)}, status_code=413)
+    return SafeJSONResponse({"detail": _too_large_detail(size, limit)}, status_code=413)
 
 
 def _validation_items(exc: RequestValidationError) -> list[dict]:
@@ -102,42 +102,42 @@ def _install_handlers(app: FastAPI, settings: Settings) -> None:
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(_: Request, exc: RequestValidationError) -> Response:
-        return JSONResponse({"detail": _validation_items(exc)}, status_code=422)
+        return SafeJSONResponse({"detail": _validation_items(exc)}, status_code=422)
 
     @app.exception_handler(FieldError)
     async def _field(_: Request, exc: FieldError) -> Response:
-        return JSONResponse({"detail": exc.detail()}, status_code=exc.status)
+        return SafeJSONResponse({"detail": exc.detail()}, status_code=exc.status)
 
     @app.exception_handler(PlanError)
     async def _plan(_: Request, exc: PlanError) -> Response:  # normally converted in routes
-        return JSONResponse({"detail": plan_error(exc).detail()}, status_code=422)
+        return SafeJSONResponse({"detail": plan_error(exc).detail()}, status_code=422)
 
     @app.exception_handler(MazeError)
     async def _maze(_: Request, exc: MazeError) -> Response:  # normally converted in schemas
-        return JSONResponse(
+        return SafeJSONResponse(
             {"detail": [{"loc": ["body"], "msg": str(exc), "type": "value_error"}]}, 422
         )
 
     @app.exception_handler(StoreError)
     async def _store(_: Request, exc: StoreError) -> Response:
         if exc.status == 422:
-            return JSONResponse(
+            return SafeJSONResponse(
                 {"detail": [{"loc": ["path", "name"], "msg": exc.message, "type": "value_error"}]},
                 status_code=422,
             )
-        return JSONResponse({"detail": exc.message}, status_code=exc.status)
+        return SafeJSONResponse({"detail": exc.message}, status_code=exc.status)
 
     @app.exception_handler(QueueFull)
     async def _full(_: Request, exc: QueueFull) -> Response:
         log.info("503: %s", exc)
-        return JSONResponse(
+        return SafeJSONResponse(
             {"detail": "all planner workers are busy and the queue is full; retry later"},
             status_code=503, headers=retry,
         )
 
     @app.exception_handler(OverloadedError)
     async def _overloaded(_: Request, exc: OverloadedError) -> Response:
-        return JSONResponse({"detail": f"{exc}; retry later"}, status_code=503, headers=retry)
+        return SafeJSONResponse({"detail": f"{exc}; retry later"}, status_code=503, headers=retry)
 
 
 def _install_pages(app: FastAPI, settings: Settings) -> None:
@@ -156,7 +156,7 @@ def _install_pages(app: FastAPI, settings: Settings) -> None:
     async def _benchmarks(request: Request) -> Response:
         path = settings.benchmarks_file
         if not path.is_file():
-            return JSONResponse({"detail": "no benchmarks have been written yet"}, 404)
+            return SafeJSONResponse({"detail": "no benchmarks have been written yet"}, 404)
         text = path.read_text(encoding="utf-8", errors="replace")
         if "text/html" in request.headers.get("accept", ""):
             return HTMLResponse(
@@ -189,6 +189,7 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
         version=__version__,
         description=DESCRIPTION,
         lifespan=lifespan,
+        default_response_class=SafeJSONResponse,
     )
     app.state.settings = settings
     app.state.store = MazeStore(settings.data_dir, max_user_mazes=settings.max_user_mazes)

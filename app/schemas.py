@@ -162,6 +162,9 @@ def _movingai_cells(text: str) -> int | None:
     return None
 
 
+_BAD_TEXT = "unknown character: the text holds an invalid code point (a lone surrogate)"
+
+
 def _too_large(loc: Loc, cells: int, cap: int) -> FieldError:
     return FieldError(
         loc, f"maze has {cells} cells, over the limit of {cap}", status=413, type="too_large"
@@ -179,6 +182,8 @@ def to_maze(m: MazeIn, *, cap: int, loc: Loc = ("body",), name: str | None = Non
             grid = parse_rows(m.rows)
         except MazeError as exc:
             raise FieldError((*loc, "rows"), str(exc)) from None
+        except UnicodeError:  # a lone surrogate (the engine's parser does not catch it)
+            raise FieldError((*loc, "rows"), _BAD_TEXT) from None
     else:
         text = m.map or ""
         cells = _movingai_cells(text)
@@ -188,6 +193,8 @@ def to_maze(m: MazeIn, *, cap: int, loc: Loc = ("body",), name: str | None = Non
             grid = parse_movingai(text, resolution=m.resolution, name=label).blocked
         except MazeError as exc:
             raise FieldError((*loc, "map"), str(exc)) from None
+        except UnicodeError:
+            raise FieldError((*loc, "map"), _BAD_TEXT) from None
     if grid.size > cap:
         raise _too_large((*loc, "rows" if m.rows is not None else "map"), grid.size, cap)
     try:

@@ -10,7 +10,7 @@ from concurrent.futures import Future
 from typing import Any
 
 from fastapi import Request
-from fastapi.responses import Response
+from fastapi.responses import JSONResponse, Response
 
 from planner.maze import Maze
 
@@ -84,12 +84,20 @@ def _json_safe(value: Any) -> Any:
 
 
 def render(data: Any) -> bytes:
-    """Strict JSON bytes; falls back to a sanitising pass only when needed."""
+    """Strict ASCII JSON bytes (no NaN; escaped non-ASCII, lone surrogates included); falls
+    back to a sanitising pass only when needed."""
     try:
         text = json.dumps(data, allow_nan=False, separators=(",", ":"))
     except (ValueError, TypeError):
         text = json.dumps(_json_safe(data), allow_nan=False, separators=(",", ":"), default=str)
-    return text.encode("utf-8")
+    return text.encode("ascii")
+
+
+class SafeJSONResponse(JSONResponse):
+    """A ``JSONResponse`` that cannot fail on NaN, numpy values or lone surrogates."""
+
+    def render(self, content: Any) -> bytes:
+        return render(content)
 
 
 def json_response(body: bytes, status: int = 200, headers: dict | None = None) -> Response:

@@ -186,7 +186,10 @@ def parse_rows(rows: object) -> np.ndarray:
         elif len(row) != width:
             raise MazeError(f"ragged rows: row {i} has {len(row)} cells, row 0 has {width}")
     text = "".join(rows)  # type: ignore[arg-type]
-    codes = np.frombuffer(text.encode("utf-32-le"), dtype=np.uint32)
+    try:
+        codes = np.frombuffer(text.encode("utf-32-le"), dtype=np.uint32)
+    except UnicodeEncodeError:
+        raise MazeError("rows contain characters that are not valid text") from None
     blocked_lut = np.array([ord(c) for c in BLOCKED_CHARS], dtype=np.uint32)
     free_lut = np.array([ord(c) for c in FREE_CHARS], dtype=np.uint32)
     is_blocked = np.isin(codes, blocked_lut)

@@ -25,6 +25,9 @@ class PlanError(ValueError):
         self.field = field
         self.message = message
 
+    def __reduce__(self):  # picklable across worker processes
+        return (PlanError, (self.field, self.message))
+
 
 @dataclass(frozen=True)
 class PlanParams:

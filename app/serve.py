@@ -11,6 +11,7 @@ import logging
 import os
 import signal
 import socket
+import sys
 import webbrowser
 from types import FrameType
 from typing import Any
@@ -115,7 +116,12 @@ def serve(
 
     settings = _settings(host, port, viser_port)
     first = _load_first_maze(maze)
-    sock = _bind(settings.host, int(settings.port))
+    try:
+        sock = _bind(settings.host, int(settings.port))
+    except OSError as exc:
+        print(f"rrt-gpmp2: error: cannot listen on {settings.host}:{settings.port}: {exc}",
+              file=sys.stderr)  # fmt: skip
+        return 2
     api_port = sock.getsockname()[1]
     pool = JobPool(settings.workers, settings.queue_size, max_rss_mb=settings.worker_max_rss_mb)
     scene_server = viser.ViserServer(host=settings.host, port=int(settings.viser_port),

@@ -32,7 +32,7 @@ CHROMIUM_ARGS = [
     "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
     "--use-gl=swiftshader", "--enable-unsafe-swiftshader",
 ]  # fmt: skip
-WALL_RGB = np.array((38, 42, 50))
+BUDGET_S = 110.0  # the whole test, server start included
 FREE_RGB = np.array((246, 246, 240))
 
 pytestmark = [
@@ -48,8 +48,26 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+class Budget:
+    """One deadline for the whole test: each wait gets what is left of it (ms)."""
+
+    def __init__(self, seconds: float) -> None:
+        self.end = time.monotonic() + seconds
+
+    def ms(self, cap_s: float) -> float:
+        left = self.end - time.monotonic()
+        if left <= 0:
+            pytest.fail(f"the browser test ran over its {BUDGET_S:.0f} s budget")
+        return 1000.0 * min(cap_s, left)
+
+
 @pytest.fixture
-def app_server(tmp_path) -> Iterator[tuple[str, subprocess.Popen]]:
+def budget() -> Budget:
+    return Budget(BUDGET_S)
+
+
+@pytest.fixture
+def app_server(tmp_path, budget: Budget) -> Iterator[tuple[str, subprocess.Popen]]:
     """``rrt-gpmp2 serve`` on free ports; yields the page URL once both servers answer."""
     port, viser_port = _free_port(), _free_port()
     exe = shutil.which("rrt-gpmp2") or sys.executable
@@ -62,7 +80,7 @@ def app_server(tmp_path) -> Iterator[tuple[str, subprocess.Popen]]:
     lines: list[str] = []
     threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True).start()  # type: ignore[arg-type]
     url = f"http://127.0.0.1:{port}/"
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + budget.ms(60) / 1000
     while True:
         try:
             with urllib.request.urlopen(url + "scene-info", timeout=2) as r:
@@ -113,7 +131,7 @@ def _free_spot(png: bytes, box: dict) -> tuple[float, float]:
     return float(xs[k]), float(ys[k])
 
 
-def test_browser_plan_and_paint(app_server) -> None:
+def test_browser_plan_and_paint(app_server, budget: Budget) -> None:
     from playwright.sync_api import sync_playwright
 
     url, _ = app_server
@@ -128,27 +146,36 @@ def test_browser_plan_and_paint(app_server) -> None:
             assert page.get_by_role("link", name="API docs").get_attribute("href") == "/docs"
             assert page.get_by_role("link", name="Benchmarks").count() == 1
             frame = page.frame_locator("#scene")
-            frame.locator("canvas").first.wait_for(timeout=45_000)
+            frame.locator("canvas").first.wait_for(timeout=budget.ms(45))
             status = frame.locator("#plan-status")
             # the scene opens on paper-1, planned
-            status.filter(has_text="success:").wait_for(timeout=60_000)
+            status.filter(has_text="success:").wait_for(timeout=budget.ms(60))
             close = frame.locator("#webgl-software-rendering .mantine-Notification-closeButton")
             if close.count():
                 close.first.click()
 
+            seq = int(status.get_attribute("data-seq") or 0)
             frame.get_by_role("button", name="Plan", exact=True).click()
-            status.filter(has_text="planning").wait_for(timeout=15_000)
-            status.filter(has_text=re.compile(r"success: \d+ m")).wait_for(timeout=60_000)
-            frame.get_by_text(re.compile(r"step \d+ / \d+: final path")).wait_for(timeout=30_000)
+            # a newer status than the opening plan's, and a successful one
+            scene = next(f for f in page.frames if f is not page.main_frame)
+            scene.wait_for_function(
+                "seq => { const s = document.querySelector('#plan-status');"
+                " return s && +s.dataset.seq > seq && s.dataset.kind === 'ok'; }",
+                arg=seq + 1, timeout=budget.ms(60),
+            )
+            assert re.match(r"success: \d+ m", status.inner_text())
+            frame.get_by_text(re.compile(r"step \d+ / \d+: final path")).wait_for(
+                timeout=budget.ms(30)
+            )
 
             walls = _walls(frame)
             canvas = frame.locator("canvas").first
             box = canvas.bounding_box()
             assert box is not None
             x, y = _free_spot(page.screenshot(), box)
-            page.mouse.click(x, y)
-            frame.get_by_text(re.compile(rf"walls: {walls + 1} cells")).wait_for(timeout=15_000)
-            assert _walls(frame) == walls + 1
+            page.mouse.click(x, y)  # paints a square of the default brush (4 cells on paper-1)
+            frame.get_by_text(re.compile(r"\(edited\)")).wait_for(timeout=budget.ms(15))
+            assert _walls(frame) == walls + 16
             time.sleep(1.0)
             page.screenshot(path=str(ARTIFACTS / "browser.png"))
             assert not errors, errors

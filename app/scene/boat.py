@@ -79,28 +79,26 @@ class BoatView:
         self.mission: MissionResult | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        length, beam = WAMV20.length, WAMV20.beam
         self.frame = scene.add_frame("/boat", show_axes=False, visible=False)
         self.halo = scene.add_cylinder(
-            "/boat/halo", radius=4.0, height=0.05, color=(255, 215, 0), opacity=0.35,
+            "/boat/halo", radius=4.0, height=0.05, color=(255, 196, 0), opacity=0.55,
             cast_shadow=False, receive_shadow=False, position=(0.0, 0.0, -0.2),
         )
-        pontoon = (length, 0.45 * beam / 2, 0.5)
-        for side, y in (("port", 0.4 * beam), ("starboard", -0.4 * beam)):
-            scene.add_box(
-                f"/boat/{side}", color=(235, 235, 235), dimensions=pontoon,
-                position=(0.0, y, 0.25), cast_shadow=False, receive_shadow=False,
+        # (name, colour, size and offset in hull lengths / beams / metres of height)
+        self._parts = {
+            name: (scene.add_box(f"/boat/{name}", color=colour, dimensions=(1.0, 1.0, 1.0),
+                                 cast_shadow=False, receive_shadow=False), dims, offset)
+            for name, colour, dims, offset in (
+                ("port", (240, 240, 240), (1.0, 0.22, 0.5), (0.0, 0.4, 0.25)),
+                ("starboard", (240, 240, 240), (1.0, 0.22, 0.5), (0.0, -0.4, 0.25)),
+                ("deck", (60, 70, 90), (0.45, 0.8, 0.15), (0.0, 0.0, 0.6)),
+                ("bow", (255, 110, 0), (0.1, 0.8, 0.2), (0.45, 0.0, 0.6)),
             )
-        scene.add_box(
-            "/boat/deck", color=(60, 70, 90), dimensions=(0.45 * length, 0.8 * beam, 0.15),
-            position=(0.0, 0.0, 0.6), cast_shadow=False, receive_shadow=False,
-        )
-        scene.add_box(
-            "/boat/bow", color=(255, 120, 0), dimensions=(0.4, 0.8 * beam, 0.2),
-            position=(0.45 * length, 0.0, 0.6), cast_shadow=False, receive_shadow=False,
-        )
+        }  # fmt: skip
+        self.model_scale = 1.0
+        self._size_model(1.0)
         self.wake = scene.add_line_segments(
-            "/boat_wake", style.EMPTY_SEGMENTS, style.WAKE, thickness=3.0,
+            "/boat_wake", style.EMPTY_SEGMENTS, style.WAKE, thickness=2.0,
             thickness_units="screen", visible=False,
         )
 
@@ -108,9 +106,18 @@ class BoatView:
     def sailing(self) -> bool:
         return self._thread is not None and self._thread.is_alive()
 
+    def _size_model(self, k: float) -> None:
+        length, beam = WAMV20.length * k, WAMV20.beam * k
+        for handle, (dl, db, dh), (ol, ob, oh) in self._parts.values():
+            handle.dimensions = (dl * length, db * beam, dh * k)
+            handle.position = (ol * length, ob * beam, oh * k)
+        self.model_scale = k
+
     def set_scale(self, span: float) -> None:
-        """Make the halo findable on a map ``span`` metres across (the hull stays true size)."""
-        self.halo.radius = max(4.0, 0.012 * span)
+        """Make the boat findable on a map ``span`` metres across: a halo, and the model drawn
+        up to 2x its true size (the simulation's hull check uses the true size)."""
+        self.halo.radius = max(4.0, 0.016 * span)
+        self._size_model(float(min(2.0, max(1.0, 0.02 * span / WAMV20.length))))
 
     def show_pose(self, mission: MissionResult, k: int) -> None:
         """Put the boat at recorded step ``k`` and draw the wake up to it."""

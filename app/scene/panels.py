@@ -4,8 +4,10 @@ the legend. Controls post their work to the session; the session calls back the 
 
 from __future__ import annotations
 
+import functools
 import logging
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 import viser
@@ -26,11 +28,27 @@ INIT_LABELS = {"geodesic": "geodesic", "straight (paper)": "straight"}
 STATUS_COLOURS = {"ok": "#1b7f3b", "error": "#c62828", "info": "#37474f", "busy": "#1565c0"}
 
 
-def _status_html(text: str, kind: str) -> str:
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _live(method: F) -> F:
+    """Skip panel updates once the session closed (its tab is gone)."""
+
+    @functools.wraps(method)
+    def wrapper(self: Panels, *args: Any, **kwargs: Any) -> Any:
+        if not self.session.closed:
+            return method(self, *args, **kwargs)
+        return None
+
+    return wrapper  # type: ignore[return-value]
+
+
+def _status_html(text: str, kind: str, seq: int = 0) -> str:
+    """The status line; ``data-seq`` counts updates so a watcher can tell a new one."""
     colour = STATUS_COLOURS.get(kind, STATUS_COLOURS["info"])
     safe = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-    return (f'<div id="plan-status" data-kind="{kind}" style="color:{colour};font-size:13px;'
-            f'font-weight:600;padding:2px 4px">{safe}</div>')  # fmt: skip
+    return (f'<div id="plan-status" data-kind="{kind}" data-seq="{seq}" style="color:{colour};'
+            f'font-size:13px;font-weight:600;padding:2px 4px">{safe}</div>')  # fmt: skip
 
 
 class Panels:
@@ -42,6 +60,7 @@ class Panels:
         gui.configure_theme(control_width="large", show_share_button=False,
                             brand_color=(140, 40, 200))  # fmt: skip
         gui.set_panel_label("RRT-GPMP2")
+        self._seq = 0
         self.status = gui.add_html(_status_html("starting...", "info"))
         self.maze_info = gui.add_markdown("")
         self.step_label = gui.add_markdown("")
@@ -70,7 +89,7 @@ class Panels:
         with tabs.add_tab("Watch", icon=viser.Icon.EYE):
             self.play = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
             self.speed = gui.add_slider("Speed (steps/s)", 1, 240, 1, 30)
-            self.step_slider = gui.add_slider("Step", 0, 1, 1, 0)
+            self.step_slider = gui.add_slider("Step", 1, 2, 1, 1)
             self.to_end = gui.add_button("Skip to end", icon=viser.Icon.PLAYER_SKIP_FORWARD)
 
         with tabs.add_tab("Draw", icon=viser.Icon.PENCIL):
@@ -154,7 +173,7 @@ class Panels:
 
         @self.step_slider.on_update
         def _(event: viser.GuiEvent) -> None:
-            k = int(self.step_slider.value)
+            k = int(self.step_slider.value) - 1
             if event.client is not None and k != s.player.step:
                 s.player.pause()
                 s.player.show(k)
@@ -235,33 +254,42 @@ class Panels:
         self.play.icon = viser.Icon.PLAYER_PAUSE if playing else viser.Icon.PLAYER_PLAY
 
     # ---------------------------------------------------------------- session -> panel
+    @_live
     def set_status(self, text: str, kind: str = "info") -> None:
-        self.status.content = _status_html(text, kind)
+        self._seq += 1
+        self.status.content = _status_html(text, kind, self._seq)
 
+    @_live
     def set_busy(self, text: str) -> None:
         self.set_status(text, "busy")
         self.progress.visible = True
         self.plan_button.disabled = True
         self.compare_button.disabled = True
 
+    @_live
     def set_idle(self) -> None:
         self.progress.visible = False
         self.plan_button.disabled = False
         self.compare_button.disabled = False
 
+    @_live
     def maze_loaded(self, s: Session) -> None:
         self.radius.value = s.form.robot_radius
+        self.brush.value = s.brush
         if self.auto_margin.value:
             self.margin.value = round(max(s.resolution, 0.5 * s.form.robot_radius), 3)
         names = s.library.names()
         if names and tuple(names) != tuple(self.library.options):
             self.library.options = tuple(names)
+        if s.maze_name in self.library.options:
+            self.library.value = s.maze_name
         self.maze_edited(s)
         self.result.content = ""
         self.chart.visible = False
         self.table.content = ""
         self.sail_text.content = ""
 
+    @_live
     def maze_edited(self, s: Session) -> None:
         h, w = s.grid.shape
         edited = " (edited)" if s.edited else ""
@@ -270,14 +298,17 @@ class Panels:
             f"walls: {s.walls} cells"
         )
 
+    @_live
     def show_step(self, k: int, n: int, label: str) -> None:
-        if self.step_slider.max != max(n - 1, 1):
-            self.step_slider.max = max(n - 1, 1)
-        if int(self.step_slider.value) != k:
-            self.step_slider.value = k
+        """Step ``k`` (0-based) of ``n``; the slider and the label count from 1."""
+        if self.step_slider.max != max(n, 2):
+            self.step_slider.max = max(n, 2)
+        if int(self.step_slider.value) != k + 1:
+            self.step_slider.value = k + 1
         self.step_label.content = f"step {k + 1} / {n}: {label}"
         self._sync_play()
 
+    @_live
     def show_result(self, result: PlanResult) -> None:
         m = result.metrics
 
@@ -299,10 +330,12 @@ class Panels:
         )
         self.result.content = "\n\n".join(lines)
 
+    @_live
     def show_compare(self, chart: np.ndarray, table: str) -> None:
         self.chart.image = chart
         self.chart.visible = True
         self.table.content = table
 
+    @_live
     def set_sail_text(self, text: str) -> None:
         self.sail_text.content = text

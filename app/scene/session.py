@@ -38,7 +38,6 @@ from .trace_player import TracePlayer
 log = logging.getLogger(__name__)
 
 XY = tuple[float, float]
-MAX_BRUSH = 50
 PLAN_GRACE_S = 10.0  # a worker's hard timeout beyond the plan's own time limit
 
 
@@ -115,8 +114,8 @@ class Session:
         self._dirty: list[int] | None = None  # [r0, r1, c0, c1] awaiting a texture refresh
         self._deferred = False
         self._queue: queue.Queue[tuple[Callable[..., Any], tuple, dict] | None] = queue.Queue()
-        self._idle = threading.Event()
-        self._idle.set()
+        self._pending = 0  # posted calls not yet run (and their texture refresh not done)
+        self._idle = threading.Condition()
         self._worker = threading.Thread(
             target=self._work, name=f"session-{client.client_id}", daemon=True
         )
@@ -146,20 +145,24 @@ class Session:
         """Run ``fn(*args, **kwargs)`` on this session's worker, after everything posted
         before."""
         if not self.closed:
-            self._idle.clear()
+            with self._idle:
+                self._pending += 1
             self._queue.put((fn, args, kwargs))
 
     def wait_idle(self, timeout: float = 10.0) -> bool:
         """Block until every posted call has run (for tests and shutdown)."""
-        return self._idle.wait(timeout)
+        with self._idle:
+            return self._idle.wait_for(lambda: self._pending == 0, timeout)
 
     def _work(self) -> None:
         """Run posted calls; a burst of queued edits shares one texture refresh."""
         while True:
             item = self._queue.get()
+            done = 0
             self._deferred = True
             while item is not None:
                 fn, args, kwargs = item
+                done += 1
                 try:
                     fn(*args, **kwargs)
                 except Exception:  # a bad gesture must not kill the session
@@ -173,8 +176,9 @@ class Session:
                 self._flush()
             except Exception:
                 log.exception("texture refresh failed")
-            if self._queue.empty():
-                self._idle.set()
+            with self._idle:
+                self._pending -= done
+                self._idle.notify_all()
             if item is None:
                 return
 
@@ -225,6 +229,7 @@ class Session:
             self.resolution = maze.resolution
             self.maze_name = maze.name
             self.walls = int(self.grid.sum())
+            self.brush = int(min(max(round(max(self.grid.shape) / 125), 1), 25))
             self._dirty = None
             if maze.robot_radius is not None:
                 self.form = replace(self.form, robot_radius=maze.robot_radius)
@@ -269,8 +274,8 @@ class Session:
         shift = 0.17 if aspect > 1.2 else 0.0  # the panel covers about a third on the right
         dist = 0.66 * max(h, w / max(aspect * (1 - 2 * shift), 0.5)) / tan
         cx = w / 2 + shift * 2 * dist * tan * aspect
-        # order matters: the client ignores an up direction set before the pose
         cy = 0.46 * h  # a little room below for the scale bar
+        # order matters: the client ignores an up direction set before the pose
         cam.position = (cx, cy - 1e-3 * dist, dist)
         cam.look_at = (cx, cy, 0.0)
         cam.up_direction = (0.0, 0.0, 1.0)
@@ -575,7 +580,9 @@ class Session:
         return mission
 
     def _sail_progress(self, t: float, cte: float, done: bool, mission: MissionResult) -> None:
-        text = f"t = {t:.0f} s · cross-track {cte:.2f} m"
+        text = f"**t = {t:.0f} s** · cross-track **{cte:.2f} m**"
+        if self.boat.model_scale > 1:
+            text += f" · boat drawn {self.boat.model_scale:.1f}x"
         if done:
             outcome = "reached the goal" if mission.reached_goal else "did not reach the goal"
             if mission.hull_collision:

@@ -219,7 +219,7 @@ class TracePlayer:
     def show(self, k: int) -> None:
         """Draw step ``k`` (clipped to the trace)."""
         with self._lock:
-            if not self.steps:
+            if not self.steps or self._stop.is_set():
                 return
             k = int(min(max(k, 0), self.n_steps - 1))
             step = self.steps[k]

@@ -44,10 +44,12 @@ def test_large_mazes_are_tiled(session) -> None:
     assert texture_factor((600, 300)) == 3
     assert texture_factor((1024, 1024)) == 2
     assert session.view.tiles["r512c256"].image.shape == ((600 - 512) * 3, (300 - TILE) * 3, 3)
+    assert session.brush == 5
 
 
 # ------------------------------------------------------------------------------------ painting
 def test_click_paints_one_cell_and_updates_texture_and_count(session) -> None:
+    assert session.brush == 1  # the default brush scales with the maze: 1 cell on 60 x 40
     xy = free_xy(session)
     walls = session.walls
     (row,), (col,) = session.maze_cell(xy)
@@ -263,3 +265,90 @@ def test_two_tabs_have_independent_sessions(scene_app, session, server) -> None:
         other.close()
     wait_for(lambda: len(scene_app.sessions) == 1, what="the disconnect")
     assert second.closed and not session.closed
+
+
+# ------------------------------------------------------------------------------------ the wire
+def _owner(browser: FakeBrowser, name: str) -> str:
+    wait_for(lambda: name in browser.names("SetPositionMessage"), what=f"{name} sent")
+    return next(m["owner"] for m in browser.messages if m.get("name") == name)
+
+
+def _drag(browser: FakeBrowser, owner: str, a, b, modifier=None) -> None:
+    for phase, end in (("start", a), ("update", b), ("end", b)):
+        browser.send(_messages.SceneNodeDragMessage(
+            phase=phase, name="/maze/r0c0", instance_index=None, start_position=(*a, 0.0),
+            start_screen_pos=(0.5, 0.5), end_position=(*end, 0.0), end_screen_pos=(0.5, 0.5),
+            button="left", modifier=modifier, owner=owner,
+        ))  # fmt: skip
+
+
+def test_click_on_the_canvas_paints_under_the_pointer(session, browser: FakeBrowser) -> None:
+    session.clear_all()
+    browser.send(_messages.ScenePointerMessage(
+        event_type="click", ray_origin=(20.5, 30.5, 80.0), ray_direction=(0.0, 0.0, -1.0),
+        screen_pos=((0.5, 0.5),), modifier=None,
+    ))  # fmt: skip
+    wait_for(lambda: session.walls == 1, what="the painted cell")
+    (row,), (col,) = session.maze_cell((20.5, 30.5))
+    assert session.grid[row, col]
+
+
+def test_drag_and_shift_drag_over_the_wire(session, browser: FakeBrowser) -> None:
+    session.clear_all()
+    owner = _owner(browser, "/maze/r0c0")
+    _drag(browser, owner, (5.5, 35.5), (25.5, 35.5))
+    wait_for(lambda: session.walls == 21, what="the stroke")
+    _drag(browser, owner, (30.5, 5.5), (39.5, 14.5), modifier="shift")
+    wait_for(lambda: session.walls == 21 + 100, what="the rectangle")
+    assert not session.view.rect_preview.visible
+
+
+def test_gizmo_drop_in_a_wall_snaps_back(session, browser: FakeBrowser) -> None:
+    owner = _owner(browser, "/start")
+    before = session.start
+    wall = _wall_xy(session)
+    browser.send(_messages.TransformControlsDragStartMessage("/start", owner=owner))
+    browser.send(_messages.TransformControlsUpdateMessage(
+        "/start", (1.0, 0.0, 0.0, 0.0), (*wall, style.Z_MARKER), owner=owner))
+    browser.send(_messages.TransformControlsDragEndMessage("/start", owner=owner))
+    wait_for(lambda: "refused" in session.ui.status.content, what="the refusal")
+    assert session.start == before
+    np.testing.assert_allclose(session.markers["start"].gizmo.position[:2], before)
+    good = free_xy(session)
+    browser.send(_messages.TransformControlsDragStartMessage("/start", owner=owner))
+    browser.send(_messages.TransformControlsUpdateMessage(
+        "/start", (1.0, 0.0, 0.0, 0.0), (*good, style.Z_MARKER), owner=owner))
+    browser.send(_messages.TransformControlsDragEndMessage("/start", owner=owner))
+    wait_for(lambda: session.start == good, what="the accepted drop")
+
+
+def test_plan_panel_settings_reach_the_job(session, browser: FakeBrowser, pool) -> None:
+    ui = session.ui
+    ui.planner.value = "RRT global"
+    ui.init.value = "straight (paper)"
+    ui.step.value = 4.0
+    ui.seed.value = 7
+    ui.n_support.value = 33
+    browser.send(_messages.GuiUpdateMessage(ui.plan_button._impl.uuid, {"value": True}))
+    wait_for(lambda: session.result is not None, timeout=30, what="a plan")
+    params = pool.jobs[-1].params
+    assert (params.planner, params.init, params.rrt.step, params.seed, params.n_support) == (
+        "rrt", "straight", 4.0, 7, 33)
+    assert params.robot_radius == pytest.approx(0.4)  # narrow-door's own radius
+    assert session.player.n_steps > 1 and "rrt_tree" in {e.kind for e in session.player.events}
+
+
+def test_saving_goes_to_the_api_store(session, tmp_path) -> None:
+    from app.scene.library import StoreLibrary
+    from app.store import MazeStore
+
+    store = MazeStore(tmp_path / "mazes")
+    session.library = StoreLibrary(store)
+    session.paint_at(free_xy(session))
+    assert session.save("door-edit")
+    saved = store.get("door-edit")  # what GET /api/mazes/door-edit serves
+    np.testing.assert_array_equal(saved.blocked, session.grid)
+    assert saved.start == session.start and saved.robot_radius == pytest.approx(0.4)
+    assert "door-edit" in session.library.names()
+    assert not session.save("narrow-door")  # bundled names are read-only
+    assert not session.save("../escape")

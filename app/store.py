@@ -16,8 +16,6 @@ from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from planner.maze import BUNDLED_DIR, Maze, MazeError, load_maze, write_atomic
 
 log = logging.getLogger(__name__)
@@ -75,20 +73,6 @@ def _info(maze: Maze, name: str, source: str) -> MazeInfo:
         name, source, maze.width, maze.height, maze.resolution, maze.start, maze.goal,
         maze.robot_radius,
     )
-
-
-def maze_dict(maze: Maze) -> dict:
-    """``Maze.to_dict()``, with the rows built by numpy (fast for 500 x 500 and up)."""
-    codes = np.where(maze.blocked, ord("@"), ord(".")).astype(np.uint8)
-    rows = [bytes(row).decode("ascii") for row in codes]
-    data: dict = {"name": maze.name, "resolution": maze.resolution, "rows": rows}
-    if maze.start is not None:
-        data["start"] = list(maze.start)
-    if maze.goal is not None:
-        data["goal"] = list(maze.goal)
-    if maze.robot_radius is not None:
-        data["robot_radius"] = maze.robot_radius
-    return data
 
 
 class MazeStore:
@@ -166,7 +150,7 @@ class MazeStore:
 
     def get_dict(self, name: str) -> dict:
         """The maze as its JSON file object (``name``, ``resolution``, ``rows``, defaults)."""
-        return maze_dict(self.get(name))
+        return self.get(name).to_dict()
 
     def info(self, name: str) -> MazeInfo:
         path, source = self._locate(name)
@@ -205,7 +189,7 @@ class MazeStore:
         created = not path.is_file()
         if created and len(self._user_names()) >= self.max_user_mazes:
             raise StoreError(507, f"the maze library is full ({self.max_user_mazes} user mazes)")
-        data = maze_dict(maze)
+        data = maze.to_dict()
         data["name"] = name
         try:
             write_atomic(path, json.dumps(data, separators=(",", ":")) + "\n")

@@ -114,7 +114,9 @@ class Maze:
 
     # ----------------------------------------------------------------- formats
     def to_rows(self) -> list[str]:
-        return ["".join("@" if b else "." for b in row) for row in self.blocked]
+        """Text rows ('@' wall, '.' free), built by numpy (fast for 500 x 500 and up)."""
+        codes = np.where(self.blocked, ord("@"), ord(".")).astype(np.uint8)
+        return [bytes(row).decode("ascii") for row in codes]
 
     def to_dict(self) -> dict:
         data: dict = {"name": self.name, "resolution": self.resolution, "rows": self.to_rows()}

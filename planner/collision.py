@@ -13,6 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from .maze import Maze
 from .sdf import _Keyed
@@ -53,7 +54,7 @@ class ClearanceChecker:
         self.reach = self.k * self.res  # clearance is exact up to this distance
         self._tables = _tables(_Keyed(maze), self.k)
         self._lower_rows = self._tables[2]
-        self._wall_rows = self._tables[3]
+        self._upper_rows = self._tables[3]
         offs = np.arange(-self.k, self.k + 1)
         ox, oy = np.meshgrid(offs, offs, indexing="xy")
         self._ox = ox.ravel()
@@ -84,11 +85,44 @@ class ClearanceChecker:
         return out
 
     def _exact(self, p: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
+        """Exact clearance (capped at ``reach``) of points in the map, from the wall squares.
+
+        Only wall cells with an open side can be nearest to a point outside the walls; their
+        centres sit in a KD-tree. The distance to a square lies within ``res/sqrt2`` below the
+        distance to its centre, so the nearest ``K`` centres decide the answer unless the K-th
+        is too close to rule out the rest: those few points get the full window.
+        """
+        k, res = self.k, self.res
+        occ_pad = self._tables[0]
+        tree = self._tables[4]
+        out = np.zeros(len(p))
+        inside_wall = occ_pad[iy + k, ix + k]
+        sel = np.flatnonzero(~inside_wall)
+        if not len(sel):
+            return out
+        q = p[sel]
+        n_near = 8
+        half = res / SQRT2
+        dist, idx = tree.query(q, k=n_near, distance_upper_bound=self.reach + 2 * half)
+        centres = tree.data[np.minimum(idx, tree.n - 1)]  # (M, K, 2); inf rows masked below
+        lo = centres - 0.5 * res
+        dx = np.maximum(np.maximum(lo[..., 0] - q[:, None, 0], q[:, None, 0] - lo[..., 0] - res), 0)
+        dy = np.maximum(np.maximum(lo[..., 1] - q[:, None, 1], q[:, None, 1] - lo[..., 1] - res), 0)
+        d = np.where(np.isfinite(dist), np.hypot(dx, dy), np.inf).min(axis=1)
+        best = np.minimum(d, self.reach)
+        undecided = np.isfinite(dist[:, -1]) & (dist[:, -1] - half < best)
+        if np.any(undecided):
+            u = sel[undecided]
+            best[undecided] = self._window(p[u], ix[u], iy[u])
+        out[sel] = best
+        return out
+
+    def _window(self, p: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
+        """Exact clearance against every wall square in the ``(2k+1)^2`` window (fallback)."""
         occ_pad = self._tables[0]
         k, res = self.k, self.res
-        ox, oy = self._ox, self._oy
-        cx = ix[:, None] + ox[None, :]
-        cy = iy[:, None] + oy[None, :]
+        cx = ix[:, None] + self._ox[None, :]
+        cy = iy[:, None] + self._oy[None, :]
         wall = occ_pad[cy + k, cx + k]
         x0 = cx * res
         y0 = cy * res
@@ -147,15 +181,16 @@ class ClearanceChecker:
         length = ((bx - ax) ** 2 + (by - ay) ** 2) ** 0.5
         n = int(length / self.res) + 1
         need = self.radius + 0.5 * length / n
-        rows, walls, k, res = self._lower_rows, self._wall_rows, self.k, self.res
+        rows, uppers, k, res = self._lower_rows, self._upper_rows, self.k, self.res
         w, h = self.maze.width, self.maze.height
+        radius = self.radius
         certified = True
         for i in range(n + 1):
             t = i / n
             x, y = ax + (bx - ax) * t, ay + (by - ay) * t
             ix, iy = int(x // res), int(y // res)
-            if not (0 <= ix < w and 0 <= iy < h) or walls[iy + k][ix + k]:
-                return False  # a sample inside a wall or off the map
+            if not (0 <= ix < w and 0 <= iy < h) or uppers[iy + k][ix + k] < radius:
+                return False  # a sample off the map, or certainly too close to a wall
             if rows[iy + k][ix + k] < need:
                 certified = False
         if certified:
@@ -163,7 +198,9 @@ class ClearanceChecker:
         m = max(int(np.ceil(length / self.step)), 1)
         t = np.linspace(0.0, 1.0, m + 1)[:, None]
         pts = np.array([[ax, ay]]) * (1 - t) + np.array([[bx, by]]) * t
-        return bool(self.points_free(pts).all())
+        # in order, in chunks, stopping at the first collision
+        chunks = range(0, len(pts), 128)
+        return all(self.points_free(pts[lo : lo + 128]).all() for lo in chunks)
 
     def path_free(self, path: np.ndarray) -> bool:
         return bool(np.all(self.points_free(self.densify(path))))
@@ -188,9 +225,10 @@ def densify(path: np.ndarray, step: float) -> np.ndarray:
 
 
 @lru_cache(maxsize=32)
-def _tables(keyed: _Keyed, k: int) -> tuple[np.ndarray, np.ndarray, list, list]:
-    """Padded occupancy ``[iy, ix]`` (outside = wall), a per-cell clearance lower bound, and
-    both as nested lists (fast scalar lookups from Python callbacks)."""
+def _tables(keyed: _Keyed, k: int) -> tuple[np.ndarray, np.ndarray, list, list, cKDTree]:
+    """Padded occupancy ``[iy, ix]`` (outside = wall), per-cell clearance lower and upper
+    bounds as nested lists (fast scalar lookups from Python callbacks; -1 in walls), and a
+    KD-tree of the centres of wall cells with an open side (the only ones that can be nearest)."""
     maze = keyed.maze
     occ = np.pad(maze.occupancy.T, k + 1, constant_values=True)
     centre = ndimage.distance_transform_edt(~occ) * maze.resolution
@@ -198,11 +236,24 @@ def _tables(keyed: _Keyed, k: int) -> tuple[np.ndarray, np.ndarray, list, list]:
     # res/sqrt2 of its centre: clearance >= centre distance - res*sqrt2
     lower = np.maximum(centre - maze.resolution * SQRT2, 0.0)
     lower[occ] = 0.0
+    # and the wall square nearest the centre is within centre distance + res/sqrt2 of any
+    # point in the cell: an upper bound that proves collisions without exact work
+    upper = np.where(occ, -1.0, centre + maze.resolution / SQRT2)
     occ = occ[1:-1, 1:-1]
     lower = lower[1:-1, 1:-1]
+    upper = upper[1:-1, 1:-1]
     occ.setflags(write=False)
     lower.setflags(write=False)
-    return occ, lower, lower.tolist(), occ.tolist()
+    free = ~occ
+    near_free = np.zeros_like(occ)
+    near_free[1:] |= free[:-1]
+    near_free[:-1] |= free[1:]
+    near_free[:, 1:] |= free[:, :-1]
+    near_free[:, :-1] |= free[:, 1:]
+    iy, ix = np.nonzero(occ & near_free)
+    centres = np.stack([(ix - k + 0.5) * maze.resolution, (iy - k + 0.5) * maze.resolution], 1)
+    tree = cKDTree(centres if len(centres) else np.full((1, 2), np.inf))
+    return occ, lower, lower.tolist(), upper.tolist(), tree
 
 
 def colliding_parts(free: np.ndarray) -> list[CollisionPart]:

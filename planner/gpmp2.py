@@ -42,7 +42,7 @@ class GPMP2Settings:
     lambda_initial: float = 10.0
     lambda_factor: float = 10.0
     lambda_upper: float = 1e8
-    relative_tol: float = 5e-3
+    relative_tol: float = 1e-2
     absolute_tol: float = 1e-6
     solver: str = "linear-graph"  # or "gtsam-lm"
 

@@ -52,7 +52,9 @@ def geodesic(problem: InitProblem) -> np.ndarray:
     if wish > radius:
         try:
             raw = grid_path(problem.maze, problem.start, problem.goal, wish)
-            checker = ClearanceChecker(problem.maze, wish)
+            # initialisation only (the result is verified at the robot radius later), and
+            # wish > radius leaves a margin: a coarser sampling step is enough here
+            checker = ClearanceChecker(problem.maze, wish, step=0.25 * problem.maze.resolution)
         except GeodesicError:
             raw = None
     if raw is None:

@@ -82,16 +82,21 @@ def place_supports(
     if sdf is None:
         return resample_keep_vertices(path, auto_spacing(path, checker) * scale)
     res = checker.res
+    legs = np.diff(path, axis=0)
+    lengths = np.hypot(legs[:, 0], legs[:, 1])
+    counts = np.maximum(np.ceil(lengths / (0.5 * res)).astype(int), 1)
+    # one SDF query for samples along every leg (ends included), then leg by leg
+    offsets = np.concatenate([[0], np.cumsum(counts + 1)])
+    leg = np.repeat(np.arange(len(legs)), counts + 1)
+    t_all = (np.arange(offsets[-1]) - offsets[leg]) / counts[leg]
+    room_all = np.maximum(sdf.distance(path[leg] + legs[leg] * t_all[:, None]), 0.0)
+    h_all = np.clip(2.5 * room_all, res, 20.0 * res) * scale
     pieces = [path[:1]]
-    for a, b in zip(path[:-1], path[1:]):
-        length = float(np.hypot(*(b - a)))
-        n = max(int(np.ceil(length / (0.5 * res))), 1)
-        t = np.linspace(0.0, 1.0, n + 1)
-        pts = a[None, :] * (1 - t[:, None]) + b[None, :] * t[:, None]
-        room = np.maximum(sdf.distance(pts), 0.0)
-        h = np.clip(2.5 * room, res, 20.0 * res) * scale
+    for i, (a, b) in enumerate(zip(path[:-1], path[1:])):
+        t = t_all[offsets[i] : offsets[i + 1]]
+        h = h_all[offsets[i] : offsets[i + 1]]
         # arc length measured in units of the local spacing; a support at each whole unit
-        ds = length / n
+        ds = lengths[i] / counts[i]
         units = np.concatenate([[0.0], np.cumsum(ds / (0.5 * (h[1:] + h[:-1])))])
         count = max(int(np.ceil(units[-1])), 1)
         marks = np.linspace(0.0, units[-1], count + 1)[1:]

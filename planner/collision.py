@@ -8,7 +8,6 @@ checks and the final verification, so the planner never trusts a looser check th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -19,20 +18,6 @@ from .maze import Maze
 from .sdf import _Keyed
 
 SQRT2 = float(np.sqrt(2.0))
-
-
-@dataclass(frozen=True)
-class CollisionPart:
-    """A colliding stretch of a densified path.
-
-    ``first``/``last`` index the colliding samples; ``before``/``after`` are the last free
-    waypoint before and the first free waypoint after it (the RRT start and goal).
-    """
-
-    first: int
-    last: int
-    before: int
-    after: int
 
 
 class ClearanceChecker:
@@ -254,25 +239,6 @@ def _tables(keyed: _Keyed, k: int) -> tuple[np.ndarray, np.ndarray, list, list, 
     centres = np.stack([(ix - k + 0.5) * maze.resolution, (iy - k + 0.5) * maze.resolution], 1)
     tree = cKDTree(centres if len(centres) else np.full((1, 2), np.inf))
     return occ, lower, lower.tolist(), upper.tolist(), tree
-
-
-def colliding_parts(free: np.ndarray) -> list[CollisionPart]:
-    """Runs of ``False`` in a per-waypoint free mask, with the free waypoints around them.
-
-    A run touching either end of the path has no free neighbour there; it is still reported,
-    with ``before``/``after`` clipped to the ends (the caller treats that as an error).
-    """
-    free = np.asarray(free, dtype=bool)
-    bad = ~free
-    if not bad.any():
-        return []
-    edges = np.diff(np.concatenate([[0], bad.astype(np.int8), [0]]))
-    firsts = np.flatnonzero(edges == 1)
-    lasts = np.flatnonzero(edges == -1) - 1
-    return [
-        CollisionPart(int(f), int(last), max(int(f) - 1, 0), min(int(last) + 1, len(free) - 1))
-        for f, last in zip(firsts, lasts)
-    ]
 
 
 def path_mask(checker: ClearanceChecker, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -20,7 +20,17 @@ from .metrics import path_length, smoothness
 from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .rrt import plan_rrt
 from .sdf import cached_sdf
-from .trace import FinalPath, GPMP2Path, InitialPath, Note, RRTPath, RRTTree, SplicedPath, Trace
+from .trace import (
+    FinalPath,
+    GPMP2Path,
+    InitialPath,
+    Note,
+    RRTPath,
+    RRTTree,
+    SmoothedPath,
+    SplicedPath,
+    Trace,
+)
 
 
 def check_endpoint(checker: ClearanceChecker, point: object, name: str) -> np.ndarray:
@@ -204,6 +214,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     )
     metrics["smoothing_ms"] = smooth_ms
     metrics["smoothed"] = smoothed is not None
+    trace.add(SmoothedPath(smoothed if smoothed is not None else np.zeros((0, 2)),
+                           smoothed is not None))
     if smoothed is None:
         trace.add(Note("smoothing pass did not verify; keeping the spliced path"))
         return _finish(spliced, checker, trace, metrics)

@@ -7,8 +7,6 @@ import pytest
 
 from planner.collision import (
     ClearanceChecker,
-    CollisionPart,
-    colliding_parts,
     densify,
     path_mask,
 )
@@ -241,17 +239,5 @@ def test_path_mask_with_known_collisions():
     point_free, segment_free = path_mask(checker, path)
     assert point_free.tolist() == [True, True, False, True, True, True, True, True]
     assert segment_free.tolist() == [True, False, False, True, True, False, True]
-    assert colliding_parts(point_free) == [CollisionPart(2, 2, 1, 3)]
     p1, s1 = path_mask(checker, path[:1])
     assert p1.tolist() == [True] and s1.shape == (0,)
-
-
-def test_colliding_parts_runs():
-    free = np.array([True, False, False, True, True, False, True])
-    assert colliding_parts(free) == [CollisionPart(1, 2, 0, 3), CollisionPart(5, 5, 4, 6)]
-    assert colliding_parts(np.ones(4, bool)) == []
-    # runs touching an end are clipped to it
-    assert colliding_parts(np.array([False, True, False])) == [
-        CollisionPart(0, 0, 0, 1),
-        CollisionPart(2, 2, 1, 2),
-    ]

@@ -86,10 +86,19 @@ class _Problem:
         settings: GPMP2Settings,
         anchors: np.ndarray | None = None,
         anchor_pos: np.ndarray | None = None,
+        epsilons: np.ndarray | None = None,
+        sigmas: np.ndarray | None = None,
     ) -> None:
         self.sdf = sdf
         self.s = settings
         self.n = n
+        # hinge safety distance per support state, and per interval (the tighter end)
+        eps = np.full(n, settings.epsilon) if epsilons is None else np.asarray(epsilons, float)
+        self.eps_sup = eps
+        self.eps_int = np.repeat(np.minimum(eps[:-1], eps[1:]), settings.check_inter)
+        sig = np.full(n, settings.obstacle_sigma) if sigmas is None else np.asarray(sigmas, float)
+        self.sig_sup = sig
+        self.sig_int = np.repeat(np.minimum(sig[:-1], sig[1:]), settings.check_inter)
         self.anchor_w = np.zeros(n) if anchors is None else np.asarray(anchors, dtype=float)
         self.anchor_pos = np.zeros((n, 2)) if anchor_pos is None else np.asarray(anchor_pos)
         self.dt = settings.total_time / (n - 1)
@@ -111,13 +120,16 @@ class _Problem:
         inter = np.einsum("kab,nb->nka", self.lam, xi) + np.einsum("kab,nb->nka", self.psi, xj)
         return inter
 
-    def hinge(self, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Whitened hinge residual ``(M,)`` and its gradient wrt the points ``(M, 2)``."""
+    def hinge(self, pts: np.ndarray, eps, sig) -> tuple[np.ndarray, np.ndarray]:
+        """Whitened hinge residual ``(M,)`` and its gradient wrt the points ``(M, 2)``.
+
+        ``eps`` and ``sig``: safety distance and sigma, scalars or one per point.
+        """
         d, g = self.sdf.query(pts)
-        eps, sig = self.s.epsilon, self.s.obstacle_sigma
+        sig = np.asarray(sig, dtype=float)
         active = d < eps
         r = np.where(active, (eps - d) / sig, 0.0)
-        dr = np.where(active[:, None], -g / sig, 0.0)
+        dr = np.where(active[:, None], -g / (sig[..., None] if sig.ndim else sig), 0.0)
         return r, dr
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
@@ -126,8 +138,8 @@ class _Problem:
         prior = (x[1:] - x[:-1] @ self.phi.T) @ self.L.T
         ends = np.concatenate([x[0] - self.start, x[-1] - self.goal]) / s.fix_sigma
         inter = self.obstacle_points(x).reshape(-1, 2)
-        r_int, _ = self.hinge(inter)
-        r_sup, _ = self.hinge(x[:, :2])
+        r_int, _ = self.hinge(inter, self.eps_int, self.sig_int)
+        r_sup, _ = self.hinge(x[:, :2], self.eps_sup, self.sig_sup)
         anchor = (self.anchor_w[:, None] * (x[:, :2] - self.anchor_pos))[:-1].ravel()
         return np.concatenate([prior.ravel(), ends, r_int, r_sup, anchor])
 
@@ -145,10 +157,10 @@ class _Problem:
         n, k = self.n, self.s.check_inter
         prior_r = (x[1:] - x[:-1] @ self.phi.T) @ self.L.T  # (N-1, 4)
         inter = self.obstacle_points(x)  # (N-1, K, 2)
-        r_int, g_int = self.hinge(inter.reshape(-1, 2))
+        r_int, g_int = self.hinge(inter.reshape(-1, 2), self.eps_int, self.sig_int)
         r_int = r_int.reshape(n - 1, k)
         g_int = g_int.reshape(n - 1, k, 2)
-        r_sup, g_sup = self.hinge(x[:, :2])
+        r_sup, g_sup = self.hinge(x[:, :2], self.eps_sup, self.sig_sup)
         a1 = np.zeros((n - 1, 4 + k + 3, 4))
         a2 = np.zeros((n - 1, 4 + k + 3, 4))
         a1[:, :4] = self.prior_a1
@@ -281,7 +293,7 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
             H[1] = problem.prior_a2
         return problem.L @ (xj - problem.phi @ xi)
 
-    def point_factor(lam: np.ndarray, psi: np.ndarray):
+    def point_factor(lam: np.ndarray, psi: np.ndarray, eps: float, sig: float):
         def error(this: gtsam.CustomFactor, values: gtsam.Values, H):
             keys = this.keys()
             xi = values.atVector(keys[0])
@@ -290,7 +302,7 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
             else:
                 xj = values.atVector(keys[1])
                 p = lam @ xi + psi @ xj
-            r, g = problem.hinge(p[None, :])
+            r, g = problem.hinge(p[None, :], eps, sig)
             if H is not None:
                 if len(keys) == 1:
                     H[0] = np.concatenate([g[0], [0.0, 0.0]])[None, :]
@@ -307,11 +319,15 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
     support = np.zeros((2, 4))
     support[:, :2] = np.eye(2)
     for i in range(n):
-        graph.add(gtsam.CustomFactor(unit1, [i], point_factor(support, support)))
+        eps_i, sig_i = float(problem.eps_sup[i]), float(problem.sig_sup[i])
+        graph.add(gtsam.CustomFactor(unit1, [i], point_factor(support, support, eps_i, sig_i)))
         if i < n - 1:
             graph.add(gtsam.CustomFactor(unit4, [i, i + 1], prior_factor))
+            eps_ij = min(eps_i, float(problem.eps_sup[i + 1]))
+            sig_ij = min(sig_i, float(problem.sig_sup[i + 1]))
             for lam, psi in zip(problem.lam, problem.psi):
-                graph.add(gtsam.CustomFactor(unit1, [i, i + 1], point_factor(lam, psi)))
+                factor = point_factor(lam, psi, eps_ij, sig_ij)
+                graph.add(gtsam.CustomFactor(unit1, [i, i + 1], factor))
     values = gtsam.Values()
     for i in range(n):
         values.insert(i, x0[i])
@@ -348,12 +364,17 @@ def optimise(
     settings: GPMP2Settings = GPMP2Settings(),
     *,
     anchors: np.ndarray | None = None,
+    epsilons: np.ndarray | None = None,
+    sigmas: np.ndarray | None = None,
 ) -> GPMP2Result:
     """Optimise the trajectory from initial support states ``(N, 4)`` (N >= 2).
 
     The first and last initial states are the start and goal the priors hold fixed.
     ``anchors`` ``(N,)``: optional weights (1/sigma, 1/m) of priors holding support positions
     at their initial values (0 = free); used to keep a verified path through narrow doors.
+    ``epsilons`` ``(N,)``: optional hinge safety distance per support state (interpolated
+    checks use the smaller of their interval's two); default ``settings.epsilon`` everywhere.
+    ``sigmas`` ``(N,)``: likewise, the obstacle sigma per support state.
     """
     settings.validate()
     x0 = np.asarray(initial, dtype=float)
@@ -368,8 +389,16 @@ def optimise(
             raise ValueError("anchors must be (N,) finite weights >= 0")
         if settings.solver == "gtsam-lm" and np.any(anchors > 0):
             raise ValueError("anchors are only supported by the linear-graph solver")
+    if epsilons is not None:
+        epsilons = np.asarray(epsilons, dtype=float)
+        if epsilons.shape != (len(x0),) or not np.all(np.isfinite(epsilons)):
+            raise ValueError("epsilons must be (N,) finite distances")
+    if sigmas is not None:
+        sigmas = np.asarray(sigmas, dtype=float)
+        if sigmas.shape != (len(x0),) or not np.all(np.isfinite(sigmas)) or np.any(sigmas <= 0):
+            raise ValueError("sigmas must be (N,) positive numbers")
     problem = _Problem(sdf, x0[0].copy(), x0[-1].copy(), len(x0), settings, anchors,
-                       x0[:, :2].copy())
+                       x0[:, :2].copy(), epsilons, sigmas)
     run = _optimise_gtsam_lm if settings.solver == "gtsam-lm" else _optimise_linear_graph
     x, iterates, errors, iterations = run(problem, x0)
     elapsed = (time.perf_counter() - t0) * 1e3

@@ -139,6 +139,50 @@ def replan_part(
     return replace(result, time_ms=spent)  # every attempt's time counts
 
 
+# --------------------------------------------------------------------------- init repair
+def repair_from_initial(
+    checker: ClearanceChecker,
+    waypoints: np.ndarray,
+    parts: list[Part],
+    initial: np.ndarray,
+    stride: int,
+    grow: int = 3,
+) -> list[tuple[Part, np.ndarray | None]]:
+    """Put the (verified free) initial path back in where GPMP2's path collides.
+
+    ``waypoints[k * stride]`` is support state ``k``, which started at ``initial[k]``. Each
+    part widens to whole support intervals ``[a, b]``; its local path runs from the GPMP2
+    waypoint at ``a`` along ``initial[a + 1 : b]`` to the one at ``b``, and must pass the
+    clearance check. It widens by up to ``grow`` intervals each side (never into a
+    neighbour) until it does; a part that never does comes back with ``None``, for RRT.
+    """
+    last = len(initial) - 1
+    spans = []
+    for part in parts:
+        a, b = part.before // stride, -(-part.after // stride)
+        if spans and a <= spans[-1][1]:
+            spans[-1][1] = max(spans[-1][1], b)
+        else:
+            spans.append([a, b])
+    out: list[tuple[Part, np.ndarray | None]] = []
+    for k, (a, b) in enumerate(spans):
+        low = spans[k - 1][1] if k else 0
+        high = spans[k + 1][0] if k + 1 < len(spans) else last
+        found = None
+        for g in range(grow + 1):
+            lo, hi = max(a - g, low), min(b + g, high)
+            local = np.vstack([waypoints[lo * stride], initial[lo + 1 : hi],
+                               waypoints[hi * stride]])
+            if all(checker.segment_free(p, q) for p, q in zip(local[:-1], local[1:])):
+                found = (Part(lo * stride, hi * stride), local)
+                break
+        if found is None:
+            out.append((Part(a * stride, b * stride), None))
+        else:
+            out.append(found)
+    return out
+
+
 # --------------------------------------------------------------------------- trim + splice
 def splice(waypoints: np.ndarray, parts: list[Part], locals_: list[np.ndarray]) -> np.ndarray:
     """Trim each part out and integrate its local path (which runs before -> after)."""
@@ -153,6 +197,51 @@ def splice(waypoints: np.ndarray, parts: list[Part], locals_: list[np.ndarray]) 
 
 
 # --------------------------------------------------------------------------- GPMP2 stage
+def corridor_room(sdf: SignedDistanceField, points: np.ndarray, reach: float) -> np.ndarray:
+    """Half-width of the free corridor at each point of a polyline ``(N,)``, capped at ``reach``.
+
+    The largest signed distance met on the path's normal within ``reach`` on either side: how
+    far from the walls the path could get here, whatever side of the corridor it hugs now.
+    At a vertex both legs' normals are probed and the narrower reading counts (a corner's
+    diagonal would look into the room of the crossing corridor).
+    """
+    points = np.asarray(points, dtype=float)
+    if len(points) < 2:
+        return np.full(len(points), reach)
+    legs = np.diff(points, axis=0)
+    lengths = np.hypot(legs[:, 0], legs[:, 1])
+    legs = np.where(lengths[:, None] > 0, legs / np.maximum(lengths, 1e-12)[:, None], [1.0, 0.0])
+    k = int(np.ceil(reach / (0.5 * sdf.cell)))
+    offsets = np.linspace(-reach, reach, 2 * k + 1)
+
+    def probe(tangent: np.ndarray) -> np.ndarray:
+        normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+        probes = points[:, None, :] + offsets[None, :, None] * normal[:, None, :]
+        return sdf.distance(probes.reshape(-1, 2)).reshape(len(points), -1).max(axis=1)
+
+    incoming = np.vstack([legs[:1], legs])
+    outgoing = np.vstack([legs, legs[-1:]])
+    return np.minimum(np.minimum(probe(incoming), probe(outgoing)), reach)
+
+
+def adapted_hinge(
+    room: np.ndarray, radius: float, epsilon: float, sigma: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-state safety distance and sigma for the corridor's room.
+
+    Where a corridor is narrower than twice the safety distance, a hinge at the full
+    ``epsilon`` pushes from both walls at once and never lets go. There the safety distance
+    drops to halfway from the radius to the room, which leaves a band to move in, and sigma
+    shrinks with it so that the hinge still reaches the same residual at the robot radius:
+    as stiff against collisions as everywhere else.
+    """
+    eps = np.clip(radius + 0.5 * (room - radius), radius, epsilon)
+    if epsilon <= radius:
+        return eps, np.full(len(eps), sigma)
+    scale = np.clip((eps - radius) / (epsilon - radius), 1e-3, 1.0)
+    return eps, sigma * scale
+
+
 def run_gpmp2(
     sdf: SignedDistanceField,
     points: np.ndarray,
@@ -160,20 +249,22 @@ def run_gpmp2(
     stage: str,
     trace: Trace,
     *,
-    anchor_below: float | None = None,
+    radius: float | None = None,
 ) -> GPMP2Result:
     """GPMP2 from a polyline of support positions; records every iterate.
 
-    ``anchor_below``: support states whose initial clearance (SDF) is below this many metres
-    are held near their initial positions: in a door narrower than the safety distance the
-    hinge alone cannot centre the path to the precision the robot radius needs.
+    ``radius``: adapt the hinge to the corridor (``adapted_hinge``) and hold the support
+    states of corridors narrower than the safety distance near their initial positions, since
+    there the hinge alone cannot centre the path to the precision the robot radius needs.
+    Without it (the paper's method) the hinge uses ``settings.epsilon`` everywhere.
     """
     states = support_states(points, settings.total_time)
-    anchors = None
-    if anchor_below is not None:
-        room = sdf.distance(points)
-        anchors = np.where(room < anchor_below, 1.0 / (0.02 * sdf.cell * 3), 0.0)
-    result = optimise(sdf, states, settings, anchors=anchors)
+    anchors = epsilons = sigmas = None
+    if radius is not None:
+        room = corridor_room(sdf, points, settings.epsilon)
+        epsilons, sigmas = adapted_hinge(room, radius, settings.epsilon, settings.obstacle_sigma)
+        anchors = np.where(room < settings.epsilon, 1.0 / 0.02, 0.0)
+    result = optimise(sdf, states, settings, anchors=anchors, epsilons=epsilons, sigmas=sigmas)
     for k, (pts, err) in enumerate(zip(result.iterates, result.errors)):
         trace.add(GPMP2Iterate(stage, k, float(err), pts))
     return result
@@ -186,10 +277,15 @@ def follow_settings(settings: GPMP2Settings, points: np.ndarray, resolution: flo
     return replace(settings, total_time=float(len(points) - 1), check_inter=check_inter)
 
 
-def dense_path(result: GPMP2Result, settings: GPMP2Settings, resolution: float) -> np.ndarray:
-    """The GP-interpolated trajectory with points at most about one cell apart."""
+def dense_stride(result: GPMP2Result, settings: GPMP2Settings, resolution: float) -> int:
+    """Waypoints per support interval of ``dense_path``: at most about one cell apart."""
     spacing = float(np.max(np.hypot(*np.diff(result.states[:, :2], axis=0).T), initial=0.0))
-    n_inter = int(np.clip(np.ceil(spacing / resolution) - 1, settings.check_inter, 40))
+    return int(np.clip(np.ceil(spacing / resolution) - 1, settings.check_inter, 40)) + 1
+
+
+def dense_path(result: GPMP2Result, settings: GPMP2Settings, resolution: float) -> np.ndarray:
+    """The GP-interpolated trajectory; support ``k`` is waypoint ``k * dense_stride``."""
+    n_inter = dense_stride(result, settings, resolution) - 1
     return gp.interpolate(result.states, result.dt, n_inter, settings.qc)[:, :2]
 
 

@@ -44,9 +44,11 @@ def geodesic(problem: InitProblem) -> np.ndarray:
 
     The path is sought for the preferred clearance first (GPMP2's safety distance, so the
     optimiser starts outside its hinge and converges in a few steps) and for the robot
-    radius if no such path exists (narrow doors).
+    radius if no such path exists (narrow doors). It is pulled taut with a little slack
+    beyond the radius where the grid path allows, so that corners are not grazed exactly.
     """
     radius = problem.checker.radius
+    res = problem.maze.resolution
     wish = max(problem.clearance or radius, radius)
     raw = None
     if wish > radius:
@@ -54,14 +56,20 @@ def geodesic(problem: InitProblem) -> np.ndarray:
             raw = grid_path(problem.maze, problem.start, problem.goal, wish)
             # initialisation only (the result is verified at the robot radius later), and
             # wish > radius leaves a margin: a coarser sampling step is enough here
-            checker = ClearanceChecker(problem.maze, wish, step=0.25 * problem.maze.resolution)
+            checker = ClearanceChecker(problem.maze, wish, step=0.25 * res)
         except GeodesicError:
             raw = None
     if raw is None:
         raw = grid_path(problem.maze, problem.start, problem.goal, radius)
         checker = problem.checker
+        slack = ClearanceChecker(problem.maze, radius + SLACK * res)
+        if slack.path_free(raw):
+            checker = slack
     taut = pull_taut(raw, checker)
     return place_supports(taut, problem.checker, problem.sdf, problem.spacing)
+
+
+SLACK = 0.05  # cells beyond the robot radius that a taut path through narrow doors keeps
 
 
 def place_supports(

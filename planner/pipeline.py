@@ -25,6 +25,7 @@ from .trace import (
     GPMP2Path,
     InitialPath,
     Note,
+    RepairPath,
     RRTPath,
     RRTTree,
     SmoothedPath,
@@ -162,8 +163,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
         run_settings = settings  # the paper: a fixed horizon over n_support states
     else:
         run_settings = hybrid.follow_settings(settings, points, maze.resolution)
-    narrow = settings.epsilon if params.init != "straight" else None
-    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, anchor_below=narrow)
+    adapt = params.robot_radius if params.init != "straight" else None
+    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, radius=adapt)
     metrics["gpmp2_ms"] = gres.time_ms
     metrics["gpmp2_iterations"] = gres.iterations
     metrics["support_states"] = int(len(points))
@@ -175,6 +176,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     trace.add(GPMP2Path("global", waypoints, not parts))
     hybrid.record_parts(waypoints, parts, trace)
     metrics["replanned_parts"] = len(parts)
+    metrics["initial_repaired_parts"] = 0
+    metrics["rrt_parts"] = 0
     metrics["rrt_ms"] = 0.0
     metrics["smoothing_ms"] = 0.0
     if not parts:
@@ -184,16 +187,30 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
         return _failure(f"the GPMP2 path collides in {len(parts)} part(s)", trace, metrics)
 
-    # 4. RRT local re-planning of every part
+    # 4. local re-planning of every part: a verified initial path is put back in where it
+    # fits (geodesic initialisation); RRT re-plans the rest, as in the paper
+    if params.init != "straight":
+        stride = hybrid.dense_stride(gres, run_settings, maze.resolution)
+        repairs = hybrid.repair_from_initial(checker, waypoints, parts, points, stride)
+    else:
+        repairs = [(part, None) for part in parts]
     rrt_settings = replace(params.rrt, seed=params.seed)
-    locals_ = []
-    for k, part in enumerate(parts):
-        local = hybrid.replan_part(checker, waypoints, part, k, rrt_settings, deadline, trace)
-        metrics["rrt_ms"] += local.time_ms
-        if not local.solved:
-            metrics["paper_total_ms"] = metrics["gpmp2_ms"] + metrics["rrt_ms"]
-            return _failure(f"no local path for collision part {k}: {local.reason}", trace, metrics)
-        locals_.append(local.path)
+    parts, locals_ = [], []
+    for k, (part, local) in enumerate(repairs):
+        if local is not None:
+            trace.add(RepairPath(k, "initial", local))
+        else:
+            res = hybrid.replan_part(checker, waypoints, part, k, rrt_settings, deadline, trace)
+            metrics["rrt_ms"] += res.time_ms
+            metrics["rrt_parts"] += 1
+            if not res.solved:
+                metrics["paper_total_ms"] = metrics["gpmp2_ms"] + metrics["rrt_ms"]
+                return _failure(f"no local path for collision part {k}: {res.reason}",
+                                trace, metrics)
+            local = res.path
+        parts.append(part)
+        locals_.append(local)
+    metrics["initial_repaired_parts"] = sum(local is not None for _, local in repairs)
     metrics["paper_total_ms"] = metrics["gpmp2_ms"] + metrics["rrt_ms"]
 
     # 5. trimmer + integrator

@@ -95,6 +95,16 @@ class RRTPath(Event):
 
 
 @dataclass(frozen=True)
+class RepairPath(Event):
+    """A colliding part repaired without RRT: the verified initial path put back in."""
+
+    kind = "repair_path"
+    part: int
+    method: str  # "initial"
+    points: np.ndarray
+
+
+@dataclass(frozen=True)
 class SplicedPath(Event):
     """GPMP2 waypoints with each colliding part replaced by its RRT path (paper's result)."""
 

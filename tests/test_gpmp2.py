@@ -273,3 +273,52 @@ def test_no_interpolated_checks_still_works():
     result = optimise(sdf, x0, replace(SETTINGS, check_inter=0))
     assert result.errors[-1] < result.errors[0]
     assert np.hypot(*(result.states[0, :2] - [10, 33])) < 1e-3
+
+
+def test_per_state_hinge_matches_the_gtsam_lm_reference():
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))
+    eps = np.linspace(2.0, 3.0, N)
+    sig = np.linspace(0.05, 0.2, N)
+    tight = replace(SETTINGS, relative_tol=1e-6)  # both run to the same optimum
+    fast = optimise(sdf, x0, tight, epsilons=eps, sigmas=sig)
+    ref = optimise(sdf, x0, replace(tight, solver="gtsam-lm"), epsilons=eps, sigmas=sig)
+    assert fast.errors[0] == pytest.approx(ref.errors[0])
+    assert fast.errors[-1] < 0.1 * fast.errors[0]
+    assert fast.errors[-1] == pytest.approx(ref.errors[-1], rel=1e-6)
+    np.testing.assert_allclose(fast.states[:, :2], ref.states[:, :2], atol=1e-3)
+    # a different hinge really is a different problem
+    plain = optimise(sdf, x0, SETTINGS)
+    assert plain.errors[0] != pytest.approx(fast.errors[0])
+
+
+def test_per_state_hinge_jacobian_against_finite_differences():
+    sdf = build_sdf(block_maze(), refine=2)
+    rng = np.random.default_rng(1)
+    x = line_states((10, 33), (50, 33))
+    x[1:-1, :2] += rng.normal(size=(N - 2, 2)) * 1.5
+    x[:, 2:] += rng.normal(size=(N, 2))
+    eps = rng.uniform(3.0, 4.5, N)
+    sig = rng.uniform(0.03, 0.2, N)
+    problem = _Problem(sdf, x[0] + 0.01, x[-1] - 0.02, N, SETTINGS, epsilons=eps, sigmas=sig)
+    pts = np.vstack([problem.obstacle_points(x).reshape(-1, 2), x[:, :2]])
+    thresholds = np.concatenate([problem.eps_int, problem.eps_sup])
+    d = sdf.distance(pts)
+    assert np.all(np.abs(d - thresholds) > 1e-3)
+    assert (d < thresholds).sum() >= 10
+    num = numeric_jacobian(problem, x)
+    r = problem.residuals(x)
+    grad, hess = normal_equations(problem, x)
+    num_grad = num.T @ r
+    np.testing.assert_allclose(grad, num_grad, rtol=1e-6, atol=1e-6 * np.abs(num_grad).max())
+    np.testing.assert_allclose(hess, num.T @ num, rtol=1e-6,
+                               atol=1e-7 * np.abs(num.T @ num).max())
+
+
+def test_per_state_hinge_validation():
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))
+    with pytest.raises(ValueError, match="epsilons"):
+        optimise(sdf, x0, SETTINGS, epsilons=np.ones(N - 1))
+    with pytest.raises(ValueError, match="sigmas"):
+        optimise(sdf, x0, SETTINGS, sigmas=np.zeros(N))

@@ -7,7 +7,17 @@ import pytest
 
 from planner.collision import ClearanceChecker, path_mask
 from planner.gpmp2 import GPMP2Settings
-from planner.hybrid import Part, find_parts, replan_part, smoothing_pass, splice, widening_boxes
+from planner.hybrid import (
+    Part,
+    adapted_hinge,
+    corridor_room,
+    find_parts,
+    repair_from_initial,
+    replan_part,
+    smoothing_pass,
+    splice,
+    widening_boxes,
+)
 from planner.maze import Maze
 from planner.problem import Deadline
 from planner.rrt import RRTSettings, plan_rrt
@@ -230,3 +240,92 @@ def test_smoothing_pass_returns_a_verified_free_path(brute):
     kinds = [e.kind for e in trace.events]
     assert "gpmp2_iterate" in kinds and kinds[-1] == "gpmp2_path"
     assert trace.events[-1].collision_free is True
+
+
+# --------------------------------------------------------------------------- adapted hinge
+def corridor_maze(width: int) -> Maze:
+    """30 x 20 m; a horizontal corridor ``width`` cells wide from y = 8, walls elsewhere."""
+    blocked = np.ones((20, 30), bool)
+    blocked[20 - 8 - width : 20 - 8, :] = False
+    return Maze(blocked=blocked)
+
+
+@pytest.mark.parametrize("width, side", [(1, 0.0), (3, 0.8), (8, 2.5)])
+def test_corridor_room_is_the_half_width(width, side):
+    sdf = build_sdf(corridor_maze(width), refine=3)
+    # along the corridor, off its centre line by ``side`` (hugging one wall)
+    y = 8.0 + 0.5 * width - side
+    points = line((5.0, y), (25.0, y), 21)
+    room = corridor_room(sdf, points, reach=10.0)
+    tol = 0.5 * sdf.cell + 1e-6  # the bilinear field's ridge sits between samples
+    np.testing.assert_allclose(room, 0.5 * width, atol=tol)
+    capped = corridor_room(sdf, points, reach=1.0)
+    np.testing.assert_allclose(capped, min(0.5 * width, 1.0), atol=tol)
+
+
+def test_corridor_room_at_a_corner_reads_the_narrow_leg():
+    """An L of 1-cell corridors: the corner's diagonal looks into room that is not there."""
+    blocked = np.ones((20, 20), bool)
+    blocked[10, 2:11] = False  # y in [9, 10], x in [2, 11]
+    blocked[10:18, 10] = False  # x in [10, 11], y in [2, 10]
+    m = Maze(blocked=blocked)
+    sdf = build_sdf(m, refine=3)
+    points = np.array([[3.5, 9.5], [10.5, 9.5], [10.5, 3.5]])
+    room = corridor_room(sdf, points, reach=3.0)
+    np.testing.assert_allclose(room, 0.5, atol=0.1)
+
+
+def test_adapted_hinge_is_as_stiff_at_the_radius():
+    radius, epsilon, sigma = 0.4, 1.4, 0.1
+    room = np.array([0.5, 0.9, 1.4, 3.0])
+    eps, sig = adapted_hinge(room, radius, epsilon, sigma)
+    np.testing.assert_allclose(eps, [0.45, 0.65, 0.9, 1.4])
+    assert np.all((eps > radius) & (eps <= room))  # a free band is left in every corridor
+    # the whitened residual at the robot radius is the same everywhere
+    np.testing.assert_allclose((eps - radius) / sig, (epsilon - radius) / sigma)
+
+
+# --------------------------------------------------------------------------- initial repair
+def test_repair_from_initial_puts_the_free_path_back(brute):
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    # a free initial path around the first wall (over its top), and a "GPMP2" path that
+    # cuts through the wall between the same support states
+    initial = np.array([[2.0, 10.0], [6.0, 14.0], [9.0, 17.0], [12.0, 17.0],
+                        [15.0, 14.0], [18.0, 10.0]])
+    assert checker.path_free(initial)
+    stride = 4
+    waypoints = splice_stride(initial, stride)
+    waypoints[2 * stride : 4 * stride + 1] = line((9.0, 12.0), (12.0, 12.0), 2 * stride + 1)
+    waypoints[2 * stride - 1] = (8.0, 14.0)
+    waypoints[4 * stride + 1] = (13.0, 14.0)
+    parts = find_parts(checker, waypoints)
+    assert parts
+    repairs = repair_from_initial(checker, waypoints, parts, initial, stride)
+    assert len(repairs) == 1
+    part, local = repairs[0]
+    assert local is not None
+    assert part.before % stride == 0 and part.after % stride == 0
+    np.testing.assert_array_equal(local[0], waypoints[part.before])
+    np.testing.assert_array_equal(local[-1], waypoints[part.after])
+    repaired = splice(waypoints, [part], [local])
+    assert find_parts(checker, repaired) == []
+    assert brute.path_clearance(m, repaired, RADIUS) >= RADIUS - 1e-9
+
+
+def test_repair_from_initial_gives_up_when_the_initial_path_collides_too():
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    initial = line((2.0, 10.0), (18.0, 10.0), 6)  # straight through the wall
+    waypoints = splice_stride(initial, 4)
+    parts = find_parts(checker, waypoints)
+    repairs = repair_from_initial(checker, waypoints, parts, initial, 4)
+    assert [local for _, local in repairs] == [None]
+
+
+def splice_stride(initial: np.ndarray, stride: int) -> np.ndarray:
+    """``stride`` waypoints per leg of a polyline, its vertices at multiples of ``stride``."""
+    pieces = [initial[:1]]
+    for a, b in zip(initial[:-1], initial[1:]):
+        pieces.append(line(a, b, stride + 1)[1:])
+    return np.vstack(pieces)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -324,3 +325,38 @@ def test_rrtconnect_local_planner(brute):
     assert_verified(result, m, (8.0, 10.0), (32.0, 10.0), 0.5, brute)
     trees = [t for t in result.trace.of_kind("rrt_tree") if t.solved]
     assert trees and all(np.sum(t.parents == -1) == 2 for t in trees)  # two roots
+
+
+MOVINGAI_DIR = Path(__file__).resolve().parents[2] / "shared" / "benchmarks" / "movingai"
+
+
+def movingai_map(name: str) -> Maze:
+    path = MOVINGAI_DIR / f"{name}.map"
+    if not path.is_file():
+        pytest.skip(f"Moving AI benchmark maps not found at {MOVINGAI_DIR}")
+    return load_maze(path)
+
+
+# long problems of the benchmark (bench/bench_planners.py --movingai --per-map 1 --seed 0)
+# that once failed: local RRT through one-cell doors and the map-border corridor timed out
+MOVINGAI_CASES = [
+    ("8room_000", (23.5, 401.5), (495.5, 13.5)),
+    ("maze512-16-0", (31.5, 121.5), (406.5, 482.5)),
+    ("16room_000", (419.5, 505.5), (51.5, 0.5)),
+    ("32room_000", (465.5, 60.5), (22.5, 498.5)),
+]
+
+
+@pytest.mark.parametrize(("name", "start", "goal"), MOVINGAI_CASES)
+def test_one_cell_doors_of_movingai_maps(name, start, goal, brute):
+    maze = movingai_map(name)
+    params = PlanParams(robot_radius=0.4, time_limit_s=20.0, seed=0)
+    result = plan(maze, start, goal, params)
+    assert_verified(result, maze, start, goal, 0.4, brute)
+    m = result.metrics
+    # parts in one support interval share a repair
+    assert m["initial_repaired_parts"] + m["rrt_parts"] <= m["replanned_parts"]
+    assert m["rrt_parts"] == 0  # every part went back to the verified initial path
+    if m["replanned_parts"]:
+        assert m["initial_repaired_parts"] >= 1
+        assert len(result.trace.of_kind("repair_path")) == m["initial_repaired_parts"]

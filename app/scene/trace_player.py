@@ -58,8 +58,10 @@ def _label(event: Event) -> str:
     if kind == "rrt_path":
         where = "global" if event.part < 0 else f"part {event.part}"  # type: ignore[attr-defined]
         return f"RRT path ({where})"
+    if kind == "repair_path":
+        return f"part {event.part}: the verified initial path put back in"  # type: ignore[attr-defined]
     if kind == "spliced_path":
-        return "spliced: GPMP2 waypoints with the RRT paths put in"
+        return "spliced: GPMP2 waypoints with the local paths put in"
     if kind == "smoothed_path":
         return "smoothing pass " + ("accepted" if event.accepted else "rejected")  # type: ignore[attr-defined]
     if kind == "final_path":
@@ -116,7 +118,7 @@ def frame_at(events: Sequence[Event], step: Step) -> Frame:
             f.parts.append(e.points)  # type: ignore[attr-defined]
         elif kind == "rrt_tree":
             latest_tree[e.part] = i  # type: ignore[attr-defined]
-        elif kind == "rrt_path":
+        elif kind in ("rrt_path", "repair_path"):
             f.rrt_paths.append(e.points)  # type: ignore[attr-defined]
             f.solved_parts.add(e.part)  # type: ignore[attr-defined]
         elif kind == "spliced_path":

@@ -147,6 +147,13 @@ class _Problem:
         r = self.residuals(x)
         return 0.5 * float(r @ r)
 
+    def blocks_cost(self, x: np.ndarray, blocks) -> float:
+        """``cost(x)`` from ``linear_blocks(x)``, which hold every residual but the end priors."""
+        _, _, res, (r_last, _) = blocks
+        w = 1.0 / self.s.fix_sigma
+        ends = (((x[0] - self.start) * w) ** 2).sum() + (((x[-1] - self.goal) * w) ** 2).sum()
+        return 0.5 * float((res**2).sum() + r_last**2 + ends)
+
     def linear_blocks(self, x: np.ndarray):
         """Per-interval Jacobian blocks ``A1, A2 (N-1, m, 4)`` and residuals ``(N-1, m)``.
 
@@ -184,6 +191,15 @@ def _unit(dim: int) -> gtsam.noiseModel.Unit:
     return gtsam.noiseModel.Unit.Create(dim)
 
 
+@lru_cache(maxsize=64)
+def _chain_ordering(n: int) -> gtsam.Ordering:
+    """Keys ``0 .. n-1`` in chain order: sequential elimination then has no fill-in."""
+    ordering = gtsam.Ordering()
+    for i in range(n):
+        ordering.push_back(i)
+    return ordering
+
+
 def _solve_damped(problem: _Problem, x: np.ndarray, lam: float, blocks) -> np.ndarray:
     """One damped Gauss-Newton step: gtsam eliminates the linear graph, returns ``dx (N, 4)``.
 
@@ -216,7 +232,8 @@ def _solve_damped(problem: _Problem, x: np.ndarray, lam: float, blocks) -> np.nd
     b_last[1:5] = -(x[-1] - problem.goal) * w
     graph.add(factor(n - 1, A, b_last, _unit(9)))
     graph.add(factor(0, w * np.eye(4), -(x[0] - problem.start) * w, _unit(4)))
-    return np.asarray(graph.optimize().vector()).reshape(n, 4)
+    bayes_net = graph.eliminateSequential(_chain_ordering(n))
+    return np.asarray(bayes_net.optimize().vector()).reshape(n, 4)
 
 
 def _predicted_decrease(problem: _Problem, x: np.ndarray, dx: np.ndarray, blocks) -> float:
@@ -244,7 +261,8 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
     """
     s = problem.s
     x = x0.copy()
-    err = problem.cost(x)
+    blocks = problem.linear_blocks(x)
+    err = problem.blocks_cost(x, blocks)
     iterates = [x[:, :2].copy()]
     errors = [err]
     lam = s.lambda_initial
@@ -252,12 +270,13 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
     iterations = 0
     while iterations < s.max_iterations:
         iterations += 1
-        blocks = problem.linear_blocks(x)
         improved = False
         while lam <= s.lambda_upper:
             dx = _solve_damped(problem, x, lam, blocks)
             x_new = x + dx
-            err_new = problem.cost(x_new)
+            # the new point's linearisation gives its cost, and is the next step's if accepted
+            blocks_new = problem.linear_blocks(x_new)
+            err_new = problem.blocks_cost(x_new, blocks_new)
             predicted = _predicted_decrease(problem, x, dx, blocks)
             rho = (err - err_new) / predicted if predicted > 0 else -1.0
             if err_new < err and rho > 0:
@@ -270,7 +289,7 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
         if not improved:
             break
         decrease = err - err_new
-        x, err = x_new, err_new
+        x, err, blocks = x_new, err_new, blocks_new
         iterates.append(x[:, :2].copy())
         errors.append(err)
         if decrease <= s.absolute_tol or decrease <= s.relative_tol * errors[-2]:

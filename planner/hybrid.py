@@ -200,8 +200,9 @@ def splice(waypoints: np.ndarray, parts: list[Part], locals_: list[np.ndarray]) 
 def corridor_room(sdf: SignedDistanceField, points: np.ndarray, reach: float) -> np.ndarray:
     """Half-width of the free corridor at each point of a polyline ``(N,)``, capped at ``reach``.
 
-    The largest signed distance met on the path's normal within ``reach`` on either side: how
-    far from the walls the path could get here, whatever side of the corridor it hugs now.
+    The largest signed distance met on the path's normal within ``reach`` on either side,
+    up to the first wall: how far from the walls the path could get in this corridor,
+    whatever side of it the path hugs now.
     At a vertex both legs' normals are probed and the narrower reading counts (a corner's
     diagonal would look into the room of the crossing corridor).
     """
@@ -217,7 +218,13 @@ def corridor_room(sdf: SignedDistanceField, points: np.ndarray, reach: float) ->
     def probe(tangent: np.ndarray) -> np.ndarray:
         normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
         probes = points[:, None, :] + offsets[None, :, None] * normal[:, None, :]
-        return sdf.distance(probes.reshape(-1, 2)).reshape(len(points), -1).max(axis=1)
+        d = sdf.distance(probes.reshape(-1, 2)).reshape(len(points), -1)
+        # only this corridor: nothing beyond the first wall met on either side counts
+        wall = d <= 0.0
+        beyond = np.zeros_like(wall)
+        beyond[:, k:] = np.maximum.accumulate(wall[:, k:], axis=1)
+        beyond[:, : k + 1] |= np.maximum.accumulate(wall[:, k::-1], axis=1)[:, ::-1]
+        return np.where(beyond, -np.inf, d).max(axis=1, initial=0.0)
 
     incoming = np.vstack([legs[:1], legs])
     outgoing = np.vstack([legs, legs[-1:]])
@@ -227,11 +234,11 @@ def corridor_room(sdf: SignedDistanceField, points: np.ndarray, reach: float) ->
 def adapted_hinge(
     room: np.ndarray, radius: float, epsilon: float, sigma: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Per-state safety distance and sigma for the corridor's room.
+    """Per-state safety distance and sigma for the corridor's room (its half-width).
 
     Where a corridor is narrower than twice the safety distance, a hinge at the full
-    ``epsilon`` pushes from both walls at once and never lets go. There the safety distance
-    drops to halfway from the radius to the room, which leaves a band to move in, and sigma
+    ``epsilon`` pushes from both walls at once and never lets go. The safety distance is at
+    most halfway from the radius to the room, which leaves a band to move in, and sigma
     shrinks with it so that the hinge still reaches the same residual at the robot radius:
     as stiff against collisions as everywhere else.
     """
@@ -242,6 +249,35 @@ def adapted_hinge(
     return eps, sigma * scale
 
 
+@dataclass(frozen=True)
+class CorridorHinge:
+    """Per-support-state hinge (``adapted_hinge``) and anchor weights for a GPMP2 run."""
+
+    epsilons: np.ndarray
+    sigmas: np.ndarray
+    anchors: np.ndarray
+
+    @property
+    def margin(self) -> float:
+        """The smallest safety margin beyond the robot radius, over all states."""
+        return float(self.epsilons.min() - self.radius) if len(self.epsilons) else 0.0
+
+    radius: float = 0.0
+
+
+def corridor_hinge(
+    sdf: SignedDistanceField, points: np.ndarray, radius: float, settings: GPMP2Settings
+) -> CorridorHinge:
+    """Adapt the hinge to the corridor around each support state (``adapted_hinge``), and hold
+    the states of corridors narrower than the safety distance near their initial positions:
+    there the hinge alone cannot centre the path to the precision the robot radius needs."""
+    # probe as far as a room that still leaves the full safety distance a free band
+    room = corridor_room(sdf, points, max(2.0 * settings.epsilon - radius, settings.epsilon))
+    eps, sig = adapted_hinge(room, radius, settings.epsilon, settings.obstacle_sigma)
+    anchors = np.where(room < settings.epsilon, 1.0 / 0.02, 0.0)
+    return CorridorHinge(eps, sig, anchors, radius)
+
+
 def run_gpmp2(
     sdf: SignedDistanceField,
     points: np.ndarray,
@@ -249,31 +285,41 @@ def run_gpmp2(
     stage: str,
     trace: Trace,
     *,
-    radius: float | None = None,
+    hinge: CorridorHinge | None = None,
 ) -> GPMP2Result:
     """GPMP2 from a polyline of support positions; records every iterate.
 
-    ``radius``: adapt the hinge to the corridor (``adapted_hinge``) and hold the support
-    states of corridors narrower than the safety distance near their initial positions, since
-    there the hinge alone cannot centre the path to the precision the robot radius needs.
-    Without it (the paper's method) the hinge uses ``settings.epsilon`` everywhere.
+    ``hinge``: the corridor-adapted hinge and anchors (``corridor_hinge``); without it (the
+    paper's method) the hinge uses ``settings.epsilon`` everywhere.
     """
     states = support_states(points, settings.total_time)
-    anchors = epsilons = sigmas = None
-    if radius is not None:
-        room = corridor_room(sdf, points, settings.epsilon)
-        epsilons, sigmas = adapted_hinge(room, radius, settings.epsilon, settings.obstacle_sigma)
-        anchors = np.where(room < settings.epsilon, 1.0 / 0.02, 0.0)
-    result = optimise(sdf, states, settings, anchors=anchors, epsilons=epsilons, sigmas=sigmas)
+    if hinge is None:
+        result = optimise(sdf, states, settings)
+    else:
+        result = optimise(sdf, states, settings, anchors=hinge.anchors,
+                          epsilons=hinge.epsilons, sigmas=hinge.sigmas)
     for k, (pts, err) in enumerate(zip(result.iterates, result.errors)):
         trace.add(GPMP2Iterate(stage, k, float(err), pts))
     return result
 
 
-def follow_settings(settings: GPMP2Settings, points: np.ndarray, resolution: float):
-    """Settings for a path-following run: dt = 1 per interval, obstacle checks <= 1 cell apart."""
+def follow_settings(
+    settings: GPMP2Settings,
+    points: np.ndarray,
+    resolution: float,
+    margin: float | None = None,
+):
+    """Settings for a path-following run: dt = 1 per interval, obstacle checks close enough.
+
+    A path point closer to a wall than the robot radius has a check within half the check
+    spacing, which is inside the hinge if the spacing is at most twice the safety ``margin``
+    beyond the radius. So checks are ``2 x margin`` apart, between one and three cells
+    (one cell without a margin).
+    """
     spacing = float(np.max(np.hypot(*np.diff(points, axis=0).T), initial=0.0))
-    check_inter = int(np.clip(np.ceil(spacing / resolution) - 1, settings.check_inter, 30))
+    between = resolution if margin is None else float(np.clip(2.0 * margin, resolution,
+                                                              3.0 * resolution))
+    check_inter = int(np.clip(np.ceil(spacing / between) - 1, settings.check_inter, 30))
     return replace(settings, total_time=float(len(points) - 1), check_inter=check_inter)
 
 

@@ -160,11 +160,12 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
 
     # 2. GPMP2 global planning
     if params.init == "straight":
-        run_settings = settings  # the paper: a fixed horizon over n_support states
+        # the paper: a fixed horizon over n_support states, one hinge everywhere
+        run_settings, hinge = settings, None
     else:
-        run_settings = hybrid.follow_settings(settings, points, maze.resolution)
-    adapt = params.robot_radius if params.init != "straight" else None
-    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, radius=adapt)
+        hinge = hybrid.corridor_hinge(sdf, points, params.robot_radius, settings)
+        run_settings = hybrid.follow_settings(settings, points, maze.resolution, hinge.margin)
+    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, hinge=hinge)
     metrics["gpmp2_ms"] = gres.time_ms
     metrics["gpmp2_iterations"] = gres.iterations
     metrics["support_states"] = int(len(points))

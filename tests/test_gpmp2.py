@@ -322,3 +322,14 @@ def test_per_state_hinge_validation():
         optimise(sdf, x0, SETTINGS, epsilons=np.ones(N - 1))
     with pytest.raises(ValueError, match="sigmas"):
         optimise(sdf, x0, SETTINGS, sigmas=np.zeros(N))
+
+
+def test_cost_from_the_linear_blocks_is_the_cost():
+    sdf = build_sdf(block_maze())
+    rng = np.random.default_rng(3)
+    x = line_states((10, 33), (50, 33))
+    x[1:-1] += rng.normal(size=(N - 2, 4))
+    anchors = rng.uniform(0.0, 30.0, N)
+    problem = _Problem(sdf, x[0] + 0.01, x[-1], N, SETTINGS, anchors, x[:, :2] - 0.1,
+                       rng.uniform(2.0, 4.0, N), rng.uniform(0.05, 0.2, N))
+    assert problem.blocks_cost(x, problem.linear_blocks(x)) == pytest.approx(problem.cost(x))

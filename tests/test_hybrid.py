@@ -329,3 +329,16 @@ def splice_stride(initial: np.ndarray, stride: int) -> np.ndarray:
     for a, b in zip(initial[:-1], initial[1:]):
         pieces.append(line(a, b, stride + 1)[1:])
     return np.vstack(pieces)
+
+
+def test_corridor_room_stops_at_the_first_wall():
+    """Two 1-cell corridors side by side: the wall between them bounds each one's room."""
+    blocked = np.ones((12, 30), bool)
+    blocked[12 - 3, :] = False  # y in [2, 3]
+    blocked[12 - 5 : 12 - 3 - 1, :] = False  # y in [4, 5] ... a 1-cell wall at y in [3, 4]
+    blocked[12 - 10 : 12 - 6, :] = False  # a wide corridor, y in [6, 10]
+    m = Maze(blocked=blocked)
+    sdf = build_sdf(m, refine=3)
+    points = line((5.0, 2.5), (25.0, 2.5), 11)
+    room = corridor_room(sdf, points, reach=6.0)
+    np.testing.assert_allclose(room, 0.5, atol=0.5 * sdf.cell + 1e-6)

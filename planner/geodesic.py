@@ -40,6 +40,14 @@ def traversable(maze: Maze, radius: float, refine: int = 1) -> np.ndarray:
     return _traversable(_Keyed(maze), float(radius), int(refine))
 
 
+@lru_cache(maxsize=32)
+def _coarse_traversable(keyed: _Keyed, radius: float, factor: int) -> np.ndarray:
+    """Cached ``_pool_min`` of the traversable mask: per maze, like the mask itself."""
+    mask = _pool_min(_traversable(keyed, radius, 1), factor)
+    mask.setflags(write=False)
+    return mask
+
+
 def _pool_min(mask: np.ndarray, factor: int) -> np.ndarray:
     """A coarse mask true where all ``factor x factor`` fine cells are true."""
     if factor == 1:
@@ -112,14 +120,14 @@ def grid_path(
     (a coarse cell centre sits on a corner of the fine grid) falls back to the full grid.
     """
     checker = ClearanceChecker(maze, radius)
-    fine = traversable(maze, radius)
-    total = fine.size
+    keyed = _Keyed(maze)
+    total = maze.width * maze.height
     factors = [1]
     coarse = int(np.ceil(np.sqrt(total / max_cells)))
     if coarse > 1:
         factors.insert(0, coarse)
     for factor in factors:
-        mask = _pool_min(fine, factor).copy()
+        mask = _coarse_traversable(keyed, float(radius), factor).copy()
         cell = maze.resolution * factor
         s = (int(start[1] // cell), int(start[0] // cell))
         g = (int(goal[1] // cell), int(goal[0] // cell))

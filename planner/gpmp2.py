@@ -43,6 +43,9 @@ class GPMP2Settings:
     lambda_factor: float = 10.0
     lambda_upper: float = 1e8
     relative_tol: float = 1e-2
+    # runs that follow a verified initial path (geodesic, smoothing) start near a good
+    # optimum; past a 5 % gain an iteration no longer shortens or smooths the path
+    follow_relative_tol: float = 5e-2
     absolute_tol: float = 1e-6
     solver: str = "linear-graph"  # or "gtsam-lm"
 
@@ -51,6 +54,8 @@ class GPMP2Settings:
             raise ValueError("total_time, qc and obstacle_sigma must be positive")
         if self.epsilon < 0:
             raise ValueError("epsilon must be >= 0")
+        if not (0 <= self.relative_tol < 1 and 0 <= self.follow_relative_tol < 1):
+            raise ValueError("relative_tol and follow_relative_tol must be in [0, 1)")
         if self.check_inter < 0 or self.max_iterations < 0:
             raise ValueError("check_inter and max_iterations must be >= 0")
         if self.solver not in ("linear-graph", "gtsam-lm"):

@@ -309,7 +309,8 @@ def follow_settings(
     resolution: float,
     margin: float | None = None,
 ):
-    """Settings for a path-following run: dt = 1 per interval, obstacle checks close enough.
+    """Settings for a path-following run: dt = 1 per interval, obstacle checks close enough,
+    and the looser stopping tolerance ``follow_relative_tol``.
 
     A path point closer to a wall than the robot radius has a check within half the check
     spacing, which is inside the hinge if the spacing is at most twice the safety ``margin``
@@ -320,7 +321,8 @@ def follow_settings(
     between = resolution if margin is None else float(np.clip(2.0 * margin, resolution,
                                                               3.0 * resolution))
     check_inter = int(np.clip(np.ceil(spacing / between) - 1, settings.check_inter, 30))
-    return replace(settings, total_time=float(len(points) - 1), check_inter=check_inter)
+    return replace(settings, total_time=float(len(points) - 1), check_inter=check_inter,
+                   relative_tol=settings.follow_relative_tol)
 
 
 def dense_stride(result: GPMP2Result, settings: GPMP2Settings, resolution: float) -> int:

@@ -1,6 +1,7 @@
 """Reproduce the paper's Tables 2-5 and compare initialisations and baselines, side by side.
 
-For each problem and seed, every planner runs on the same maze in the same process:
+For each problem and seed, every planner runs on the same maze in the same process, the
+planners interleaved seed by seed:
 
 - ``rrt-gpmp2 (geodesic)``: the default (grid-geodesic initialisation, final smoothing);
 - ``rrt-gpmp2 (paper)``: the paper's exact method (straight-line initialisation, no
@@ -93,27 +94,31 @@ def movingai_problems(per_map: int, seed: int) -> list[Problem]:
 
 def run(problems: list[Problem], seeds: int, time_limit: float,
         only: list[str] | None = None) -> dict:
+    """Every planner on every problem and seed; planners interleaved seed by seed, so a
+    slower spell of the machine weighs on all of them alike."""
     table: dict = {}
     for prob in problems:
         optimum = geodesic_length(prob.maze, np.array(prob.start), np.array(prob.goal),
                                   prob.radius)
         checker = ClearanceChecker(prob.maze, prob.radius)
         table[(prob.name, REFERENCE)] = ([reference_row(prob, checker)], optimum)
-        for label, params in planners(time_limit).items():
-            if only and label not in only:
-                continue
-            params = replace(params, robot_radius=prob.radius,
-                             rrt=replace(params.rrt, step=prob.step))
+        chosen = {label: replace(params, robot_radius=prob.radius,
+                                 rrt=replace(params.rrt, step=prob.step))
+                  for label, params in planners(time_limit).items()
+                  if not only or label in only}
+        rows: dict[str, list] = {label: [] for label in chosen}
+        for params in chosen.values():
             plan(prob.maze, prob.start, prob.goal, replace(params, seed=10_000))  # warm caches
-            rows = []
-            for seed in range(seeds):
+        for seed in range(seeds):
+            for label, params in chosen.items():
                 t = time.perf_counter()
                 res = plan(prob.maze, prob.start, prob.goal, replace(params, seed=seed))
                 wall = (time.perf_counter() - t) * 1e3
                 ok = res.ok and checker.path_free(res.path)
-                rows.append((ok, wall, res.metrics))
-            table[(prob.name, label)] = (rows, optimum)
-            print(summary_line(prob.name, label, rows, optimum), flush=True)
+                rows[label].append((ok, wall, res.metrics))
+        for label in chosen:
+            table[(prob.name, label)] = (rows[label], optimum)
+            print(summary_line(prob.name, label, rows[label], optimum), flush=True)
     return table
 
 

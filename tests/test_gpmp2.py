@@ -254,6 +254,8 @@ def test_settings_and_input_validation():
         {"check_inter": -1},
         {"max_iterations": -1},
         {"solver": "newton"},
+        {"relative_tol": 1.0},
+        {"follow_relative_tol": -0.1},
     ):
         with pytest.raises(ValueError):
             optimise(sdf, x0, replace(SETTINGS, **bad))

@@ -12,6 +12,7 @@ from planner.hybrid import (
     adapted_hinge,
     corridor_room,
     find_parts,
+    follow_settings,
     repair_from_initial,
     replan_part,
     smoothing_pass,
@@ -342,3 +343,16 @@ def test_corridor_room_stops_at_the_first_wall():
     points = line((5.0, 2.5), (25.0, 2.5), 11)
     room = corridor_room(sdf, points, reach=6.0)
     np.testing.assert_allclose(room, 0.5, atol=0.5 * sdf.cell + 1e-6)
+
+
+@pytest.mark.parametrize(("margin", "between"), [(None, 1.0), (0.05, 1.0), (1.0, 2.0), (5.0, 3.0)])
+def test_follow_settings_space_checks_by_the_margin(margin, between):
+    """Checks at most 2 x margin apart (1 to 3 cells): a point within the robot radius of a
+    wall then always has a check inside the hinge."""
+    points = np.array([[0.0, 0.0], [12.0, 0.0], [14.0, 0.0]])  # longest interval 12 m
+    base = GPMP2Settings(check_inter=2, relative_tol=1e-3, follow_relative_tol=0.07)
+    s = follow_settings(base, points, 1.0, margin)
+    assert s.check_inter == int(np.ceil(12.0 / between)) - 1
+    assert 12.0 / (s.check_inter + 1) <= between + 1e-9
+    assert s.total_time == 2.0  # dt = 1 per interval
+    assert s.relative_tol == 0.07  # a path-following run stops at the looser tolerance

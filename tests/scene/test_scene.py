@@ -352,3 +352,20 @@ def test_saving_goes_to_the_api_store(session, tmp_path) -> None:
     assert "door-edit" in session.library.names()
     assert not session.save("narrow-door")  # bundled names are read-only
     assert not session.save("../escape")
+
+
+def test_a_part_repaired_from_the_initial_path_is_drawn_as_its_local_path() -> None:
+    from planner.trace import CollisionPartFound, FinalPath, RepairPath
+
+    local = np.array([[1.0, 1.0], [2.0, 3.0], [4.0, 1.0]])
+    events = [
+        CollisionPartFound(0, (1.0, 1.0), (4.0, 1.0), np.array([[1.0, 1.0], [4.0, 1.0]])),
+        RepairPath(0, "initial", local),
+        FinalPath(local),
+    ]
+    steps = build_steps(events)
+    assert [s.label for s in steps][1] == "part 0: the verified initial path put back in"
+    frame = frame_at(events, steps[1])
+    assert frame.solved_parts == {0}
+    np.testing.assert_array_equal(frame.rrt_paths[0], local)
+    assert frame.final is None

@@ -207,6 +207,28 @@ def ratios(table: dict) -> str:
     return "".join(out)
 
 
+def _max(values: list[float]) -> float:
+    return max(values) if values else float("nan")
+
+
+def overall(table: dict) -> str:
+    """Per planner over all problems: solved, median wall time counting failures (they run to
+    the time limit), median length / optimum and worst curvature of the solved."""
+    labels = [label for label in planners(1.0) if any(k[1] == label for k in table)]
+    out = ["| planner | solved | median ms (failures at their time) | length / optimum, median "
+           "(worst) | curvature max deg/m, median (worst) |\n", "|---|---|---|---|---|\n"]
+    for label in labels:
+        runs = [(rows, opt) for (name, lab), (rows, opt) in table.items() if lab == label]
+        walls = [w for rows, _ in runs for _, w, _ in rows]
+        ratios = [m["path_length_m"] / opt for rows, opt in runs for ok, _, m in rows if ok]
+        curv = [m["curvature_max_deg_per_m"] for rows, _ in runs for ok, _, m in rows if ok]
+        solved = sum(ok for rows, _ in runs for ok, _, _ in rows)
+        out.append(f"| {label} | {solved} / {len(walls)} | {med(walls):.0f} | "
+                   f"{med(ratios):.3f} ({_max(ratios):.3f}) | "
+                   f"{med(curv):.1f} ({_max(curv):.1f}) |\n")
+    return "".join(out)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=50, help="seeds per planner and problem")
@@ -223,7 +245,7 @@ def main() -> int:
     if args.movingai:
         problems += movingai_problems(args.per_map, args.seed)
     table = run(problems, args.seeds, args.time_limit, args.planners)
-    text = markdown(table) + "\n" + ratios(table)
+    text = markdown(table) + "\n" + ratios(table) + "\n" + overall(table)
     print("\n" + text)
     if args.write:
         args.write.parent.mkdir(parents=True, exist_ok=True)

@@ -110,16 +110,23 @@ def descend(dist: np.ndarray, source: tuple[int, int]) -> list[tuple[int, int]]:
 
 
 def grid_path(
-    maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *, max_cells: int = 70_000
+    maze: Maze,
+    start: np.ndarray,
+    goal: np.ndarray,
+    radius: float,
+    *,
+    max_cells: int = 70_000,
+    step: float | None = None,
 ) -> np.ndarray:
     """A shortest grid path ``(K, 2)`` world points from start to goal for ``radius``.
 
     Marches on a grid coarsened to at most ``max_cells`` cells first (conservative: a coarse
     cell is open only if all its cells are), and on the full grid if that finds no path.
     Start and goal cells are always unmasked. A coarse path that fails the clearance check
-    (a coarse cell centre sits on a corner of the fine grid) falls back to the full grid.
+    (a coarse cell centre sits on a corner of the fine grid) falls back to the full grid;
+    ``step`` is that check's sampling (default: the checker's fine step).
     """
-    checker = ClearanceChecker(maze, radius)
+    checker = ClearanceChecker(maze, radius, step=step)
     keyed = _Keyed(maze)
     total = maze.width * maze.height
     factors = [1]
@@ -154,10 +161,46 @@ def grid_path(
     raise GeodesicError(f"no path between start and goal for a robot radius of {radius:g} m")
 
 
+class GridVisibility:
+    """A fast ``segment_free`` from the traversable table, without exact distances.
+
+    A sample counts as clear if its cell's centre is at least ``clearance`` from every wall;
+    every point of the cell is then at least ``clearance - res / sqrt2`` away, and with
+    samples ``step`` apart the whole segment keeps ``bound = clearance - res / sqrt2 -
+    step / 2``. It sees what the fast-marching mask for ``clearance`` sees, which is what a
+    path pulled taut for initialisation needs; the caller checks the result exactly.
+    """
+
+    def __init__(self, maze: Maze, clearance: float, step: float) -> None:
+        self.res = maze.resolution
+        self.step = float(step)
+        self.bound = clearance - self.res / np.sqrt(2.0) - 0.5 * self.step
+        self.clear = traversable(maze, clearance)
+        self.h, self.w = self.clear.shape
+
+    def segment_free(self, a, b) -> bool:
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        n = max(int(np.ceil(np.hypot(*(b - a)) / self.step)), 1)
+        t = np.linspace(0.0, 1.0, n + 1)
+        # every 8th sample first: a blocked motion usually fails there
+        for sel in (slice(None, None, 8), slice(None)):
+            ts = t[sel]
+            x = a[0] + (b[0] - a[0]) * ts
+            y = a[1] + (b[1] - a[1]) * ts
+            ix = np.floor(x / self.res).astype(np.intp)
+            iy = np.floor(y / self.res).astype(np.intp)
+            inside = (ix >= 0) & (ix < self.w) & (iy >= 0) & (iy < self.h)
+            if not inside.all() or not self.clear[iy, ix].all():
+                return False
+        return True
+
+
 def pull_taut(path: np.ndarray, checker: ClearanceChecker) -> np.ndarray:
     """Shortcut a free polyline: from each anchor jump to the farthest visible vertex.
 
-    Visibility is the checker's ``segment_free``; a neighbour is always accepted, so the result
+    Visibility is the checker's ``segment_free`` (a ``ClearanceChecker`` or a
+    ``GridVisibility``); a neighbour is always accepted, so the result
     is never less free than the input. The search doubles then bisects (few segment checks).
     """
     path = np.asarray(path, dtype=float)

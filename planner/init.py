@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import ClearanceChecker
-from .geodesic import GeodesicError, grid_path, pull_taut
+from .geodesic import GeodesicError, GridVisibility, grid_path, pull_taut
 from .maze import Maze
 from .sdf import SignedDistanceField
 
@@ -46,26 +46,33 @@ def geodesic(problem: InitProblem) -> np.ndarray:
     optimiser starts outside its hinge and converges in a few steps) and for the robot
     radius if no such path exists (narrow doors). It is pulled taut with a little slack
     beyond the radius where the grid path allows, so that corners are not grazed exactly.
+    Either way the taut path is verified free at the robot radius.
     """
     radius = problem.checker.radius
     res = problem.maze.resolution
     wish = max(problem.clearance or radius, radius)
-    raw = None
+    taut = None
     if wish > radius:
+        # initialisation only, with a margin beyond the radius: coarser checks that keep
+        # wish - step/2 are enough, and the exact check at the radius confirms the result
+        step = min(0.25 * res, wish - radius)
         try:
-            raw = grid_path(problem.maze, problem.start, problem.goal, wish)
-            # initialisation only (the result is verified at the robot radius later), and
-            # wish > radius leaves a margin: a coarser sampling step is enough here
-            checker = ClearanceChecker(problem.maze, wish, step=0.25 * res)
+            raw = grid_path(problem.maze, problem.start, problem.goal, wish, step=step)
         except GeodesicError:
             raw = None
-    if raw is None:
+        if raw is not None:
+            visible = GridVisibility(problem.maze, wish, step)
+            if visible.bound >= radius + SLACK * res:
+                taut = pull_taut(raw, visible)
+            if taut is None or not problem.checker.path_free(taut):
+                taut = pull_taut(raw, ClearanceChecker(problem.maze, wish, step=step))
+    if taut is None:
         raw = grid_path(problem.maze, problem.start, problem.goal, radius)
         checker = problem.checker
         slack = ClearanceChecker(problem.maze, radius + SLACK * res)
         if slack.path_free(raw):
             checker = slack
-    taut = pull_taut(raw, checker)
+        taut = pull_taut(raw, checker)
     return place_supports(taut, problem.checker, problem.sdf, problem.spacing)
 
 

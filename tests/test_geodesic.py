@@ -8,6 +8,7 @@ import pytest
 from planner.collision import ClearanceChecker
 from planner.geodesic import (
     GeodesicError,
+    GridVisibility,
     geodesic_length,
     grid_path,
     pull_taut,
@@ -179,3 +180,23 @@ def test_start_and_goal_in_one_cell():
     assert len(path) >= 2
     np.testing.assert_array_equal(path[0], start)
     np.testing.assert_array_equal(path[-1], goal)
+
+
+def test_grid_visibility_keeps_its_bound(brute):
+    """Every segment it calls free keeps ``bound`` from the walls, by brute force; and it
+    sees through the open rooms it should."""
+    m = load_maze(bundled_maze_path("rooms"))
+    clearance = 2.0
+    vis = GridVisibility(m, clearance, step=0.25)
+    assert vis.bound == pytest.approx(clearance - 1.0 / np.sqrt(2) - 0.125)
+    rng = np.random.default_rng(4)
+    w, h = m.extent
+    free = 0
+    for _ in range(300):
+        a, b = rng.uniform([0, 0], [w, h], size=(2, 2))
+        if np.hypot(*(b - a)) > 25.0:
+            b = a + (b - a) * 25.0 / np.hypot(*(b - a))
+        if vis.segment_free(a, b):
+            free += 1
+            assert brute.path_clearance(m, np.array([a, b]), vis.bound) >= vis.bound - 1e-9
+    assert free >= 20  # the test really exercises free segments

@@ -21,6 +21,7 @@ marching geodesic length on a 3x refined grid for the robot's radius.
 from __future__ import annotations
 
 import argparse
+import gc
 import statistics
 import sys
 import time
@@ -111,6 +112,7 @@ def run(problems: list[Problem], seeds: int, time_limit: float,
             plan(prob.maze, prob.start, prob.goal, replace(params, seed=10_000))  # warm caches
         for seed in range(seeds):
             for label, params in chosen.items():
+                gc.collect()  # the previous planner's garbage is not this one's to collect
                 t = time.perf_counter()
                 res = plan(prob.maze, prob.start, prob.goal, replace(params, seed=seed))
                 wall = (time.perf_counter() - t) * 1e3

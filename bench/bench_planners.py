@@ -108,8 +108,9 @@ def run(problems: list[Problem], seeds: int, time_limit: float,
                   for label, params in planners(time_limit).items()
                   if not only or label in only}
         rows: dict[str, list] = {label: [] for label in chosen}
-        for params in chosen.values():
-            plan(prob.maze, prob.start, prob.goal, replace(params, seed=10_000))  # warm caches
+        for params in chosen.values():  # warm the per-maze caches (a short run is enough)
+            plan(prob.maze, prob.start, prob.goal,
+                 replace(params, seed=10_000, time_limit_s=min(time_limit, 1.0)))
         for seed in range(seeds):
             for label, params in chosen.items():
                 gc.collect()  # the previous planner's garbage is not this one's to collect

@@ -256,13 +256,12 @@ class CorridorHinge:
     epsilons: np.ndarray
     sigmas: np.ndarray
     anchors: np.ndarray
+    radius: float
 
     @property
     def margin(self) -> float:
         """The smallest safety margin beyond the robot radius, over all states."""
         return float(self.epsilons.min() - self.radius) if len(self.epsilons) else 0.0
-
-    radius: float = 0.0
 
 
 def corridor_hinge(

@@ -10,6 +10,7 @@ from planner.gpmp2 import GPMP2Settings
 from planner.hybrid import (
     Part,
     adapted_hinge,
+    corridor_hinge,
     corridor_room,
     find_parts,
     follow_settings,
@@ -356,3 +357,24 @@ def test_follow_settings_space_checks_by_the_margin(margin, between):
     assert 12.0 / (s.check_inter + 1) <= between + 1e-9
     assert s.total_time == 2.0  # dt = 1 per interval
     assert s.relative_tol == 0.07  # a path-following run stops at the looser tolerance
+
+
+def test_corridor_hinge_holds_only_the_narrow_corridor():
+    """A wide corridor, then a one-cell door: full safety distance and free states in the
+    wide part; a reduced, stiffer hinge and anchored states in the door."""
+    blocked = np.ones((20, 40), bool)
+    blocked[20 - 16 : 20 - 4, :20] = False  # wide: y in [4, 16], x < 20
+    blocked[20 - 11, 20:] = False  # a one-cell corridor: y in [10, 11], x >= 20
+    m = Maze(blocked=blocked)
+    sdf = build_sdf(m, refine=3)
+    points = line((5.0, 10.5), (35.0, 10.5), 31)
+    settings = GPMP2Settings(epsilon=1.4, obstacle_sigma=0.1)
+    hinge = corridor_hinge(sdf, points, 0.4, settings)
+    wide = points[:, 0] < 15
+    door = points[:, 0] > 25
+    np.testing.assert_allclose(hinge.epsilons[wide], 1.4)
+    np.testing.assert_allclose(hinge.sigmas[wide], 0.1)
+    assert np.all(hinge.anchors[wide] == 0)
+    np.testing.assert_allclose(hinge.epsilons[door], 0.45, atol=0.5 * sdf.cell)
+    assert np.all(hinge.sigmas[door] < 0.02) and np.all(hinge.anchors[door] > 0)
+    assert hinge.margin == pytest.approx(hinge.epsilons.min() - 0.4)

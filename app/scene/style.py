@@ -48,7 +48,7 @@ LEGEND: tuple[tuple[str, Rgb], ...] = (
     ("GPMP2 path", GPMP2),
     ("collision parts", PART),
     ("RRT tree", TREE),
-    ("RRT path", RRT),
+    ("local re-plan", RRT),
     ("spliced path", SPLICED),
     ("smoothing pass", SMOOTHING),
     ("final path", FINAL),

@@ -57,6 +57,9 @@ def draw_result(ax, maze: Maze, result: PlanResult, start, goal, title: str = ""
             ax.plot(*event.points.T, color=COLOURS["collision"], lw=3.0, alpha=0.8)
         elif event.kind == "rrt_path":
             ax.plot(*event.points.T, color=COLOURS["rrt"], lw=1.6, label="RRT path")
+        elif event.kind == "repair_path":
+            ax.plot(*event.points.T, color=COLOURS["rrt"], lw=1.6, ls="--",
+                    label="initial path put back")
     if result.ok:
         ax.plot(*result.path.T, color=COLOURS["final"], lw=2.2, label="final path")
     ax.plot(*start, "o", color=COLOURS["start"], ms=8, label="start")

@@ -185,7 +185,10 @@ def test_plan_mutated_problems(fuzz_client, body):
     _post(fuzz_client, "/api/plan", body)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
+# derandomized: a fixed set of examples, so the guard below (some reached the simulator) is
+# decided by the code, not by the draw (a random draw of 25 sometimes left none valid)
+@settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck),
+          derandomize=True)
 @given(body=mutated(st.builds(lambda p, c, w: {"plan": p, "current": c, "wind": w}, problems(),
                               st.lists(st.floats(-3, 3), min_size=2, max_size=2),
                               st.lists(st.floats(-40, 40), min_size=2, max_size=2))))

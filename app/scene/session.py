@@ -506,12 +506,12 @@ class Session:
                 log.exception("plan failed")
                 self.ui.set_status(f"error: {exc}", "error")
                 return
-            self.result = result
             self.compare_view.hide()
             self.boat.hide()
             self.player.load(result.trace.events, scale=max(self.extent))
             self.ui.set_status(summary(result), "ok" if result.ok else "error")
             self.ui.show_result(result)
+            self.result = result  # last: whoever sees it sees the panels already updated
 
     def compare(self) -> list[Future] | None:
         """Plan with RRT-GPMP2 and RRT global on the same problem and chart both."""

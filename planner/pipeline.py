@@ -196,8 +196,10 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     else:
         repairs = [(part, None) for part in parts]
     rrt_settings = replace(params.rrt, seed=params.seed)
-    parts, locals_ = [], []
-    for k, (part, local) in enumerate(repairs):
+    found, parts, locals_ = parts, [], []
+    for part, local in repairs:
+        # trace events name the first collision part found in this span (spans may merge)
+        k = next(i for i, f in enumerate(found) if f.after > part.before)
         if local is not None:
             trace.add(RepairPath(k, "initial", local))
         else:

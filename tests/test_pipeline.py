@@ -360,3 +360,26 @@ def test_one_cell_doors_of_movingai_maps(name, start, goal, brute):
     if m["replanned_parts"]:
         assert m["initial_repaired_parts"] >= 1
         assert len(result.trace.of_kind("repair_path")) == m["initial_repaired_parts"]
+
+
+def test_repair_events_name_the_collision_parts_found(brute):
+    """Parts merged into one repair span are named by their first found part."""
+    maze = movingai_map("32room_000")
+    start, goal = (465.5, 60.5), (22.5, 498.5)
+    result = plan(maze, start, goal, PlanParams(robot_radius=0.4, time_limit_s=20.0))
+    assert_verified(result, maze, start, goal, 0.4, brute)
+    found = result.trace.of_kind("collision_part")
+    repairs = result.trace.of_kind("repair_path")
+    assert len(found) > len(repairs) >= 1  # some spans really merged parts
+    waypoints = [e for e in result.trace.of_kind("gpmp2_path") if e.stage == "global"][0].points
+
+    def index_of(point) -> int:
+        return int(np.flatnonzero(np.all(waypoints == np.asarray(point), axis=1))[0])
+
+    covered = []
+    for e in repairs:
+        lo, hi = index_of(e.points[0]), index_of(e.points[-1])
+        inside = [p.index for p in found if lo <= index_of(p.start) < hi]
+        assert inside and e.part == inside[0]  # the span's first found part names it
+        covered += inside
+    assert covered == [p.index for p in found]  # every part, once, in order

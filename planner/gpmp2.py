@@ -5,7 +5,10 @@ Variables are support states ``x_i = [px, py, vx, vy]``, ``dt`` apart. Factors:
 - a constant-velocity GP prior between neighbours (``planner.gp``);
 - tight priors on the start and goal states;
 - obstacle factors, the hinge ``max(0, eps - d(p)) / sigma`` on the signed distance ``d`` at
-  every support state and at ``check_inter`` GP-interpolated states between neighbours.
+  every support state and at ``check_inter`` GP-interpolated states between neighbours;
+- optionally (beyond the paper, off by default) curvature factors, the hinge
+  ``max(0, |dheading| - kappa * ds) / sigma_kappa`` between consecutive checked states, which
+  bound the turning per metre where the walls leave room for it.
 
 The solver is Levenberg-Marquardt on gtsam's factor-graph machinery. Every iteration all
 residuals and Jacobians are computed vectorised in numpy and handed to gtsam as a linear
@@ -46,7 +49,12 @@ class GPMP2Settings:
     # runs that follow a verified initial path (geodesic, smoothing) start near a good
     # optimum; past a 5 % gain an iteration no longer shortens or smooths the path
     follow_relative_tol: float = 5e-2
+    # end on the relative decrease only after a step that needed no extra damping: with a
+    # loose tolerance, a small gain from a shrunken trust region is a poor model, not an end
+    undamped_relative_stop: bool = False
     absolute_tol: float = 1e-6
+    max_curvature: float = 0.0  # rad/m bound of the curvature factors; 0 = none (the paper)
+    curvature_sigma: float = 0.02  # rad, curvature factor sigma
     solver: str = "linear-graph"  # or "gtsam-lm"
 
     def validate(self) -> None:
@@ -54,6 +62,8 @@ class GPMP2Settings:
             raise ValueError("total_time, qc and obstacle_sigma must be positive")
         if self.epsilon < 0:
             raise ValueError("epsilon must be >= 0")
+        if self.max_curvature < 0 or self.curvature_sigma <= 0:
+            raise ValueError("max_curvature must be >= 0 and curvature_sigma positive")
         if not (0 <= self.relative_tol < 1 and 0 <= self.follow_relative_tol < 1):
             raise ValueError("relative_tol and follow_relative_tol must be in [0, 1)")
         if self.check_inter < 0 or self.max_iterations < 0:
@@ -118,6 +128,11 @@ class _Problem:
         mats = [gp.interpolation_matrices(self.dt, t, settings.qc) for t in taus]
         self.lam = np.stack([m[0][:2] for m in mats]) if k else np.zeros((0, 2, 4))
         self.psi = np.stack([m[1][:2] for m in mats]) if k else np.zeros((0, 2, 4))
+        # curvature factors: whole states at both supports and every check between them
+        eye, zero = np.eye(4), np.zeros((4, 4))
+        self.lam_full = np.stack([eye] + [m[0] for m in mats] + [zero])  # (K+2, 4, 4)
+        self.psi_full = np.stack([zero] + [m[1] for m in mats] + [eye])
+        self.curved = settings.max_curvature > 0
 
     def obstacle_points(self, x: np.ndarray) -> np.ndarray:
         """Checked positions: ``(N-1, K, 2)`` interpolated plus ``(N, 2)`` supports."""
@@ -137,6 +152,45 @@ class _Problem:
         dr = np.where(active[:, None], -g / (sig[..., None] if sig.ndim else sig), 0.0)
         return r, dr
 
+    def curvature(
+        self, xi: np.ndarray, xj: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Whitened curvature hinge ``(M, K+1)`` between consecutive checked states of the
+        intervals ``xi -> xj`` ``(M, 4)``, and its Jacobians wrt ``xi`` and ``xj``
+        ``(M, K+1, 4)``.
+
+        The residual is the velocity's heading change beyond ``max_curvature`` times the
+        distance between the two states: zero wherever the path turns gently enough.
+        """
+        dense = (np.einsum("kab,nb->nka", self.lam_full, xi)
+                 + np.einsum("kab,nb->nka", self.psi_full, xj))  # (M, K+2, 4)
+        a, b = dense[:, :-1], dense[:, 1:]
+        va, vb = a[..., 2:], b[..., 2:]
+        cross = va[..., 0] * vb[..., 1] - va[..., 1] * vb[..., 0]
+        dot = (va * vb).sum(-1)
+        turn = np.arctan2(cross, dot)
+        chord = b[..., :2] - a[..., :2]
+        dist = np.hypot(chord[..., 0], chord[..., 1])
+        excess = np.abs(turn) - self.s.max_curvature * dist
+        w = 1.0 / self.s.curvature_sigma
+        active = excess > 0
+        r = np.where(active, excess, 0.0) * w
+        coef = np.where(active, np.sign(turn), 0.0) * w  # d r / d |turn|
+        unit = chord / np.maximum(dist, 1e-12)[..., None]
+        # d heading / d v = perp(v) / |v|^2, perp(v) = (-vy, vx)
+        perp_a = np.stack([-va[..., 1], va[..., 0]], -1) / np.maximum(
+            (va**2).sum(-1), 1e-12)[..., None]
+        perp_b = np.stack([-vb[..., 1], vb[..., 0]], -1) / np.maximum(
+            (vb**2).sum(-1), 1e-12)[..., None]
+        dist_w = np.where(active, self.s.max_curvature, 0.0) * w
+        ga = np.concatenate([dist_w[..., None] * unit, -coef[..., None] * perp_a], -1)
+        gb = np.concatenate([-dist_w[..., None] * unit, coef[..., None] * perp_b], -1)
+        ji = (np.einsum("nkc,kcd->nkd", ga, self.lam_full[:-1])
+              + np.einsum("nkc,kcd->nkd", gb, self.lam_full[1:]))
+        jj = (np.einsum("nkc,kcd->nkd", ga, self.psi_full[:-1])
+              + np.einsum("nkc,kcd->nkd", gb, self.psi_full[1:]))
+        return r, ji, jj
+
     def residuals(self, x: np.ndarray) -> np.ndarray:
         """All whitened residuals stacked (for the cost)."""
         s = self.s
@@ -146,7 +200,8 @@ class _Problem:
         r_int, _ = self.hinge(inter, self.eps_int, self.sig_int)
         r_sup, _ = self.hinge(x[:, :2], self.eps_sup, self.sig_sup)
         anchor = (self.anchor_w[:, None] * (x[:, :2] - self.anchor_pos))[:-1].ravel()
-        return np.concatenate([prior.ravel(), ends, r_int, r_sup, anchor])
+        curv = self.curvature(x[:-1], x[1:])[0].ravel() if self.curved else np.zeros(0)
+        return np.concatenate([prior.ravel(), ends, r_int, r_sup, anchor, curv])
 
     def cost(self, x: np.ndarray) -> float:
         r = self.residuals(x)
@@ -163,7 +218,8 @@ class _Problem:
         """Per-interval Jacobian blocks ``A1, A2 (N-1, m, 4)`` and residuals ``(N-1, m)``.
 
         Rows of interval i: 4 prior, K interpolated obstacle, 1 support obstacle of x_i,
-        2 anchor rows of x_i (zero weight where it is not anchored).
+        2 anchor rows of x_i (zero weight where it is not anchored), and with a curvature
+        bound K+1 curvature rows.
         The last support's obstacle row and the goal prior come back separately.
         """
         n, k = self.n, self.s.check_inter
@@ -173,8 +229,9 @@ class _Problem:
         r_int = r_int.reshape(n - 1, k)
         g_int = g_int.reshape(n - 1, k, 2)
         r_sup, g_sup = self.hinge(x[:, :2], self.eps_sup, self.sig_sup)
-        a1 = np.zeros((n - 1, 4 + k + 3, 4))
-        a2 = np.zeros((n - 1, 4 + k + 3, 4))
+        m = 4 + k + 3 + (k + 1 if self.curved else 0)
+        a1 = np.zeros((n - 1, m, 4))
+        a2 = np.zeros((n - 1, m, 4))
         a1[:, :4] = self.prior_a1
         a2[:, :4] = self.prior_a2
         if k:
@@ -185,7 +242,11 @@ class _Problem:
         a1[:, 5 + k, 0] = w
         a1[:, 6 + k, 1] = w
         anchor_r = w[:, None] * (x[:-1, :2] - self.anchor_pos[:-1])
-        res = np.concatenate([prior_r, r_int, r_sup[:-1, None], anchor_r], axis=1)
+        parts = [prior_r, r_int, r_sup[:-1, None], anchor_r]
+        if self.curved:
+            r_curv, a1[:, 7 + k :], a2[:, 7 + k :] = self.curvature(x[:-1], x[1:])
+            parts.append(r_curv)
+        res = np.concatenate(parts, axis=1)
         last = (r_sup[-1], g_sup[-1])
         return a1, a2, res, last
 
@@ -262,7 +323,8 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
     ``lambda`` follows Nielsen's rule (as gtsam's LM with ``useFixedLambdaFactor=false``):
     after an accepted step it shrinks by up to 3x depending on how well the linear model
     predicted the decrease; after a rejected one it grows by a doubling factor. Stops on
-    the relative or absolute decrease, like gtsam.
+    the relative or absolute decrease, like gtsam (with ``undamped_relative_stop``, on the
+    relative one only after a step taken without extra damping).
     """
     s = problem.s
     x = x0.copy()
@@ -276,7 +338,9 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
     while iterations < s.max_iterations:
         iterations += 1
         improved = False
+        tries = 0
         while lam <= s.lambda_upper:
+            tries += 1
             dx = _solve_damped(problem, x, lam, blocks)
             x_new = x + dx
             # the new point's linearisation gives its cost, and is the next step's if accepted
@@ -297,7 +361,8 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
         x, err, blocks = x_new, err_new, blocks_new
         iterates.append(x[:, :2].copy())
         errors.append(err)
-        if decrease <= s.absolute_tol or decrease <= s.relative_tol * errors[-2]:
+        small = decrease <= s.relative_tol * errors[-2]
+        if decrease <= s.absolute_tol or (small and (tries == 1 or not s.undamped_relative_stop)):
             break
     return x, iterates, errors, iterations
 
@@ -337,6 +402,14 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
 
         return error
 
+    def curvature_factor(this: gtsam.CustomFactor, values: gtsam.Values, H):
+        k1, k2 = this.keys()
+        r, ji, jj = problem.curvature(values.atVector(k1)[None, :], values.atVector(k2)[None, :])
+        if H is not None:
+            H[0] = ji[0]
+            H[1] = jj[0]
+        return r[0]
+
     fix = gtsam.noiseModel.Isotropic.Sigma(4, s.fix_sigma)
     graph.add(gtsam.PriorFactorVector(0, problem.start, fix))
     graph.add(gtsam.PriorFactorVector(n - 1, problem.goal, fix))
@@ -352,6 +425,9 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
             for lam, psi in zip(problem.lam, problem.psi):
                 factor = point_factor(lam, psi, eps_ij, sig_ij)
                 graph.add(gtsam.CustomFactor(unit1, [i, i + 1], factor))
+            if problem.curved:
+                rows = _unit(s.check_inter + 1)
+                graph.add(gtsam.CustomFactor(rows, [i, i + 1], curvature_factor))
     values = gtsam.Values()
     for i in range(n):
         values.insert(i, x0[i])

@@ -10,8 +10,9 @@ import pytest
 from planner import gp
 from planner.collision import ClearanceChecker
 from planner.gpmp2 import GPMP2Settings, _Problem, cost, optimise
-from planner.init import support_states
+from planner.init import resample_keep_vertices, support_states
 from planner.maze import Maze
+from planner.metrics import smoothness
 from planner.sdf import build_sdf
 
 N = 12
@@ -335,3 +336,100 @@ def test_cost_from_the_linear_blocks_is_the_cost():
     problem = _Problem(sdf, x[0] + 0.01, x[-1], N, SETTINGS, anchors, x[:, :2] - 0.1,
                        rng.uniform(2.0, 4.0, N), rng.uniform(0.05, 0.2, N))
     assert problem.blocks_cost(x, problem.linear_blocks(x)) == pytest.approx(problem.cost(x))
+
+
+CURVED = replace(SETTINGS, max_curvature=0.05, curvature_sigma=0.05)
+
+
+def corner_states(n: int = N) -> np.ndarray:
+    """An L through free space: (10, 10) -> (10, 50) -> (50, 50), a sharp 90-degree corner."""
+    half = n // 2
+    legs = np.vstack([np.linspace((10, 10), (10, 50), half + 1)[:-1],
+                      np.linspace((10, 50), (50, 50), n - half)])
+    return support_states(legs, SETTINGS.total_time)
+
+
+def test_curvature_jacobian_against_finite_differences():
+    sdf = build_sdf(block_maze(), refine=2)
+    rng = np.random.default_rng(4)
+    x = corner_states()
+    x[1:-1, :2] += rng.normal(size=(N - 2, 2)) * 0.5
+    x[:, 2:] += rng.normal(size=(N, 2)) * 0.5
+    problem = _Problem(sdf, x[0], x[-1], N, CURVED)
+    r_curv, _, _ = problem.curvature(x[:-1], x[1:])
+    assert (r_curv > 0).sum() >= 5  # curvature rows are really exercised
+    num = numeric_jacobian(problem, x)
+    r = problem.residuals(x)
+    grad, hess = normal_equations(problem, x)
+    num_grad = num.T @ r
+    np.testing.assert_allclose(grad, num_grad, rtol=1e-5, atol=1e-6 * np.abs(num_grad).max())
+    np.testing.assert_allclose(hess, num.T @ num, rtol=1e-5,
+                               atol=1e-7 * np.abs(num.T @ num).max())
+    assert problem.blocks_cost(x, problem.linear_blocks(x)) == pytest.approx(problem.cost(x))
+
+
+def test_curvature_factor_matches_the_gtsam_lm_reference():
+    sdf = build_sdf(Maze(blocked=np.zeros((60, 60), bool)))
+    x0 = corner_states()
+    tight = replace(CURVED, relative_tol=1e-6)
+    fast = optimise(sdf, x0, tight)
+    ref = optimise(sdf, x0, replace(tight, solver="gtsam-lm"))
+    assert fast.errors[0] == pytest.approx(ref.errors[0])
+    assert fast.errors[-1] < 0.5 * fast.errors[0]
+    assert fast.errors[-1] == pytest.approx(ref.errors[-1], rel=1e-4)
+    np.testing.assert_allclose(fast.states[:, :2], ref.states[:, :2], atol=1e-2)
+
+
+def hairpin():
+    """A 1 m thick wall from the west edge to x = 40 at y in [29, 30], and a path that comes
+    east under it, turns round its tip and goes back west over it."""
+    blocked = np.zeros((60, 60), bool)
+    blocked[30, :40] = True  # text row 30 is y in [29, 30]
+    maze = Maze(blocked=blocked)
+    taut = np.array([[10.0, 27.5], [40.0, 27.5], [41.5, 29.5], [40.0, 31.5], [10.0, 31.5]])
+    return maze, resample_keep_vertices(taut, 1.0)
+
+
+def test_curvature_factor_widens_a_hairpin_round_a_wall_tip():
+    """GPMP2 alone turns round the tip as tight as its hinge allows; with the bound the turn
+    is wider, clear of the wall, and its sharpest heading change per metre is much smaller."""
+    maze, points = hairpin()
+    sdf = build_sdf(maze, refine=3)
+    settings = GPMP2Settings(total_time=float(len(points) - 1), epsilon=1.0, check_inter=4)
+    x0 = support_states(points, settings.total_time)
+    plain = optimise(sdf, x0, settings)
+    bounded = optimise(sdf, x0, replace(settings, max_curvature=1.0 / 3.0))
+
+    def sharpest(result) -> float:
+        return smoothness(result.dense(9, settings.qc))["curvature_max_deg_per_m"]
+
+    assert sharpest(plain) > 30.0  # the tip forces a tight turn without the bound
+    assert sharpest(bounded) < 0.6 * sharpest(plain)
+    assert sharpest(bounded) < 1.2 * np.degrees(1.0 / 3.0)  # near the bound itself
+    checker = ClearanceChecker(maze, 0.4)
+    assert checker.path_free(bounded.dense(9, settings.qc))
+
+
+def test_curvature_validation():
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))
+    with pytest.raises(ValueError, match="max_curvature"):
+        optimise(sdf, x0, replace(SETTINGS, max_curvature=-1.0))
+    with pytest.raises(ValueError, match="curvature_sigma"):
+        optimise(sdf, x0, replace(SETTINGS, curvature_sigma=0.0))
+
+
+def test_undamped_relative_stop_does_not_end_on_a_shrunken_step():
+    """With wild initial velocities the first steps need damping and gain little: gtsam's rule
+    ends the run there, the undamped rule goes on to a far lower cost."""
+    maze, points = hairpin()
+    sdf = build_sdf(maze, refine=3)
+    base = GPMP2Settings(total_time=float(len(points) - 1), epsilon=1.0, check_inter=4,
+                         max_curvature=1.0 / 3.0, relative_tol=0.3, lambda_initial=1e-4)
+    x0 = support_states(points, base.total_time)
+    x0[1:-1, 2:] += np.random.default_rng(20).normal(size=(len(x0) - 2, 2))
+    gtsam_rule = optimise(sdf, x0, base)
+    undamped = optimise(sdf, x0, replace(base, undamped_relative_stop=True))
+    assert gtsam_rule.iterations == 1  # a damped 21 % gain, under the 30 % tolerance
+    assert undamped.iterations > 3
+    assert undamped.errors[-1] < 0.1 * gtsam_rule.errors[-1]

@@ -44,6 +44,9 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time-limit", type=float, default=10.0, help="seconds for the whole plan")
     p.add_argument("--no-smooth", action="store_true",
                    help="skip the final GPMP2 smoothing pass (the paper's exact output)")
+    p.add_argument("--turning-radius", type=float, default=None, metavar="M",
+                   help="smallest turning radius GPMP2's curvature factors aim for, m "
+                   "(beyond the paper; 0: off; default min(6 x robot radius, 2.4 m))")
 
 
 def problem_from_args(args: argparse.Namespace):
@@ -62,6 +65,7 @@ def problem_from_args(args: argparse.Namespace):
     params = replace(
         base, planner=args.planner, init=args.init, robot_radius=radius, seed=args.seed,
         time_limit_s=args.time_limit, smooth=not args.no_smooth,
+        turning_radius=args.turning_radius,
         rrt=replace(base.rrt, algorithm=args.rrt, step=args.step),
     )
     return maze, tuple(start), tuple(goal), params

@@ -235,6 +235,12 @@ class PlanParamsIn(StrictModel):
         description="metres beyond the robot radius where GPMP2's hinge starts "
         "(null: max(resolution, radius / 2))",
     )
+    turning_radius: float | None = Field(
+        _PLAN.turning_radius, ge=0, le=10_000, allow_inf_nan=False,
+        json_schema_extra=_unit("m"),
+        description="smallest turning radius GPMP2's curvature factors aim for, beyond the "
+        "paper (0: off; null: min(6 x radius, 2.4 m)); never used by the paper's straight run",
+    )
     n_support: int = Field(
         _PLAN.n_support, ge=2, le=2000, description="GPMP2 support states (straight init)"
     )
@@ -310,6 +316,7 @@ _PLAN_FIELD_LOCS: dict[str, Loc] = {
     "n_support": ("params", "n_support"),
     "support_spacing": ("params", "support_spacing"),
     "safety_margin": ("params", "safety_margin"),
+    "turning_radius": ("params", "turning_radius"),
     "rrt.algorithm": ("params", "rrt_algorithm"),
     "rrt": ("params",),
     "gpmp2": ("params",),
@@ -368,6 +375,7 @@ def to_plan_job(
             max_iterations=p.max_iterations,
         ),
         safety_margin=p.safety_margin,
+        turning_radius=p.turning_radius,
         n_support=p.n_support,
         support_spacing=p.support_spacing,
         smooth=p.smooth,
@@ -538,7 +546,7 @@ class PlannersResponse(BaseModel):
 
 
 _GPMP2_KNOBS = ["init", "n_support", "support_spacing", "check_inter", "obstacle_sigma", "qc",
-                "max_iterations", "safety_margin"]
+                "max_iterations", "safety_margin", "turning_radius"]
 _RRT_KNOBS = ["step", "rrt_algorithm", "goal_bias"]
 PLANNER_INFO = [
     PlannerInfo(

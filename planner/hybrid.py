@@ -309,7 +309,7 @@ def follow_settings(
     margin: float | None = None,
 ):
     """Settings for a path-following run: dt = 1 per interval, obstacle checks close enough,
-    and the looser stopping tolerance ``follow_relative_tol``.
+    and the looser stopping tolerance ``follow_relative_tol`` (after undamped steps only).
 
     A path point closer to a wall than the robot radius has a check within half the check
     spacing, which is inside the hinge if the spacing is at most twice the safety ``margin``
@@ -321,7 +321,7 @@ def follow_settings(
                                                               3.0 * resolution))
     check_inter = int(np.clip(np.ceil(spacing / between) - 1, settings.check_inter, 30))
     return replace(settings, total_time=float(len(points) - 1), check_inter=check_inter,
-                   relative_tol=settings.follow_relative_tol)
+                   relative_tol=settings.follow_relative_tol, undamped_relative_stop=True)
 
 
 def dense_stride(result: GPMP2Result, settings: GPMP2Settings, resolution: float) -> int:
@@ -343,9 +343,12 @@ def smoothing_pass(
     settings: GPMP2Settings,
     spacing: float | None,
     trace: Trace,
+    radius: float | None = None,
 ) -> tuple[np.ndarray | None, float]:
     """GPMP2 from the spliced path, pulled taut; returns the dense path if verified free.
 
+    With the robot ``radius`` the hinge adapts to the corridors (``corridor_hinge``), as in
+    the global run from a geodesic start; without it one hinge holds everywhere.
     Tries the automatic support spacing, then half of it (more support states), and gives up
     (``None``) if neither verifies; the caller keeps the spliced path then.
     """
@@ -354,8 +357,10 @@ def smoothing_pass(
     for factor in (1.0, 0.5):
         points = place_supports(taut, checker, sdf, spacing, scale=factor)
         trace.add(InitialPath("smoothing", "spliced", points))
-        run_settings = follow_settings(settings, points, checker.res)
-        result = run_gpmp2(sdf, points, run_settings, "smoothing", trace)
+        hinge = None if radius is None else corridor_hinge(sdf, points, radius, settings)
+        margin = None if hinge is None else hinge.margin
+        run_settings = follow_settings(settings, points, checker.res, margin)
+        result = run_gpmp2(sdf, points, run_settings, "smoothing", trace, hinge=hinge)
         total_ms += result.time_ms
         dense = dense_path(result, run_settings, checker.res)
         free = checker.path_free(dense)

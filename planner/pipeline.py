@@ -14,6 +14,7 @@ import numpy as np
 from . import hybrid
 from .collision import ClearanceChecker
 from .geodesic import GeodesicError
+from .gpmp2 import GPMP2Settings
 from .init import INITIALISERS, InitProblem
 from .maze import Maze
 from .metrics import path_length, smoothness
@@ -62,6 +63,25 @@ def safety_margin(params: PlanParams, resolution: float) -> float:
     if params.safety_margin is not None:
         return params.safety_margin
     return max(resolution, 0.5 * params.robot_radius)
+
+
+TURNING_RADIUS_MAX = 2.4  # m: 24 deg/m, a fifth inside the 30 deg/m that counts as no kink
+
+
+def turning_radius(params: PlanParams) -> float:
+    """The smallest turning radius the curvature factors aim for (0 = none).
+
+    By default six robot radii, at most 2.4 m: a USV-like robot turns on a few of its
+    own widths, and a small robot in a small maze is not held to a large one.
+    """
+    if params.turning_radius is not None:
+        return params.turning_radius
+    return min(6.0 * params.robot_radius, TURNING_RADIUS_MAX)
+
+
+def curvature_settings(settings: GPMP2Settings, radius: float) -> GPMP2Settings:
+    """GPMP2 settings with the curvature factors bounding turns to ``radius`` (0 = off)."""
+    return replace(settings, max_curvature=1.0 / radius if radius > 0 else 0.0)
 
 
 def sdf_refine(radius: float, resolution: float) -> int:
@@ -141,6 +161,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     margin = safety_margin(params, maze.resolution)
     settings = replace(params.gpmp2, epsilon=params.robot_radius + margin)
     metrics["epsilon_m"] = settings.epsilon
+    bend = 0.0 if params.init == "straight" and not params.smooth else turning_radius(params)
+    metrics["turning_radius_m"] = bend
     t = time.perf_counter()
     sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))
     metrics["sdf_ms"] = (time.perf_counter() - t) * 1e3
@@ -164,7 +186,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
         run_settings, hinge = settings, None
     else:
         hinge = hybrid.corridor_hinge(sdf, points, params.robot_radius, settings)
-        run_settings = hybrid.follow_settings(settings, points, maze.resolution, hinge.margin)
+        run_settings = hybrid.follow_settings(curvature_settings(settings, bend), points,
+                                              maze.resolution, hinge.margin)
     gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, hinge=hinge)
     metrics["gpmp2_ms"] = gres.time_ms
     metrics["gpmp2_iterations"] = gres.iterations
@@ -230,7 +253,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
 
     # 6. beyond the paper: a final GPMP2 pass over the whole spliced path
     smoothed, smooth_ms = hybrid.smoothing_pass(
-        sdf, checker, spliced, settings, params.support_spacing, trace
+        sdf, checker, spliced, curvature_settings(settings, bend), params.support_spacing,
+        trace, params.robot_radius
     )
     metrics["smoothing_ms"] = smooth_ms
     metrics["smoothed"] = smoothed is not None

@@ -35,6 +35,9 @@ class PlanParams:
 
     ``safety_margin``: metres beyond the robot radius at which GPMP2's hinge starts pushing
     (``epsilon = robot_radius + safety_margin``); ``None`` picks it from the resolution.
+    ``turning_radius``: the smallest turning radius (m) GPMP2's curvature factors aim for,
+    beyond the paper (the geodesic pipeline and the smoothing pass; never the paper's
+    straight-line run); ``0`` turns them off, ``None`` picks it from the robot radius.
     """
 
     planner: str = "rrt-gpmp2"
@@ -45,6 +48,7 @@ class PlanParams:
     rrt: RRTSettings = field(default_factory=RRTSettings)
     gpmp2: GPMP2Settings = field(default_factory=GPMP2Settings)
     safety_margin: float | None = None
+    turning_radius: float | None = None
     n_support: int = 51
     support_spacing: float | None = None
     smooth: bool = True
@@ -69,6 +73,10 @@ class PlanParams:
             raise PlanError("support_spacing", "must be > 0")
         if self.safety_margin is not None and not self.safety_margin >= 0:
             raise PlanError("safety_margin", "must be >= 0")
+        if self.turning_radius is not None and not (
+            isinstance(self.turning_radius, (int, float)) and 0 <= self.turning_radius < math.inf
+        ):
+            raise PlanError("turning_radius", "must be a finite number >= 0")
         if self.rrt.algorithm not in ALGORITHMS:
             raise PlanError("rrt.algorithm", f"unknown algorithm {self.rrt.algorithm!r}")
         try:

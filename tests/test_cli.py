@@ -59,6 +59,15 @@ def test_plan_text_output(capsys):
     assert "length" in out and "min clearance" in out
 
 
+def test_turning_radius_option(capsys):
+    code = main(["plan", "--maze", "rooms", "--json", "--turning-radius", "0"])
+    assert code == 0
+    assert json.loads(capsys.readouterr().out)["metrics"]["turning_radius_m"] == 0.0
+    code = main(["plan", "--maze", "rooms", "--turning-radius", "-1"])
+    assert code == 2
+    assert capsys.readouterr().err.startswith("rrt-gpmp2: error: turning_radius: ")
+
+
 def test_plot_writes_a_png(tmp_path, capsys):
     out = tmp_path / "figure.png"
     code = main(["plan", "--maze", "small-perfect", "--plot", str(out)])

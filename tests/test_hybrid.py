@@ -223,7 +223,8 @@ def test_spliced_rrt_repair_is_free():
 
 
 # --------------------------------------------------------------------------- smoothing
-def test_smoothing_pass_returns_a_verified_free_path(brute):
+@pytest.mark.parametrize("corridor", [False, True])
+def test_smoothing_pass_returns_a_verified_free_path(corridor, brute):
     m = two_walls_maze()
     checker = ClearanceChecker(m, RADIUS)
     start, goal = np.array([2.0, 10.0]), np.array([38.0, 10.0])
@@ -232,7 +233,8 @@ def test_smoothing_pass_returns_a_verified_free_path(brute):
     sdf = build_sdf(m)
     settings = GPMP2Settings(epsilon=RADIUS + 1.0)
     trace = Trace()
-    smoothed, ms = smoothing_pass(sdf, checker, rrt.path, settings, None, trace)
+    smoothed, ms = smoothing_pass(sdf, checker, rrt.path, settings, None, trace,
+                                  RADIUS if corridor else None)
     assert smoothed is not None
     assert ms > 0
     assert checker.path_free(smoothed)
@@ -357,6 +359,7 @@ def test_follow_settings_space_checks_by_the_margin(margin, between):
     assert 12.0 / (s.check_inter + 1) <= between + 1e-9
     assert s.total_time == 2.0  # dt = 1 per interval
     assert s.relative_tol == 0.07  # a path-following run stops at the looser tolerance
+    assert s.undamped_relative_stop and not base.undamped_relative_stop
 
 
 def test_corridor_hinge_holds_only_the_narrow_corridor():

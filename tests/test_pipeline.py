@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from planner import pipeline
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length
 from planner.pipeline import plan
@@ -94,6 +95,8 @@ def test_bad_endpoints(start, goal, field, message):
         (PlanParams(robot_radius=float("nan")), "robot_radius"),
         (PlanParams(time_limit_s=0.0), "time_limit_s"),
         (PlanParams(n_support=1), "n_support"),
+        (PlanParams(turning_radius=-1.0), "turning_radius"),
+        (PlanParams(turning_radius=float("inf")), "turning_radius"),
     ],
 )
 def test_bad_parameters(params, field):
@@ -366,7 +369,9 @@ def test_repair_events_name_the_collision_parts_found(brute):
     """Parts merged into one repair span are named by their first found part."""
     maze = movingai_map("32room_000")
     start, goal = (465.5, 60.5), (22.5, 498.5)
-    result = plan(maze, start, goal, PlanParams(robot_radius=0.4, time_limit_s=20.0))
+    # without the curvature factors GPMP2's path here collides in parts that merge
+    params = PlanParams(robot_radius=0.4, time_limit_s=20.0, turning_radius=0.0)
+    result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
     found = result.trace.of_kind("collision_part")
     repairs = result.trace.of_kind("repair_path")
@@ -383,3 +388,31 @@ def test_repair_events_name_the_collision_parts_found(brute):
         assert inside and e.part == inside[0]  # the span's first found part names it
         covered += inside
     assert covered == [p.index for p in found]  # every part, once, in order
+
+
+# --------------------------------------------------------------------------- curvature
+def test_curvature_factors_round_the_corners_of_the_rooms_maze(bundled, brute):
+    """The default bounds turns to the turning radius: with it, no heading change on the
+    rooms maze comes near 30 deg/m; without it the door corners are turned much tighter."""
+    maze = bundled["rooms"]
+    base = PlanParams(robot_radius=maze.robot_radius, trace=False)
+    bounded = plan(maze, maze.start, maze.goal, base)
+    plain = plan(maze, maze.start, maze.goal, base.with_(turning_radius=0.0))
+    for result in (bounded, plain):
+        assert_verified(result, maze, maze.start, maze.goal, maze.robot_radius, brute)
+    assert bounded.metrics["turning_radius_m"] == pytest.approx(2.4)
+    assert plain.metrics["turning_radius_m"] == 0.0
+    assert plain.metrics["curvature_max_deg_per_m"] > 30.0
+    assert bounded.metrics["curvature_max_deg_per_m"] < 25.0
+    # a wider turn, not a detour
+    assert bounded.metrics["path_length_m"] < 1.01 * plain.metrics["path_length_m"]
+
+
+def test_the_papers_method_has_no_curvature_factors(bundled):
+    maze = bundled["rooms"]
+    params = PlanParams(robot_radius=maze.robot_radius, init="straight", smooth=False,
+                        trace=False)
+    assert plan(maze, maze.start, maze.goal, params).metrics["turning_radius_m"] == 0.0
+    assert pipeline.turning_radius(params) == pytest.approx(2.4)  # ignored by the paper
+    assert pipeline.turning_radius(params.with_(robot_radius=0.1)) == pytest.approx(0.6)
+    assert pipeline.turning_radius(params.with_(turning_radius=5.0)) == 5.0

@@ -83,6 +83,8 @@ def metrics_markdown(results: dict[str, PlanResult | None]) -> str:
         ("length (m)", lambda r: f"{_m(r, 'path_length_m'):.1f}" if r.ok else "-"),
         ("smoothness (deg/m)", lambda r: f"{_m(r, 'smoothness_deg_per_m'):.2f}" if r.ok else "-"),
         ("max turn (deg)", lambda r: f"{_m(r, 'max_turn_deg'):.0f}" if r.ok else "-"),
+        ("curvature max (deg/m)",
+         lambda r: f"{_m(r, 'curvature_max_deg_per_m'):.0f}" if r.ok else "-"),
     ]
     names = list(results)
     out = ["| | " + " | ".join(TITLES.get(n, n) for n in names) + " |",

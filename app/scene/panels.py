@@ -13,7 +13,8 @@ import numpy as np
 import viser
 
 from planner.generate import KINDS, MAX_SIDE, MIN_SIDE
-from planner.problem import PlanResult
+from planner.pipeline import turning_radius
+from planner.problem import PlanParams, PlanResult
 
 from . import style
 from .boat import SailOptions
@@ -81,6 +82,13 @@ class Panels:
             self.auto_margin = gui.add_checkbox("Auto safety distance", True)
             self.margin = gui.add_number("Safety distance (m)", 1.25, min=0.0, max=100.0,
                                          step=0.05, disabled=True)  # fmt: skip
+            self.auto_turn = gui.add_checkbox(
+                "Auto turning radius", True,
+                hint="GPMP2's curvature factors (beyond the paper) aim for turns no tighter "
+                "than this; auto: min(6 x robot radius, 2.4 m); 0 turns them off",
+            )
+            self.turn = gui.add_number("Turning radius (m)", 2.4, min=0.0, max=1000.0,
+                                       step=0.1, disabled=True)  # fmt: skip
             self.n_support = gui.add_number("Support states", 51, min=2, max=2000, step=1)
             self.time_limit = gui.add_number("Time limit (s)", 10.0, min=0.5, max=60.0, step=0.5)
             self.plan_button = gui.add_button("Plan", icon=viser.Icon.PLAYER_PLAY, color="violet")
@@ -151,12 +159,17 @@ class Panels:
         def _(_: viser.GuiEvent) -> None:
             self.margin.disabled = self.auto_margin.value
 
+        @self.auto_turn.on_update
+        def _(_: viser.GuiEvent) -> None:
+            self.turn.disabled = self.auto_turn.value
+
         @self.radius.on_update
         def _(event: viser.GuiEvent) -> None:
             if event.client is None:  # set by the session itself
                 return
             if self.auto_margin.value:
                 self.margin.value = round(max(s.resolution, 0.5 * float(self.radius.value)), 3)
+            self._auto_turn(float(self.radius.value))
             s.post(s.set_form, robot_radius=float(self.radius.value))
 
         @self.play.on_click
@@ -245,8 +258,13 @@ class Panels:
             step=float(self.step.value), seed=int(self.seed.value),
             robot_radius=float(self.radius.value),
             safety_margin=None if self.auto_margin.value else float(self.margin.value),
+            turning_radius=None if self.auto_turn.value else float(self.turn.value),
             n_support=int(self.n_support.value), time_limit_s=float(self.time_limit.value),
         )
+
+    def _auto_turn(self, robot_radius: float) -> None:
+        if self.auto_turn.value:
+            self.turn.value = round(turning_radius(PlanParams(robot_radius=robot_radius)), 3)
 
     def _sync_play(self) -> None:
         playing = self.session.player.playing
@@ -278,6 +296,7 @@ class Panels:
         self.brush.value = s.brush
         if self.auto_margin.value:
             self.margin.value = round(max(s.resolution, 0.5 * s.form.robot_radius), 3)
+        self._auto_turn(s.form.robot_radius)
         names = s.library.names()
         if names and tuple(names) != tuple(self.library.options):
             self.library.options = tuple(names)
@@ -320,7 +339,8 @@ class Panels:
         if result.ok:
             lines.append(
                 f"length {m['path_length_m']:.1f} m · smoothness "
-                f"{m['smoothness_deg_per_m']:.2f} deg/m · min clearance "
+                f"{m['smoothness_deg_per_m']:.2f} deg/m · curvature max "
+                f"{m['curvature_max_deg_per_m']:.0f} deg/m · min clearance "
                 f"{m['min_clearance_m']:.2f} m"
             )
         lines.append(

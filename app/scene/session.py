@@ -47,7 +47,8 @@ class PlanPool(Protocol):
 
 @dataclass(frozen=True)
 class PlanForm:
-    """The Plan panel's choices. ``safety_margin`` ``None`` lets the planner pick it."""
+    """The Plan panel's choices. ``safety_margin`` and ``turning_radius`` ``None`` let the
+    planner pick them."""
 
     planner: str = "rrt-gpmp2"
     init: str = DEFAULT_INIT
@@ -55,6 +56,7 @@ class PlanForm:
     seed: int = 0
     robot_radius: float = 2.5
     safety_margin: float | None = None
+    turning_radius: float | None = None
     n_support: int = 51
     time_limit_s: float = 10.0
 
@@ -63,6 +65,7 @@ class PlanForm:
         return replace(
             base, planner=planner or self.planner, init=self.init, seed=int(self.seed),
             robot_radius=float(self.robot_radius), safety_margin=self.safety_margin,
+            turning_radius=self.turning_radius,
             n_support=int(self.n_support), time_limit_s=float(self.time_limit_s),
             rrt=replace(base.rrt, step=float(self.step)),
         )

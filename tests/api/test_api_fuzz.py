@@ -75,7 +75,8 @@ mazes = st.fixed_dictionaries(
 params = st.fixed_dictionaries(
     {}, optional={k: anything | numbers for k in (
         "init", "step", "rrt_algorithm", "goal_bias", "smooth", "safety_margin", "n_support",
-        "support_spacing", "check_inter", "obstacle_sigma", "qc", "max_iterations")},
+        "support_spacing", "check_inter", "obstacle_sigma", "qc", "max_iterations",
+        "turning_radius")},
 ) | anything
 plan_bodies = st.fixed_dictionaries(
     {}, optional={"maze": mazes, "maze_id": st.sampled_from(["small-perfect", "nope", "..", ""])
@@ -115,6 +116,7 @@ def problems(draw) -> dict:
         "goal_bias": st.floats(0, 1), "smooth": st.booleans(), "n_support": st.integers(2, 80),
         "check_inter": st.integers(0, 8), "max_iterations": st.integers(0, 60),
         "safety_margin": st.none() | st.floats(0, 3), "qc": st.floats(0.01, 10),
+        "turning_radius": st.none() | st.floats(0, 10),
         "obstacle_sigma": st.floats(0.01, 1), "support_spacing": st.none() | st.floats(0.2, 5),
     }
     params = draw(st.fixed_dictionaries({}, optional=knobs))

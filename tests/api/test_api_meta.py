@@ -29,6 +29,7 @@ def test_planners_lists_every_planner_and_knob(client):
     assert knobs["goal_bias"]["minimum"] == 0 and knobs["goal_bias"]["maximum"] == 1
     assert knobs["step"]["exclusive_minimum"] == 0 and knobs["step"]["unit"] == "m"
     assert knobs["safety_margin"]["nullable"] is True
+    assert knobs["turning_radius"]["nullable"] is True and knobs["turning_radius"]["unit"] == "m"
     assert data["max_time_limit_s"] == 10.0
     sim = {p["name"]: p for p in data["simulate"]}
     assert sim["current"]["maximum"] == 3.0 and sim["wind"]["minimum"] == -40.0

@@ -173,7 +173,8 @@ def test_unknown_fields_are_rejected(client):
     [("goal_bias", 1.5, "less than or equal to 1"), ("step", 0, "greater than 0"),
      ("n_support", 1, "greater than or equal to 2"), ("init", "spline", "geodesic"),
      ("rrt_algorithm", "prm", "rrtconnect"), ("max_iterations", 10**6, "less than"),
-     ("safety_margin", -1, "greater than or equal to 0"), ("qc", 0, "greater than 0")],
+     ("safety_margin", -1, "greater than or equal to 0"), ("qc", 0, "greater than 0"),
+     ("turning_radius", -0.5, "greater than or equal to 0")],
 )
 def test_params_ranges(client, param, value, words):
     r = client.post("/api/plan", json=small_problem(params={param: value}))

@@ -336,6 +336,19 @@ def test_plan_panel_settings_reach_the_job(session, browser: FakeBrowser, pool) 
         "rrt", "straight", 4.0, 7, 33)
     assert params.robot_radius == pytest.approx(0.4)  # narrow-door's own radius
     assert session.player.n_steps > 1 and "rrt_tree" in {e.kind for e in session.player.events}
+    assert params.turning_radius is None  # auto
+    assert ui.turn.value == pytest.approx(2.4) and ui.turn.disabled  # min(6 x 0.4, 2.4) m
+
+
+def test_turning_radius_from_the_plan_panel(session, browser: FakeBrowser, pool) -> None:
+    ui = session.ui
+    browser.send(_messages.GuiUpdateMessage(ui.auto_turn._impl.uuid, {"value": False}))
+    wait_for(lambda: not ui.turn.disabled, what="the turning radius field to open")
+    ui.turn.value = 0.0
+    browser.send(_messages.GuiUpdateMessage(ui.plan_button._impl.uuid, {"value": True}))
+    wait_for(lambda: session.result is not None and session.result.metrics.get(
+        "turning_radius_m") == 0.0, timeout=30, what="a plan without curvature factors")
+    assert pool.jobs[-1].params.turning_radius == 0.0
 
 
 def test_saving_goes_to_the_api_store(session, tmp_path) -> None:

@@ -89,6 +89,9 @@ class GPMP2Result:
 
 
 # ----------------------------------------------------------------------------- problem
+SPEED_FLOOR = 1e-3  # m/s: below it a curvature Jacobian treats the speed as this
+
+
 class _Problem:
     """Residuals and Jacobians of the whole graph, vectorised over intervals."""
 
@@ -177,11 +180,13 @@ class _Problem:
         r = np.where(active, excess, 0.0) * w
         coef = np.where(active, np.sign(turn), 0.0) * w  # d r / d |turn|
         unit = chord / np.maximum(dist, 1e-12)[..., None]
-        # d heading / d v = perp(v) / |v|^2, perp(v) = (-vy, vx)
+        # d heading / d v = perp(v) / |v|^2, perp(v) = (-vy, vx); a near-stop has no heading
+        # to speak of, and its floor keeps the Jacobian finite there
+        floor = SPEED_FLOOR**2
         perp_a = np.stack([-va[..., 1], va[..., 0]], -1) / np.maximum(
-            (va**2).sum(-1), 1e-12)[..., None]
+            (va**2).sum(-1), floor)[..., None]
         perp_b = np.stack([-vb[..., 1], vb[..., 0]], -1) / np.maximum(
-            (vb**2).sum(-1), 1e-12)[..., None]
+            (vb**2).sum(-1), floor)[..., None]
         dist_w = np.where(active, self.s.max_curvature, 0.0) * w
         ga = np.concatenate([dist_w[..., None] * unit, -coef[..., None] * perp_a], -1)
         gb = np.concatenate([-dist_w[..., None] * unit, coef[..., None] * perp_b], -1)
@@ -341,7 +346,12 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
         tries = 0
         while lam <= s.lambda_upper:
             tries += 1
-            dx = _solve_damped(problem, x, lam, blocks)
+            try:
+                dx = _solve_damped(problem, x, lam, blocks)
+            except RuntimeError:  # gtsam: nearly indeterminate at this damping
+                lam *= nu  # as gtsam's LM does, damp more and try again
+                nu *= 2.0
+                continue
             x_new = x + dx
             # the new point's linearisation gives its cost, and is the next step's if accepted
             blocks_new = problem.linear_blocks(x_new)

@@ -7,14 +7,14 @@ robot's radius; anything else is a ``failure`` with the reason.
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from . import hybrid
 from .collision import ClearanceChecker
 from .geodesic import GeodesicError
-from .gpmp2 import GPMP2Settings
+from .gpmp2 import GPMP2Result, GPMP2Settings
 from .init import INITIALISERS, InitProblem
 from .maze import Maze
 from .metrics import path_length, smoothness
@@ -157,6 +157,46 @@ def _plan_rrt_global(checker, s, g, params, deadline, trace, metrics) -> PlanRes
     return _finish(result.path, checker, trace, metrics)
 
 
+
+@dataclass
+class _GlobalRun:
+    """One global GPMP2 run, its dense path, the colliding parts, and their repairs."""
+
+    gres: GPMP2Result
+    waypoints: np.ndarray
+    parts: list[hybrid.Part]
+    repairs: list[tuple[hybrid.Part, np.ndarray | None]]
+
+    @property
+    def needs_rrt(self) -> int:
+        return sum(local is None for _, local in self.repairs)
+
+
+def _global_run(sdf, checker, s, g, points, settings, params, bend, trace) -> _GlobalRun:
+    """GPMP2 from the initial points, the waypoint finder, and (from a geodesic start) the
+    repairs from the initial path; every part of the paper's method is left to RRT."""
+    maze = checker.maze
+    if params.init == "straight":
+        # the paper: a fixed horizon over n_support states, one hinge everywhere
+        run_settings, hinge = settings, None
+    else:
+        hinge = hybrid.corridor_hinge(sdf, points, params.robot_radius, settings)
+        run_settings = hybrid.follow_settings(curvature_settings(settings, bend), points,
+                                              maze.resolution, hinge.margin)
+    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, hinge=hinge)
+    waypoints = hybrid.dense_path(gres, run_settings, maze.resolution)
+    waypoints[0], waypoints[-1] = s, g  # the priors hold them to ~1e-4 m; make them exact
+    parts = hybrid.find_parts(checker, waypoints)
+    trace.add(GPMP2Path("global", waypoints, not parts))
+    hybrid.record_parts(waypoints, parts, trace)
+    if parts and params.init != "straight" and params.planner != "gpmp2":
+        stride = hybrid.dense_stride(gres, run_settings, maze.resolution)
+        repairs = hybrid.repair_from_initial(checker, waypoints, parts, points, stride)
+    else:
+        repairs = [(part, None) for part in parts]
+    return _GlobalRun(gres, waypoints, parts, repairs)
+
+
 def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) -> PlanResult:
     margin = safety_margin(params, maze.resolution)
     settings = replace(params.gpmp2, epsilon=params.robot_radius + margin)
@@ -180,25 +220,24 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     metrics["init_ms"] = (time.perf_counter() - t) * 1e3
     trace.add(InitialPath("global", params.init, points))
 
-    # 2. GPMP2 global planning
-    if params.init == "straight":
-        # the paper: a fixed horizon over n_support states, one hinge everywhere
-        run_settings, hinge = settings, None
-    else:
-        hinge = hybrid.corridor_hinge(sdf, points, params.robot_radius, settings)
-        run_settings = hybrid.follow_settings(curvature_settings(settings, bend), points,
-                                              maze.resolution, hinge.margin)
-    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, hinge=hinge)
+    # 2. GPMP2 global planning, 3. waypoint finder (and, from a geodesic start, the parts
+    # that the verified initial path repairs)
+    run = _global_run(sdf, checker, s, g, points, settings, params, bend, trace)
+    metrics["curvature_retry"] = False
+    if run.needs_rrt and bend > 0:
+        # the curvature factors can bend a path into walls where the initial path does not
+        # fit back; GPMP2 without them follows the verified start more closely
+        trace.add(Note(f"{run.needs_rrt} part(s) of the curvature-bounded path need RRT; "
+                       "GPMP2 again without the curvature factors"))
+        retry = _global_run(sdf, checker, s, g, points, settings, params, 0.0, trace)
+        retry.gres = replace(retry.gres, time_ms=retry.gres.time_ms + run.gres.time_ms,
+                             iterations=retry.gres.iterations + run.gres.iterations)
+        metrics["curvature_retry"] = True
+        run = retry
+    gres, waypoints, parts, repairs = run.gres, run.waypoints, run.parts, run.repairs
     metrics["gpmp2_ms"] = gres.time_ms
     metrics["gpmp2_iterations"] = gres.iterations
     metrics["support_states"] = int(len(points))
-    waypoints = hybrid.dense_path(gres, run_settings, maze.resolution)
-    waypoints[0], waypoints[-1] = s, g  # the priors hold them to ~1e-4 m; make them exact
-
-    # 3. waypoint finder
-    parts = hybrid.find_parts(checker, waypoints)
-    trace.add(GPMP2Path("global", waypoints, not parts))
-    hybrid.record_parts(waypoints, parts, trace)
     metrics["replanned_parts"] = len(parts)
     metrics["initial_repaired_parts"] = 0
     metrics["rrt_parts"] = 0
@@ -213,11 +252,6 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
 
     # 4. local re-planning of every part: a verified initial path is put back in where it
     # fits (geodesic initialisation); RRT re-plans the rest, as in the paper
-    if params.init != "straight":
-        stride = hybrid.dense_stride(gres, run_settings, maze.resolution)
-        repairs = hybrid.repair_from_initial(checker, waypoints, parts, points, stride)
-    else:
-        repairs = [(part, None) for part in parts]
     rrt_settings = replace(params.rrt, seed=params.seed)
     found, parts, locals_ = parts, [], []
     for part, local in repairs:

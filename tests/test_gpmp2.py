@@ -433,3 +433,33 @@ def test_undamped_relative_stop_does_not_end_on_a_shrunken_step():
     assert gtsam_rule.iterations == 1  # a damped 21 % gain, under the 30 % tolerance
     assert undamped.iterations > 3
     assert undamped.errors[-1] < 0.1 * gtsam_rule.errors[-1]
+
+
+def test_an_indeterminate_step_is_damped_and_retried(monkeypatch):
+    """gtsam refuses a nearly indeterminate system: the step counts as rejected, as in
+    gtsam's own LM, and more damping follows."""
+    import planner.gpmp2 as gpmp2
+
+    real = gpmp2._solve_damped
+    lambdas = []
+
+    def flaky(problem, x, lam, blocks):
+        lambdas.append(lam)
+        if len(lambdas) == 1:
+            raise RuntimeError("Indeterminate linear system detected")
+        return real(problem, x, lam, blocks)
+
+    monkeypatch.setattr(gpmp2, "_solve_damped", flaky)
+    sdf = build_sdf(block_maze())
+    result = optimise(sdf, line_states((10, 33), (50, 33)), SETTINGS)
+    assert lambdas[1] > lambdas[0]  # damped more after the refusal
+    assert result.errors[-1] < 0.01 * result.errors[0]  # and the run went on to converge
+
+
+def test_curvature_jacobian_stays_finite_at_a_standstill():
+    sdf = build_sdf(block_maze())
+    x = corner_states()
+    x[5, 2:] = 0.0  # a state at rest: no heading
+    problem = _Problem(sdf, x[0], x[-1], N, CURVED)
+    r, ji, jj = problem.curvature(x[:-1], x[1:])
+    assert np.all(np.isfinite(r)) and np.all(np.isfinite(ji)) and np.all(np.isfinite(jj))

@@ -416,3 +416,39 @@ def test_the_papers_method_has_no_curvature_factors(bundled):
     assert pipeline.turning_radius(params) == pytest.approx(2.4)  # ignored by the paper
     assert pipeline.turning_radius(params.with_(robot_radius=0.1)) == pytest.approx(0.6)
     assert pipeline.turning_radius(params.with_(turning_radius=5.0)) == 5.0
+
+
+def test_parts_left_to_rrt_by_the_curvature_factors_get_a_run_without_them(
+        bundled, brute, monkeypatch):
+    """If the curvature-bounded path collides where the initial path does not fit back, GPMP2
+    runs again without the curvature factors before any RRT."""
+    from planner import hybrid
+
+    maze = bundled["small-perfect"]
+    params = PlanParams(robot_radius=maze.robot_radius, turning_radius=10.0)
+    params = params.with_(gpmp2=replace(params.gpmp2, curvature_sigma=0.002))
+    real = hybrid.repair_from_initial
+    calls = []
+
+    def first_fails(checker, waypoints, parts, initial, stride, grow=3):
+        calls.append(len(parts))
+        repairs = real(checker, waypoints, parts, initial, stride, grow)
+        return [(part, None) for part, _ in repairs] if len(calls) == 1 else repairs
+
+    monkeypatch.setattr(hybrid, "repair_from_initial", first_fails)
+    result = plan(maze, maze.start, maze.goal, params)
+    assert_verified(result, maze, maze.start, maze.goal, maze.robot_radius, brute)
+    assert calls and calls[0] >= 1  # the bounded run had parts
+    m = result.metrics
+    assert m["curvature_retry"] is True
+    assert any("without the curvature factors" in e.message for e in result.trace.of_kind("note"))
+    starts = [e for e in result.trace.of_kind("gpmp2_iterate")
+              if e.stage == "global" and e.iteration == 0]
+    assert len(starts) == 2  # two global runs, both in the trace
+    assert m["rrt_parts"] <= m["replanned_parts"]
+
+
+def test_no_retry_when_every_part_is_repaired(bundled):
+    maze = bundled["rooms"]
+    result = plan(maze, maze.start, maze.goal, PlanParams(robot_radius=maze.robot_radius))
+    assert result.ok and result.metrics["curvature_retry"] is False

@@ -110,6 +110,8 @@ def frame_at(events: Sequence[Event], step: Step) -> Frame:
         if kind == "initial_path" and stage == "global":
             f.initial = e.points  # type: ignore[attr-defined]
         elif kind in ("gpmp2_iterate", "gpmp2_path") and stage == "global":
+            if kind == "gpmp2_iterate" and e.iteration == 0:  # type: ignore[attr-defined]
+                f.parts = []  # a new global run: the previous run's parts are gone
             f.gpmp2 = e.points  # type: ignore[attr-defined]
             f.gpmp2_support = kind == "gpmp2_iterate"
         elif stage == "smoothing" or kind == "smoothed_path":

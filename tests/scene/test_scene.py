@@ -382,3 +382,21 @@ def test_a_part_repaired_from_the_initial_path_is_drawn_as_its_local_path() -> N
     assert frame.solved_parts == {0}
     np.testing.assert_array_equal(frame.rrt_paths[0], local)
     assert frame.final is None
+
+
+def test_a_second_global_run_clears_the_first_runs_parts() -> None:
+    from planner.trace import CollisionPartFound, GPMP2Iterate, Note
+
+    pts = np.array([[1.0, 1.0], [4.0, 1.0]])
+    events = [
+        GPMP2Iterate("global", 0, 10.0, pts),
+        CollisionPartFound(0, (1.0, 1.0), (4.0, 1.0), pts),
+        Note("GPMP2 again without the curvature factors"),
+        GPMP2Iterate("global", 0, 9.0, pts + 1.0),
+        GPMP2Iterate("global", 1, 5.0, pts + 2.0),
+    ]
+    steps = build_steps(events)
+    assert len(frame_at(events, steps[1]).parts) == 1
+    last = frame_at(events, steps[-1])
+    assert last.parts == []
+    np.testing.assert_array_equal(last.gpmp2, pts + 2.0)

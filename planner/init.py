@@ -67,7 +67,9 @@ def geodesic(problem: InitProblem) -> np.ndarray:
             if taut is None or not problem.checker.path_free(taut):
                 taut = pull_taut(raw, ClearanceChecker(problem.maze, wish, step=step))
     if taut is None:
-        raw = grid_path(problem.maze, problem.start, problem.goal, radius)
+        # at the radius every gap counts: the coarse grid's conservative cells close one-cell
+        # gaps, and the route it finds round them can be far longer (random maps: +25 %)
+        raw = grid_path(problem.maze, problem.start, problem.goal, radius, max_cells=FULL_GRID)
         checker = problem.checker
         slack = ClearanceChecker(problem.maze, radius + SLACK * res)
         if slack.path_free(raw):
@@ -77,6 +79,7 @@ def geodesic(problem: InitProblem) -> np.ndarray:
 
 
 SLACK = 0.05  # cells beyond the robot radius that a taut path through narrow doors keeps
+FULL_GRID = 10**9  # grid_path's max_cells that never coarsens
 
 
 def place_supports(

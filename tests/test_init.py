@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from planner.collision import ClearanceChecker
+from planner.geodesic import grid_path
 from planner.init import (
     INITIALISERS,
     InitProblem,
@@ -16,6 +17,7 @@ from planner.init import (
     support_states,
 )
 from planner.maze import Maze, bundled_maze_path, load_maze
+from planner.metrics import path_length
 
 
 def problem(maze: Maze, start, goal, radius: float, n_support: int = 11, spacing=None):
@@ -98,3 +100,24 @@ def test_geodesic_initialisation_on_a_small_maze(brute):
     assert np.hypot(*np.diff(pts, axis=0).T).max() <= spacing + 1e-9
     fixed = geodesic(problem(m, m.start, m.goal, m.robot_radius, spacing=2.0))
     assert np.hypot(*np.diff(fixed, axis=0).T).max() <= 2.0 + 1e-9
+
+
+def test_geodesic_at_the_radius_takes_the_one_cell_gap_a_coarse_grid_closes(brute):
+    """300 x 300 m (the fast marching would coarsen it 2x): a wall across the map with a
+    one-cell gap at x = 151 and a two-cell gap at x = 290. A 2x2 coarse cell round the
+    one-cell gap holds a wall cell, so a coarse route goes round by the far gap; no route
+    keeps the safety distance, so the path at the radius must take the near gap."""
+    blocked = np.zeros((300, 300), bool)
+    row = 300 - 1 - 150  # text row of y in [150, 151)
+    blocked[row, :] = True
+    blocked[row, 151] = False
+    blocked[row, 290:292] = False
+    maze = Maze(blocked=blocked)
+    start, goal = (151.5, 100.5), (151.5, 200.5)
+    coarse = grid_path(maze, np.array(start), np.array(goal), 0.4)  # the default coarsening
+    assert path_length(coarse) > 250.0  # the detour this guards against
+    p = InitProblem(maze, ClearanceChecker(maze, 0.4), np.array(start), np.array(goal), 11,
+                    None, clearance=1.4)
+    pts = geodesic(p)
+    assert path_length(pts) < 101.0
+    assert brute.path_clearance(maze, pts, 0.4) >= 0.4

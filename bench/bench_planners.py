@@ -10,8 +10,11 @@ planners interleaved seed by seed:
 - ``rrtconnect+simplify``: OMPL RRTConnect with OMPL's path simplifier.
 
 Every reported path was verified by the planner's independent fine-resolution check and is
-re-verified here. Lengths are also given as a ratio to the reference optimum: the fast
-marching geodesic length on a 3x refined grid for the robot's radius.
+re-verified here. Lengths are also given as a ratio to the reference optimum: the shorter
+of the fast-marching geodesic length for the robot's radius on a refined grid (``--optimum-
+refine``, default 5x; it overestimates a little, as its mask is conservative by part of a
+sub-cell and its marching by a fraction of a percent) and the shortest verified path of any
+planner in the run. The "reference optimum" table says which it was.
 
     python bench/bench_planners.py --seeds 50                 # paper-1, paper-2
     python bench/bench_planners.py --movingai --seeds 5       # + Moving AI maps
@@ -94,15 +97,17 @@ def movingai_problems(per_map: int, seed: int) -> list[Problem]:
 
 
 def run(problems: list[Problem], seeds: int, time_limit: float,
-        only: list[str] | None = None) -> dict:
+        only: list[str] | None = None, refine: int = 5) -> tuple[dict, dict]:
     """Every planner on every problem and seed; planners interleaved seed by seed, so a
-    slower spell of the machine weighs on all of them alike."""
+    slower spell of the machine weighs on all of them alike. Also returns, per problem, the
+    reference optimum's candidates (``optimum_row``)."""
     table: dict = {}
+    optima: dict = {}
     for prob in problems:
-        optimum = geodesic_length(prob.maze, np.array(prob.start), np.array(prob.goal),
-                                  prob.radius)
+        fmm = geodesic_length(prob.maze, np.array(prob.start), np.array(prob.goal),
+                              prob.radius, refine=refine)
         checker = ClearanceChecker(prob.maze, prob.radius)
-        table[(prob.name, REFERENCE)] = ([reference_row(prob, checker)], optimum)
+        reference = reference_row(prob, checker)
         chosen = {label: replace(params, robot_radius=prob.radius,
                                  rrt=replace(params.rrt, step=prob.step))
                   for label, params in planners(time_limit).items()
@@ -119,10 +124,28 @@ def run(problems: list[Problem], seeds: int, time_limit: float,
                 wall = (time.perf_counter() - t) * 1e3
                 ok = res.ok and checker.path_free(res.path)
                 rows[label].append((ok, wall, res.metrics))
+        found = [(m["path_length_m"], label) for label, rs in rows.items()
+                 for ok, _, m in rs if ok]
+        if reference[0]:
+            found.append((reference[2]["path_length_m"], REFERENCE))
+        best, by = min(found, default=(float("inf"), "-"))
+        optimum = min(fmm, best)
+        optima[prob.name] = (fmm, best, by, optimum)
+        table[(prob.name, REFERENCE)] = ([reference], optimum)
+        print(summary_line(prob.name, REFERENCE, [reference], optimum), flush=True)
         for label in chosen:
             table[(prob.name, label)] = (rows[label], optimum)
             print(summary_line(prob.name, label, rows[label], optimum), flush=True)
-    return table
+    return table, optima
+
+
+def optimum_table(optima: dict, refine: int) -> str:
+    """Where each problem's reference optimum came from."""
+    out = [f"| problem | fast marching ({refine}x grid) m | shortest verified path m (by) | "
+           "optimum used m |\n", "|---|---|---|---|\n"]
+    for name, (fmm, best, by, used) in optima.items():
+        out.append(f"| {name} | {fmm:.1f} | {best:.1f} ({by}) | {used:.1f} |\n")
+    return "".join(out)
 
 
 REFERENCE = "taut shortest (geometry)"
@@ -243,12 +266,18 @@ def main() -> int:
     ap.add_argument("--write", type=Path, help="write the markdown tables to this file")
     ap.add_argument("--planners", nargs="+", metavar="LABEL", choices=list(planners(1.0)),
                     help="run only these planners (default: all, side by side)")
+    ap.add_argument("--optimum-refine", type=int, default=5, metavar="K",
+                    help="odd grid refinement of the fast-marching reference optimum")
     args = ap.parse_args()
     problems = [] if args.no_paper else paper_problems()
     if args.movingai:
         problems += movingai_problems(args.per_map, args.seed)
-    table = run(problems, args.seeds, args.time_limit, args.planners)
-    text = markdown(table) + "\n" + ratios(table) + "\n" + overall(table)
+    if args.optimum_refine < 1 or args.optimum_refine % 2 == 0:
+        ap.error("--optimum-refine must be odd and >= 1 (a sub-cell centre on every cell's)")
+    table, optima = run(problems, args.seeds, args.time_limit, args.planners,
+                        args.optimum_refine)
+    text = (markdown(table) + "\n" + ratios(table) + "\n" + overall(table) + "\n"
+            + "Reference optimum:\n\n" + optimum_table(optima, args.optimum_refine))
     print("\n" + text)
     if args.write:
         args.write.parent.mkdir(parents=True, exist_ok=True)

@@ -181,6 +181,7 @@ def summarise(rows, optimum) -> dict:
         "smooth": med([m["smoothness_deg_per_m"] for m in good]),
         "curv95": med([m["curvature_p95_deg_per_m"] for m in good]),
         "curvmax": med([m["curvature_max_deg_per_m"] for m in good]),
+        "curvopen": med([m["curvature_max_open_deg_per_m"] for m in good]),
         "parts": med([m.get("replanned_parts", 0) for m in good]),
     }
 
@@ -193,8 +194,9 @@ def summary_line(name, label, rows, optimum) -> str:
 
 
 HEADER = ("| problem | planner | success | GPMP2 ms | RRT ms | smoothing ms | total ms | "
-          "length m | / optimum | smoothness deg/m | curvature p95 / max deg/m | parts |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+          "length m | / optimum | smoothness deg/m | curvature p95 / max deg/m | "
+          "curvature max with a cell of room deg/m | parts |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
 
 
 def markdown(table: dict) -> str:
@@ -205,7 +207,7 @@ def markdown(table: dict) -> str:
             f"| {name} | {label} | {s['success']:.0%} | {s['gpmp2_ms']:.1f} | {s['rrt_ms']:.1f} "
             f"| {s['smoothing_ms']:.1f} | {s['total_ms']:.1f} | {s['length']:.1f} | "
             f"{s['ratio']:.3f} | {s['smooth']:.2f} | {s['curv95']:.1f} / {s['curvmax']:.1f} | "
-            f"{s['parts']:.0f} |\n"
+            f"{s['curvopen']:.1f} | {s['parts']:.0f} |\n"
         )
     return "".join(lines)
 
@@ -242,16 +244,19 @@ def overall(table: dict) -> str:
     the time limit), median length / optimum and worst curvature of the solved."""
     labels = [label for label in planners(1.0) if any(k[1] == label for k in table)]
     out = ["| planner | solved | median ms (failures at their time) | length / optimum, median "
-           "(worst) | curvature max deg/m, median (worst) |\n", "|---|---|---|---|---|\n"]
+           "(worst) | curvature max deg/m, median (worst) | curvature max with a cell of room "
+           "deg/m, median (worst) |\n", "|---|---|---|---|---|---|\n"]
     for label in labels:
         runs = [(rows, opt) for (name, lab), (rows, opt) in table.items() if lab == label]
         walls = [w for rows, _ in runs for _, w, _ in rows]
         ratios = [m["path_length_m"] / opt for rows, opt in runs for ok, _, m in rows if ok]
         curv = [m["curvature_max_deg_per_m"] for rows, _ in runs for ok, _, m in rows if ok]
+        roomy = [m["curvature_max_open_deg_per_m"] for rows, _ in runs for ok, _, m in rows if ok]
         solved = sum(ok for rows, _ in runs for ok, _, _ in rows)
         out.append(f"| {label} | {solved} / {len(walls)} | {med(walls):.0f} | "
                    f"{med(ratios):.3f} ({_max(ratios):.3f}) | "
-                   f"{med(curv):.1f} ({_max(curv):.1f}) |\n")
+                   f"{med(curv):.1f} ({_max(curv):.1f}) | "
+                   f"{med(roomy):.1f} ({_max(roomy):.1f}) |\n")
     return "".join(out)
 
 

@@ -30,12 +30,18 @@ def resample(path: np.ndarray, spacing: float = 1.0) -> np.ndarray:
 
 def heading_changes(path: np.ndarray, spacing: float = 1.0) -> np.ndarray:
     """Absolute heading change (rad) between consecutive ``spacing``-metre chords."""
+    return turns_at(path, spacing)[1]
+
+
+def turns_at(path: np.ndarray, spacing: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The resampled points where two ``spacing``-metre chords meet ``(M, 2)``, and the
+    absolute heading change there (rad) ``(M,)``."""
     pts = resample(path, spacing)
     if len(pts) < 3:
-        return np.zeros(0)
+        return np.zeros((0, 2)), np.zeros(0)
     d = np.diff(pts, axis=0)
     heading = np.arctan2(d[:, 1], d[:, 0])
-    return np.abs(np.angle(np.exp(1j * np.diff(heading))))
+    return pts[1:-1], np.abs(np.angle(np.exp(1j * np.diff(heading))))
 
 
 def smoothness(path: np.ndarray, spacing: float = 1.0) -> dict[str, float]:

@@ -17,7 +17,7 @@ from .geodesic import GeodesicError
 from .gpmp2 import GPMP2Result, GPMP2Settings
 from .init import INITIALISERS, InitProblem
 from .maze import Maze
-from .metrics import path_length, smoothness
+from .metrics import path_length, smoothness, turns_at
 from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .rrt import plan_rrt
 from .sdf import cached_sdf
@@ -131,9 +131,17 @@ def _failure(reason: str, trace: Trace, metrics: dict) -> PlanResult:
 
 
 def path_metrics(path: np.ndarray, checker: ClearanceChecker) -> dict:
-    """Length, smoothness/curvature and minimum clearance of a path."""
+    """Length, smoothness/curvature and minimum clearance of a path.
+
+    ``curvature_max_open_deg_per_m``: the sharpest turn per metre where the path has at least
+    a cell of room (outside passages under two cells wide, where the walls force turns).
+    """
     out = {"path_length_m": path_length(path)}
     out.update(smoothness(path))
+    points, turns = turns_at(path)
+    open_ = checker.clearance(points) >= checker.res
+    out["curvature_max_open_deg_per_m"] = (float(np.degrees(turns[open_].max()))
+                                           if open_.any() else 0.0)
     out["min_clearance_m"] = checker.min_clearance(path)
     out["waypoints"] = int(len(path))
     return out
@@ -166,6 +174,7 @@ class _GlobalRun:
     waypoints: np.ndarray
     parts: list[hybrid.Part]
     repairs: list[tuple[hybrid.Part, np.ndarray | None]]
+    curved: bool  # the run had curvature factors
 
     @property
     def needs_rrt(self) -> int:
@@ -194,7 +203,7 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace) -> _G
         repairs = hybrid.repair_from_initial(checker, waypoints, parts, points, stride)
     else:
         repairs = [(part, None) for part in parts]
-    return _GlobalRun(gres, waypoints, parts, repairs)
+    return _GlobalRun(gres, waypoints, parts, repairs, run_settings.max_curvature > 0)
 
 
 def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) -> PlanResult:
@@ -224,7 +233,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     # that the verified initial path repairs)
     run = _global_run(sdf, checker, s, g, points, settings, params, bend, trace)
     metrics["curvature_retry"] = False
-    if run.needs_rrt and bend > 0:
+    if run.needs_rrt and run.curved:
         # the curvature factors can bend a path into walls where the initial path does not
         # fit back; GPMP2 without them follows the verified start more closely
         trace.add(Note(f"{run.needs_rrt} part(s) of the curvature-bounded path need RRT; "

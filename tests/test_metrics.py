@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.metrics import heading_changes, path_length, resample, smoothness
+from planner.metrics import heading_changes, path_length, resample, smoothness, turns_at
 
 
 def test_path_length_of_known_polylines():
@@ -106,3 +106,13 @@ def test_spacing_parameter():
     assert coarse["curvature_max_deg_per_m"] == pytest.approx(np.degrees(1 / 20.0), rel=0.01)
     assert len(heading_changes(arc, 2.0)) == pytest.approx(len(heading_changes(arc, 1.0)) / 2,
                                                            abs=1)
+
+
+def test_turns_at_says_where_each_turn_is():
+    points, turns = turns_at(np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]))
+    assert len(points) == len(turns) == len(heading_changes(
+        np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])))
+    k = int(np.argmax(turns))
+    np.testing.assert_allclose(points[k], [10.0, 0.0])  # the corner
+    assert turns[k] == pytest.approx(np.pi / 2)
+    assert np.all(turns[np.arange(len(turns)) != k] < 1e-12)

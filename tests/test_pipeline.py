@@ -209,6 +209,7 @@ def test_trace_of_a_repaired_plan(brute):
     start, goal = (8.0, 10.0), (32.0, 10.0)
     result = plan(m, start, goal, STRAIGHT)
     assert_verified(result, m, start, goal, 0.5, brute)
+    assert result.metrics["curvature_retry"] is False  # the paper's run has no curvature
     kinds = [e.kind for e in result.trace.events]
     assert kinds[0] == "initial_path"
     assert kinds[-1] == "final_path"
@@ -404,6 +405,9 @@ def test_curvature_factors_round_the_corners_of_the_rooms_maze(bundled, brute):
     assert plain.metrics["turning_radius_m"] == 0.0
     assert plain.metrics["curvature_max_deg_per_m"] > 30.0
     assert bounded.metrics["curvature_max_deg_per_m"] < 25.0
+    for result in (bounded, plain):
+        m = result.metrics
+        assert 0.0 < m["curvature_max_open_deg_per_m"] <= m["curvature_max_deg_per_m"]
     # a wider turn, not a detour
     assert bounded.metrics["path_length_m"] < 1.01 * plain.metrics["path_length_m"]
 

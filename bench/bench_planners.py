@@ -55,8 +55,8 @@ class Problem:
     step: float
 
 
-def planners(time_limit: float) -> dict[str, PlanParams]:
-    base = PlanParams(time_limit_s=time_limit, trace=False)
+def planners(time_limit: float, safety_margin: float | None = None) -> dict[str, PlanParams]:
+    base = PlanParams(time_limit_s=time_limit, trace=False, safety_margin=safety_margin)
     return {
         "rrt-gpmp2 (geodesic)": base,
         "rrt-gpmp2 (paper)": replace(base, init="straight", smooth=False),
@@ -97,7 +97,8 @@ def movingai_problems(per_map: int, seed: int) -> list[Problem]:
 
 
 def run(problems: list[Problem], seeds: int, time_limit: float,
-        only: list[str] | None = None, refine: int = 5) -> tuple[dict, dict]:
+        only: list[str] | None = None, refine: int = 5,
+        safety_margin: float | None = None) -> tuple[dict, dict]:
     """Every planner on every problem and seed; planners interleaved seed by seed, so a
     slower spell of the machine weighs on all of them alike. Also returns, per problem, the
     reference optimum's candidates (``optimum_row``)."""
@@ -110,7 +111,7 @@ def run(problems: list[Problem], seeds: int, time_limit: float,
         reference = reference_row(prob, checker)
         chosen = {label: replace(params, robot_radius=prob.radius,
                                  rrt=replace(params.rrt, step=prob.step))
-                  for label, params in planners(time_limit).items()
+                  for label, params in planners(time_limit, safety_margin).items()
                   if not only or label in only}
         rows: dict[str, list] = {label: [] for label in chosen}
         for params in chosen.values():  # warm the per-maze caches (a short run is enough)
@@ -271,6 +272,9 @@ def main() -> int:
     ap.add_argument("--write", type=Path, help="write the markdown tables to this file")
     ap.add_argument("--planners", nargs="+", metavar="LABEL", choices=list(planners(1.0)),
                     help="run only these planners (default: all, side by side)")
+    ap.add_argument("--safety-margin", type=float, default=None, metavar="M",
+                    help="GPMP2's safety distance beyond the robot radius, m (default: the "
+                    "planner's own, max(resolution, radius / 2))")
     ap.add_argument("--optimum-refine", type=int, default=5, metavar="K",
                     help="odd grid refinement of the fast-marching reference optimum")
     args = ap.parse_args()
@@ -280,7 +284,7 @@ def main() -> int:
     if args.optimum_refine < 1 or args.optimum_refine % 2 == 0:
         ap.error("--optimum-refine must be odd and >= 1 (a sub-cell centre on every cell's)")
     table, optima = run(problems, args.seeds, args.time_limit, args.planners,
-                        args.optimum_refine)
+                        args.optimum_refine, args.safety_margin)
     text = (markdown(table) + "\n" + ratios(table) + "\n" + overall(table) + "\n"
             + "Reference optimum:\n\n" + optimum_table(optima, args.optimum_refine))
     print("\n" + text)

@@ -165,7 +165,6 @@ def _plan_rrt_global(checker, s, g, params, deadline, trace, metrics) -> PlanRes
     return _finish(result.path, checker, trace, metrics)
 
 
-
 @dataclass
 class _GlobalRun:
     """One global GPMP2 run, its dense path, the colliding parts, and their repairs."""

@@ -274,7 +274,7 @@ def main() -> int:
                     help="run only these planners (default: all, side by side)")
     ap.add_argument("--safety-margin", type=float, default=None, metavar="M",
                     help="GPMP2's safety distance beyond the robot radius, m (default: the "
-                    "planner's own, max(resolution, radius / 2))")
+                    "planner's own, max(radius / 2, min(resolution, 1.25 radius)))")
     ap.add_argument("--optimum-refine", type=int, default=5, metavar="K",
                     help="odd grid refinement of the fast-marching reference optimum")
     args = ap.parse_args()

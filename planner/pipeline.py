@@ -59,10 +59,16 @@ def check_endpoint(checker: ClearanceChecker, point: object, name: str) -> np.nd
 
 
 def safety_margin(params: PlanParams, resolution: float) -> float:
-    """Metres beyond the robot radius where GPMP2's hinge starts to push."""
+    """Metres beyond the robot radius where GPMP2's hinge starts to push.
+
+    By default a cell, or half the robot radius if that is more, but at most 1.25 robot
+    radii: a full cell kept a robot of 0.4 cells 6 % longer than the optimum round the many
+    corners of an 8-wide maze (Moving AI maze512-8-0, docs/benchmarks.md).
+    """
     if params.safety_margin is not None:
         return params.safety_margin
-    return max(resolution, 0.5 * params.robot_radius)
+    r = params.robot_radius
+    return max(0.5 * r, min(resolution, 1.25 * r))
 
 
 TURNING_RADIUS_MAX = 2.4  # m: 24 deg/m, a fifth inside the 30 deg/m that counts as no kink

@@ -370,8 +370,10 @@ def test_repair_events_name_the_collision_parts_found(brute):
     """Parts merged into one repair span are named by their first found part."""
     maze = movingai_map("32room_000")
     start, goal = (465.5, 60.5), (22.5, 498.5)
-    # without the curvature factors GPMP2's path here collides in parts that merge
-    params = PlanParams(robot_radius=0.4, time_limit_s=20.0, turning_radius=0.0)
+    # with a cell of safety distance and no curvature factors, GPMP2's path here collides
+    # in parts that merge
+    params = PlanParams(robot_radius=0.4, time_limit_s=20.0, turning_radius=0.0,
+                        safety_margin=1.0)
     result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
     found = result.trace.of_kind("collision_part")
@@ -456,3 +458,11 @@ def test_no_retry_when_every_part_is_repaired(bundled):
     maze = bundled["rooms"]
     result = plan(maze, maze.start, maze.goal, PlanParams(robot_radius=maze.robot_radius))
     assert result.ok and result.metrics["curvature_retry"] is False
+
+
+@pytest.mark.parametrize(("radius", "margin"), [(0.4, 0.5), (1.0, 1.0), (1.5, 1.0), (2.5, 1.25)])
+def test_default_safety_margin(radius, margin):
+    """A cell, or half the radius if more, but at most 1.25 radii (cells of 1 m)."""
+    params = PlanParams(robot_radius=radius)
+    assert pipeline.safety_margin(params, 1.0) == pytest.approx(margin)
+    assert pipeline.safety_margin(params.with_(safety_margin=0.3), 1.0) == 0.3

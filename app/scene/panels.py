@@ -13,7 +13,7 @@ import numpy as np
 import viser
 
 from planner.generate import KINDS, MAX_SIDE, MIN_SIDE
-from planner.pipeline import turning_radius
+from planner.pipeline import safety_margin, turning_radius
 from planner.problem import PlanParams, PlanResult
 
 from . import style
@@ -168,7 +168,7 @@ class Panels:
             if event.client is None:  # set by the session itself
                 return
             if self.auto_margin.value:
-                self.margin.value = round(max(s.resolution, 0.5 * float(self.radius.value)), 3)
+                self.margin.value = round(self._auto_margin(float(self.radius.value)), 3)
             self._auto_turn(float(self.radius.value))
             s.post(s.set_form, robot_radius=float(self.radius.value))
 
@@ -262,6 +262,9 @@ class Panels:
             n_support=int(self.n_support.value), time_limit_s=float(self.time_limit.value),
         )
 
+    def _auto_margin(self, robot_radius: float) -> float:
+        return safety_margin(PlanParams(robot_radius=robot_radius), self.session.resolution)
+
     def _auto_turn(self, robot_radius: float) -> None:
         if self.auto_turn.value:
             self.turn.value = round(turning_radius(PlanParams(robot_radius=robot_radius)), 3)
@@ -295,7 +298,7 @@ class Panels:
         self.radius.value = s.form.robot_radius
         self.brush.value = s.brush
         if self.auto_margin.value:
-            self.margin.value = round(max(s.resolution, 0.5 * s.form.robot_radius), 3)
+            self.margin.value = round(self._auto_margin(s.form.robot_radius), 3)
         self._auto_turn(s.form.robot_radius)
         names = s.library.names()
         if names and tuple(names) != tuple(self.library.options):

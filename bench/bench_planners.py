@@ -4,6 +4,7 @@ For each problem and seed, every planner runs on the same maze in the same proce
 planners interleaved seed by seed:
 
 - ``rrt-gpmp2 (geodesic)``: the default (grid-geodesic initialisation, final smoothing);
+- ``rrt-gpmp2 (no curvature)``: the default without its curvature factors;
 - ``rrt-gpmp2 (paper)``: the paper's exact method (straight-line initialisation, no
   smoothing), and ``rrt-gpmp2 (paper+smooth)`` with the final GPMP2 smoothing pass;
 - ``rrt global``: OMPL RRT start -> goal, the paper's baseline (raw path);
@@ -59,6 +60,7 @@ def planners(time_limit: float, safety_margin: float | None = None) -> dict[str,
     base = PlanParams(time_limit_s=time_limit, trace=False, safety_margin=safety_margin)
     return {
         "rrt-gpmp2 (geodesic)": base,
+        "rrt-gpmp2 (no curvature)": replace(base, turning_radius=0.0),
         "rrt-gpmp2 (paper)": replace(base, init="straight", smooth=False),
         "rrt-gpmp2 (paper+smooth)": replace(base, init="straight", smooth=True),
         "rrt global": replace(base, planner="rrt"),
@@ -226,7 +228,8 @@ def ratios(table: dict) -> str:
         r = summarise(*rrt)
         floor = summarise(*table[(name, REFERENCE)])["smooth"] if (name, REFERENCE) in table \
             else float("nan")
-        for label in ("rrt-gpmp2 (paper)", "rrt-gpmp2 (paper+smooth)", "rrt-gpmp2 (geodesic)"):
+        for label in ("rrt-gpmp2 (paper)", "rrt-gpmp2 (paper+smooth)",
+                      "rrt-gpmp2 (no curvature)", "rrt-gpmp2 (geodesic)"):
             if (name, label) not in table:
                 continue
             s = summarise(*table[(name, label)])

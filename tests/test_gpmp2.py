@@ -83,6 +83,18 @@ def numeric_jacobian(problem: _Problem, x: np.ndarray, h: float = 1e-6) -> np.nd
     return np.stack(cols, axis=1)
 
 
+def assert_gauss_newton_matches_finite_differences(problem: _Problem, x: np.ndarray,
+                                                   rtol: float) -> None:
+    """``J^T r`` and ``J^T J`` from ``linear_blocks`` against a central-difference ``J``."""
+    num = numeric_jacobian(problem, x)
+    r = problem.residuals(x)
+    grad, hess = normal_equations(problem, x)
+    num_grad = num.T @ r
+    np.testing.assert_allclose(grad, num_grad, rtol=rtol, atol=1e-6 * np.abs(num_grad).max())
+    np.testing.assert_allclose(hess, num.T @ num, rtol=rtol,
+                               atol=1e-7 * np.abs(num.T @ num).max())
+
+
 def test_blocks_hold_every_residual():
     sdf = build_sdf(block_maze())
     x = line_states((10, 33), (50, 33))
@@ -309,13 +321,7 @@ def test_per_state_hinge_jacobian_against_finite_differences():
     d = sdf.distance(pts)
     assert np.all(np.abs(d - thresholds) > 1e-3)
     assert (d < thresholds).sum() >= 10
-    num = numeric_jacobian(problem, x)
-    r = problem.residuals(x)
-    grad, hess = normal_equations(problem, x)
-    num_grad = num.T @ r
-    np.testing.assert_allclose(grad, num_grad, rtol=1e-6, atol=1e-6 * np.abs(num_grad).max())
-    np.testing.assert_allclose(hess, num.T @ num, rtol=1e-6,
-                               atol=1e-7 * np.abs(num.T @ num).max())
+    assert_gauss_newton_matches_finite_differences(problem, x, rtol=1e-6)
 
 
 def test_per_state_hinge_validation():
@@ -358,13 +364,7 @@ def test_curvature_jacobian_against_finite_differences():
     problem = _Problem(sdf, x[0], x[-1], N, CURVED)
     r_curv, _, _ = problem.curvature(x[:-1], x[1:])
     assert (r_curv > 0).sum() >= 5  # curvature rows are really exercised
-    num = numeric_jacobian(problem, x)
-    r = problem.residuals(x)
-    grad, hess = normal_equations(problem, x)
-    num_grad = num.T @ r
-    np.testing.assert_allclose(grad, num_grad, rtol=1e-5, atol=1e-6 * np.abs(num_grad).max())
-    np.testing.assert_allclose(hess, num.T @ num, rtol=1e-5,
-                               atol=1e-7 * np.abs(num.T @ num).max())
+    assert_gauss_newton_matches_finite_differences(problem, x, rtol=1e-5)
     assert problem.blocks_cost(x, problem.linear_blocks(x)) == pytest.approx(problem.cost(x))
 
 

@@ -355,9 +355,11 @@ class Panels:
 
     @_live
     def show_compare(self, chart: np.ndarray, table: str) -> None:
+        # The chart shows last: callers (and the tests) take a visible chart to mean
+        # that the whole comparison is on screen.
+        self.table.content = table
         self.chart.image = chart
         self.chart.visible = True
-        self.table.content = table
 
     @_live
     def set_sail_text(self, text: str) -> None:

@@ -13,6 +13,7 @@ from .collision import ClearanceChecker, path_mask
 from .geodesic import pull_taut
 from .gpmp2 import GPMP2Result, GPMP2Settings, optimise
 from .init import place_supports, support_states
+from .metrics import heading_changes, path_length
 from .problem import Deadline
 from .rrt import RRTResult, RRTSettings, plan_rrt
 from .sdf import SignedDistanceField
@@ -291,15 +292,89 @@ def run_gpmp2(
     ``hinge``: the corridor-adapted hinge and anchors (``corridor_hinge``); without it (the
     paper's method) the hinge uses ``settings.epsilon`` everywhere.
     """
-    states = support_states(points, settings.total_time)
-    if hinge is None:
-        result = optimise(sdf, states, settings)
-    else:
-        result = optimise(sdf, states, settings, anchors=hinge.anchors,
-                          epsilons=hinge.epsilons, sigmas=hinge.sigmas)
+    result = _optimise(sdf, support_states(points, settings.total_time), settings, hinge)
     for k, (pts, err) in enumerate(zip(result.iterates, result.errors)):
         trace.add(GPMP2Iterate(stage, k, float(err), pts))
     return result
+
+
+def _optimise(sdf, states, settings, hinge: CorridorHinge | None) -> GPMP2Result:
+    if hinge is None:
+        return optimise(sdf, states, settings)
+    return optimise(sdf, states, settings, anchors=hinge.anchors, epsilons=hinge.epsilons,
+                    sigmas=hinge.sigmas)
+
+
+POLISH_SLACK = 1.25  # polish a path that turns more sharply than this times the bound
+POLISH_SIGMAS = (0.25, 0.5)  # the polish runs' curvature sigmas, relative to the first's
+POLISH_TOL = 5e-3  # its relative stopping tolerance
+POLISH_LENGTH = 1.005  # the longest it may make the path, relative
+
+
+@dataclass(frozen=True)
+class Polish:
+    """The outcome of ``polish_turns``: the dense path to keep and what it took."""
+
+    path: np.ndarray  # the polished path if it was kept, else the run's own dense path
+    tried: bool
+    kept: bool
+    time_ms: float
+
+
+def sharpest_turn(path: np.ndarray) -> float:
+    """The path's largest heading change per metre (rad/m), on 1 m chords as in the metrics."""
+    turns = heading_changes(path)
+    return float(turns.max()) if len(turns) else 0.0
+
+
+def polish_turns(
+    sdf: SignedDistanceField,
+    checker: ClearanceChecker,
+    result: GPMP2Result,
+    settings: GPMP2Settings,
+    stage: str,
+    trace: Trace,
+    hinge: CorridorHinge | None = None,
+) -> Polish:
+    """Continue a curvature-bounded run whose path still turns too sharply, with stiffer
+    curvature factors; the new run and its dense path, or ``None`` if nothing better.
+
+    The first run's curvature factors are soft (``curvature_sigma``) so that GPMP2 can first
+    find its corridor; pulled taut round a door or a corner, a converged path can still turn
+    at 1.5 x the bound. Warm-started from that path, stiffer factors widen the turns where
+    there is room. The polished path is kept only if it verifies free, turns less sharply and
+    is at most ``POLISH_LENGTH`` times as long; where the stiffest factors press the path
+    into a wall, softer ones (``POLISH_SIGMAS``) try again.
+
+    ``settings`` may bound the curvature where ``result``'s run did not (a run that dropped
+    its curvature factors): the polish then starts from that run's path.
+    """
+    dense = dense_path(result, settings, checker.res)
+    before = sharpest_turn(dense)
+    if settings.max_curvature <= 0 or before <= POLISH_SLACK * settings.max_curvature:
+        return Polish(dense, False, False, 0.0)
+    spent, first = 0.0, len(result.iterates)
+    for scale in POLISH_SIGMAS:
+        polish = replace(settings, curvature_sigma=scale * settings.curvature_sigma,
+                         relative_tol=POLISH_TOL)
+        polished = _optimise(sdf, result.states, polish, hinge)
+        spent += polished.time_ms
+        for k, (pts, err) in enumerate(zip(polished.iterates[1:], polished.errors[1:])):
+            trace.add(GPMP2Iterate(stage, first + k, float(err), pts))
+        first += len(polished.iterates) - 1
+        path = dense_path(polished, polish, checker.res)
+        after = sharpest_turn(path)
+        if after >= before or path_length(path) > POLISH_LENGTH * path_length(dense):
+            outcome = "not kept"
+        elif not checker.path_free(path):
+            outcome = "collides"
+        else:
+            trace.add(Note(f"polishing the turns: {np.degrees(before):.0f} -> "
+                           f"{np.degrees(after):.0f} deg/m, kept"))
+            return Polish(path, True, True, spent)
+        trace.add(Note(f"polishing the turns (curvature sigma x {scale:g}): "
+                       f"{np.degrees(before):.0f} -> {np.degrees(after):.0f} deg/m, {outcome}"))
+    return Polish(dense, True, False, spent)
 
 
 def follow_settings(
@@ -344,8 +419,9 @@ def smoothing_pass(
     spacing: float | None,
     trace: Trace,
     radius: float | None = None,
-) -> tuple[np.ndarray | None, float]:
-    """GPMP2 from the spliced path, pulled taut; returns the dense path if verified free.
+) -> tuple[np.ndarray | None, float, bool]:
+    """GPMP2 from the spliced path, pulled taut: the dense path if verified free (else
+    ``None``), the milliseconds spent, and whether its turns were polished (``polish_turns``).
 
     With the robot ``radius`` the hinge adapts to the corridors (``corridor_hinge``), as in
     the global run from a geodesic start; without it one hinge holds everywhere.
@@ -366,9 +442,12 @@ def smoothing_pass(
         free = checker.path_free(dense)
         trace.add(GPMP2Path("smoothing", dense, free))
         if free:
-            return dense, total_ms
+            polish = polish_turns(sdf, checker, result, run_settings, "smoothing", trace, hinge)
+            if polish.kept:
+                trace.add(GPMP2Path("smoothing", polish.path, True))
+            return polish.path, total_ms + polish.time_ms, polish.kept
         trace.add(Note("smoothed path collides; retrying with more support states"))
-    return None, total_ms
+    return None, total_ms, False
 
 
 def record_parts(waypoints: np.ndarray, parts: list[Part], trace: Trace) -> None:

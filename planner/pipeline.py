@@ -179,7 +179,13 @@ class _GlobalRun:
     waypoints: np.ndarray
     parts: list[hybrid.Part]
     repairs: list[tuple[hybrid.Part, np.ndarray | None]]
-    curved: bool  # the run had curvature factors
+    settings: GPMP2Settings
+    hinge: hybrid.CorridorHinge | None
+
+    @property
+    def curved(self) -> bool:
+        """The run had curvature factors."""
+        return self.settings.max_curvature > 0
 
     @property
     def needs_rrt(self) -> int:
@@ -208,7 +214,7 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace) -> _G
         repairs = hybrid.repair_from_initial(checker, waypoints, parts, points, stride)
     else:
         repairs = [(part, None) for part in parts]
-    return _GlobalRun(gres, waypoints, parts, repairs, run_settings.max_curvature > 0)
+    return _GlobalRun(gres, waypoints, parts, repairs, run_settings, hinge)
 
 
 def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) -> PlanResult:
@@ -257,8 +263,18 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     metrics["rrt_parts"] = 0
     metrics["rrt_ms"] = 0.0
     metrics["smoothing_ms"] = 0.0
+    metrics["turns_polished"] = False
     if not parts:
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
+        if params.planner != "gpmp2":  # beyond the paper; plain GPMP2 stays as it is
+            polish = hybrid.polish_turns(sdf, checker, gres, curvature_settings(
+                run.settings, bend), "global", trace, run.hinge)
+            metrics["gpmp2_ms"] += polish.time_ms
+            metrics["turns_polished"] = polish.kept
+            if polish.kept:
+                waypoints = polish.path
+                waypoints[0], waypoints[-1] = s, g
+                trace.add(GPMP2Path("global", waypoints, True))
         return _finish(waypoints, checker, trace, metrics)
     if params.planner == "gpmp2":
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
@@ -300,7 +316,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
         return _finish(spliced, checker, trace, metrics)
 
     # 6. beyond the paper: a final GPMP2 pass over the whole spliced path
-    smoothed, smooth_ms = hybrid.smoothing_pass(
+    smoothed, smooth_ms, metrics["turns_polished"] = hybrid.smoothing_pass(
         sdf, checker, spliced, curvature_settings(settings, bend), params.support_spacing,
         trace, params.robot_radius
     )

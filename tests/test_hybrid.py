@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -12,19 +14,25 @@ from planner.hybrid import (
     adapted_hinge,
     corridor_hinge,
     corridor_room,
+    dense_path,
     find_parts,
     follow_settings,
+    polish_turns,
     repair_from_initial,
     replan_part,
+    run_gpmp2,
+    sharpest_turn,
     smoothing_pass,
     splice,
     widening_boxes,
 )
+from planner.init import resample_keep_vertices
 from planner.maze import Maze
+from planner.metrics import path_length
 from planner.problem import Deadline
 from planner.rrt import RRTSettings, plan_rrt
 from planner.sdf import build_sdf
-from planner.trace import Trace
+from planner.trace import GPMP2Iterate, Trace
 
 RADIUS = 0.5
 
@@ -233,7 +241,7 @@ def test_smoothing_pass_returns_a_verified_free_path(corridor, brute):
     sdf = build_sdf(m)
     settings = GPMP2Settings(epsilon=RADIUS + 1.0)
     trace = Trace()
-    smoothed, ms = smoothing_pass(sdf, checker, rrt.path, settings, None, trace,
+    smoothed, ms, _ = smoothing_pass(sdf, checker, rrt.path, settings, None, trace,
                                   RADIUS if corridor else None)
     assert smoothed is not None
     assert ms > 0
@@ -244,6 +252,72 @@ def test_smoothing_pass_returns_a_verified_free_path(corridor, brute):
     kinds = [e.kind for e in trace.events]
     assert "gpmp2_iterate" in kinds and kinds[-1] == "gpmp2_path"
     assert trace.events[-1].collision_free is True
+
+
+# --------------------------------------------------------------------------- polish
+def wall_tip_maze() -> Maze:
+    """120 x 60 m, a wall along y in [29, 30] from x = 0 to its tip at x = 80."""
+    blocked = np.zeros((60, 120), bool)
+    blocked[30, :80] = True
+    return Maze(blocked=blocked)
+
+
+def sharp_run(taut):
+    """GPMP2 without curvature factors along ``taut``, and its settings with a 3 m bound."""
+    maze = wall_tip_maze()
+    sdf = build_sdf(maze, refine=3)
+    points = resample_keep_vertices(np.asarray(taut, float), 1.0)
+    settings = follow_settings(GPMP2Settings(epsilon=1.0), points, 1.0, 0.6)
+    result = run_gpmp2(sdf, points, settings, "global", Trace())
+    return maze, sdf, result, replace(settings, max_curvature=1.0 / 3.0), settings
+
+
+def test_polish_widens_a_turn_left_sharp(brute):
+    """Round the wall tip the unbounded run turns at ~48 deg/m; the polish, warm-started from
+    it with the curvature factors, turns within about the bound, no longer and still free."""
+    maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
+    checker = ClearanceChecker(maze, 0.4)
+    before = dense_path(result, settings, 1.0)
+    assert np.degrees(sharpest_turn(before)) > 40.0
+    trace = Trace()
+    polish = polish_turns(sdf, checker, result, bound, "global", trace)
+    assert polish.tried and polish.kept and polish.time_ms > 0
+    assert np.degrees(sharpest_turn(polish.path)) < 1.1 * np.degrees(1.0 / 3.0)
+    assert path_length(polish.path) <= 1.005 * path_length(before)
+    assert brute.path_clearance(maze, polish.path, 0.4) >= 0.4
+    np.testing.assert_allclose(polish.path[[0, -1]], before[[0, -1]], atol=1e-3)
+    iterations = [e.iteration for e in trace.events if isinstance(e, GPMP2Iterate)]
+    assert iterations and iterations[0] == len(result.iterates)  # numbered on from the run
+    assert "kept" in trace.of_kind("note")[-1].message
+
+
+def test_polish_keeps_nothing_that_costs_length():
+    """A hairpin round the tip can only turn wider by going round further: not kept."""
+    maze, sdf, result, bound, settings = sharp_run(
+        [[10.0, 27.5], [80.0, 27.5], [81.5, 29.5], [80.0, 31.5], [10.0, 31.5]])
+    polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result, bound, "global", Trace())
+    assert polish.tried and not polish.kept
+    np.testing.assert_array_equal(polish.path, dense_path(result, settings, 1.0))
+
+
+def test_polish_keeps_nothing_that_collides(monkeypatch):
+    maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
+    checker = ClearanceChecker(maze, 0.4)
+    monkeypatch.setattr(checker, "path_free", lambda path: False)
+    trace = Trace()
+    polish = polish_turns(sdf, checker, result, bound, "global", trace)
+    assert polish.tried and not polish.kept
+    notes = [e.message for e in trace.of_kind("note")]
+    assert len(notes) == 2 and all("collides" in n for n in notes)  # stiff, then softer
+
+
+def test_polish_leaves_gentle_turns_and_unbounded_runs_alone():
+    maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
+    checker = ClearanceChecker(maze, 0.4)
+    for loose in (replace(bound, max_curvature=0.0), replace(bound, max_curvature=1.0)):
+        polish = polish_turns(sdf, checker, result, loose, "global", Trace())
+        assert not polish.tried and not polish.kept and polish.time_ms == 0.0
+        np.testing.assert_array_equal(polish.path, dense_path(result, settings, 1.0))
 
 
 # --------------------------------------------------------------------------- adapted hinge

@@ -366,6 +366,19 @@ def test_one_cell_doors_of_movingai_maps(name, start, goal, brute):
         assert len(result.trace.of_kind("repair_path")) == m["initial_repaired_parts"]
 
 
+def test_polished_turns_within_30_deg_per_m_on_a_movingai_room_map(brute):
+    """Round the doors of 32room the curvature-bounded run still turns at 35 deg/m; the
+    polish brings every turn of the final path under 30 deg/m."""
+    maze = movingai_map("32room_000")
+    start, goal = (465.5, 60.5), (22.5, 498.5)
+    result = plan(maze, start, goal, PlanParams(robot_radius=0.4, time_limit_s=20.0))
+    assert_verified(result, maze, start, goal, 0.4, brute)
+    m = result.metrics
+    assert m["turns_polished"] is True and m["replanned_parts"] == 0
+    assert m["curvature_max_deg_per_m"] <= 30.0
+    assert any("polishing the turns" in e.message for e in result.trace.of_kind("note"))
+
+
 def test_repair_events_name_the_collision_parts_found(brute):
     """Parts merged into one repair span are named by their first found part."""
     maze = movingai_map("32room_000")

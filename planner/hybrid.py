@@ -307,7 +307,7 @@ def _optimise(sdf, states, settings, hinge: CorridorHinge | None) -> GPMP2Result
 
 POLISH_SLACK = 1.25  # polish a path that turns more sharply than this times the bound
 POLISH_SIGMAS = (0.25, 0.5)  # the polish runs' curvature sigmas, relative to the first's
-POLISH_TOL = 5e-3  # its relative stopping tolerance
+POLISH_TOL = 5e-3  # their relative stopping tolerance
 POLISH_LENGTH = 1.005  # the longest it may make the path, relative
 
 
@@ -337,7 +337,7 @@ def polish_turns(
     hinge: CorridorHinge | None = None,
 ) -> Polish:
     """Continue a curvature-bounded run whose path still turns too sharply, with stiffer
-    curvature factors; the new run and its dense path, or ``None`` if nothing better.
+    curvature factors; the dense path to keep, polished or not.
 
     The first run's curvature factors are soft (``curvature_sigma``) so that GPMP2 can first
     find its corridor; pulled taut round a door or a corner, a converged path can still turn
@@ -364,8 +364,11 @@ def polish_turns(
         first += len(polished.iterates) - 1
         path = dense_path(polished, polish, checker.res)
         after = sharpest_turn(path)
-        if after >= before or path_length(path) > POLISH_LENGTH * path_length(dense):
-            outcome = "not kept"
+        longer = path_length(path) / max(path_length(dense), 1e-12)
+        if after >= before:
+            outcome = "no gentler, not kept"
+        elif longer > POLISH_LENGTH:
+            outcome = f"{100 * (longer - 1):.1f} % longer, not kept"
         elif not checker.path_free(path):
             outcome = "collides"
         else:

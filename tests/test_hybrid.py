@@ -295,9 +295,11 @@ def test_polish_keeps_nothing_that_costs_length():
     """A hairpin round the tip can only turn wider by going round further: not kept."""
     maze, sdf, result, bound, settings = sharp_run(
         [[10.0, 27.5], [80.0, 27.5], [81.5, 29.5], [80.0, 31.5], [10.0, 31.5]])
-    polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result, bound, "global", Trace())
+    trace = Trace()
+    polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result, bound, "global", trace)
     assert polish.tried and not polish.kept
     np.testing.assert_array_equal(polish.path, dense_path(result, settings, 1.0))
+    assert all("longer, not kept" in e.message for e in trace.of_kind("note"))
 
 
 def test_polish_keeps_nothing_that_collides(monkeypatch):

@@ -91,7 +91,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(f"  smoothness {m['smoothness_deg_per_m']:.2f} deg/m, curvature p95 "
                   f"{m['curvature_p95_deg_per_m']:.1f} / max {m['curvature_max_deg_per_m']:.1f}"
                   f" deg/m, min clearance {m['min_clearance_m']:.2f} m, "
-                  f"re-planned parts {m.get('replanned_parts', 0)}")
+                  f"re-planned parts {m.get('replanned_parts', 0)}"
+                  + (", turns polished" if m.get("turns_polished") else ""))
     if args.plot:
         from planner.plot import save_figure
 

@@ -350,6 +350,7 @@ class Panels:
             f"GPMP2 {ms('gpmp2_ms')} ms · RRT {ms('rrt_ms')} ms · smoothing "
             f"{ms('smoothing_ms')} ms · total {ms('total_ms')} ms · parts "
             f"{m.get('replanned_parts', 0)}"
+            + (" · turns polished" if m.get("turns_polished") else "")
         )
         self.result.content = "\n\n".join(lines)
 

@@ -315,7 +315,7 @@ POLISH_LENGTH = 1.005  # the longest it may make the path, relative
 class Polish:
     """The outcome of ``polish_turns``: the dense path to keep and what it took."""
 
-    path: np.ndarray  # the polished path if it was kept, else the run's own dense path
+    path: np.ndarray  # the polished path if it was kept, else the run's own
     tried: bool
     kept: bool
     time_ms: float
@@ -331,13 +331,14 @@ def polish_turns(
     sdf: SignedDistanceField,
     checker: ClearanceChecker,
     result: GPMP2Result,
+    path: np.ndarray,
     settings: GPMP2Settings,
     stage: str,
     trace: Trace,
     hinge: CorridorHinge | None = None,
 ) -> Polish:
-    """Continue a curvature-bounded run whose path still turns too sharply, with stiffer
-    curvature factors; the dense path to keep, polished or not.
+    """Continue a curvature-bounded run whose dense ``path`` still turns too sharply, with
+    stiffer curvature factors; the path to keep, polished (ends as ``path``'s) or not.
 
     The first run's curvature factors are soft (``curvature_sigma``) so that GPMP2 can first
     find its corridor; pulled taut round a door or a corner, a converged path can still turn
@@ -349,10 +350,9 @@ def polish_turns(
     ``settings`` may bound the curvature where ``result``'s run did not (a run that dropped
     its curvature factors): the polish then starts from that run's path.
     """
-    dense = dense_path(result, settings, checker.res)
-    before = sharpest_turn(dense)
+    before = sharpest_turn(path)
     if settings.max_curvature <= 0 or before <= POLISH_SLACK * settings.max_curvature:
-        return Polish(dense, False, False, 0.0)
+        return Polish(path, False, False, 0.0)
     spent, first = 0.0, len(result.iterates)
     for scale in POLISH_SIGMAS:
         polish = replace(settings, curvature_sigma=scale * settings.curvature_sigma,
@@ -362,22 +362,24 @@ def polish_turns(
         for k, (pts, err) in enumerate(zip(polished.iterates[1:], polished.errors[1:])):
             trace.add(GPMP2Iterate(stage, first + k, float(err), pts))
         first += len(polished.iterates) - 1
-        path = dense_path(polished, polish, checker.res)
-        after = sharpest_turn(path)
-        longer = path_length(path) / max(path_length(dense), 1e-12)
+        new = dense_path(polished, polish, checker.res)
+        new[0], new[-1] = path[0], path[-1]
+        after = sharpest_turn(new)
+        longer = path_length(new) / max(path_length(path), 1e-12)
         if after >= before:
             outcome = "no gentler, not kept"
         elif longer > POLISH_LENGTH:
             outcome = f"{100 * (longer - 1):.1f} % longer, not kept"
-        elif not checker.path_free(path):
+        elif not checker.path_free(new):
             outcome = "collides"
         else:
             trace.add(Note(f"polishing the turns: {np.degrees(before):.0f} -> "
                            f"{np.degrees(after):.0f} deg/m, kept"))
-            return Polish(path, True, True, spent)
+            trace.add(GPMP2Path(stage, new, True))
+            return Polish(new, True, True, spent)
         trace.add(Note(f"polishing the turns (curvature sigma x {scale:g}): "
                        f"{np.degrees(before):.0f} -> {np.degrees(after):.0f} deg/m, {outcome}"))
-    return Polish(dense, True, False, spent)
+    return Polish(path, True, False, spent)
 
 
 def follow_settings(
@@ -445,9 +447,8 @@ def smoothing_pass(
         free = checker.path_free(dense)
         trace.add(GPMP2Path("smoothing", dense, free))
         if free:
-            polish = polish_turns(sdf, checker, result, run_settings, "smoothing", trace, hinge)
-            if polish.kept:
-                trace.add(GPMP2Path("smoothing", polish.path, True))
+            polish = polish_turns(sdf, checker, result, dense, run_settings, "smoothing",
+                                  trace, hinge)
             return polish.path, total_ms + polish.time_ms, polish.kept
         trace.add(Note("smoothed path collides; retrying with more support states"))
     return None, total_ms, False

@@ -267,14 +267,11 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     if not parts:
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
         if params.planner != "gpmp2":  # beyond the paper; plain GPMP2 stays as it is
-            polish = hybrid.polish_turns(sdf, checker, gres, curvature_settings(
+            polish = hybrid.polish_turns(sdf, checker, gres, waypoints, curvature_settings(
                 run.settings, bend), "global", trace, run.hinge)
             metrics["gpmp2_ms"] += polish.time_ms
             metrics["turns_polished"] = polish.kept
-            if polish.kept:
-                waypoints = polish.path
-                waypoints[0], waypoints[-1] = s, g
-                trace.add(GPMP2Path("global", waypoints, True))
+            waypoints = polish.path
         return _finish(waypoints, checker, trace, metrics)
     if params.planner == "gpmp2":
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]

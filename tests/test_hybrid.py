@@ -280,7 +280,7 @@ def test_polish_widens_a_turn_left_sharp(brute):
     before = dense_path(result, settings, 1.0)
     assert np.degrees(sharpest_turn(before)) > 40.0
     trace = Trace()
-    polish = polish_turns(sdf, checker, result, bound, "global", trace)
+    polish = polish_turns(sdf, checker, result, before, bound, "global", trace)
     assert polish.tried and polish.kept and polish.time_ms > 0
     assert np.degrees(sharpest_turn(polish.path)) < 1.1 * np.degrees(1.0 / 3.0)
     assert path_length(polish.path) <= 1.005 * path_length(before)
@@ -296,7 +296,8 @@ def test_polish_keeps_nothing_that_costs_length():
     maze, sdf, result, bound, settings = sharp_run(
         [[10.0, 27.5], [80.0, 27.5], [81.5, 29.5], [80.0, 31.5], [10.0, 31.5]])
     trace = Trace()
-    polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result, bound, "global", trace)
+    polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result,
+                          dense_path(result, settings, 1.0), bound, "global", trace)
     assert polish.tried and not polish.kept
     np.testing.assert_array_equal(polish.path, dense_path(result, settings, 1.0))
     assert all("longer, not kept" in e.message for e in trace.of_kind("note"))
@@ -307,7 +308,8 @@ def test_polish_keeps_nothing_that_collides(monkeypatch):
     checker = ClearanceChecker(maze, 0.4)
     monkeypatch.setattr(checker, "path_free", lambda path: False)
     trace = Trace()
-    polish = polish_turns(sdf, checker, result, bound, "global", trace)
+    dense = dense_path(result, settings, 1.0)
+    polish = polish_turns(sdf, checker, result, dense, bound, "global", trace)
     assert polish.tried and not polish.kept
     notes = [e.message for e in trace.of_kind("note")]
     assert len(notes) == 2 and all("collides" in n for n in notes)  # stiff, then softer
@@ -317,7 +319,8 @@ def test_polish_leaves_gentle_turns_and_unbounded_runs_alone():
     maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
     checker = ClearanceChecker(maze, 0.4)
     for loose in (replace(bound, max_curvature=0.0), replace(bound, max_curvature=1.0)):
-        polish = polish_turns(sdf, checker, result, loose, "global", Trace())
+        dense = dense_path(result, settings, 1.0)
+        polish = polish_turns(sdf, checker, result, dense, loose, "global", Trace())
         assert not polish.tried and not polish.kept and polish.time_ms == 0.0
         np.testing.assert_array_equal(polish.path, dense_path(result, settings, 1.0))
 

@@ -239,7 +239,8 @@ class PlanParamsIn(StrictModel):
         _PLAN.turning_radius, ge=0, le=10_000, allow_inf_nan=False,
         json_schema_extra=_unit("m"),
         description="smallest turning radius GPMP2's curvature factors aim for, beyond the "
-        "paper (0: off; null: min(6 x radius, 2.4 m)); never used by the paper's straight run",
+        "paper (0: off; null: min(6 x radius, 2.4 m)); used by the geodesic run, the smoothing "
+        "pass and the turn polish, never by the paper's straight run itself",
     )
     n_support: int = Field(
         _PLAN.n_support, ge=2, le=2000, description="GPMP2 support states (straight init)"

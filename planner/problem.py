@@ -36,8 +36,9 @@ class PlanParams:
     ``safety_margin``: metres beyond the robot radius at which GPMP2's hinge starts pushing
     (``epsilon = robot_radius + safety_margin``); ``None`` picks it from the resolution.
     ``turning_radius``: the smallest turning radius (m) GPMP2's curvature factors aim for,
-    beyond the paper (the geodesic pipeline and the smoothing pass; never the paper's
-    straight-line run); ``0`` turns them off, ``None`` picks it from the robot radius.
+    beyond the paper (the geodesic pipeline, the smoothing pass and the turn polish; never
+    the paper's straight-line run itself); ``0`` turns them off, ``None`` picks it from the
+    robot radius.
     """
 
     planner: str = "rrt-gpmp2"

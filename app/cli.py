@@ -93,6 +93,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   f" deg/m, min clearance {m['min_clearance_m']:.2f} m, "
                   f"re-planned parts {m.get('replanned_parts', 0)}"
                   + (", turns polished" if m.get("turns_polished") else ""))
+            if result.sharp_turns_text():
+                print(f"  {result.sharp_turns_text()}")
     if args.plot:
         from planner.plot import save_figure
 

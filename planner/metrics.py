@@ -67,3 +67,20 @@ def smoothness(path: np.ndarray, spacing: float = 1.0) -> dict[str, float]:
         "curvature_max_deg_per_m": cmax,
         "min_turning_radius_m": radius,
     }
+
+
+def sharp_turns(
+    path: np.ndarray, limit: float, spacing: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where the path turns more sharply than ``limit`` (rad per metre), one place per run of
+    consecutive turns over it: the run's sharpest point ``(K, 2)`` and its turn ``(K,)``
+    (rad/m), in order along the path. Measured as ``smoothness`` measures curvature."""
+    points, turns = turns_at(path, spacing)
+    per_m = turns / spacing
+    over = per_m > limit
+    if not over.any():
+        return np.zeros((0, 2)), np.zeros(0)
+    edges = np.diff(np.concatenate([[0], over.astype(np.int8), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    peaks = np.array([lo + int(np.argmax(per_m[lo:hi])) for lo, hi in zip(starts, ends)])
+    return points[peaks], per_m[peaks]

@@ -17,7 +17,7 @@ from .geodesic import GeodesicError
 from .gpmp2 import GPMP2Result, GPMP2Settings
 from .init import INITIALISERS, InitProblem
 from .maze import Maze
-from .metrics import path_length, smoothness, turns_at
+from .metrics import path_length, sharp_turns, smoothness, turns_at
 from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .rrt import plan_rrt
 from .sdf import cached_sdf
@@ -29,6 +29,7 @@ from .trace import (
     RepairPath,
     RRTPath,
     RRTTree,
+    SharpTurns,
     SmoothedPath,
     SplicedPath,
     Trace,
@@ -85,6 +86,17 @@ def turning_radius(params: PlanParams) -> float:
     return min(6.0 * params.robot_radius, TURNING_RADIUS_MAX)
 
 
+SHARP_TURN_DEFAULT = float(np.radians(30.0))  # rad/m, the limit without a turning radius
+
+
+def sharp_turn_limit(params: PlanParams) -> float:
+    """Turns sharper than this (rad/m) are reported as sharp turns: the slack the turn polish
+    allows (``hybrid.POLISH_SLACK``) over the turning radius's bound, so 30 deg/m for the
+    default 2.4 m; 30 deg/m when no turning radius is set. The same for every planner."""
+    radius = turning_radius(params)
+    return hybrid.POLISH_SLACK / radius if radius > 0 else SHARP_TURN_DEFAULT
+
+
 def curvature_settings(settings: GPMP2Settings, radius: float) -> GPMP2Settings:
     """GPMP2 settings with the curvature factors bounding turns to ``radius`` (0 = off)."""
     return replace(settings, max_curvature=1.0 / radius if radius > 0 else 0.0)
@@ -118,15 +130,20 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
 
 
 # ----------------------------------------------------------------------------- helpers
-def _finish(path: np.ndarray, checker: ClearanceChecker, trace: Trace, metrics: dict) -> PlanResult:
+def _finish(path: np.ndarray, checker: ClearanceChecker, trace: Trace, metrics: dict,
+            params: PlanParams) -> PlanResult:
     t = time.perf_counter()
     free = checker.path_free(path)
     metrics["verify_ms"] = (time.perf_counter() - t) * 1e3
     if not free:  # never hand out an unverified path
         return _failure("the final path failed the independent collision check", trace, metrics)
-    metrics.update(path_metrics(path, checker))
+    limit = sharp_turn_limit(params)
+    metrics.update(path_metrics(path, checker, limit))
     metrics["success"] = True
     trace.add(FinalPath(path))
+    sharp = np.array(metrics["sharp_turn_points"], dtype=float).reshape(-1, 4)
+    trace.add(SharpTurns(metrics["sharp_turn_limit_deg_per_m"], sharp[:, :2], sharp[:, 2],
+                         sharp[:, 3]))
     return PlanResult("success", None, path, metrics, trace)
 
 
@@ -136,11 +153,14 @@ def _failure(reason: str, trace: Trace, metrics: dict) -> PlanResult:
     return PlanResult("failure", reason, np.zeros((0, 2)), metrics, trace)
 
 
-def path_metrics(path: np.ndarray, checker: ClearanceChecker) -> dict:
+def path_metrics(path: np.ndarray, checker: ClearanceChecker, limit: float | None = None) -> dict:
     """Length, smoothness/curvature and minimum clearance of a path.
 
     ``curvature_max_open_deg_per_m``: the sharpest turn per metre where the path has at least
     a cell of room (outside passages under two cells wide, where the walls force turns).
+    With a sharp-turn ``limit`` (rad/m): ``sharp_turns``, how many places turn more sharply,
+    and ``sharp_turn_points``, each as ``[x, y, deg/m, clearance m]`` (``metrics.sharp_turns``;
+    clearance as ``ClearanceChecker.clearance``: exact near walls, a lower bound far off).
     """
     out = {"path_length_m": path_length(path)}
     out.update(smoothness(path))
@@ -150,6 +170,14 @@ def path_metrics(path: np.ndarray, checker: ClearanceChecker) -> dict:
                                            if open_.any() else 0.0)
     out["min_clearance_m"] = checker.min_clearance(path)
     out["waypoints"] = int(len(path))
+    if limit is not None:
+        where, turn = sharp_turns(path, limit)
+        room = checker.clearance(where)
+        out["sharp_turn_limit_deg_per_m"] = float(np.degrees(limit))
+        out["sharp_turns"] = int(len(where))
+        out["sharp_turn_points"] = [[round(float(x), 3), round(float(y), 3),
+                                     round(float(np.degrees(k)), 2), round(float(c), 3)]
+                                    for (x, y), k, c in zip(where, turn, room)]
     return out
 
 
@@ -168,7 +196,7 @@ def _plan_rrt_global(checker, s, g, params, deadline, trace, metrics) -> PlanRes
     if not result.solved:
         return _failure(result.reason or "RRT found no path", trace, metrics)
     trace.add(RRTPath(-1, result.path))
-    return _finish(result.path, checker, trace, metrics)
+    return _finish(result.path, checker, trace, metrics, params)
 
 
 @dataclass
@@ -272,7 +300,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
             metrics["gpmp2_ms"] += polish.time_ms
             metrics["turns_polished"] = polish.kept
             waypoints = polish.path
-        return _finish(waypoints, checker, trace, metrics)
+        return _finish(waypoints, checker, trace, metrics, params)
     if params.planner == "gpmp2":
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
         return _failure(f"the GPMP2 path collides in {len(parts)} part(s)", trace, metrics)
@@ -310,7 +338,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
         metrics[f"spliced_{key}"] = value
     if not params.smooth:
         metrics["smoothed"] = False
-        return _finish(spliced, checker, trace, metrics)
+        return _finish(spliced, checker, trace, metrics, params)
 
     # 6. beyond the paper: a final GPMP2 pass over the whole spliced path
     smoothed, smooth_ms, metrics["turns_polished"] = hybrid.smoothing_pass(
@@ -323,6 +351,6 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
                            smoothed is not None))
     if smoothed is None:
         trace.add(Note("smoothing pass did not verify; keeping the spliced path"))
-        return _finish(spliced, checker, trace, metrics)
+        return _finish(spliced, checker, trace, metrics, params)
     smoothed[0], smoothed[-1] = s, g
-    return _finish(smoothed, checker, trace, metrics)
+    return _finish(smoothed, checker, trace, metrics, params)

@@ -110,6 +110,17 @@ class PlanResult:
     def ok(self) -> bool:
         return self.status == "success"
 
+    def sharp_turns_text(self) -> str:
+        """``2 turns sharper than 30 deg/m, the sharpest 63 deg/m at (412, 47)``, or ``""``."""
+        points = self.metrics.get("sharp_turn_points") or []
+        if not points:
+            return ""
+        x, y, deg, _ = max(points, key=lambda p: p[2])
+        n = len(points)
+        return (f"{n} turn{'s' if n > 1 else ''} sharper than "
+                f"{self.metrics['sharp_turn_limit_deg_per_m']:.0f} deg/m, the sharpest "
+                f"{deg:.0f} deg/m at ({x:.0f}, {y:.0f})")
+
     def to_dict(self, *, include_trace: bool = True) -> dict:
         return {
             "status": self.status,

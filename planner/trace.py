@@ -129,6 +129,18 @@ class FinalPath(Event):
 
 
 @dataclass(frozen=True)
+class SharpTurns(Event):
+    """Where the final path turns more sharply than ``limit_deg_per_m``: each place's
+    sharpest point, its turn (deg/m) and its clearance from the walls (m). Often empty."""
+
+    kind = "sharp_turns"
+    limit_deg_per_m: float
+    points: np.ndarray
+    deg_per_m: np.ndarray
+    clearance_m: np.ndarray
+
+
+@dataclass(frozen=True)
 class Note(Event):
     """Something the planner decided that a user should see (a fallback, a widening)."""
 

@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.metrics import heading_changes, path_length, resample, smoothness, turns_at
+from planner.metrics import (
+    heading_changes,
+    path_length,
+    resample,
+    sharp_turns,
+    smoothness,
+    turns_at,
+)
 
 
 def test_path_length_of_known_polylines():
@@ -116,3 +123,43 @@ def test_turns_at_says_where_each_turn_is():
     np.testing.assert_allclose(points[k], [10.0, 0.0])  # the corner
     assert turns[k] == pytest.approx(np.pi / 2)
     assert np.all(turns[np.arange(len(turns)) != k] < 1e-12)
+
+
+def arc(radius: float, degrees: float, n: int = 400) -> np.ndarray:
+    t = np.radians(np.linspace(0.0, degrees, n))
+    return np.stack([radius * np.sin(t), radius * (1 - np.cos(t))], 1)
+
+
+def test_sharp_turns_one_place_per_corner_in_order():
+    # two right angles, on the 1 m resampling points: 90 deg/m at each corner
+    path = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [20.0, 10.0]])
+    where, turn = sharp_turns(path, np.radians(30.0))
+    np.testing.assert_allclose(where, [[10.0, 0.0], [10.0, 10.0]], atol=1e-9)
+    np.testing.assert_allclose(np.degrees(turn), [90.0, 90.0])
+    assert sharp_turns(path, np.radians(91.0))[0].shape == (0, 2)
+
+
+def test_sharp_turns_of_an_arc_against_its_radius():
+    # a 3 m radius turns 19.1 deg/m along its whole length: one run, not one per point
+    path = arc(3.0, 180.0)
+    per_m = np.degrees(heading_changes(path)).max()
+    assert per_m == pytest.approx(np.degrees(1.0 / 3.0), rel=0.01)
+    where, turn = sharp_turns(path, np.radians(30.0))
+    assert len(where) == 0 and len(turn) == 0
+    where, turn = sharp_turns(path, np.radians(15.0))
+    assert len(where) == 1
+    assert np.degrees(turn[0]) == pytest.approx(per_m)
+
+
+def test_sharp_turns_split_runs_at_gentle_stretches():
+    # a kink, 20 m straight, then a tighter kink: two places, each at its own peak
+    path = np.array([[0.0, 0.0], [10.0, 0.0], [30.0, 5.0], [40.0, 20.0]])
+    points, turns = turns_at(path)
+    where, turn = sharp_turns(path, np.radians(5.0))
+    assert len(where) == 2
+    over = np.degrees(turns) > 5.0
+    runs = np.count_nonzero(np.diff(np.concatenate([[0], over.astype(int)])) == 1)
+    assert runs == 2
+    assert np.degrees(turn[0]) == pytest.approx(np.degrees(turns[points[:, 0] < 20].max()))
+    assert np.degrees(turn[1]) == pytest.approx(np.degrees(turns[points[:, 0] > 20].max()))
+    assert where[0][0] < 20 < where[1][0]

@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from planner import pipeline
+from planner.collision import ClearanceChecker
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
-from planner.metrics import path_length
+from planner.metrics import path_length, turns_at
 from planner.pipeline import plan
 from planner.problem import PlanError, PlanParams
 from planner.rrt import RRTSettings
@@ -186,6 +187,41 @@ def test_gpmp2_alone_reports_collisions_instead_of_a_path():
 STRAIGHT = PlanParams(init="straight", robot_radius=0.5, n_support=12, time_limit_s=10.0)
 
 
+def test_sharp_turns_of_the_papers_path(brute):
+    # the paper's exact method keeps RRT's corners: each is reported, once, over the limit
+    m = wall_maze()
+    start, goal = (8.0, 10.0), (32.0, 10.0)
+    result = plan(m, start, goal, STRAIGHT.with_(smooth=False))
+    assert_verified(result, m, start, goal, 0.5, brute)
+    sharp = result.trace.of_kind("sharp_turns")
+    assert [e.kind for e in result.trace.events][-2:] == ["final_path", "sharp_turns"]
+    sharp = sharp[0]
+    limit = result.metrics["sharp_turn_limit_deg_per_m"]
+    assert sharp.limit_deg_per_m == limit == pytest.approx(30.0, abs=0.2)
+    _, turns = turns_at(result.path)
+    over = np.degrees(turns) > limit
+    runs = int(np.count_nonzero(np.diff(np.concatenate([[0], over.astype(int)])) == 1))
+    assert len(sharp.points) == result.metrics["sharp_turns"] == runs >= 1
+    assert np.all(sharp.deg_per_m > limit)
+    assert max(sharp.deg_per_m) == pytest.approx(result.metrics["curvature_max_deg_per_m"])
+    # clearance: exact near walls (within the checker's reach), a lower bound beyond
+    exact = brute.clearance(m, sharp.points)
+    reach = ClearanceChecker(m, 0.5).reach
+    near = exact < reach
+    np.testing.assert_allclose(sharp.clearance_m[near], exact[near], atol=2e-3)
+    assert np.all(sharp.clearance_m[~near] <= exact[~near] + 2e-3)
+    assert np.all(sharp.clearance_m[~near] >= reach - 2e-3)
+    rows = np.array(result.metrics["sharp_turn_points"])
+    np.testing.assert_allclose(rows[:, :2], sharp.points, atol=1e-3)
+    assert result.sharp_turns_text().startswith(f"{runs} turn")
+    # smoothed, the same problem has none, and says so
+    smoothed = plan(m, start, goal, STRAIGHT)
+    assert smoothed.metrics["sharp_turns"] == 0
+    assert smoothed.metrics["curvature_max_deg_per_m"] <= limit
+    assert smoothed.trace.of_kind("sharp_turns")[0].points.shape == (0, 2)
+    assert smoothed.sharp_turns_text() == ""
+
+
 def test_same_seed_same_path():
     m = wall_maze()
     a = plan(m, (8.0, 10.0), (32.0, 10.0), STRAIGHT.with_(seed=3))
@@ -212,7 +248,7 @@ def test_trace_of_a_repaired_plan(brute):
     assert result.metrics["curvature_retry"] is False  # the paper's run has no curvature
     kinds = [e.kind for e in result.trace.events]
     assert kinds[0] == "initial_path"
-    assert kinds[-1] == "final_path"
+    assert kinds[-2:] == ["final_path", "sharp_turns"]
     # GPMP2 iterates: numbered from 0 per stage, costs non-increasing
     iterates = [e for e in result.trace.events if e.kind == "gpmp2_iterate" and e.stage == "global"]
     assert len(iterates) >= 2

@@ -352,6 +352,8 @@ class Panels:
             f"{m.get('replanned_parts', 0)}"
             + (" · turns polished" if m.get("turns_polished") else "")
         )
+        if result.sharp_turns_text():
+            lines.append(f"{result.sharp_turns_text()} (red dots)")
         self.result.content = "\n\n".join(lines)
 
     @_live

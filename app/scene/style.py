@@ -25,6 +25,7 @@ WALL: Rgb = (38, 42, 50)
 FREE: Rgb = (246, 246, 240)
 GRID: Rgb = (205, 210, 220)
 BRUSH: Rgb = (255, 120, 0)
+SHARP: Rgb = (200, 0, 40)
 
 # Heights above the maze plane (z = 0), so later layers draw on top.
 Z_GRID = 0.05
@@ -36,6 +37,7 @@ Z_RRT = 0.6
 Z_SPLICED = 0.7
 Z_SMOOTHING = 0.8
 Z_FINAL = 0.9
+Z_SHARP = 0.92
 Z_COMPARE = 0.95
 Z_WAKE = 1.0
 Z_MARKER = 1.2
@@ -52,6 +54,7 @@ LEGEND: tuple[tuple[str, Rgb], ...] = (
     ("spliced path", SPLICED),
     ("smoothing pass", SMOOTHING),
     ("final path", FINAL),
+    ("sharp turns", SHARP),
     ("boat wake", WAKE),
 )
 

@@ -1,6 +1,6 @@
 """Replays a plan's trace events as steps: GPMP2 iterates bending the purple path, the red
 collision parts, each RRT tree growing in insertion order (cyan), the blue local paths, the
-splice, the smoothing pass and the final path.
+splice, the smoothing pass, the final path and its sharp turns (red dots).
 
 Step ``k`` is a pure function of the events, so the slider can jump anywhere; handles are
 created once and updated (``handle.points = ...``), never re-added.
@@ -66,6 +66,11 @@ def _label(event: Event) -> str:
         return "smoothing pass " + ("accepted" if event.accepted else "rejected")  # type: ignore[attr-defined]
     if kind == "final_path":
         return f"final path: {len(event.points)} waypoints"  # type: ignore[attr-defined]
+    if kind == "sharp_turns":
+        n, limit = len(event.points), event.limit_deg_per_m  # type: ignore[attr-defined]
+        if not n:
+            return f"no turn sharper than {limit:.0f} deg/m"
+        return f"{n} turn{'s' if n > 1 else ''} sharper than {limit:.0f} deg/m"
     if kind == "note":
         return f"note: {event.message}"  # type: ignore[attr-defined]
     return kind
@@ -98,6 +103,7 @@ class Frame:
     spliced: np.ndarray | None = None
     smoothing: np.ndarray | None = None
     final: np.ndarray | None = None
+    sharp: np.ndarray | None = None  # the final path's sharp turns
 
 
 def frame_at(events: Sequence[Event], step: Step) -> Frame:
@@ -127,6 +133,8 @@ def frame_at(events: Sequence[Event], step: Step) -> Frame:
             f.spliced = e.points  # type: ignore[attr-defined]
         elif kind == "final_path":
             f.final = e.points  # type: ignore[attr-defined]
+        elif kind == "sharp_turns":
+            f.sharp = e.points  # type: ignore[attr-defined]
     for part, i in latest_tree.items():
         n = len(events[i].vertices)  # type: ignore[attr-defined]
         if i == step.event:
@@ -170,6 +178,10 @@ class TracePlayer:
             "/trace/support", np.zeros((1, 3), np.float32), colors=style.GPMP2, point_size=1.0,
             point_shape="circle", visible=False,
         )
+        self.sharp = scene.add_point_cloud(
+            "/trace/sharp_turns", np.zeros((1, 3), np.float32), colors=style.SHARP,
+            point_size=1.0, point_shape="circle", visible=False,
+        )
         self.trees: dict[int, viser.LineSegmentsHandle] = {}
         self._tree_counts: dict[int, int] = {}
         self._tree_colours: dict[int, style.Rgb] = {}
@@ -202,6 +214,7 @@ class TracePlayer:
             self.steps = build_steps(self.events)
             self.scale = scale
             self.support.point_size = max(scale * 0.006, 0.5)
+            self.sharp.point_size = max(scale * 0.012, 1.0)
             self.step = -1
         if not self.steps:
             self.clear()
@@ -216,7 +229,8 @@ class TracePlayer:
         """Hide every layer (the trace stays loaded)."""
         with self._lock:
             self.pause()
-            for handle in (*self.layers.values(), *self.trees.values(), self.support):
+            for handle in (*self.layers.values(), *self.trees.values(), self.support,
+                           self.sharp):
                 handle.visible = False
 
     # ---------------------------------------------------------------- drawing
@@ -267,6 +281,14 @@ class TracePlayer:
         self._set("spliced", poly(f.spliced, style.Z_SPLICED, dashed=True))
         self._set("smoothing", poly(f.smoothing, style.Z_SMOOTHING))
         self._set("final", poly(f.final, style.Z_FINAL))
+        if f.sharp is not None and len(f.sharp):
+            pts = np.zeros((len(f.sharp), 3), np.float32)
+            pts[:, :2] = f.sharp
+            pts[:, 2] = style.Z_SHARP
+            self.sharp.points = pts
+            self.sharp.visible = True
+        else:
+            self.sharp.visible = False
         shown = f.trees or {}
         for i, handle in self.trees.items():
             if i not in shown:

@@ -400,3 +400,27 @@ def test_a_second_global_run_clears_the_first_runs_parts() -> None:
     last = frame_at(events, steps[-1])
     assert last.parts == []
     np.testing.assert_array_equal(last.gpmp2, pts + 2.0)
+
+
+def test_sharp_turns_show_as_red_dots_after_the_final_path(session) -> None:
+    session.set_form(planner="rrt")  # RRT global keeps its corners
+    future = session.plan()
+    assert future is not None
+    result = future.result(timeout=30)
+    wait_for(lambda: session.result is result, what="the result in the session")
+    session.player.pause()
+    assert result.ok, result.reason
+    rows = np.array(result.metrics["sharp_turn_points"])
+    assert result.metrics["sharp_turns"] == len(rows) >= 1
+    player = session.player
+    assert player.steps[-1].label.endswith("sharper than 30 deg/m")
+    player.show(player.n_steps - 2)  # the final path, before its sharp turns
+    assert player.layers["final"].visible and not player.sharp.visible
+    player.show(player.n_steps - 1)
+    assert player.sharp.visible
+    # viser keeps point clouds in float16: a few centimetres on a 60 m maze
+    np.testing.assert_allclose(np.asarray(player.sharp.points)[:, :2], rows[:, :2], atol=0.05)
+    assert "sharper than 30 deg/m" in session.ui.result.content
+    assert "red dots" in session.ui.result.content
+    player.show(0)
+    assert not player.sharp.visible

@@ -305,6 +305,89 @@ def _optimise(sdf, states, settings, hinge: CorridorHinge | None) -> GPMP2Result
                     sigmas=hinge.sigmas)
 
 
+SETTLE_ROUNDS = 2  # continuations with stiffer obstacle factors where a run's path collides
+SETTLE_STIFFER = 0.25  # obstacle sigma factor, per round, around each collision
+
+
+@dataclass(frozen=True)
+class Settled:
+    """The outcome of ``settle_collisions``: the run and dense path to keep (the input's
+    unless a round collided in fewer intervals), whether that is free, and what it took."""
+
+    result: GPMP2Result
+    path: np.ndarray
+    free: bool
+    rounds: int  # the rounds the kept run took (0: the input kept)
+    time_ms: float
+    recorded: int  # GPMP2 iterates added to the trace
+
+
+def settle_collisions(
+    sdf: SignedDistanceField,
+    checker: ClearanceChecker,
+    result: GPMP2Result,
+    path: np.ndarray,
+    settings: GPMP2Settings,
+    hinge: CorridorHinge | None,
+    stage: str,
+    trace: Trace,
+    first: int | None = None,
+) -> Settled:
+    """Where a run's dense ``path`` comes closer to a wall than the robot radius, continue
+    the run from its states with the obstacle factors of the support intervals around each
+    collision ``SETTLE_STIFFER`` x stiffer, for up to ``SETTLE_ROUNDS`` rounds while each
+    collides in fewer intervals than the last; a round that does not is not kept.
+
+    GPMP2's obstacle likelihood is a soft hinge: pulled taut, or bent by the curvature
+    factors, a converged path can sit a centimetre inside the robot radius in a tight gap.
+    Stiffer factors only there push it out and leave the rest of the path as it was, where
+    the waypoint finder would otherwise cut the part out and splice in a repair with corners.
+    Only runs with a corridor hinge (not the paper's method) settle. The trace numbers the
+    iterates on from ``first`` (default: after ``result``'s own).
+    """
+    n = len(result.states)
+    stride = dense_stride(result, settings, checker.res)
+    intervals = colliding_intervals(checker, path, stride, n)
+    if not len(intervals) or hinge is None:
+        return Settled(result, path, not len(intervals), 0, 0.0, 0)
+    first = len(result.iterates) if first is None else first
+    sigmas, spent, recorded = hinge.sigmas.copy(), 0.0, 0
+    best = Settled(result, path, False, 0, 0.0, 0)
+    for round_ in range(1, SETTLE_ROUNDS + 1):
+        near = np.unique(np.clip((intervals[:, None] + np.arange(-1, 3)).ravel(), 0, n - 1))
+        sigmas[near] *= SETTLE_STIFFER
+        run = _optimise(sdf, best.result.states, settings, replace(hinge, sigmas=sigmas.copy()))
+        spent += run.time_ms
+        for k, (pts, err) in enumerate(zip(run.iterates[1:], run.errors[1:])):
+            trace.add(GPMP2Iterate(stage, first + recorded + k, float(err), pts))
+        recorded += len(run.iterates) - 1
+        new = dense_path(run, settings, checker.res)
+        new[0], new[-1] = path[0], path[-1]
+        now = colliding_intervals(checker, new, dense_stride(run, settings, checker.res), n)
+        better = len(now) < len(intervals)
+        outcome = "free" if not len(now) else (
+            f"{len(now)} still colliding" + ("" if better else ", not kept"))
+        trace.add(Note(f"{stage} path inside the robot radius in {len(intervals)} interval(s):"
+                       f" obstacle factors {1 / SETTLE_STIFFER ** round_:g} x stiffer there, "
+                       + outcome))
+        if not better:
+            break
+        best, intervals = Settled(run, new, not len(now), round_, 0.0, 0), now
+        if best.free:
+            break
+    return replace(best, time_ms=spent, recorded=recorded)
+
+
+def colliding_intervals(
+    checker: ClearanceChecker, path: np.ndarray, stride: int, n: int
+) -> np.ndarray:
+    """The support intervals (``0..n-2``) whose stretch of a dense path (``stride``
+    waypoints per interval, as ``dense_path``) comes closer to a wall than the robot radius."""
+    point_free, segment_free = path_mask(checker, path)
+    bad = np.flatnonzero(~segment_free | ~point_free[1:] | ~point_free[:-1])
+    return np.unique(np.clip(bad // stride, 0, n - 2))
+
+
 POLISH_SLACK = 1.25  # polish a path that turns more sharply than this times the bound
 POLISH_SIGMAS = (0.25, 0.5)  # the polish runs' curvature sigmas, relative to the first's
 POLISH_TOL = 5e-3  # their relative stopping tolerance
@@ -364,6 +447,11 @@ def polish_turns(
         first += len(polished.iterates) - 1
         new = dense_path(polished, polish, checker.res)
         new[0], new[-1] = path[0], path[-1]
+        settled = settle_collisions(sdf, checker, polished, new, polish, hinge, stage, trace,
+                                    first)
+        spent += settled.time_ms
+        first += settled.recorded
+        new = settled.path
         after = sharpest_turn(new)
         longer = path_length(new) / max(path_length(path), 1e-12)
         if after >= before:
@@ -444,7 +532,10 @@ def smoothing_pass(
         result = run_gpmp2(sdf, points, run_settings, "smoothing", trace, hinge=hinge)
         total_ms += result.time_ms
         dense = dense_path(result, run_settings, checker.res)
-        free = checker.path_free(dense)
+        settled = settle_collisions(sdf, checker, result, dense, run_settings, hinge,
+                                    "smoothing", trace)
+        result, dense, free = settled.result, settled.path, settled.free
+        total_ms += settled.time_ms
         trace.add(GPMP2Path("smoothing", dense, free))
         if free:
             polish = polish_turns(sdf, checker, result, dense, run_settings, "smoothing",

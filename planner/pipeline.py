@@ -234,6 +234,12 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace) -> _G
     gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, hinge=hinge)
     waypoints = hybrid.dense_path(gres, run_settings, maze.resolution)
     waypoints[0], waypoints[-1] = s, g  # the priors hold them to ~1e-4 m; make them exact
+    settled = hybrid.settle_collisions(sdf, checker, gres, waypoints, run_settings, hinge,
+                                       "global", trace)
+    if settled.rounds:
+        gres = replace(settled.result, time_ms=gres.time_ms + settled.time_ms,
+                       iterations=gres.iterations + settled.result.iterations)
+        waypoints = settled.path
     parts = hybrid.find_parts(checker, waypoints)
     trace.add(GPMP2Path("global", waypoints, not parts))
     hybrid.record_parts(waypoints, parts, trace)

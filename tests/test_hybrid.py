@@ -21,6 +21,7 @@ from planner.hybrid import (
     repair_from_initial,
     replan_part,
     run_gpmp2,
+    settle_collisions,
     sharpest_turn,
     smoothing_pass,
     splice,
@@ -323,6 +324,54 @@ def test_polish_leaves_gentle_turns_and_unbounded_runs_alone():
         polish = polish_turns(sdf, checker, result, dense, loose, "global", Trace())
         assert not polish.tried and not polish.kept and polish.time_ms == 0.0
         np.testing.assert_array_equal(polish.path, dense_path(result, settings, 1.0))
+
+
+# --------------------------------------------------------------------------- settle
+def tip_cutting_run():
+    """Sparse supports round the wall tip with a weak hinge: GPMP2 cuts the tip corner."""
+    maze = wall_tip_maze()
+    sdf = build_sdf(maze, refine=3)
+    taut = np.array([[10.0, 28.5], [80.5, 28.5], [80.5, 30.5], [110.0, 58.0]])
+    points = resample_keep_vertices(taut, 10.0)
+    settings = GPMP2Settings(epsilon=0.8, obstacle_sigma=1.0)
+    hinge = corridor_hinge(sdf, points, 0.4, settings)
+    settings = follow_settings(settings, points, 1.0, hinge.margin)
+    result = run_gpmp2(sdf, points, settings, "global", Trace(), hinge=hinge)
+    return maze, sdf, result, settings, hinge
+
+
+def test_settle_pushes_a_colliding_stretch_out_and_leaves_the_rest(brute):
+    maze, sdf, result, settings, hinge = tip_cutting_run()
+    checker = ClearanceChecker(maze, 0.4)
+    before = dense_path(result, settings, 1.0)
+    assert brute.path_clearance(maze, before, 0.4) < 0.3  # the tip cut by 0.1 m or more
+    trace = Trace()
+    settled = settle_collisions(sdf, checker, result, before, settings, hinge, "global", trace)
+    assert settled.free and settled.rounds >= 1 and settled.time_ms > 0
+    assert brute.path_clearance(maze, settled.path, 0.4) >= 0.4
+    np.testing.assert_array_equal(settled.path[[0, -1]], before[[0, -1]])
+    far = before[:, 0] < 50  # 30 m and more before the tip
+    assert np.abs(settled.path[far] - before[far]).max() < 0.05
+    notes = [e.message for e in trace.of_kind("note")]
+    assert notes[-1].endswith("free") and "4 x stiffer" in notes[0]
+    iterations = [e.iteration for e in trace.of_kind("gpmp2_iterate")]
+    assert iterations == list(range(len(result.iterates), len(result.iterates) + settled.recorded))
+
+
+def test_settle_keeps_the_input_without_a_hinge_or_a_better_round(monkeypatch):
+    maze, sdf, result, settings, hinge = tip_cutting_run()
+    checker = ClearanceChecker(maze, 0.4)
+    before = dense_path(result, settings, 1.0)
+    unhinged = settle_collisions(sdf, checker, result, before, settings, None, "global", Trace())
+    assert (unhinged.free, unhinged.rounds, unhinged.time_ms) == (False, 0, 0.0)
+    assert unhinged.path is before
+    # a continuation that does not move collides in as many intervals: not kept
+    monkeypatch.setattr("planner.hybrid._optimise", lambda sdf, states, s, h: result)
+    trace = Trace()
+    stuck = settle_collisions(sdf, checker, result, before, settings, hinge, "global", trace)
+    assert not stuck.free and stuck.rounds == 0 and stuck.result is result
+    np.testing.assert_array_equal(stuck.path, before)
+    assert [e.message.endswith("not kept") for e in trace.of_kind("note")] == [True]
 
 
 # --------------------------------------------------------------------------- adapted hinge

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner import pipeline
+from planner import hybrid, pipeline
 from planner.collision import ClearanceChecker
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
@@ -415,12 +415,13 @@ def test_polished_turns_within_30_deg_per_m_on_a_movingai_room_map(brute):
     assert any("polishing the turns" in e.message for e in result.trace.of_kind("note"))
 
 
-def test_repair_events_name_the_collision_parts_found(brute):
+def test_repair_events_name_the_collision_parts_found(brute, monkeypatch):
     """Parts merged into one repair span are named by their first found part."""
     maze = movingai_map("32room_000")
     start, goal = (465.5, 60.5), (22.5, 498.5)
-    # with a cell of safety distance and no curvature factors, GPMP2's path here collides
-    # in parts that merge
+    # with a cell of safety distance, no curvature factors and no settling continuation,
+    # GPMP2's path here collides in parts that merge
+    monkeypatch.setattr(hybrid, "SETTLE_ROUNDS", 0)
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, turning_radius=0.0,
                         safety_margin=1.0)
     result = plan(maze, start, goal, params)

@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT))
 from planner.collision import ClearanceChecker  # noqa: E402
 from planner.geodesic import geodesic_length, grid_path, pull_taut  # noqa: E402
 from planner.maze import Maze, bundled_maze_path, load_maze  # noqa: E402
-from planner.pipeline import path_metrics, plan  # noqa: E402
+from planner.pipeline import path_metrics, plan, sharp_turn_limit  # noqa: E402
 from planner.problem import PlanParams  # noqa: E402
 
 MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
@@ -163,7 +163,8 @@ def reference_row(prob: Problem, checker: ClearanceChecker) -> tuple[bool, float
     raw = grid_path(prob.maze, np.array(prob.start), np.array(prob.goal), prob.radius,
                     max_cells=10**8)
     taut = pull_taut(raw, checker)
-    return (checker.path_free(taut), 0.0, path_metrics(taut, checker))
+    limit = sharp_turn_limit(PlanParams(robot_radius=prob.radius))
+    return (checker.path_free(taut), 0.0, path_metrics(taut, checker, limit))
 
 
 def med(values: list[float]) -> float:
@@ -186,6 +187,7 @@ def summarise(rows, optimum) -> dict:
         "curvmax": med([m["curvature_max_deg_per_m"] for m in good]),
         "curvopen": med([m["curvature_max_open_deg_per_m"] for m in good]),
         "parts": med([m.get("replanned_parts", 0) for m in good]),
+        "sharp": med([m.get("sharp_turns", float("nan")) for m in good]),
     }
 
 
@@ -198,8 +200,8 @@ def summary_line(name, label, rows, optimum) -> str:
 
 HEADER = ("| problem | planner | success | GPMP2 ms | RRT ms | smoothing ms | total ms | "
           "length m | / optimum | smoothness deg/m | curvature p95 / max deg/m | "
-          "curvature max with a cell of room deg/m | parts |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+          "curvature max with a cell of room deg/m | sharp turns | parts |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
 
 
 def markdown(table: dict) -> str:
@@ -210,7 +212,7 @@ def markdown(table: dict) -> str:
             f"| {name} | {label} | {s['success']:.0%} | {s['gpmp2_ms']:.1f} | {s['rrt_ms']:.1f} "
             f"| {s['smoothing_ms']:.1f} | {s['total_ms']:.1f} | {s['length']:.1f} | "
             f"{s['ratio']:.3f} | {s['smooth']:.2f} | {s['curv95']:.1f} / {s['curvmax']:.1f} | "
-            f"{s['curvopen']:.1f} | {s['parts']:.0f} |\n"
+            f"{s['curvopen']:.1f} | {s['sharp']:.0f} | {s['parts']:.0f} |\n"
         )
     return "".join(lines)
 
@@ -249,7 +251,8 @@ def overall(table: dict) -> str:
     labels = [label for label in planners(1.0) if any(k[1] == label for k in table)]
     out = ["| planner | solved | median ms (failures at their time) | length / optimum, median "
            "(worst) | curvature max deg/m, median (worst) | curvature max with a cell of room "
-           "deg/m, median (worst) |\n", "|---|---|---|---|---|---|\n"]
+           "deg/m, median (worst) | solved without a sharp turn |\n",
+           "|---|---|---|---|---|---|---|\n"]
     for label in labels:
         runs = [(rows, opt) for (name, lab), (rows, opt) in table.items() if lab == label]
         walls = [w for rows, _ in runs for _, w, _ in rows]
@@ -257,10 +260,11 @@ def overall(table: dict) -> str:
         curv = [m["curvature_max_deg_per_m"] for rows, _ in runs for ok, _, m in rows if ok]
         roomy = [m["curvature_max_open_deg_per_m"] for rows, _ in runs for ok, _, m in rows if ok]
         solved = sum(ok for rows, _ in runs for ok, _, _ in rows)
+        clean = sum(m.get("sharp_turns", 1) == 0 for rows, _ in runs for ok, _, m in rows if ok)
         out.append(f"| {label} | {solved} / {len(walls)} | {med(walls):.0f} | "
                    f"{med(ratios):.3f} ({_max(ratios):.3f}) | "
                    f"{med(curv):.1f} ({_max(curv):.1f}) | "
-                   f"{med(roomy):.1f} ({_max(roomy):.1f}) |\n")
+                   f"{med(roomy):.1f} ({_max(roomy):.1f}) | {clean} / {len(walls)} |\n")
     return "".join(out)
 
 

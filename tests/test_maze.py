@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import stat
 from pathlib import Path
 
 import numpy as np
@@ -133,6 +134,15 @@ def test_save_and_load_round_trip(tmp_path):
         0.5, (0.75, 0.75), (1.75, 1.25), 0.2
     )
     assert sorted(p.name for p in path.parent.iterdir()) == ["m.json"]  # no temp file left
+
+
+def test_saved_file_is_readable_and_keeps_a_chosen_mode(tmp_path):
+    path = tmp_path / "m.json"
+    small().save(path)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644  # not the temp file's 0o600
+    path.chmod(0o640)
+    small().save(path)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640
 
 
 def test_load_json_with_resolution_override(tmp_path):

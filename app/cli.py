@@ -41,7 +41,9 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
                    help="OMPL planner for RRT stages (the paper: rrt)")
     p.add_argument("--step", type=float, default=10.0, help="RRT step length (OMPL range), m")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--time-limit", type=float, default=10.0, help="seconds for the whole plan")
+    p.add_argument("--time-limit", type=float, default=10.0,
+                   help="seconds for the whole plan: no GPMP2 iteration, RRT run or "
+                   "optional stage starts after them")
     p.add_argument("--no-smooth", action="store_true",
                    help="skip the final GPMP2 smoothing pass (the paper's exact output)")
     p.add_argument("--turning-radius", type=float, default=None, metavar="M",

@@ -283,7 +283,8 @@ class PlanRequest(StrictModel):
     time_limit_s: float = Field(
         _PLAN.time_limit_s, gt=0, le=TIME_LIMIT_MAX, allow_inf_nan=False,
         json_schema_extra=_unit("s"),
-        description="wall-clock budget of the plan (the server caps it)",
+        description="wall-clock budget of the plan (the server caps it): no GPMP2 "
+        "iteration, RRT run or optional stage starts after it",
     )
     params: PlanParamsIn = Field(default_factory=PlanParamsIn)
     trace: bool = Field(False, description="include the algorithm trace in the answer")

@@ -82,6 +82,7 @@ class GPMP2Result:
     errors: list[float] = field(repr=False)  # total cost 0.5*||r||^2 per iterate
     iterations: int = 0
     time_ms: float = 0.0
+    timed_out: bool = False  # stopped at ``stop_at`` before converging
 
     def dense(self, n_inter: int, qc: float) -> np.ndarray:
         """GP-interpolated positions ``(M, 2)`` between the support states."""
@@ -322,7 +323,7 @@ def _predicted_decrease(problem: _Problem, x: np.ndarray, dx: np.ndarray, blocks
     return 0.5 * float(before - after)
 
 
-def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
+def _optimise_linear_graph(problem: _Problem, x0: np.ndarray, stop_at: float | None):
     """Levenberg-Marquardt, with the trust region steered by the gain ratio.
 
     ``lambda`` follows Nielsen's rule (as gtsam's LM with ``useFixedLambdaFactor=false``):
@@ -340,7 +341,11 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
     lam = s.lambda_initial
     nu = 2.0
     iterations = 0
+    timed_out = False
     while iterations < s.max_iterations:
+        if stop_at is not None and time.perf_counter() >= stop_at:
+            timed_out = True
+            break
         iterations += 1
         improved = False
         tries = 0
@@ -374,11 +379,11 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray):
         small = decrease <= s.relative_tol * errors[-2]
         if decrease <= s.absolute_tol or (small and (tries == 1 or not s.undamped_relative_stop)):
             break
-    return x, iterates, errors, iterations
+    return x, iterates, errors, iterations, timed_out
 
 
 # ----------------------------------------------------------------------------- reference
-def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
+def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray, stop_at: float | None):
     """gtsam's LevenbergMarquardtOptimizer on CustomFactors (reference, slower)."""
     s, n = problem.s, problem.n
     graph = gtsam.NonlinearFactorGraph()
@@ -451,7 +456,11 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
     optimiser = gtsam.LevenbergMarquardtOptimizer(graph, values, params)
     iterates = [x0[:, :2].copy()]
     errors = [problem.cost(x0)]
+    timed_out = False
     for _ in range(s.max_iterations):
+        if stop_at is not None and time.perf_counter() >= stop_at:
+            timed_out = True
+            break
         before = optimiser.error()
         optimiser.iterate()
         after = optimiser.error()
@@ -464,7 +473,7 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray):
             break
     result = optimiser.values()
     x = np.stack([result.atVector(i) for i in range(n)])
-    return x, iterates, errors, optimiser.iterations()
+    return x, iterates, errors, optimiser.iterations(), timed_out
 
 
 # ----------------------------------------------------------------------------- front door
@@ -476,6 +485,7 @@ def optimise(
     anchors: np.ndarray | None = None,
     epsilons: np.ndarray | None = None,
     sigmas: np.ndarray | None = None,
+    stop_at: float | None = None,
 ) -> GPMP2Result:
     """Optimise the trajectory from initial support states ``(N, 4)`` (N >= 2).
 
@@ -485,6 +495,8 @@ def optimise(
     ``epsilons`` ``(N,)``: optional hinge safety distance per support state (interpolated
     checks use the smaller of their interval's two); default ``settings.epsilon`` everywhere.
     ``sigmas`` ``(N,)``: likewise, the obstacle sigma per support state.
+    ``stop_at``: a ``time.perf_counter()`` time after which no further iteration starts
+    (the plan's time limit); the result is the last iterate, with ``timed_out``.
     """
     settings.validate()
     x0 = np.asarray(initial, dtype=float)
@@ -510,7 +522,7 @@ def optimise(
     problem = _Problem(sdf, x0[0].copy(), x0[-1].copy(), len(x0), settings, anchors,
                        x0[:, :2].copy(), epsilons, sigmas)
     run = _optimise_gtsam_lm if settings.solver == "gtsam-lm" else _optimise_linear_graph
-    x, iterates, errors, iterations = run(problem, x0)
+    x, iterates, errors, iterations, timed_out = run(problem, x0, stop_at)
     elapsed = (time.perf_counter() - t0) * 1e3
     return GPMP2Result(
         states=x,
@@ -519,6 +531,7 @@ def optimise(
         errors=errors,
         iterations=iterations,
         time_ms=elapsed,
+        timed_out=timed_out,
     )
 
 

@@ -286,23 +286,36 @@ def run_gpmp2(
     trace: Trace,
     *,
     hinge: CorridorHinge | None = None,
+    deadline: Deadline | None = None,
 ) -> GPMP2Result:
     """GPMP2 from a polyline of support positions; records every iterate.
 
     ``hinge``: the corridor-adapted hinge and anchors (``corridor_hinge``); without it (the
-    paper's method) the hinge uses ``settings.epsilon`` everywhere.
+    paper's method) the hinge uses ``settings.epsilon`` everywhere. ``deadline``: no LM
+    iteration starts after it (the result then says ``timed_out``).
     """
-    result = _optimise(sdf, support_states(points, settings.total_time), settings, hinge)
+    result = _optimise(sdf, support_states(points, settings.total_time), settings, hinge,
+                       deadline)
     for k, (pts, err) in enumerate(zip(result.iterates, result.errors)):
         trace.add(GPMP2Iterate(stage, k, float(err), pts))
     return result
 
 
-def _optimise(sdf, states, settings, hinge: CorridorHinge | None) -> GPMP2Result:
+def _optimise(sdf, states, settings, hinge: CorridorHinge | None,
+              deadline: Deadline | None = None) -> GPMP2Result:
+    stop_at = None if deadline is None else deadline.end
     if hinge is None:
-        return optimise(sdf, states, settings)
+        return optimise(sdf, states, settings, stop_at=stop_at)
     return optimise(sdf, states, settings, anchors=hinge.anchors, epsilons=hinge.epsilons,
-                    sigmas=hinge.sigmas)
+                    sigmas=hinge.sigmas, stop_at=stop_at)
+
+
+def out_of_time(deadline: Deadline | None, what: str, trace: Trace) -> bool:
+    """Whether the plan's time is up, saying in the trace that ``what`` is skipped."""
+    if deadline is None or not deadline.expired():
+        return False
+    trace.add(Note(f"time limit reached: {what} skipped"))
+    return True
 
 
 SETTLE_ROUNDS = 2  # continuations with stiffer obstacle factors where a run's path collides
@@ -332,6 +345,7 @@ def settle_collisions(
     stage: str,
     trace: Trace,
     first: int | None = None,
+    deadline: Deadline | None = None,
 ) -> Settled:
     """Where a run's dense ``path`` comes closer to a wall than the robot radius, continue
     the run from its states with the obstacle factors of the support intervals around each
@@ -348,7 +362,7 @@ def settle_collisions(
     n = len(result.states)
     stride = dense_stride(result, settings, checker.res)
     intervals = colliding_intervals(checker, path, stride, n)
-    if not len(intervals) or hinge is None:
+    if not len(intervals) or hinge is None or out_of_time(deadline, "settling", trace):
         return Settled(result, path, not len(intervals), 0, 0.0, 0)
     first = len(result.iterates) if first is None else first
     sigmas, spent, recorded = hinge.sigmas.copy(), 0.0, 0
@@ -356,7 +370,8 @@ def settle_collisions(
     for round_ in range(1, SETTLE_ROUNDS + 1):
         near = np.unique(np.clip((intervals[:, None] + np.arange(-1, 3)).ravel(), 0, n - 1))
         sigmas[near] *= SETTLE_STIFFER
-        run = _optimise(sdf, best.result.states, settings, replace(hinge, sigmas=sigmas.copy()))
+        run = _optimise(sdf, best.result.states, settings, replace(hinge, sigmas=sigmas.copy()),
+                        deadline)
         spent += run.time_ms
         for k, (pts, err) in enumerate(zip(run.iterates[1:], run.errors[1:])):
             trace.add(GPMP2Iterate(stage, first + recorded + k, float(err), pts))
@@ -373,7 +388,7 @@ def settle_collisions(
         if not better:
             break
         best, intervals = Settled(run, new, not len(now), round_, 0.0, 0), now
-        if best.free:
+        if best.free or run.timed_out:
             break
     return replace(best, time_ms=spent, recorded=recorded)
 
@@ -419,6 +434,7 @@ def polish_turns(
     stage: str,
     trace: Trace,
     hinge: CorridorHinge | None = None,
+    deadline: Deadline | None = None,
 ) -> Polish:
     """Continue a curvature-bounded run whose dense ``path`` still turns too sharply, with
     stiffer curvature factors; the path to keep, polished (ends as ``path``'s) or not.
@@ -428,7 +444,8 @@ def polish_turns(
     at 1.5 x the bound. Warm-started from that path, stiffer factors widen the turns where
     there is room. The polished path is kept only if it verifies free, turns less sharply and
     is at most ``POLISH_LENGTH`` times as long; where the stiffest factors press the path
-    into a wall, softer ones (``POLISH_SIGMAS``) try again.
+    into a wall or cost too much length, softer ones (``POLISH_SIGMAS``) try again; where the
+    stiffest turn no gentler, none is tried.
 
     ``settings`` may bound the curvature where ``result``'s run did not (a run that dropped
     its curvature factors): the polish then starts from that run's path.
@@ -438,9 +455,11 @@ def polish_turns(
         return Polish(path, False, False, 0.0)
     spent, first = 0.0, len(result.iterates)
     for scale in POLISH_SIGMAS:
+        if out_of_time(deadline, "the turn polish", trace):
+            break
         polish = replace(settings, curvature_sigma=scale * settings.curvature_sigma,
                          relative_tol=POLISH_TOL)
-        polished = _optimise(sdf, result.states, polish, hinge)
+        polished = _optimise(sdf, result.states, polish, hinge, deadline)
         spent += polished.time_ms
         for k, (pts, err) in enumerate(zip(polished.iterates[1:], polished.errors[1:])):
             trace.add(GPMP2Iterate(stage, first + k, float(err), pts))
@@ -448,7 +467,7 @@ def polish_turns(
         new = dense_path(polished, polish, checker.res)
         new[0], new[-1] = path[0], path[-1]
         settled = settle_collisions(sdf, checker, polished, new, polish, hinge, stage, trace,
-                                    first)
+                                    first, deadline)
         spent += settled.time_ms
         first += settled.recorded
         new = settled.path
@@ -467,6 +486,8 @@ def polish_turns(
             return Polish(new, True, True, spent)
         trace.add(Note(f"polishing the turns (curvature sigma x {scale:g}): "
                        f"{np.degrees(before):.0f} -> {np.degrees(after):.0f} deg/m, {outcome}"))
+        if after >= before:
+            break  # the walls hold the turn: softer factors would widen it less still
     return Polish(path, True, False, spent)
 
 
@@ -512,6 +533,7 @@ def smoothing_pass(
     spacing: float | None,
     trace: Trace,
     radius: float | None = None,
+    deadline: Deadline | None = None,
 ) -> tuple[np.ndarray | None, float, bool]:
     """GPMP2 from the spliced path, pulled taut: the dense path if verified free (else
     ``None``), the milliseconds spent, and whether its turns were polished (``polish_turns``).
@@ -519,27 +541,31 @@ def smoothing_pass(
     With the robot ``radius`` the hinge adapts to the corridors (``corridor_hinge``), as in
     the global run from a geodesic start; without it one hinge holds everywhere.
     Tries the automatic support spacing, then half of it (more support states), and gives up
-    (``None``) if neither verifies; the caller keeps the spliced path then.
+    (``None``) if neither verifies; the caller keeps the spliced path then. No try starts
+    after the ``deadline``.
     """
     taut = pull_taut(spliced, checker)
     total_ms = 0.0
     for factor in (1.0, 0.5):
+        if out_of_time(deadline, "the smoothing pass", trace):
+            break
         points = place_supports(taut, checker, sdf, spacing, scale=factor)
         trace.add(InitialPath("smoothing", "spliced", points))
         hinge = None if radius is None else corridor_hinge(sdf, points, radius, settings)
         margin = None if hinge is None else hinge.margin
         run_settings = follow_settings(settings, points, checker.res, margin)
-        result = run_gpmp2(sdf, points, run_settings, "smoothing", trace, hinge=hinge)
+        result = run_gpmp2(sdf, points, run_settings, "smoothing", trace, hinge=hinge,
+                           deadline=deadline)
         total_ms += result.time_ms
         dense = dense_path(result, run_settings, checker.res)
         settled = settle_collisions(sdf, checker, result, dense, run_settings, hinge,
-                                    "smoothing", trace)
+                                    "smoothing", trace, deadline=deadline)
         result, dense, free = settled.result, settled.path, settled.free
         total_ms += settled.time_ms
         trace.add(GPMP2Path("smoothing", dense, free))
         if free:
             polish = polish_turns(sdf, checker, result, dense, run_settings, "smoothing",
-                                  trace, hinge)
+                                  trace, hinge, deadline)
             return polish.path, total_ms + polish.time_ms, polish.kept
         trace.add(Note("smoothed path collides; retrying with more support states"))
     return None, total_ms, False

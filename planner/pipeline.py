@@ -220,7 +220,8 @@ class _GlobalRun:
         return sum(local is None for _, local in self.repairs)
 
 
-def _global_run(sdf, checker, s, g, points, settings, params, bend, trace) -> _GlobalRun:
+def _global_run(sdf, checker, s, g, points, settings, params, bend, trace,
+                deadline) -> _GlobalRun:
     """GPMP2 from the initial points, the waypoint finder, and (from a geodesic start) the
     repairs from the initial path; every part of the paper's method is left to RRT."""
     maze = checker.maze
@@ -231,11 +232,12 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace) -> _G
         hinge = hybrid.corridor_hinge(sdf, points, params.robot_radius, settings)
         run_settings = hybrid.follow_settings(curvature_settings(settings, bend), points,
                                               maze.resolution, hinge.margin)
-    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, hinge=hinge)
+    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, hinge=hinge,
+                            deadline=deadline)
     waypoints = hybrid.dense_path(gres, run_settings, maze.resolution)
     waypoints[0], waypoints[-1] = s, g  # the priors hold them to ~1e-4 m; make them exact
     settled = hybrid.settle_collisions(sdf, checker, gres, waypoints, run_settings, hinge,
-                                       "global", trace)
+                                       "global", trace, deadline=deadline)
     if settled.rounds:
         gres = replace(settled.result, time_ms=gres.time_ms + settled.time_ms,
                        iterations=gres.iterations + settled.result.iterations)
@@ -276,14 +278,16 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
 
     # 2. GPMP2 global planning, 3. waypoint finder (and, from a geodesic start, the parts
     # that the verified initial path repairs)
-    run = _global_run(sdf, checker, s, g, points, settings, params, bend, trace)
+    run = _global_run(sdf, checker, s, g, points, settings, params, bend, trace, deadline)
     metrics["curvature_retry"] = False
-    if run.needs_rrt and run.curved:
+    if run.needs_rrt and run.curved and not hybrid.out_of_time(
+            deadline, "GPMP2 without the curvature factors", trace):
         # the curvature factors can bend a path into walls where the initial path does not
         # fit back; GPMP2 without them follows the verified start more closely
         trace.add(Note(f"{run.needs_rrt} part(s) of the curvature-bounded path need RRT; "
                        "GPMP2 again without the curvature factors"))
-        retry = _global_run(sdf, checker, s, g, points, settings, params, 0.0, trace)
+        retry = _global_run(sdf, checker, s, g, points, settings, params, 0.0, trace,
+                            deadline)
         retry.gres = replace(retry.gres, time_ms=retry.gres.time_ms + run.gres.time_ms,
                              iterations=retry.gres.iterations + run.gres.iterations)
         metrics["curvature_retry"] = True
@@ -291,6 +295,9 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     gres, waypoints, parts, repairs = run.gres, run.waypoints, run.parts, run.repairs
     metrics["gpmp2_ms"] = gres.time_ms
     metrics["gpmp2_iterations"] = gres.iterations
+    metrics["gpmp2_timed_out"] = gres.timed_out
+    if gres.timed_out:
+        trace.add(Note(f"time limit reached: GPMP2 stopped after {gres.iterations} iteration(s)"))
     metrics["support_states"] = int(len(points))
     metrics["replanned_parts"] = len(parts)
     metrics["initial_repaired_parts"] = 0
@@ -302,7 +309,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
         if params.planner != "gpmp2":  # beyond the paper; plain GPMP2 stays as it is
             polish = hybrid.polish_turns(sdf, checker, gres, waypoints, curvature_settings(
-                run.settings, bend), "global", trace, run.hinge)
+                run.settings, bend), "global", trace, run.hinge, deadline)
             metrics["gpmp2_ms"] += polish.time_ms
             metrics["turns_polished"] = polish.kept
             waypoints = polish.path
@@ -349,7 +356,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     # 6. beyond the paper: a final GPMP2 pass over the whole spliced path
     smoothed, smooth_ms, metrics["turns_polished"] = hybrid.smoothing_pass(
         sdf, checker, spliced, curvature_settings(settings, bend), params.support_spacing,
-        trace, params.robot_radius
+        trace, params.robot_radius, deadline
     )
     metrics["smoothing_ms"] = smooth_ms
     metrics["smoothed"] = smoothed is not None

@@ -39,6 +39,9 @@ class PlanParams:
     beyond the paper (the geodesic pipeline, the smoothing pass and the turn polish; never
     the paper's straight-line run itself); ``0`` turns them off, ``None`` picks it from the
     robot radius.
+    ``time_limit_s``: the plan's wall-clock budget. No GPMP2 iteration, RRT run or optional
+    stage (settling, the polish, the smoothing pass) starts after it; the distance fields and
+    the fast march of the initialisation always finish.
     """
 
     planner: str = "rrt-gpmp2"

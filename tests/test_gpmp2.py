@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -219,6 +220,21 @@ def test_start_and_goal_stay_fixed(solver):
     result = optimise(sdf, x1, replace(SETTINGS, epsilon=4.0, solver=solver))
     assert np.hypot(*(result.states[0, :2] - [24, 37])) < 1e-3
     assert np.hypot(*(result.states[-1, :2] - [36, 37])) < 1e-3
+
+
+@pytest.mark.parametrize("solver", ["linear-graph", "gtsam-lm"])
+def test_no_iteration_starts_after_stop_at(solver):
+    sdf = build_sdf(block_maze())
+    x0 = line_states((10, 33), (50, 33))
+    settings = replace(SETTINGS, solver=solver)
+    late = optimise(sdf, x0, settings, stop_at=time.perf_counter())
+    assert late.timed_out and late.iterations == 0
+    np.testing.assert_array_equal(late.states, x0)
+    assert len(late.iterates) == 1
+    free = optimise(sdf, x0, settings)
+    roomy = optimise(sdf, x0, settings, stop_at=time.perf_counter() + 3600.0)
+    assert not free.timed_out and not roomy.timed_out and roomy.iterations >= 2
+    np.testing.assert_array_equal(roomy.states, free.states)
 
 
 def test_straight_line_in_free_space_stays_straight():

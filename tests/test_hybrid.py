@@ -316,6 +316,23 @@ def test_polish_keeps_nothing_that_collides(monkeypatch):
     assert len(notes) == 2 and all("collides" in n for n in notes)  # stiff, then softer
 
 
+def test_polish_stops_where_the_stiffest_factors_turn_no_gentler(monkeypatch):
+    maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
+    calls = []
+
+    def unmoved(sdf, states, s, hinge, deadline=None):
+        calls.append(s.curvature_sigma)
+        return result  # as if the walls held every state where it was
+
+    monkeypatch.setattr("planner.hybrid._optimise", unmoved)
+    trace = Trace()
+    dense = dense_path(result, settings, 1.0)
+    polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result, dense, bound, "global", trace)
+    assert polish.tried and not polish.kept
+    assert calls == [0.25 * bound.curvature_sigma]  # the softer sigma is not tried
+    assert [e.message.endswith("no gentler, not kept") for e in trace.of_kind("note")] == [True]
+
+
 def test_polish_leaves_gentle_turns_and_unbounded_runs_alone():
     maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
     checker = ClearanceChecker(maze, 0.4)
@@ -366,7 +383,7 @@ def test_settle_keeps_the_input_without_a_hinge_or_a_better_round(monkeypatch):
     assert (unhinged.free, unhinged.rounds, unhinged.time_ms) == (False, 0, 0.0)
     assert unhinged.path is before
     # a continuation that does not move collides in as many intervals: not kept
-    monkeypatch.setattr("planner.hybrid._optimise", lambda sdf, states, s, h: result)
+    monkeypatch.setattr("planner.hybrid._optimise", lambda sdf, states, s, h, d=None: result)
     trace = Trace()
     stuck = settle_collisions(sdf, checker, result, before, settings, hinge, "global", trace)
     assert not stuck.free and stuck.rounds == 0 and stuck.result is result

@@ -222,6 +222,28 @@ def test_sharp_turns_of_the_papers_path(brute):
     assert smoothed.sharp_turns_text() == ""
 
 
+def test_no_stage_starts_after_the_time_limit(bundled, brute):
+    """A limit that is up before GPMP2 starts: no iteration runs, the optional stages are
+    skipped with a note, and whatever comes back is verified (the initial path is)."""
+    m = bundled["rooms"]
+    params = PlanParams(robot_radius=m.robot_radius, time_limit_s=1e-6)
+    result = plan(m, m.start, m.goal, params)
+    metrics = result.metrics
+    assert metrics["gpmp2_iterations"] == 0 and metrics["gpmp2_timed_out"] is True
+    notes = [e.message for e in result.trace.of_kind("note")]
+    assert notes[0] == "time limit reached: GPMP2 stopped after 0 iteration(s)"
+    iterates = result.trace.of_kind("gpmp2_iterate")
+    assert [e.iteration for e in iterates] == [0]  # the initial trajectory, nothing after
+    assert metrics["rrt_ms"] == 0.0 and metrics["smoothing_ms"] == 0.0
+    if result.ok:
+        assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
+    else:
+        assert "time" in result.reason
+    unlimited = plan(m, m.start, m.goal, params.with_(time_limit_s=10.0))
+    assert unlimited.metrics["gpmp2_iterations"] >= 2
+    assert unlimited.metrics["gpmp2_timed_out"] is False
+
+
 def test_same_seed_same_path():
     m = wall_maze()
     a = plan(m, (8.0, 10.0), (32.0, 10.0), STRAIGHT.with_(seed=3))

@@ -70,17 +70,23 @@ def _label(event: Event) -> str:
         n, limit = len(event.points), event.limit_deg_per_m  # type: ignore[attr-defined]
         if not n:
             return f"no turn sharper than {limit:.0f} deg/m"
-        return f"{n} turn{'s' if n > 1 else ''} sharper than {limit:.0f} deg/m"
+        return f"{n} turn{'s' if n > 1 else ''} sharper than {limit:.0f} deg/m (red dots)"
     if kind == "note":
         return f"note: {event.message}"  # type: ignore[attr-defined]
     return kind
 
 
 def build_steps(events: Sequence[Event]) -> list[Step]:
-    """One step per event; an RRT tree takes several, growing ``EDGES_PER_STEP`` at a time."""
+    """One step per event; an RRT tree takes several, growing ``EDGES_PER_STEP`` at a time.
+    The final path and its sharp turns (the event after it) show as one step."""
     steps: list[Step] = []
     for i, event in enumerate(events):
         label = _label(event)
+        if event.kind == "final_path" and i + 1 < len(events) and \
+                events[i + 1].kind == "sharp_turns":
+            continue
+        if event.kind == "sharp_turns" and i and events[i - 1].kind == "final_path":
+            label = f"{_label(events[i - 1])}, {label}"
         if event.kind == "rrt_tree":
             n = min(MAX_TREE_STEPS, max(1, math.ceil(_tree_edges(event) / EDGES_PER_STEP)))
             steps.extend(Step(i, (k + 1) / n, label) for k in range(n))

@@ -413,11 +413,12 @@ def test_sharp_turns_show_as_red_dots_after_the_final_path(session) -> None:
     rows = np.array(result.metrics["sharp_turn_points"])
     assert result.metrics["sharp_turns"] == len(rows) >= 1
     player = session.player
-    assert player.steps[-1].label.endswith("sharper than 30 deg/m")
-    player.show(player.n_steps - 2)  # the final path, before its sharp turns
-    assert player.layers["final"].visible and not player.sharp.visible
+    label = player.steps[-1].label  # the final path and its sharp turns, as one step
+    assert label.startswith("final path: ") and label.endswith("sharper than 30 deg/m (red dots)")
+    player.show(player.n_steps - 2)  # the step before the final path
+    assert not player.layers["final"].visible and not player.sharp.visible
     player.show(player.n_steps - 1)
-    assert player.sharp.visible
+    assert player.layers["final"].visible and player.sharp.visible
     # viser keeps point clouds in float16: a few centimetres on a 60 m maze
     np.testing.assert_allclose(np.asarray(player.sharp.points)[:, :2], rows[:, :2], atol=0.05)
     assert "sharper than 30 deg/m" in session.ui.result.content

@@ -333,6 +333,7 @@ class Settled:
     rounds: int  # the rounds the kept run took (0: the input kept)
     time_ms: float
     recorded: int  # GPMP2 iterates added to the trace
+    iterations: int = 0  # LM iterations of all rounds, kept or not
 
 
 def settle_collisions(
@@ -365,7 +366,7 @@ def settle_collisions(
     if not len(intervals) or hinge is None or out_of_time(deadline, "settling", trace):
         return Settled(result, path, not len(intervals), 0, 0.0, 0)
     first = len(result.iterates) if first is None else first
-    sigmas, spent, recorded = hinge.sigmas.copy(), 0.0, 0
+    sigmas, spent, recorded, iterations = hinge.sigmas.copy(), 0.0, 0, 0
     best = Settled(result, path, False, 0, 0.0, 0)
     for round_ in range(1, SETTLE_ROUNDS + 1):
         near = np.unique(np.clip((intervals[:, None] + np.arange(-1, 3)).ravel(), 0, n - 1))
@@ -373,6 +374,7 @@ def settle_collisions(
         run = _optimise(sdf, best.result.states, settings, replace(hinge, sigmas=sigmas.copy()),
                         deadline)
         spent += run.time_ms
+        iterations += run.iterations
         for k, (pts, err) in enumerate(zip(run.iterates[1:], run.errors[1:])):
             trace.add(GPMP2Iterate(stage, first + recorded + k, float(err), pts))
         recorded += len(run.iterates) - 1
@@ -390,7 +392,7 @@ def settle_collisions(
         best, intervals = Settled(run, new, not len(now), round_, 0.0, 0), now
         if best.free or run.timed_out:
             break
-    return replace(best, time_ms=spent, recorded=recorded)
+    return replace(best, time_ms=spent, recorded=recorded, iterations=iterations)
 
 
 def colliding_intervals(

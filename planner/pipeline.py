@@ -239,9 +239,9 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace,
     settled = hybrid.settle_collisions(sdf, checker, gres, waypoints, run_settings, hinge,
                                        "global", trace, deadline=deadline)
     if settled.rounds:
-        gres = replace(settled.result, time_ms=gres.time_ms + settled.time_ms,
-                       iterations=gres.iterations + settled.result.iterations)
         waypoints = settled.path
+    gres = replace(settled.result, time_ms=gres.time_ms + settled.time_ms,
+                   iterations=gres.iterations + settled.iterations)
     parts = hybrid.find_parts(checker, waypoints)
     trace.add(GPMP2Path("global", waypoints, not parts))
     hybrid.record_parts(waypoints, parts, trace)

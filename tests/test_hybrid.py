@@ -365,6 +365,7 @@ def test_settle_pushes_a_colliding_stretch_out_and_leaves_the_rest(brute):
     trace = Trace()
     settled = settle_collisions(sdf, checker, result, before, settings, hinge, "global", trace)
     assert settled.free and settled.rounds >= 1 and settled.time_ms > 0
+    assert settled.iterations >= settled.rounds  # at least one LM iteration per round
     assert brute.path_clearance(maze, settled.path, 0.4) >= 0.4
     np.testing.assert_array_equal(settled.path[[0, -1]], before[[0, -1]])
     far = before[:, 0] < 50  # 30 m and more before the tip

@@ -32,6 +32,21 @@ def test_inline_maze_every_planner(client, planner):
     assert "engine;dur=" in r.headers["server-timing"]
 
 
+def test_sharp_turns_in_the_answer(client):
+    # RRT global keeps its corners: each sharp turn is a place, in JSON, over the limit
+    data = client.post("/api/plan", json=small_problem(planner="rrt", trace=True)).json()
+    m = data["metrics"]
+    assert m["sharp_turn_limit_deg_per_m"] == pytest.approx(29.84, abs=0.01)
+    assert m["sharp_turns"] == len(m["sharp_turn_points"]) >= 1
+    for x, y, deg, clearance in m["sharp_turn_points"]:
+        assert 0 <= x <= 20 and 0 <= y <= 12 and deg > m["sharp_turn_limit_deg_per_m"]
+        assert clearance >= 0.5 - 1e-3
+    event = data["trace"]["events"][-1]
+    assert event["kind"] == "sharp_turns"
+    flat = [v for x, y, _, _ in m["sharp_turn_points"] for v in (x, y)]
+    assert flat == pytest.approx([v for p in event["points"] for v in p], abs=1e-3)
+
+
 def test_maze_id_uses_the_maze_defaults(client):
     r = client.post("/api/plan", json={"maze_id": "small-perfect"})
     assert r.status_code == 200, r.text

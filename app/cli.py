@@ -97,6 +97,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   + (", turns polished" if m.get("turns_polished") else ""))
             if result.sharp_turns_text():
                 print(f"  {result.sharp_turns_text()}")
+        if m.get("gpmp2_timed_out"):
+            print(f"  time limit reached: GPMP2 stopped after {m['gpmp2_iterations']} "
+                  "iteration(s)")
     if args.plot:
         from planner.plot import save_figure
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -57,6 +58,18 @@ def test_plan_text_output(capsys):
     assert code == 0
     assert out.startswith("rrt on small-perfect: success")
     assert "length" in out and "min clearance" in out
+
+
+def test_text_output_names_sharp_turns_and_the_time_limit(capsys):
+    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt"]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"\n  \d+ turns? sharper than 30 deg/m, the sharpest \d+ deg/m at", out)
+    assert main(["plan", "--maze", "rooms", "--time-limit", "1e-6"]) == 0
+    out = capsys.readouterr().out
+    assert "time limit reached: GPMP2 stopped after 0 iteration(s)" in out
+    assert main(["plan", "--maze", "rooms"]) == 0
+    out = capsys.readouterr().out
+    assert "sharper than" not in out and "time limit" not in out
 
 
 def test_turning_radius_option(capsys):

@@ -85,6 +85,7 @@ def metrics_markdown(results: dict[str, PlanResult | None]) -> str:
         ("max turn (deg)", lambda r: f"{_m(r, 'max_turn_deg'):.0f}" if r.ok else "-"),
         ("curvature max (deg/m)",
          lambda r: f"{_m(r, 'curvature_max_deg_per_m'):.0f}" if r.ok else "-"),
+        ("sharp turns", lambda r: f"{_m(r, 'sharp_turns'):.0f}" if r.ok else "-"),
     ]
     names = list(results)
     out = ["| | " + " | ".join(TITLES.get(n, n) for n in names) + " |",

@@ -211,6 +211,9 @@ def test_compare_charts_both_planners(session) -> None:
     assert session.ui.chart.image.shape[2] == 3 and session.ui.chart.image.shape[1] > 300
     assert "RRT global" in session.ui.table.content
     assert all(h.visible for h in session.compare_view.paths.values())
+    row = next(r for r in session.ui.table.content.splitlines() if r.startswith("| sharp turns"))
+    counts = [session.compared[n].metrics["sharp_turns"] for n in ("rrt-gpmp2", "rrt")]
+    assert row == f"| sharp turns | {counts[0]} | {counts[1]} |"
 
 
 def test_sail_animates_the_boat_along_the_path(session) -> None:

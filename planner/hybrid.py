@@ -296,9 +296,19 @@ def run_gpmp2(
     """
     result = _optimise(sdf, support_states(points, settings.total_time), settings, hinge,
                        deadline)
-    for k, (pts, err) in enumerate(zip(result.iterates, result.errors)):
-        trace.add(GPMP2Iterate(stage, k, float(err), pts))
+    record_iterates(trace, stage, result, 0)
     return result
+
+
+def record_iterates(trace: Trace, stage: str, result: GPMP2Result, first: int, *,
+                    warm: bool = False) -> int:
+    """Add a run's iterates to the trace numbered from ``first``; a ``warm``-started run
+    (a continuation) leaves out its initial iterate, the previous run's last. Returns how
+    many were added."""
+    skip = 1 if warm else 0
+    for k, (pts, err) in enumerate(zip(result.iterates[skip:], result.errors[skip:])):
+        trace.add(GPMP2Iterate(stage, first + k, float(err), pts))
+    return len(result.iterates) - skip
 
 
 def _optimise(sdf, states, settings, hinge: CorridorHinge | None,
@@ -375,9 +385,7 @@ def settle_collisions(
                         deadline)
         spent += run.time_ms
         iterations += run.iterations
-        for k, (pts, err) in enumerate(zip(run.iterates[1:], run.errors[1:])):
-            trace.add(GPMP2Iterate(stage, first + recorded + k, float(err), pts))
-        recorded += len(run.iterates) - 1
+        recorded += record_iterates(trace, stage, run, first + recorded, warm=True)
         new = dense_path(run, settings, checker.res)
         new[0], new[-1] = path[0], path[-1]
         now = colliding_intervals(checker, new, dense_stride(run, settings, checker.res), n)
@@ -463,9 +471,7 @@ def polish_turns(
                          relative_tol=POLISH_TOL)
         polished = _optimise(sdf, result.states, polish, hinge, deadline)
         spent += polished.time_ms
-        for k, (pts, err) in enumerate(zip(polished.iterates[1:], polished.errors[1:])):
-            trace.add(GPMP2Iterate(stage, first + k, float(err), pts))
-        first += len(polished.iterates) - 1
+        first += record_iterates(trace, stage, polished, first, warm=True)
         new = dense_path(polished, polish, checker.res)
         new[0], new[-1] = path[0], path[-1]
         settled = settle_collisions(sdf, checker, polished, new, polish, hinge, stage, trace,
@@ -479,7 +485,7 @@ def polish_turns(
             outcome = "no gentler, not kept"
         elif longer > POLISH_LENGTH:
             outcome = f"{100 * (longer - 1):.1f} % longer, not kept"
-        elif not checker.path_free(new):
+        elif not settled.free:
             outcome = "collides"
         else:
             trace.add(Note(f"polishing the turns: {np.degrees(before):.0f} -> "

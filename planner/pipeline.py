@@ -238,11 +238,11 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace,
     waypoints[0], waypoints[-1] = s, g  # the priors hold them to ~1e-4 m; make them exact
     settled = hybrid.settle_collisions(sdf, checker, gres, waypoints, run_settings, hinge,
                                        "global", trace, deadline=deadline)
-    if settled.rounds:
-        waypoints = settled.path
+    waypoints = settled.path  # the input's own unless a settling round was kept
     gres = replace(settled.result, time_ms=gres.time_ms + settled.time_ms,
                    iterations=gres.iterations + settled.iterations)
-    parts = hybrid.find_parts(checker, waypoints)
+    # settling has checked the path with the finder's own mask: a free one has no parts
+    parts = [] if settled.free else hybrid.find_parts(checker, waypoints)
     trace.add(GPMP2Path("global", waypoints, not parts))
     hybrid.record_parts(waypoints, parts, trace)
     if parts and params.init != "straight" and params.planner != "gpmp2":

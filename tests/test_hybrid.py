@@ -307,7 +307,8 @@ def test_polish_keeps_nothing_that_costs_length():
 def test_polish_keeps_nothing_that_collides(monkeypatch):
     maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
     checker = ClearanceChecker(maze, 0.4)
-    monkeypatch.setattr(checker, "path_free", lambda path: False)
+    # every sample collides, whichever check asks (path_free or the finder's mask)
+    monkeypatch.setattr(checker, "points_free", lambda pts: np.zeros(len(pts), bool))
     trace = Trace()
     dense = dense_path(result, settings, 1.0)
     polish = polish_turns(sdf, checker, result, dense, bound, "global", trace)

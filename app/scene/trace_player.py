@@ -149,6 +149,18 @@ def frame_at(events: Sequence[Event], step: Step) -> Frame:
     return f
 
 
+def _show_points(handle: viser.PointCloudHandle, xy: np.ndarray | None, z: float) -> None:
+    """Draw ``(N, 2)`` points at height ``z`` with a point cloud, or hide it (none given)."""
+    if xy is None or not len(xy):
+        handle.visible = False
+        return
+    pts = np.zeros((len(xy), 3), np.float32)
+    pts[:, :2] = xy
+    pts[:, 2] = z
+    handle.points = pts
+    handle.visible = True
+
+
 class TracePlayer:
     """Plays a trace into the scene. ``on_step(k, n, label)`` reports progress to the GUI."""
 
@@ -272,14 +284,7 @@ class TracePlayer:
 
         self._set("initial", poly(f.initial, style.Z_INITIAL))
         self._set("gpmp2", poly(f.gpmp2, style.Z_GPMP2))
-        if f.gpmp2 is not None and f.gpmp2_support:
-            pts = np.zeros((len(f.gpmp2), 3), np.float32)
-            pts[:, :2] = f.gpmp2
-            pts[:, 2] = style.Z_GPMP2
-            self.support.points = pts
-            self.support.visible = True
-        else:
-            self.support.visible = False
+        _show_points(self.support, f.gpmp2 if f.gpmp2_support else None, style.Z_GPMP2)
         parts = [style.polyline_segments(p, style.Z_PART) for p in f.parts or []]
         self._set("parts", np.concatenate(parts) if parts else None)
         rrt = [style.polyline_segments(p, style.Z_RRT) for p in f.rrt_paths or []]
@@ -287,14 +292,7 @@ class TracePlayer:
         self._set("spliced", poly(f.spliced, style.Z_SPLICED, dashed=True))
         self._set("smoothing", poly(f.smoothing, style.Z_SMOOTHING))
         self._set("final", poly(f.final, style.Z_FINAL))
-        if f.sharp is not None and len(f.sharp):
-            pts = np.zeros((len(f.sharp), 3), np.float32)
-            pts[:, :2] = f.sharp
-            pts[:, 2] = style.Z_SHARP
-            self.sharp.points = pts
-            self.sharp.visible = True
-        else:
-            self.sharp.visible = False
+        _show_points(self.sharp, f.sharp, style.Z_SHARP)
         shown = f.trees or {}
         for i, handle in self.trees.items():
             if i not in shown:

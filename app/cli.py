@@ -49,6 +49,11 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--turning-radius", type=float, default=None, metavar="M",
                    help="smallest turning radius GPMP2's curvature factors aim for, m "
                    "(beyond the paper; 0: off; default min(6 x robot radius, 2.4 m))")
+    p.add_argument("--detour-rounds", type=int, default=PlanParams().detour_rounds,
+                   metavar="N",
+                   help="at most N times, plan again on a route that keeps away from the "
+                   "sharp turns found so far (geodesic rrt-gpmp2; 0: off; default "
+                   "%(default)s)")
 
 
 def problem_from_args(args: argparse.Namespace):
@@ -67,7 +72,7 @@ def problem_from_args(args: argparse.Namespace):
     params = replace(
         base, planner=args.planner, init=args.init, robot_radius=radius, seed=args.seed,
         time_limit_s=args.time_limit, smooth=not args.no_smooth,
-        turning_radius=args.turning_radius,
+        turning_radius=args.turning_radius, detour_rounds=args.detour_rounds,
         rrt=replace(base.rrt, algorithm=args.rrt, step=args.step),
     )
     return maze, tuple(start), tuple(goal), params
@@ -97,6 +102,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   + (", turns polished" if m.get("turns_polished") else ""))
             if result.sharp_turns_text():
                 print(f"  {result.sharp_turns_text()}")
+            if result.detour_text():
+                print(f"  {result.detour_text()}")
         if m.get("gpmp2_timed_out"):
             print(f"  time limit reached: GPMP2 stopped after {m['gpmp2_iterations']} "
                   "iteration(s)")

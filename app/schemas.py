@@ -245,6 +245,12 @@ class PlanParamsIn(StrictModel):
     n_support: int = Field(
         _PLAN.n_support, ge=2, le=2000, description="GPMP2 support states (straight init)"
     )
+    detour_rounds: int = Field(
+        _PLAN.detour_rounds, ge=0, le=10,
+        description="beyond the paper (geodesic rrt-gpmp2): at most this many times, plan "
+        "again on a route that keeps away from the sharp turns found so far; a round is kept "
+        "only with fewer sharp turns, none sharper, at most 2 % longer (0: off)",
+    )
     support_spacing: float | None = Field(
         _PLAN.support_spacing, gt=0, le=10_000, allow_inf_nan=False,
         json_schema_extra=_unit("m"),
@@ -316,6 +322,7 @@ _PLAN_FIELD_LOCS: dict[str, Loc] = {
     "seed": ("seed",),
     "init": ("params", "init"),
     "n_support": ("params", "n_support"),
+    "detour_rounds": ("params", "detour_rounds"),
     "support_spacing": ("params", "support_spacing"),
     "safety_margin": ("params", "safety_margin"),
     "turning_radius": ("params", "turning_radius"),
@@ -381,6 +388,7 @@ def to_plan_job(
         n_support=p.n_support,
         support_spacing=p.support_spacing,
         smooth=p.smooth,
+        detour_rounds=p.detour_rounds,
         trace=req.trace,
     )
     try:
@@ -554,7 +562,7 @@ PLANNER_INFO = [
     PlannerInfo(
         name="rrt-gpmp2",
         description="GPMP2 global plan; RRT re-plans the colliding parts, then a smoothing pass",
-        params=[*_GPMP2_KNOBS, *_RRT_KNOBS, "smooth"],
+        params=[*_GPMP2_KNOBS, *_RRT_KNOBS, "smooth", "detour_rounds"],
     ),
     PlannerInfo(name="rrt", description="OMPL RRT over the whole map", params=_RRT_KNOBS),
     PlannerInfo(

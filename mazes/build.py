@@ -4,7 +4,8 @@ owns, identically on every run.
 Each maze comes from :mod:`planner.generate` with a fixed base seed. Where a layout must meet
 conditions (start and goal clear of walls, the straight start-goal segment blocked, a detour
 ratio like the paper's), seeds are tried in order from the base seed and the first layout
-that passes is kept, so the result is deterministic.
+that passes is kept, so the result is deterministic. ``random-gap`` is cut from a public
+benchmark map instead (``../shared/benchmarks/movingai``); without that map it is kept as is.
 """
 
 from __future__ import annotations
@@ -28,9 +29,10 @@ from planner.generate import (  # noqa: E402
     segment_hits_wall,
     shortest_path_length,
 )
-from planner.maze import Maze  # noqa: E402
+from planner.maze import Maze, load_maze  # noqa: E402
 
 TRIES = 2000
+MOVINGAI = HERE.parent.parent / "shared" / "benchmarks" / "movingai"
 
 
 def _search(
@@ -196,6 +198,17 @@ def small_perfect() -> Maze:
     )
 
 
+def random_gap() -> Maze:
+    """45 x 43 cells of Moving AI random512-10-0 (N. Sturtevant's grid benchmark, Open Data
+    Commons Attribution): x 457-502, y 465-508 counted from the south. The shortest route
+    threads a gap where the path turns at about 40 deg/m; a detour round finds a route
+    without a sharp turn (``tests/test_pipeline.py``)."""
+    full = load_maze(MOVINGAI / "random512-10-0.map")
+    h = full.height
+    return Maze(blocked=full.blocked[h - 508 : h - 465, 457:502], resolution=1.0,
+                name="random-gap", start=(34.5, 32.5), goal=(10.5, 10.5), robot_radius=0.4)
+
+
 BUILDERS: dict[str, Callable[[], Maze]] = {
     "paper-1": lambda: paper("paper-1", 1000, (400.0, 400.0)),
     "paper-2": lambda: paper("paper-2", 2000, (250.0, 400.0)),
@@ -206,7 +219,9 @@ BUILDERS: dict[str, Callable[[], Maze]] = {
     "narrow-door": narrow_door,
     "spiral": spiral,
     "small-perfect": small_perfect,
+    "random-gap": random_gap,
 }
+NEEDS_BENCHMARK = {"random-gap"}
 
 
 def main(names: list[str]) -> int:
@@ -214,6 +229,9 @@ def main(names: list[str]) -> int:
         if name not in BUILDERS:
             print(f"unknown maze {name!r}; known: {', '.join(BUILDERS)}", file=sys.stderr)
             return 2
+        if name in NEEDS_BENCHMARK and not MOVINGAI.is_dir():
+            print(f"{name:14s} kept as is: the benchmark maps are not at {MOVINGAI}")
+            continue
         maze = BUILDERS[name]()
         path = HERE / f"{name}.json"
         maze.save(path)

@@ -6,6 +6,7 @@ from the start) and as the benchmark's reference optimum (the geodesic length on
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -109,6 +110,57 @@ def descend(dist: np.ndarray, source: tuple[int, int]) -> list[tuple[int, int]]:
     raise GeodesicError("fast-marching descent did not reach the goal")
 
 
+@dataclass(frozen=True)
+class Avoid:
+    """Places a route must keep away from: disks of ``radius`` (m) round ``points`` ``(K, 2)``.
+
+    A detour round closes the places where the previous path turned too sharply, so the fast
+    march finds another way round (``pipeline``'s detour rounds).
+    """
+
+    points: np.ndarray
+    radius: float
+
+    def cells(self, shape: tuple[int, int], cell: float) -> np.ndarray:
+        """``[iy, ix]`` mask of grid cells (side ``cell``) that touch any of the disks."""
+        h, w = shape
+        out = np.zeros(shape, dtype=bool)
+        reach = self.radius + cell / np.sqrt(2.0)  # centre distance at which a cell can touch
+        span = int(np.ceil(reach / cell))
+        for x, y in np.asarray(self.points, dtype=float).reshape(-1, 2):
+            cx, cy = int(x // cell), int(y // cell)
+            ys = np.arange(max(cy - span, 0), min(cy + span + 1, h))
+            xs = np.arange(max(cx - span, 0), min(cx + span + 1, w))
+            if not len(ys) or not len(xs):
+                continue
+            gx, gy = np.meshgrid((xs + 0.5) * cell, (ys + 0.5) * cell)
+            near = np.hypot(gx - x, gy - y) <= reach
+            out[ys[0] : ys[-1] + 1, xs[0] : xs[-1] + 1] |= near
+        return out
+
+    def segment_clear(self, a, b) -> bool:
+        """The segment ``a``-``b`` stays farther than ``radius`` from every point."""
+        pts = np.asarray(self.points, dtype=float).reshape(-1, 2)
+        if not len(pts):
+            return True
+        a = np.asarray(a, dtype=float)
+        d = np.asarray(b, dtype=float) - a
+        t = np.clip((pts - a) @ d / max(float(d @ d), 1e-18), 0.0, 1.0)
+        gap = pts - (a[None, :] + t[:, None] * d[None, :])
+        return bool(np.all(np.hypot(gap[:, 0], gap[:, 1]) > self.radius))
+
+
+class Avoiding:
+    """A visibility check (``segment_free``) that also keeps out of an ``Avoid``'s disks."""
+
+    def __init__(self, visibility, avoid: Avoid) -> None:
+        self.visibility = visibility
+        self.avoid = avoid
+
+    def segment_free(self, a, b) -> bool:
+        return self.avoid.segment_clear(a, b) and self.visibility.segment_free(a, b)
+
+
 def grid_path(
     maze: Maze,
     start: np.ndarray,
@@ -117,14 +169,16 @@ def grid_path(
     *,
     max_cells: int = 70_000,
     step: float | None = None,
+    avoid: Avoid | None = None,
 ) -> np.ndarray:
     """A shortest grid path ``(K, 2)`` world points from start to goal for ``radius``.
 
     Marches on a grid coarsened to at most ``max_cells`` cells first (conservative: a coarse
     cell is open only if all its cells are), and on the full grid if that finds no path.
-    Start and goal cells are always unmasked. A coarse path that fails the clearance check
-    (a coarse cell centre sits on a corner of the fine grid) falls back to the full grid;
-    ``step`` is that check's sampling (default: the checker's fine step).
+    Cells touching ``avoid``'s disks are closed. Start and goal cells are always unmasked.
+    A coarse path that fails the clearance check (a coarse cell centre sits on a corner of
+    the fine grid) falls back to the full grid; ``step`` is that check's sampling (default:
+    the checker's fine step).
     """
     checker = ClearanceChecker(maze, radius, step=step)
     keyed = _Keyed(maze)
@@ -136,6 +190,8 @@ def grid_path(
     for factor in factors:
         mask = _coarse_traversable(keyed, float(radius), factor).copy()
         cell = maze.resolution * factor
+        if avoid is not None:
+            mask &= ~avoid.cells(mask.shape, cell)
         s = (int(start[1] // cell), int(start[0] // cell))
         g = (int(goal[1] // cell), int(goal[0] // cell))
         hc, wc = mask.shape

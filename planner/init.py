@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import ClearanceChecker
-from .geodesic import GeodesicError, GridVisibility, grid_path, pull_taut
+from .geodesic import Avoid, Avoiding, GeodesicError, GridVisibility, grid_path, pull_taut
 from .maze import Maze
 from .sdf import SignedDistanceField
 
@@ -31,6 +31,7 @@ class InitProblem:
     spacing: float | None  # support spacing (m) for path-following initialisers; None = auto
     clearance: float | None = None  # preferred clearance (GPMP2's epsilon), >= robot radius
     sdf: SignedDistanceField | None = None  # for clearance-adaptive support spacing
+    avoid: Avoid | None = None  # places a path-following route keeps away from (detours)
 
 
 def straight_line(problem: InitProblem) -> np.ndarray:
@@ -46,9 +47,15 @@ def geodesic(problem: InitProblem) -> np.ndarray:
     optimiser starts outside its hinge and converges in a few steps) and for the robot
     radius if no such path exists (narrow doors). It is pulled taut with a little slack
     beyond the radius where the grid path allows, so that corners are not grazed exactly.
-    Either way the taut path is verified free at the robot radius.
+    Either way the taut path is verified free at the robot radius. With ``avoid`` the route
+    keeps out of its disks, grid and shortcuts alike.
     """
     radius = problem.checker.radius
+    avoid = problem.avoid
+
+    def taut_by(raw: np.ndarray, visibility) -> np.ndarray:
+        return pull_taut(raw, visibility if avoid is None else Avoiding(visibility, avoid))
+
     res = problem.maze.resolution
     wish = max(problem.clearance or radius, radius)
     taut = None
@@ -57,24 +64,26 @@ def geodesic(problem: InitProblem) -> np.ndarray:
         # wish - step/2 are enough, and the exact check at the radius confirms the result
         step = min(0.25 * res, wish - radius)
         try:
-            raw = grid_path(problem.maze, problem.start, problem.goal, wish, step=step)
+            raw = grid_path(problem.maze, problem.start, problem.goal, wish, step=step,
+                            avoid=avoid)
         except GeodesicError:
             raw = None
         if raw is not None:
             visible = GridVisibility(problem.maze, wish, step)
             if visible.bound >= radius + SLACK * res:
-                taut = pull_taut(raw, visible)
+                taut = taut_by(raw, visible)
             if taut is None or not problem.checker.path_free(taut):
-                taut = pull_taut(raw, ClearanceChecker(problem.maze, wish, step=step))
+                taut = taut_by(raw, ClearanceChecker(problem.maze, wish, step=step))
     if taut is None:
         # at the radius every gap counts: the coarse grid's conservative cells close one-cell
         # gaps, and the route it finds round them can be far longer (random maps: +25 %)
-        raw = grid_path(problem.maze, problem.start, problem.goal, radius, max_cells=FULL_GRID)
+        raw = grid_path(problem.maze, problem.start, problem.goal, radius, max_cells=FULL_GRID,
+                        avoid=avoid)
         checker = problem.checker
         slack = ClearanceChecker(problem.maze, radius + SLACK * res)
         if slack.path_free(raw):
             checker = slack
-        taut = pull_taut(raw, checker)
+        taut = taut_by(raw, checker)
     return place_supports(taut, problem.checker, problem.sdf, problem.spacing)
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from . import hybrid
 from .collision import ClearanceChecker
-from .geodesic import GeodesicError
+from .geodesic import Avoid, GeodesicError
 from .gpmp2 import GPMP2Result, GPMP2Settings
 from .init import INITIALISERS, InitProblem
 from .maze import Maze
@@ -22,6 +22,7 @@ from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .rrt import plan_rrt
 from .sdf import cached_sdf
 from .trace import (
+    Detour,
     FinalPath,
     GPMP2Path,
     InitialPath,
@@ -125,8 +126,106 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
         result = _plan_rrt_global(checker, s, g, params, deadline, trace, metrics)
     else:
         result = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics)
+        if _detours_apply(params, result):
+            result = _detour_rounds(maze, checker, s, g, params, deadline, result, metrics)
     result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
     return result
+
+
+# ----------------------------------------------------------------------------- detours
+DETOUR_SLACK = 1.02  # a detour's route and path may be at most 2 % longer than the first's
+DETOUR_AVOID = 1.0  # cells: the radius of the disk a detour keeps away from, per sharp turn
+
+
+def _detours_apply(params: PlanParams, result: PlanResult) -> bool:
+    """Detour rounds are for the geodesic RRT-GPMP2 (never the paper's method) with turns
+    to avoid."""
+    return (params.planner == "rrt-gpmp2" and params.init == "geodesic"
+            and params.detour_rounds > 0 and result.ok and result.metrics["sharp_turns"] > 0)
+
+
+def detour_better(candidate: dict, best: dict, first: dict) -> bool:
+    """A detour is kept when it has fewer sharp turns, none sharper than the best so far,
+    and is at most ``DETOUR_SLACK`` times the first path's length (the length target holds)."""
+    return bool(
+        candidate.get("success")
+        and candidate["sharp_turns"] < best["sharp_turns"]
+        and candidate["curvature_max_deg_per_m"] <= best["curvature_max_deg_per_m"]
+        and candidate["path_length_m"] <= DETOUR_SLACK * first["path_length_m"]
+    )
+
+
+def places_to_avoid(points: np.ndarray, start: np.ndarray, goal: np.ndarray,
+                    radius: float) -> np.ndarray:
+    """Sharp-turn places ``(K, 2)`` a detour can keep away from: those farther than twice the
+    avoid ``radius`` from the start and the goal (a forced turn there has no way round)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    far = ((np.hypot(*(points - start).T) > 2 * radius)
+           & (np.hypot(*(points - goal).T) > 2 * radius))
+    return points[far]
+
+
+def _final_events(events: list) -> tuple[list, list]:
+    """A round's events without its final path and sharp turns, and those two."""
+    last = [e for e in events if e.kind in ("final_path", "sharp_turns")]
+    return [e for e in events if e.kind not in ("final_path", "sharp_turns")], last
+
+
+def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
+                   metrics: dict) -> PlanResult:
+    """Plan again on routes that keep away from the sharp turns found so far.
+
+    Where the walls force a sharp turn (two doors at a corner, a gap between obstacles), no
+    smoothing of that route removes it; a route through other doors may have none. Each
+    round closes a disk round every sharp turn of the previous round (they accumulate) and
+    runs the whole pipeline from the new geodesic route. A round is kept if it is better
+    (``detour_better``); the rounds stop when the best has no sharp turn, the new route is
+    too long, no route is left, or time is up. The trace has every round, then the kept
+    path.
+    """
+    t0 = time.perf_counter()
+    radius = DETOUR_AVOID * maze.resolution
+    events, _ = _final_events(first.trace.events)
+    best, kept, latest, rounds = first, 0, first, 0
+    places = np.zeros((0, 2))
+    for k in range(1, params.detour_rounds + 1):
+        if best.metrics["sharp_turns"] == 0:
+            break
+        if deadline.expired():
+            events.append(Note(f"time limit reached: no detour round {k}"))
+            break
+        sharp = np.array(latest.metrics["sharp_turn_points"], dtype=float).reshape(-1, 4)
+        new = places_to_avoid(sharp[:, :2], s, g, radius)
+        if not len(new):
+            events.append(Note("no sharp turn left that a detour could avoid"))
+            break
+        places = np.vstack([places, new])
+        rounds += 1
+        trace = Trace(enabled=params.trace)
+        trace.add(Detour(k, places.copy(), radius))
+        cap = DETOUR_SLACK * first.metrics["init_length_m"]
+        latest = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, dict(metrics),
+                                    avoid=Avoid(places.copy(), radius), init_length_cap=cap)
+        round_events, _ = _final_events(latest.trace.events)
+        events.extend(round_events)
+        if not latest.ok:
+            break  # the failure's note says why; nothing further to avoid
+        m = latest.metrics
+        if detour_better(m, best.metrics, first.metrics):
+            best, kept = latest, k
+            verdict = "kept"
+        else:
+            verdict = "not kept"
+        events.append(Note(f"detour round {k}: {m['sharp_turns']} sharp turn(s), the sharpest "
+                           f"{m['curvature_max_deg_per_m']:.0f} deg/m, "
+                           f"{m['path_length_m']:.1f} m; {verdict}"))
+    _, final = _final_events(best.trace.events)
+    trace = Trace(enabled=params.trace)
+    for e in events + final:
+        trace.add(e)
+    out = dict(best.metrics)
+    out.update(detour_rounds=rounds, detour_kept=kept, detour_ms=(time.perf_counter() - t0) * 1e3)
+    return replace(best, metrics=out, trace=trace)
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -253,7 +352,12 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace,
     return _GlobalRun(gres, waypoints, parts, repairs, run_settings, hinge)
 
 
-def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) -> PlanResult:
+def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
+                       avoid: Avoid | None = None,
+                       init_length_cap: float | None = None) -> PlanResult:
+    """GPMP2 and what follows it (RRT-GPMP2, or plain GPMP2). ``avoid``: places the initial
+    route keeps away from; ``init_length_cap``: a route longer than this (m) is given up."""
+    metrics.update(detour_rounds=0, detour_kept=0, detour_ms=0.0)
     margin = safety_margin(params, maze.resolution)
     settings = replace(params.gpmp2, epsilon=params.robot_radius + margin)
     metrics["epsilon_m"] = settings.epsilon
@@ -266,15 +370,21 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics) ->
     # 1. initial trajectory (the pluggable step)
     t = time.perf_counter()
     problem = InitProblem(maze, checker, s, g, params.n_support, params.support_spacing,
-                          clearance=settings.epsilon, sdf=sdf)
+                          clearance=settings.epsilon, sdf=sdf, avoid=avoid)
     try:
         points = INITIALISERS[params.init](problem)
     except GeodesicError as exc:
         metrics["init_ms"] = (time.perf_counter() - t) * 1e3
         metrics.update(gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, replanned_parts=0)
-        return _failure(f"no path exists: {exc}", trace, metrics)
+        what = "no route keeps away from those places" if avoid is not None else "no path exists"
+        return _failure(f"{what}: {exc}", trace, metrics)
     metrics["init_ms"] = (time.perf_counter() - t) * 1e3
+    metrics["init_length_m"] = path_length(points)
     trace.add(InitialPath("global", params.init, points))
+    if init_length_cap is not None and metrics["init_length_m"] > init_length_cap:
+        metrics.update(gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, replanned_parts=0)
+        return _failure(f"the route is {metrics['init_length_m']:.1f} m, longer than "
+                        f"{init_length_cap:.1f} m", trace, metrics)
 
     # 2. GPMP2 global planning, 3. waypoint finder (and, from a geodesic start, the parts
     # that the verified initial path repairs)

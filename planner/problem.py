@@ -40,8 +40,11 @@ class PlanParams:
     the paper's straight-line run itself); ``0`` turns them off, ``None`` picks it from the
     robot radius.
     ``time_limit_s``: the plan's wall-clock budget. No GPMP2 iteration, RRT run or optional
-    stage (settling, the polish, the smoothing pass) starts after it; the distance fields and
-    the fast march of the initialisation always finish.
+    stage (settling, the polish, the smoothing pass, a detour round) starts after it; the
+    distance fields and the fast march of the initialisation always finish.
+    ``detour_rounds``: beyond the paper, for the geodesic ``rrt-gpmp2``: how many times at
+    most the whole plan is made again on a route that keeps away from the places where the
+    path so far turns more sharply than the sharp-turn limit (``0``: never).
     """
 
     planner: str = "rrt-gpmp2"
@@ -56,6 +59,7 @@ class PlanParams:
     n_support: int = 51
     support_spacing: float | None = None
     smooth: bool = True
+    detour_rounds: int = 3
     trace: bool = True
 
     def validate(self) -> None:
@@ -73,6 +77,9 @@ class PlanParams:
             raise PlanError("time_limit_s", "must be > 0")
         if self.n_support < 2:
             raise PlanError("n_support", "must be >= 2")
+        if not isinstance(self.detour_rounds, int) or isinstance(self.detour_rounds, bool) \
+                or self.detour_rounds < 0:
+            raise PlanError("detour_rounds", "must be a whole number >= 0")
         if self.support_spacing is not None and not self.support_spacing > 0:
             raise PlanError("support_spacing", "must be > 0")
         if self.safety_margin is not None and not self.safety_margin >= 0:
@@ -123,6 +130,16 @@ class PlanResult:
         return (f"{n} turn{'s' if n > 1 else ''} sharper than "
                 f"{self.metrics['sharp_turn_limit_deg_per_m']:.0f} deg/m, the sharpest "
                 f"{deg:.0f} deg/m at ({x:.0f}, {y:.0f})")
+
+    def detour_text(self) -> str:
+        """``2 detour rounds, round 2 kept (1.2 s)``, or ``""`` when none ran."""
+        rounds = self.metrics.get("detour_rounds") or 0
+        if not rounds:
+            return ""
+        kept = self.metrics.get("detour_kept") or 0
+        verdict = f"round {kept} kept" if kept else "the first path kept"
+        return (f"{rounds} detour round{'s' if rounds > 1 else ''}, {verdict} "
+                f"({self.metrics.get('detour_ms', 0.0) / 1e3:.1f} s)")
 
     def to_dict(self, *, include_trace: bool = True) -> dict:
         return {

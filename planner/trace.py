@@ -141,6 +141,17 @@ class SharpTurns(Event):
 
 
 @dataclass(frozen=True)
+class Detour(Event):
+    """A detour round begins: the whole plan again, its route kept ``radius`` (m) away from
+    ``points``, where earlier rounds turned too sharply. Earlier layers are done with."""
+
+    kind = "detour"
+    round: int
+    points: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True)
 class Note(Event):
     """Something the planner decided that a user should see (a fallback, a widening)."""
 

@@ -162,3 +162,14 @@ def test_parser_defaults():
     assert args.seed == 0 and not args.json and args.plot is None
     with pytest.raises(SystemExit):
         build_parser().parse_args(["plan", "--maze", "paper-1", "--planner", "dijkstra"])
+
+
+def test_detour_rounds_option(capsys):
+    assert main(["plan", "--maze", "random-gap"]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"\n  \d detour rounds?, round \d kept \(\d+\.\d s\)\n", out)
+    assert "sharper than" not in out
+    assert main(["plan", "--maze", "random-gap", "--detour-rounds", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "detour" not in out and "sharper than 30 deg/m" in out
+    assert main(["plan", "--maze", "random-gap", "--detour-rounds", "-1"]) == 2

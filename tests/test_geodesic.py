@@ -7,6 +7,8 @@ import pytest
 
 from planner.collision import ClearanceChecker
 from planner.geodesic import (
+    Avoid,
+    Avoiding,
     GeodesicError,
     GridVisibility,
     geodesic_length,
@@ -200,3 +202,63 @@ def test_grid_visibility_keeps_its_bound(brute):
             free += 1
             assert brute.path_clearance(m, np.array([a, b]), vis.bound) >= vis.bound - 1e-9
     assert free >= 20  # the test really exercises free segments
+
+
+def two_door_maze() -> Maze:
+    """40 x 20 m, a wall at x in [19, 21] with a door at y in [4, 6] and one at [14, 16]."""
+    blocked = np.zeros((20, 40), bool)
+    blocked[:, 19:21] = True
+    blocked[20 - 6 : 20 - 4, 19:21] = False  # rows count from the top
+    blocked[20 - 16 : 20 - 14, 19:21] = False
+    return Maze(blocked=blocked)
+
+
+def test_avoid_cells_are_every_cell_that_touches_a_disk():
+    avoid = Avoid(np.array([[5.0, 5.0], [0.2, 9.9]]), 1.5)
+    mask = avoid.cells((10, 12), 1.0)
+    ys, xs = np.mgrid[0:10, 0:12]
+    # nearest point of each cell square to each centre, by brute force
+    for (px, py) in avoid.points:
+        nx = np.clip(px, xs, xs + 1.0)
+        ny = np.clip(py, ys, ys + 1.0)
+        touches = np.hypot(nx - px, ny - py) <= 1.5
+        assert mask[touches].all()  # never lets a cell that touches a disk stay open
+    assert mask[5, 5] and mask[9, 0] and not mask[0, 11] and not mask[5, 8]
+    assert not Avoid(np.zeros((0, 2)), 1.0).cells((4, 4), 1.0).any()
+
+
+def test_avoid_segment_clear():
+    avoid = Avoid(np.array([[5.0, 5.0]]), 1.0)
+    assert not avoid.segment_clear([0, 5], [10, 5])  # through the centre
+    assert not avoid.segment_clear([0, 5.9], [10, 5.9])  # 0.9 m away
+    assert avoid.segment_clear([0, 6.1], [10, 6.1])
+    assert avoid.segment_clear([0, 0], [3, 3])  # ends 2.8 m short of the centre
+    assert not avoid.segment_clear([5.5, 5.0], [5.5, 5.0])  # a point inside
+    assert Avoid(np.zeros((0, 2)), 1.0).segment_clear([0, 0], [1, 1])
+
+
+def test_grid_path_with_avoid_takes_the_other_door(brute):
+    m = two_door_maze()
+    start, goal = np.array([10.0, 6.0]), np.array([30.0, 6.0])
+    near = grid_path(m, start, goal, 0.5)
+    assert near[:, 1].max() < 10.0  # through the south door
+    avoid = Avoid(np.array([[20.0, 5.0]]), 1.5)
+    far = grid_path(m, start, goal, 0.5, avoid=avoid)
+    assert far[:, 1].max() > 13.0  # through the north door
+    dense = brute.sample(far, 0.05)
+    assert np.hypot(*(dense - avoid.points[0]).T).min() > avoid.radius
+    assert brute.path_clearance(m, far, 0.5) >= 0.5 - 1e-9
+    both = Avoid(np.array([[20.0, 5.0], [20.0, 15.0]]), 1.5)
+    with pytest.raises(GeodesicError):
+        grid_path(m, start, goal, 0.5, avoid=both)
+
+
+def test_avoiding_visibility():
+    m = Maze(blocked=np.zeros((20, 20), bool))
+    checker = ClearanceChecker(m, 0.5)
+    avoid = Avoid(np.array([[10.0, 10.0]]), 2.0)
+    seen = Avoiding(checker, avoid)
+    assert checker.segment_free([2, 10], [18, 10]) and not seen.segment_free([2, 10], [18, 10])
+    assert seen.segment_free([2, 2], [18, 2])
+    around = np.array([[2.0, 10.0], [10.0, 13.0], [18.0, 10.0]])
+    np.testing.assert_array_equal(pull_taut(around, seen), around)  # no shortcut through it

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from planner.collision import ClearanceChecker
-from planner.geodesic import grid_path
+from planner.geodesic import Avoid, grid_path
 from planner.init import (
     INITIALISERS,
     InitProblem,
@@ -121,3 +121,25 @@ def test_geodesic_at_the_radius_takes_the_one_cell_gap_a_coarse_grid_closes(brut
     pts = geodesic(p)
     assert path_length(pts) < 101.0
     assert brute.path_clearance(maze, pts, 0.4) >= 0.4
+
+
+@pytest.mark.parametrize("clearance", [None, 1.4])  # at the radius, and with a safety wish
+def test_geodesic_keeps_away_from_the_places_to_avoid(clearance, brute):
+    """A wall with a door in the south and one in the north: avoiding the south door's
+    place sends the route, grid path and shortcuts alike, through the north door."""
+    blocked = np.zeros((20, 40), bool)
+    blocked[:, 19:21] = True
+    blocked[20 - 6 : 20 - 3, 19:21] = False  # doors three cells wide: y in [3, 6], [14, 17]
+    blocked[20 - 17 : 20 - 14, 19:21] = False
+    maze = Maze(blocked=blocked)
+    start, goal = np.array([10.0, 5.0]), np.array([30.0, 5.0])
+    checker = ClearanceChecker(maze, 0.5)
+    plain = geodesic(InitProblem(maze, checker, start, goal, 11, None, clearance=clearance))
+    assert plain[:, 1].max() < 8.0
+    avoid = Avoid(np.array([[20.0, 4.5]]), 2.0)
+    pts = geodesic(InitProblem(maze, checker, start, goal, 11, None, clearance=clearance,
+                               avoid=avoid))
+    assert pts[:, 1].max() > 13.0
+    dense = brute.sample(pts, 0.05)
+    assert np.hypot(*(dense - avoid.points[0]).T).min() > avoid.radius
+    assert brute.path_clearance(maze, pts, 0.5) >= 0.5 - 1e-9

@@ -15,8 +15,9 @@ from planner.collision import ClearanceChecker
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
 from planner.pipeline import plan
-from planner.problem import PlanError, PlanParams
+from planner.problem import PlanError, PlanParams, PlanResult
 from planner.rrt import RRTSettings
+from planner.trace import Trace
 
 SAMPLE = 0.05  # m, the brute-force sampling of every returned path
 
@@ -98,6 +99,9 @@ def test_bad_endpoints(start, goal, field, message):
         (PlanParams(n_support=1), "n_support"),
         (PlanParams(turning_radius=-1.0), "turning_radius"),
         (PlanParams(turning_radius=float("inf")), "turning_radius"),
+        (PlanParams(detour_rounds=-1), "detour_rounds"),
+        (PlanParams(detour_rounds=1.5), "detour_rounds"),
+        (PlanParams(detour_rounds=True), "detour_rounds"),
     ],
 )
 def test_bad_parameters(params, field):
@@ -445,7 +449,7 @@ def test_repair_events_name_the_collision_parts_found(brute, monkeypatch):
     # GPMP2's path here collides in parts that merge
     monkeypatch.setattr(hybrid, "SETTLE_ROUNDS", 0)
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, turning_radius=0.0,
-                        safety_margin=1.0)
+                        safety_margin=1.0, detour_rounds=0)  # one plan in the trace
     result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
     found = result.trace.of_kind("collision_part")
@@ -538,3 +542,89 @@ def test_default_safety_margin(radius, margin):
     params = PlanParams(robot_radius=radius)
     assert pipeline.safety_margin(params, 1.0) == pytest.approx(margin)
     assert pipeline.safety_margin(params.with_(safety_margin=0.3), 1.0) == 0.3
+
+
+# --------------------------------------------------------------------------- detour rounds
+def _m(sharp: int, cmax: float, length: float, ok: bool = True) -> dict:
+    return {"success": ok, "sharp_turns": sharp, "curvature_max_deg_per_m": cmax,
+            "path_length_m": length}
+
+
+def test_detour_better():
+    first = _m(4, 60.0, 100.0)
+    assert pipeline.detour_better(_m(0, 25.0, 101.0), first, first)
+    assert pipeline.detour_better(_m(3, 60.0, 102.0), first, first)  # as sharp, fewer
+    assert not pipeline.detour_better(_m(4, 30.0, 100.0), first, first)  # not fewer
+    assert not pipeline.detour_better(_m(1, 61.0, 100.0), first, first)  # sharper
+    assert not pipeline.detour_better(_m(0, 25.0, 102.5), first, first)  # over 2 % longer
+    assert not pipeline.detour_better(_m(0, 25.0, 90.0, ok=False), first, first)
+    best = _m(1, 40.0, 101.0)  # the slack is the first path's, not the best's
+    assert pipeline.detour_better(_m(0, 25.0, 101.9), best, first)
+    assert not pipeline.detour_better(_m(0, 25.0, 102.1), best, first)
+
+
+def test_places_to_avoid_leave_the_start_and_goal_alone():
+    pts = np.array([[1.0, 1.0], [10.0, 10.0], [19.0, 19.5], [3.2, 1.0], [2.9, 1.0]])
+    out = pipeline.places_to_avoid(pts, np.array([1.0, 1.5]), np.array([20.0, 20.0]), 1.0)
+    np.testing.assert_array_equal(out, [[10.0, 10.0], [3.2, 1.0]])  # 2.26 m off; not 1.96
+    assert pipeline.places_to_avoid(np.zeros((0, 2)), np.zeros(2), np.ones(2), 1.0).shape == (0, 2)
+
+
+def test_random_gap_is_cut_from_the_benchmark_map():
+    full = movingai_map("random512-10-0")
+    maze = load_maze(bundled_maze_path("random-gap"))
+    h = full.height
+    np.testing.assert_array_equal(maze.blocked, full.blocked[h - 508 : h - 465, 457:502])
+
+
+def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute):
+    """random-gap (cut from Moving AI random512-10-0): the shortest route threads a gap where
+    the path turns at about 40 deg/m; a route round it turns at most at 30."""
+    maze = load_maze(bundled_maze_path("random-gap"))
+    start, goal = maze.start, maze.goal
+    base = PlanParams(robot_radius=0.4, time_limit_s=20.0)
+    plain = plan(maze, start, goal, replace(base, detour_rounds=0))
+    assert_verified(plain, maze, start, goal, 0.4, brute)
+    pm = plain.metrics
+    assert pm["sharp_turns"] >= 1 and pm["detour_rounds"] == 0
+    assert plain.trace.of_kind("detour") == [] and plain.detour_text() == ""
+
+    result = plan(maze, start, goal, base)
+    assert_verified(result, maze, start, goal, 0.4, brute)
+    m = result.metrics
+    assert m["detour_kept"] >= 1 and m["detour_rounds"] >= m["detour_kept"]
+    assert m["sharp_turns"] == 0
+    _, turns = turns_at(result.path)  # the final path's own turns, measured here
+    assert np.degrees(turns.max()) <= m["sharp_turn_limit_deg_per_m"]
+    assert m["path_length_m"] <= pipeline.DETOUR_SLACK * pm["path_length_m"]
+    assert m["detour_ms"] > 0 and m["total_ms"] >= m["detour_ms"]
+    assert f"round {m['detour_kept']} kept" in result.detour_text()
+    # the first detour round keeps away from the plain plan's sharp turns, seen from its trace
+    detours = result.trace.of_kind("detour")
+    assert len(detours) == m["detour_rounds"] and detours[0].round == 1
+    first_sharp = np.array(pm["sharp_turn_points"])[:, :2]
+    np.testing.assert_allclose(detours[0].points, first_sharp)
+    route = result.trace.events[result.trace.events.index(detours[0]) + 1]
+    assert route.kind == "initial_path"
+    gap = np.hypot(*(brute.sample(route.points, 0.05)[:, None, :] - first_sharp[None]).T)
+    assert gap.min() > detours[0].radius
+    # one final path, the kept one, last
+    kinds = [e.kind for e in result.trace.events]
+    assert kinds[-2:] == ["final_path", "sharp_turns"] and kinds.count("final_path") == 1
+    np.testing.assert_array_equal(result.trace.events[-2].points, result.path)
+
+
+def test_detours_only_for_the_geodesic_rrt_gpmp2_with_sharp_turns(bundled):
+    sharp = PlanResult("success", None, np.zeros((2, 2)), {"sharp_turns": 3}, Trace())
+    assert pipeline._detours_apply(PlanParams(), sharp)
+    for params in (PlanParams(init="straight"), PlanParams(planner="gpmp2"),
+                   PlanParams(detour_rounds=0)):
+        assert not pipeline._detours_apply(params, sharp)
+    smooth = replace(sharp, metrics={"sharp_turns": 0})
+    assert not pipeline._detours_apply(PlanParams(), smooth)
+    assert not pipeline._detours_apply(PlanParams(), replace(sharp, status="failure"))
+    maze = bundled["paper-1"]  # the paper's method turns sharply, and stays as published
+    paper = plan(maze, maze.start, maze.goal, PlanParams(
+        init="straight", smooth=False, robot_radius=maze.robot_radius, trace=True))
+    assert paper.metrics["sharp_turns"] > 0 and paper.metrics["detour_rounds"] == 0
+    assert paper.trace.of_kind("detour") == []

@@ -90,6 +90,11 @@ class Panels:
             self.turn = gui.add_number("Turning radius (m)", 2.4, min=0.0, max=1000.0,
                                        step=0.1, disabled=True)  # fmt: skip
             self.n_support = gui.add_number("Support states", 51, min=2, max=2000, step=1)
+            self.detours = gui.add_number(
+                "Detour rounds", PlanParams().detour_rounds, min=0, max=10, step=1,
+                hint="beyond the paper: plan again, at most this often, on a route that keeps "
+                "away from the sharp turns found so far (geodesic RRT-GPMP2; 0: off)",
+            )
             self.time_limit = gui.add_number("Time limit (s)", 10.0, min=0.5, max=60.0, step=0.5)
             self.plan_button = gui.add_button("Plan", icon=viser.Icon.PLAYER_PLAY, color="violet")
             self.result = gui.add_markdown("")
@@ -260,6 +265,7 @@ class Panels:
             safety_margin=None if self.auto_margin.value else float(self.margin.value),
             turning_radius=None if self.auto_turn.value else float(self.turn.value),
             n_support=int(self.n_support.value), time_limit_s=float(self.time_limit.value),
+            detour_rounds=int(self.detours.value),
         )
 
     def _auto_margin(self, robot_radius: float) -> float:
@@ -354,6 +360,8 @@ class Panels:
         )
         if result.sharp_turns_text():
             lines.append(f"{result.sharp_turns_text()} (red dots)")
+        if result.detour_text():
+            lines.append(result.detour_text())
         self.result.content = "\n\n".join(lines)
 
     @_live

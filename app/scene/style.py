@@ -26,9 +26,11 @@ FREE: Rgb = (246, 246, 240)
 GRID: Rgb = (205, 210, 220)
 BRUSH: Rgb = (255, 120, 0)
 SHARP: Rgb = (200, 0, 40)
+AVOIDED: Rgb = (120, 60, 160)  # places a detour round keeps away from
 
 # Heights above the maze plane (z = 0), so later layers draw on top.
 Z_GRID = 0.05
+Z_AVOIDED = 0.1
 Z_TREE = 0.2
 Z_INITIAL = 0.3
 Z_GPMP2 = 0.4
@@ -55,6 +57,7 @@ LEGEND: tuple[tuple[str, Rgb], ...] = (
     ("smoothing pass", SMOOTHING),
     ("final path", FINAL),
     ("sharp turns", SHARP),
+    ("avoided by a detour", AVOIDED),
     ("boat wake", WAKE),
 )
 

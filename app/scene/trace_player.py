@@ -1,6 +1,7 @@
 """Replays a plan's trace events as steps: GPMP2 iterates bending the purple path, the red
 collision parts, each RRT tree growing in insertion order (cyan), the blue local paths, the
-splice, the smoothing pass, the final path and its sharp turns (red dots).
+splice, the smoothing pass, the final path and its sharp turns (red dots). A detour round
+starts afresh, with the places it keeps away from shown as violet disks.
 
 Step ``k`` is a pure function of the events, so the slider can jump anywhere; handles are
 created once and updated (``handle.points = ...``), never re-added.
@@ -71,6 +72,10 @@ def _label(event: Event) -> str:
         if not n:
             return f"no turn sharper than {limit:.0f} deg/m"
         return f"{n} turn{'s' if n > 1 else ''} sharper than {limit:.0f} deg/m (red dots)"
+    if kind == "detour":
+        n = len(event.points)  # type: ignore[attr-defined]
+        return (f"detour round {event.round}: planning again on a route that keeps away from "  # type: ignore[attr-defined]
+                f"{n} sharp turn{'s' if n > 1 else ''} (violet)")
     if kind == "note":
         return f"note: {event.message}"  # type: ignore[attr-defined]
     return kind
@@ -110,6 +115,8 @@ class Frame:
     smoothing: np.ndarray | None = None
     final: np.ndarray | None = None
     sharp: np.ndarray | None = None  # the final path's sharp turns
+    avoided: np.ndarray | None = None  # the places the current detour round keeps away from
+    avoided_radius: float = 0.0
 
 
 def frame_at(events: Sequence[Event], step: Step) -> Frame:
@@ -119,7 +126,11 @@ def frame_at(events: Sequence[Event], step: Step) -> Frame:
     for i, e in enumerate(events[: step.event + 1]):
         kind = e.kind
         stage = getattr(e, "stage", None)
-        if kind == "initial_path" and stage == "global":
+        if kind == "detour":  # the whole plan again: what earlier rounds drew is done with
+            f = Frame(parts=[], trees={}, rrt_paths=[], solved_parts=set(),
+                      avoided=e.points, avoided_radius=e.radius)  # type: ignore[attr-defined]
+            latest_tree.clear()
+        elif kind == "initial_path" and stage == "global":
             f.initial = e.points  # type: ignore[attr-defined]
         elif kind in ("gpmp2_iterate", "gpmp2_path") and stage == "global":
             if kind == "gpmp2_iterate" and e.iteration == 0:  # type: ignore[attr-defined]
@@ -200,6 +211,10 @@ class TracePlayer:
             "/trace/sharp_turns", np.zeros((1, 3), np.float32), colors=style.SHARP,
             point_size=1.0, point_shape="circle", visible=False,
         )
+        self.avoided = scene.add_point_cloud(
+            "/trace/avoided", np.zeros((1, 3), np.float32), colors=style.AVOIDED,
+            point_size=1.0, point_shape="circle", visible=False,
+        )
         self.trees: dict[int, viser.LineSegmentsHandle] = {}
         self._tree_counts: dict[int, int] = {}
         self._tree_colours: dict[int, style.Rgb] = {}
@@ -248,7 +263,7 @@ class TracePlayer:
         with self._lock:
             self.pause()
             for handle in (*self.layers.values(), *self.trees.values(), self.support,
-                           self.sharp):
+                           self.sharp, self.avoided):
                 handle.visible = False
 
     # ---------------------------------------------------------------- drawing
@@ -293,6 +308,9 @@ class TracePlayer:
         self._set("smoothing", poly(f.smoothing, style.Z_SMOOTHING))
         self._set("final", poly(f.final, style.Z_FINAL))
         _show_points(self.sharp, f.sharp, style.Z_SHARP)
+        if f.avoided_radius > 0:
+            self.avoided.point_size = 2.0 * f.avoided_radius  # the disk the route keeps out of
+        _show_points(self.avoided, f.avoided, style.Z_AVOIDED)
         shown = f.trees or {}
         for i, handle in self.trees.items():
             if i not in shown:

@@ -47,6 +47,20 @@ def test_sharp_turns_in_the_answer(client):
     assert flat == pytest.approx([v for p in event["points"] for v in p], abs=1e-3)
 
 
+def test_detour_rounds_in_the_answer(client):
+    # random-gap: the shortest route turns sharply in a gap; a detour round goes round it
+    data = client.post("/api/plan", json={"maze_id": "random-gap", "trace": True}).json()
+    m = data["metrics"]
+    assert data["status"] == "success" and m["sharp_turns"] == 0
+    assert m["detour_kept"] >= 1 and m["detour_rounds"] >= m["detour_kept"]
+    detours = [e for e in data["trace"]["events"] if e["kind"] == "detour"]
+    assert [e["round"] for e in detours] == list(range(1, m["detour_rounds"] + 1))
+    assert detours[0]["radius"] == 1.0 and len(detours[0]["points"]) >= 1
+    off = client.post("/api/plan", json={"maze_id": "random-gap",
+                                         "params": {"detour_rounds": 0}}).json()["metrics"]
+    assert off["detour_rounds"] == 0 and off["sharp_turns"] >= 1
+
+
 def test_maze_id_uses_the_maze_defaults(client):
     r = client.post("/api/plan", json={"maze_id": "small-perfect"})
     assert r.status_code == 200, r.text

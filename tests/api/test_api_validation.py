@@ -174,7 +174,9 @@ def test_unknown_fields_are_rejected(client):
      ("n_support", 1, "greater than or equal to 2"), ("init", "spline", "geodesic"),
      ("rrt_algorithm", "prm", "rrtconnect"), ("max_iterations", 10**6, "less than"),
      ("safety_margin", -1, "greater than or equal to 0"), ("qc", 0, "greater than 0"),
-     ("turning_radius", -0.5, "greater than or equal to 0")],
+     ("turning_radius", -0.5, "greater than or equal to 0"),
+     ("detour_rounds", -1, "greater than or equal to 0"),
+     ("detour_rounds", 11, "less than or equal to 10"), ("detour_rounds", 1.5, "integer")],
 )
 def test_params_ranges(client, param, value, words):
     r = client.post("/api/plan", json=small_problem(params={param: value}))

@@ -428,3 +428,39 @@ def test_sharp_turns_show_as_red_dots_after_the_final_path(session) -> None:
     assert "red dots" in session.ui.result.content
     player.show(0)
     assert not player.sharp.visible
+
+
+def test_a_detour_round_starts_afresh_and_shows_what_it_avoids() -> None:
+    from planner.trace import CollisionPartFound, Detour, FinalPath, InitialPath, RRTPath
+
+    pts = np.array([[1.0, 1.0], [4.0, 1.0]])
+    avoided = np.array([[2.0, 2.0], [3.0, 5.0]])
+    events = [
+        InitialPath("global", "geodesic", pts),
+        CollisionPartFound(0, (1.0, 1.0), (4.0, 1.0), pts),
+        RRTPath(0, pts),
+        Detour(1, avoided, 1.0),
+        InitialPath("global", "geodesic", pts + 1.0),
+        FinalPath(pts + 1.0),
+    ]
+    steps = build_steps(events)
+    assert steps[3].label == ("detour round 1: planning again on a route that keeps away from "
+                              "2 sharp turns (violet)")
+    before = frame_at(events, steps[2])
+    assert len(before.parts) == 1 and len(before.rrt_paths) == 1 and before.avoided is None
+    at = frame_at(events, steps[3])
+    assert at.parts == [] and at.rrt_paths == [] and at.initial is None
+    np.testing.assert_array_equal(at.avoided, avoided)
+    assert at.avoided_radius == 1.0
+    last = frame_at(events, steps[-1])
+    np.testing.assert_array_equal(last.initial, pts + 1.0)
+    np.testing.assert_array_equal(last.avoided, avoided)  # still shown with its round
+
+
+def test_detour_rounds_from_the_plan_panel(session, browser: FakeBrowser, pool) -> None:
+    ui = session.ui
+    assert ui.detours.value == 3  # PlanParams' default
+    ui.detours.value = 0
+    browser.send(_messages.GuiUpdateMessage(ui.plan_button._impl.uuid, {"value": True}))
+    wait_for(lambda: session.result is not None, timeout=30, what="a plan")
+    assert pool.jobs[-1].params.detour_rounds == 0

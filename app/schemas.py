@@ -248,8 +248,8 @@ class PlanParamsIn(StrictModel):
     detour_rounds: int = Field(
         _PLAN.detour_rounds, ge=0, le=10,
         description="beyond the paper (geodesic rrt-gpmp2): at most this many times, plan "
-        "again on a route that keeps away from the sharp turns found so far; a round is kept "
-        "only with fewer sharp turns, none sharper, at most 2 % longer (0: off)",
+        "again on a route that keeps away from the sharp turns found so far; the first round "
+        "without a sharp turn and at most 2 % longer is kept (0: off)",
     )
     support_spacing: float | None = Field(
         _PLAN.support_spacing, gt=0, le=10_000, allow_inf_nan=False,

@@ -125,7 +125,9 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     if params.planner == "rrt":
         result = _plan_rrt_global(checker, s, g, params, deadline, trace, metrics)
     else:
-        result = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics)
+        # each run fills its own copy: a detour round starts from these keys, not the last's
+        result = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace,
+                                    dict(metrics))
         if _detours_apply(params, result):
             result = _detour_rounds(maze, checker, s, g, params, deadline, result, metrics)
     result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
@@ -144,13 +146,13 @@ def _detours_apply(params: PlanParams, result: PlanResult) -> bool:
             and params.detour_rounds > 0 and result.ok and result.metrics["sharp_turns"] > 0)
 
 
-def detour_better(candidate: dict, best: dict, first: dict) -> bool:
-    """A detour is kept when it has fewer sharp turns, none sharper than the best so far,
-    and is at most ``DETOUR_SLACK`` times the first path's length (the length target holds)."""
+def detour_accepted(candidate: dict, first: dict) -> bool:
+    """A detour is kept when its path has no sharp turn and is at most ``DETOUR_SLACK``
+    times the first path's length. Fewer sharp turns are not enough: a vehicle still cannot
+    follow such a path, and its extra length could break the length target."""
     return bool(
         candidate.get("success")
-        and candidate["sharp_turns"] < best["sharp_turns"]
-        and candidate["curvature_max_deg_per_m"] <= best["curvature_max_deg_per_m"]
+        and candidate["sharp_turns"] == 0
         and candidate["path_length_m"] <= DETOUR_SLACK * first["path_length_m"]
     )
 
@@ -178,10 +180,10 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
     Where the walls force a sharp turn (two doors at a corner, a gap between obstacles), no
     smoothing of that route removes it; a route through other doors may have none. Each
     round closes a disk round every sharp turn of the previous round (they accumulate) and
-    runs the whole pipeline from the new geodesic route. A round is kept if it is better
-    (``detour_better``); the rounds stop when the best has no sharp turn, the new route is
-    too long, no route is left, or time is up. The trace has every round, then the kept
-    path.
+    runs the whole pipeline from the new geodesic route. The first round without a sharp
+    turn is kept (``detour_accepted``); the rounds also stop when the new route is too long,
+    no route is left, or time is up, and then the first path stays. The trace has every
+    round, then the kept path.
     """
     t0 = time.perf_counter()
     radius = DETOUR_AVOID * maze.resolution
@@ -189,8 +191,6 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
     best, kept, latest, rounds = first, 0, first, 0
     places = np.zeros((0, 2))
     for k in range(1, params.detour_rounds + 1):
-        if best.metrics["sharp_turns"] == 0:
-            break
         if deadline.expired():
             events.append(Note(f"time limit reached: no detour round {k}"))
             break
@@ -211,14 +211,13 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
         if not latest.ok:
             break  # the failure's note says why; nothing further to avoid
         m = latest.metrics
-        if detour_better(m, best.metrics, first.metrics):
-            best, kept = latest, k
-            verdict = "kept"
-        else:
-            verdict = "not kept"
+        accepted = detour_accepted(m, first.metrics)
         events.append(Note(f"detour round {k}: {m['sharp_turns']} sharp turn(s), the sharpest "
                            f"{m['curvature_max_deg_per_m']:.0f} deg/m, "
-                           f"{m['path_length_m']:.1f} m; {verdict}"))
+                           f"{m['path_length_m']:.1f} m; {'kept' if accepted else 'not kept'}"))
+        if accepted:
+            best, kept = latest, k
+            break
     _, final = _final_events(best.trace.events)
     trace = Trace(enabled=params.trace)
     for e in events + final:

@@ -550,17 +550,13 @@ def _m(sharp: int, cmax: float, length: float, ok: bool = True) -> dict:
             "path_length_m": length}
 
 
-def test_detour_better():
+def test_detour_accepted():
     first = _m(4, 60.0, 100.0)
-    assert pipeline.detour_better(_m(0, 25.0, 101.0), first, first)
-    assert pipeline.detour_better(_m(3, 60.0, 102.0), first, first)  # as sharp, fewer
-    assert not pipeline.detour_better(_m(4, 30.0, 100.0), first, first)  # not fewer
-    assert not pipeline.detour_better(_m(1, 61.0, 100.0), first, first)  # sharper
-    assert not pipeline.detour_better(_m(0, 25.0, 102.5), first, first)  # over 2 % longer
-    assert not pipeline.detour_better(_m(0, 25.0, 90.0, ok=False), first, first)
-    best = _m(1, 40.0, 101.0)  # the slack is the first path's, not the best's
-    assert pipeline.detour_better(_m(0, 25.0, 101.9), best, first)
-    assert not pipeline.detour_better(_m(0, 25.0, 102.1), best, first)
+    assert pipeline.detour_accepted(_m(0, 25.0, 101.0), first)
+    assert pipeline.detour_accepted(_m(0, 29.0, 102.0), first)
+    assert not pipeline.detour_accepted(_m(1, 31.0, 100.0), first)  # fewer is not enough
+    assert not pipeline.detour_accepted(_m(0, 25.0, 102.5), first)  # over 2 % longer
+    assert not pipeline.detour_accepted(_m(0, 25.0, 90.0, ok=False), first)
 
 
 def test_places_to_avoid_leave_the_start_and_goal_alone():

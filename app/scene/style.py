@@ -26,7 +26,7 @@ FREE: Rgb = (246, 246, 240)
 GRID: Rgb = (205, 210, 220)
 BRUSH: Rgb = (255, 120, 0)
 SHARP: Rgb = (200, 0, 40)
-AVOIDED: Rgb = (120, 60, 160)  # places a detour round keeps away from
+AVOIDED: Rgb = (165, 115, 65)  # places a detour round keeps away from, closed like walls
 
 # Heights above the maze plane (z = 0), so later layers draw on top.
 Z_GRID = 0.05

@@ -1,7 +1,7 @@
 """Replays a plan's trace events as steps: GPMP2 iterates bending the purple path, the red
 collision parts, each RRT tree growing in insertion order (cyan), the blue local paths, the
 splice, the smoothing pass, the final path and its sharp turns (red dots). A detour round
-starts afresh, with the places it keeps away from shown as violet disks.
+starts afresh, with the places it keeps away from shown as brown disks.
 
 Step ``k`` is a pure function of the events, so the slider can jump anywhere; handles are
 created once and updated (``handle.points = ...``), never re-added.
@@ -75,7 +75,7 @@ def _label(event: Event) -> str:
     if kind == "detour":
         n = len(event.points)  # type: ignore[attr-defined]
         return (f"detour round {event.round}: planning again on a route that keeps away from "  # type: ignore[attr-defined]
-                f"{n} sharp turn{'s' if n > 1 else ''} (violet)")
+                f"{n} sharp turn{'s' if n > 1 else ''} (brown disks)")
     if kind == "note":
         return f"note: {event.message}"  # type: ignore[attr-defined]
     return kind

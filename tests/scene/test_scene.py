@@ -445,7 +445,7 @@ def test_a_detour_round_starts_afresh_and_shows_what_it_avoids() -> None:
     ]
     steps = build_steps(events)
     assert steps[3].label == ("detour round 1: planning again on a route that keeps away from "
-                              "2 sharp turns (violet)")
+                              "2 sharp turns (brown disks)")
     before = frame_at(events, steps[2])
     assert len(before.parts) == 1 and len(before.rrt_paths) == 1 and before.avoided is None
     at = frame_at(events, steps[3])

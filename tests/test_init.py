@@ -143,3 +143,17 @@ def test_geodesic_keeps_away_from_the_places_to_avoid(clearance, brute):
     dense = brute.sample(pts, 0.05)
     assert np.hypot(*(dense - avoid.points[0]).T).min() > avoid.radius
     assert brute.path_clearance(maze, pts, 0.5) >= 0.5 - 1e-9
+
+
+def test_geodesic_shortcuts_keep_away_from_the_places_to_avoid_in_the_open(brute):
+    """In an open field the pulled-taut route would cut straight through a place to avoid;
+    its shortcuts must keep out of the disk too, not only its grid path."""
+    maze = Maze(blocked=np.zeros((20, 30), bool))
+    start, goal = np.array([3.0, 10.0]), np.array([27.0, 10.0])
+    checker = ClearanceChecker(maze, 0.5)
+    avoid = Avoid(np.array([[15.0, 10.0]]), 3.0)
+    pts = geodesic(InitProblem(maze, checker, start, goal, 11, None, clearance=1.0,
+                               avoid=avoid))
+    dense = brute.sample(pts, 0.05)
+    assert np.hypot(*(dense - avoid.points[0]).T).min() > avoid.radius
+    assert path_length(pts) < 24.0 + 2.0 * np.pi * 3.0 / 2  # round the disk, not far off

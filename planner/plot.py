@@ -20,6 +20,8 @@ COLOURS = {
     "rrt": "#1f4fd8",
     "final": "#ff9800",
     "spliced": "#555555",
+    "avoided": "#a57341",  # the scene's brown disks
+    "sharp": "#c80028",
 }
 
 
@@ -42,10 +44,17 @@ def draw_maze(ax, maze: Maze) -> None:
 
 
 def draw_result(ax, maze: Maze, result: PlanResult, start, goal, title: str = "") -> None:
-    """One panel: everything the trace holds, layered like the paper's Fig. 3."""
+    """One panel: the kept plan's trace, layered like the paper's Fig. 3, with the places a
+    kept detour avoided (brown) and the final path's sharp turns (red dots)."""
+    from matplotlib.patches import Circle
+
     draw_maze(ax, maze)
-    for event in result.trace.events:
-        if event.kind == "rrt_tree":
+    for event in result.trace.round_events(int(result.metrics.get("detour_kept") or 0)):
+        if event.kind == "detour":
+            for x, y in event.points:
+                ax.add_patch(Circle((x, y), event.radius, color=COLOURS["avoided"], alpha=0.6,
+                                    label="avoided by the detour"))
+        elif event.kind == "rrt_tree":
             v, par = event.vertices, event.parents
             for k in range(len(v)):
                 if par[k] >= 0:
@@ -62,6 +71,10 @@ def draw_result(ax, maze: Maze, result: PlanResult, start, goal, title: str = ""
                     label="initial path put back")
     if result.ok:
         ax.plot(*result.path.T, color=COLOURS["final"], lw=2.2, label="final path")
+        sharp = np.array(result.metrics.get("sharp_turn_points") or [], float).reshape(-1, 4)
+        if len(sharp):
+            ax.plot(*sharp[:, :2].T, "o", color=COLOURS["sharp"], ms=4, ls="none",
+                    label="sharp turns")
     ax.plot(*start, "o", color=COLOURS["start"], ms=8, label="start")
     ax.plot(*goal, "o", color=COLOURS["goal"], ms=8, label="goal")
     handles, labels = ax.get_legend_handles_labels()

@@ -173,5 +173,16 @@ class Trace:
     def of_kind(self, kind: str) -> list[Event]:
         return [e for e in self.events if e.kind == kind]
 
+    def round_events(self, k: int) -> list[Event]:
+        """The events of detour round ``k`` (0: the first plan, before any ``detour``
+        event), without the final path and sharp turns that close the trace."""
+        out, current = [], 0
+        for e in self.events:
+            if e.kind == "detour":
+                current = e.round  # type: ignore[attr-defined]
+            if current == k and e.kind not in ("final_path", "sharp_turns"):
+                out.append(e)
+        return out
+
     def to_dict(self) -> dict:
         return {"events": [e.to_dict() for e in self.events]}

@@ -59,7 +59,7 @@ class PlanParams:
     n_support: int = 51
     support_spacing: float | None = None
     smooth: bool = True
-    detour_rounds: int = 3
+    detour_rounds: int = 5
     trace: bool = True
 
     def validate(self) -> None:

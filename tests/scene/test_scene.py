@@ -13,6 +13,7 @@ from app.scene import style
 from app.scene.maze_view import TILE, texture_factor, tiles_for
 from app.scene.trace_player import build_steps, frame_at
 from planner.maze import Maze, to_png
+from planner.problem import PlanParams
 
 
 def _wall_xy(session) -> tuple[float, float]:
@@ -459,7 +460,7 @@ def test_a_detour_round_starts_afresh_and_shows_what_it_avoids() -> None:
 
 def test_detour_rounds_from_the_plan_panel(session, browser: FakeBrowser, pool) -> None:
     ui = session.ui
-    assert ui.detours.value == 3  # PlanParams' default
+    assert ui.detours.value == PlanParams().detour_rounds == 5
     ui.detours.value = 0
     browser.send(_messages.GuiUpdateMessage(ui.plan_button._impl.uuid, {"value": True}))
     wait_for(lambda: session.result is not None, timeout=30, what="a plan")

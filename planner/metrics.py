@@ -53,8 +53,12 @@ def smoothness(path: np.ndarray, spacing: float = 1.0) -> dict[str, float]:
     - ``curvature_p95_deg_per_m`` / ``curvature_max_deg_per_m``: heading change per metre;
     - ``min_turning_radius_m``: the equivalent smallest turning radius (``inf`` if straight).
     """
-    turns = heading_changes(path, spacing)
-    length = path_length(path)
+    return smoothness_of(heading_changes(path, spacing), path_length(path), spacing)
+
+
+def smoothness_of(turns: np.ndarray, length: float, spacing: float = 1.0) -> dict[str, float]:
+    """``smoothness`` from the heading changes ``turns`` (rad, ``turns_at``) of a path of
+    ``length`` metres resampled every ``spacing`` metres."""
     total = float(np.degrees(turns.sum()))
     per_m = np.degrees(turns) / spacing
     cmax = float(per_m.max()) if len(per_m) else 0.0
@@ -76,6 +80,13 @@ def sharp_turns(
     consecutive turns over it: the run's sharpest point ``(K, 2)`` and its turn ``(K,)``
     (rad/m), in order along the path. Measured as ``smoothness`` measures curvature."""
     points, turns = turns_at(path, spacing)
+    return sharp_places(points, turns, limit, spacing)
+
+
+def sharp_places(
+    points: np.ndarray, turns: np.ndarray, limit: float, spacing: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """``sharp_turns`` from a path's ``turns_at`` points and heading changes."""
     per_m = turns / spacing
     over = per_m > limit
     if not over.any():

@@ -17,7 +17,7 @@ from .geodesic import Avoid, GeodesicError
 from .gpmp2 import GPMP2Result, GPMP2Settings
 from .init import INITIALISERS, InitProblem
 from .maze import Maze
-from .metrics import path_length, sharp_turns, smoothness, turns_at
+from .metrics import path_length, sharp_places, smoothness_of, turns_at
 from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .rrt import plan_rrt
 from .sdf import cached_sdf
@@ -167,12 +167,6 @@ def places_to_avoid(points: np.ndarray, start: np.ndarray, goal: np.ndarray,
     return points[far]
 
 
-def _final_events(events: list) -> tuple[list, list]:
-    """A round's events without its final path and sharp turns, and those two."""
-    last = [e for e in events if e.kind in ("final_path", "sharp_turns")]
-    return [e for e in events if e.kind not in ("final_path", "sharp_turns")], last
-
-
 def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
                    metrics: dict) -> PlanResult:
     """Plan again on routes that keep away from the sharp turns found so far.
@@ -187,9 +181,10 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
     """
     t0 = time.perf_counter()
     radius = DETOUR_AVOID * maze.resolution
-    events, _ = _final_events(first.trace.events)
+    events = first.trace.round_events(0)
     best, kept, latest, rounds = first, 0, first, 0
     places = np.zeros((0, 2))
+    cap = DETOUR_SLACK * first.metrics["init_length_m"]  # the longest route worth a round
     for k in range(1, params.detour_rounds + 1):
         if deadline.expired():
             events.append(Note(f"time limit reached: no detour round {k}"))
@@ -203,11 +198,9 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
         rounds += 1
         trace = Trace(enabled=params.trace)
         trace.add(Detour(k, places.copy(), radius))
-        cap = DETOUR_SLACK * first.metrics["init_length_m"]
         latest = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, dict(metrics),
                                     avoid=Avoid(places.copy(), radius), init_length_cap=cap)
-        round_events, _ = _final_events(latest.trace.events)
-        events.extend(round_events)
+        events.extend(latest.trace.round_events(k))
         if not latest.ok:
             break  # the failure's note says why; nothing further to avoid
         m = latest.metrics
@@ -218,9 +211,8 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
         if accepted:
             best, kept = latest, k
             break
-    _, final = _final_events(best.trace.events)
     trace = Trace(enabled=params.trace)
-    for e in events + final:
+    for e in events + best.trace.closing():
         trace.add(e)
     out = dict(best.metrics)
     out.update(detour_rounds=rounds, detour_kept=kept, detour_ms=(time.perf_counter() - t0) * 1e3)
@@ -261,15 +253,15 @@ def path_metrics(path: np.ndarray, checker: ClearanceChecker, limit: float | Non
     clearance as ``ClearanceChecker.clearance``: exact near walls, a lower bound far off).
     """
     out = {"path_length_m": path_length(path)}
-    out.update(smoothness(path))
-    points, turns = turns_at(path)
+    points, turns = turns_at(path)  # the 1 m resampling every curvature figure uses
+    out.update(smoothness_of(turns, out["path_length_m"]))
     open_ = checker.clearance(points) >= checker.res
     out["curvature_max_open_deg_per_m"] = (float(np.degrees(turns[open_].max()))
                                            if open_.any() else 0.0)
     out["min_clearance_m"] = checker.min_clearance(path)
     out["waypoints"] = int(len(path))
     if limit is not None:
-        where, turn = sharp_turns(path, limit)
+        where, turn = sharp_places(points, turns, limit)
         room = checker.clearance(where)
         out["sharp_turn_limit_deg_per_m"] = float(np.degrees(limit))
         out["sharp_turns"] = int(len(where))

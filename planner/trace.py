@@ -159,6 +159,9 @@ class Note(Event):
     message: str
 
 
+CLOSING = ("final_path", "sharp_turns")  # the kinds that close a plan's trace
+
+
 @dataclass
 class Trace:
     """Ordered events of one planning run; ``enabled=False`` records nothing."""
@@ -175,14 +178,18 @@ class Trace:
 
     def round_events(self, k: int) -> list[Event]:
         """The events of detour round ``k`` (0: the first plan, before any ``detour``
-        event), without the final path and sharp turns that close the trace."""
+        event), without the ``closing`` ones."""
         out, current = [], 0
         for e in self.events:
             if e.kind == "detour":
                 current = e.round  # type: ignore[attr-defined]
-            if current == k and e.kind not in ("final_path", "sharp_turns"):
+            if current == k and e.kind not in CLOSING:
                 out.append(e)
         return out
+
+    def closing(self) -> list[Event]:
+        """The events that close a successful plan: its final path and sharp turns."""
+        return [e for e in self.events if e.kind in CLOSING]
 
     def to_dict(self) -> dict:
         return {"events": [e.to_dict() for e in self.events]}

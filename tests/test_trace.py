@@ -21,6 +21,7 @@ def test_round_events_split_a_trace_at_its_detour_events():
     assert trace.round_events(1) == one
     assert trace.round_events(2) == two  # the closing final path belongs to no round
     assert trace.round_events(3) == []
+    assert [e.kind for e in trace.closing()] == ["final_path", "sharp_turns"]
     assert [e.kind for e in Trace(enabled=False).round_events(0)] == []
 
 

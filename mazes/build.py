@@ -209,6 +209,17 @@ def random_gap() -> Maze:
                 name="random-gap", start=(34.5, 32.5), goal=(10.5, 10.5), robot_radius=0.4)
 
 
+def random_clutter() -> Maze:
+    """40 x 40 cells of Moving AI random512-40-0 (as ``random_gap``): x 237-277, y 286-326
+    counted from the south, corner to corner. The routes squeeze through gaps of a cell;
+    the smoothing pass pulls its path into a few of them and puts those parts back on the
+    spliced path (``hybrid.repair_smoothed``, ``tests/test_pipeline.py``)."""
+    full = load_maze(MOVINGAI / "random512-40-0.map")
+    h = full.height
+    return Maze(blocked=full.blocked[h - 326 : h - 286, 237:277], resolution=1.0,
+                name="random-clutter", start=(0.5, 39.5), goal=(28.5, 0.5), robot_radius=0.4)
+
+
 BUILDERS: dict[str, Callable[[], Maze]] = {
     "paper-1": lambda: paper("paper-1", 1000, (400.0, 400.0)),
     "paper-2": lambda: paper("paper-2", 2000, (250.0, 400.0)),
@@ -220,8 +231,9 @@ BUILDERS: dict[str, Callable[[], Maze]] = {
     "spiral": spiral,
     "small-perfect": small_perfect,
     "random-gap": random_gap,
+    "random-clutter": random_clutter,
 }
-NEEDS_BENCHMARK = {"random-gap"}
+NEEDS_BENCHMARK = {"random-gap", "random-clutter"}
 
 
 def main(names: list[str]) -> int:

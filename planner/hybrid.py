@@ -548,12 +548,17 @@ def smoothing_pass(
 
     With the robot ``radius`` the hinge adapts to the corridors (``corridor_hinge``), as in
     the global run from a geodesic start; without it one hinge holds everywhere.
-    Tries the automatic support spacing, then half of it (more support states), and gives up
-    (``None``) if neither verifies; the caller keeps the spliced path then. No try starts
-    after the ``deadline``.
+    Tries the automatic support spacing, then, if its path collides, half of it (more
+    support states). A try whose path collides can still be kept with its colliding parts
+    put back on the spliced path, where that verifies and turns no more sharply
+    (``repair_smoothed``); of the tries that give a path, the one with the gentler sharpest
+    turn is kept. Gives up (``None``) if none does; the caller keeps the spliced path then.
+    No try starts after the ``deadline``.
     """
     taut = pull_taut(spliced, checker)
     total_ms = 0.0
+    limit = sharpest_turn(spliced)
+    repaired: np.ndarray | None = None  # the first try's, repaired
     for factor in (1.0, 0.5):
         if out_of_time(deadline, "the smoothing pass", trace):
             break
@@ -574,9 +579,81 @@ def smoothing_pass(
         if free:
             polish = polish_turns(sdf, checker, result, dense, run_settings, "smoothing",
                                   trace, hinge, deadline)
-            return polish.path, total_ms + polish.time_ms, polish.kept
-        trace.add(Note("smoothed path collides; retrying with more support states"))
-    return None, total_ms, False
+            total_ms += polish.time_ms
+            if repaired is not None and sharpest_turn(repaired) < sharpest_turn(polish.path):
+                trace.add(Note("the first try, repaired, turns more gently; kept"))
+                return repaired, total_ms, False
+            return polish.path, total_ms, polish.kept
+        dense[0], dense[-1] = spliced[0], spliced[-1]
+        stride = dense_stride(result, run_settings, checker.res)
+        candidate = repair_smoothed(checker, dense, points, stride, limit, trace)
+        if candidate is not None and (repaired is None
+                                      or sharpest_turn(candidate) < sharpest_turn(repaired)):
+            repaired = candidate
+        if factor == 1.0:
+            trace.add(Note("smoothed path collides; trying again with more support states"))
+    return repaired, total_ms, False
+
+
+MERGE_ROUNDS = 3  # how often parts that cannot be put back merge with their neighbours
+
+
+def merge_unrepaired(parts: list[Part], unrepaired: set[int]) -> list[Part]:
+    """Parts with each unrepaired one merged into its neighbours on both sides: a repair
+    from the initial path widens only up to its neighbours, so a part squeezed between two
+    others gets a wider span this way."""
+    merged: list[Part] = []
+    for i, part in enumerate(parts):
+        if merged and (i in unrepaired or i - 1 in unrepaired):
+            merged[-1] = Part(merged[-1].before, part.after)
+        else:
+            merged.append(part)
+    return merged
+
+
+def repair_smoothed(
+    checker: ClearanceChecker,
+    dense: np.ndarray,
+    points: np.ndarray,
+    stride: int,
+    limit: float,
+    trace: Trace,
+) -> np.ndarray | None:
+    """A smoothing run's dense path that still collides, with its colliding parts put back
+    on the run's start ``points`` (on the taut spliced path, which is free): the waypoint
+    finder, ``repair_from_initial`` and the integrator once more.
+
+    Among random obstacles GPMP2 pulls a long path taut past a few gaps in a hundred; the
+    rest of it is smooth. A part that cannot be put back merges with its neighbours
+    (``merge_unrepaired``). The result is kept only if every part is repaired, it verifies
+    free, and its sharpest turn is no sharper than ``limit`` (rad/m, the spliced path's):
+    a connector into the start can turn sharply too. Else ``None``.
+    """
+    parts = find_parts(checker, dense)
+    repairs = repair_from_initial(checker, dense, parts, points, stride)
+    for _ in range(MERGE_ROUNDS):
+        unrepaired = {i for i, (_, local) in enumerate(repairs) if local is None}
+        if not unrepaired:
+            break
+        spans = merge_unrepaired([part for part, _ in repairs], unrepaired)
+        repairs = repair_from_initial(checker, dense, spans, points, stride)
+    missing = sum(local is None for _, local in repairs)
+    what = f"smoothed path collides in {len(parts)} part(s)"
+    if missing:
+        trace.add(Note(f"{what}; {missing} cannot be put back on the spliced path"))
+        return None
+    path = splice(dense, [part for part, _ in repairs], [local for _, local in repairs])
+    peak = sharpest_turn(path)
+    if not checker.path_free(path):
+        outcome = "the repaired path collides, not kept"
+    elif peak > limit:
+        outcome = (f"turns at {np.degrees(peak):.0f} deg/m, sharper than the spliced path's "
+                   f"{np.degrees(limit):.0f}, not kept")
+    else:
+        trace.add(Note(f"{what}, put back on the spliced path there; kept"))
+        return path
+    trace.add(Note(f"{what}, put back on the spliced path there: {outcome}"))
+    return None
 
 
 def record_parts(waypoints: np.ndarray, parts: list[Part], trace: Trace) -> None:

@@ -17,8 +17,10 @@ from planner.hybrid import (
     dense_path,
     find_parts,
     follow_settings,
+    merge_unrepaired,
     polish_turns,
     repair_from_initial,
+    repair_smoothed,
     replan_part,
     run_gpmp2,
     settle_collisions,
@@ -33,7 +35,7 @@ from planner.metrics import path_length
 from planner.problem import Deadline
 from planner.rrt import RRTSettings, plan_rrt
 from planner.sdf import build_sdf
-from planner.trace import GPMP2Iterate, Trace
+from planner.trace import GPMP2Iterate, Note, Trace
 
 RADIUS = 0.5
 
@@ -440,16 +442,9 @@ def test_adapted_hinge_is_as_stiff_at_the_radius():
 def test_repair_from_initial_puts_the_free_path_back(brute):
     m = two_walls_maze()
     checker = ClearanceChecker(m, RADIUS)
-    # a free initial path around the first wall (over its top), and a "GPMP2" path that
-    # cuts through the wall between the same support states
-    initial = np.array([[2.0, 10.0], [6.0, 14.0], [9.0, 17.0], [12.0, 17.0],
-                        [15.0, 14.0], [18.0, 10.0]])
-    assert checker.path_free(initial)
     stride = 4
-    waypoints = splice_stride(initial, stride)
-    waypoints[2 * stride : 4 * stride + 1] = line((9.0, 12.0), (12.0, 12.0), 2 * stride + 1)
-    waypoints[2 * stride - 1] = (8.0, 14.0)
-    waypoints[4 * stride + 1] = (13.0, 14.0)
+    initial, waypoints = cut_through_wall(stride)
+    assert checker.path_free(initial)
     parts = find_parts(checker, waypoints)
     assert parts
     repairs = repair_from_initial(checker, waypoints, parts, initial, stride)
@@ -472,6 +467,59 @@ def test_repair_from_initial_gives_up_when_the_initial_path_collides_too():
     parts = find_parts(checker, waypoints)
     repairs = repair_from_initial(checker, waypoints, parts, initial, 4)
     assert [local for _, local in repairs] == [None]
+
+
+def cut_through_wall(stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """A free initial path over the first wall of ``two_walls_maze`` and a dense "GPMP2"
+    path that cuts through the wall between the same support states."""
+    initial = np.array([[2.0, 10.0], [6.0, 14.0], [9.0, 17.0], [12.0, 17.0],
+                        [15.0, 14.0], [18.0, 10.0]])
+    waypoints = splice_stride(initial, stride)
+    waypoints[2 * stride : 4 * stride + 1] = line((9.0, 12.0), (12.0, 12.0), 2 * stride + 1)
+    waypoints[2 * stride - 1] = (8.0, 14.0)
+    waypoints[4 * stride + 1] = (13.0, 14.0)
+    return initial, waypoints
+
+
+def test_merge_unrepaired_joins_a_part_with_both_neighbours():
+    parts = [Part(0, 4), Part(8, 12), Part(16, 20)]
+    assert merge_unrepaired(parts, set()) == parts
+    assert merge_unrepaired(parts, {1}) == [Part(0, 20)]
+    assert merge_unrepaired(parts, {0}) == [Part(0, 12), Part(16, 20)]
+    assert merge_unrepaired(parts, {2}) == [Part(0, 4), Part(8, 20)]
+
+
+def test_repair_smoothed_puts_the_colliding_parts_back(brute):
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    stride = 4
+    initial, waypoints = cut_through_wall(stride)
+    assert not checker.path_free(waypoints)
+    trace = Trace()
+    repaired = repair_smoothed(checker, waypoints, initial, stride, np.inf, trace)
+    assert repaired is not None
+    assert brute.path_clearance(m, repaired, RADIUS) >= RADIUS - 1e-9
+    np.testing.assert_array_equal(repaired[0], waypoints[0])
+    np.testing.assert_array_equal(repaired[-1], waypoints[-1])
+    assert "kept" in trace.events[-1].message
+
+
+def test_repair_smoothed_keeps_nothing_sharper_than_the_spliced_path():
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    initial, waypoints = cut_through_wall(4)
+    trace = Trace()
+    assert repair_smoothed(checker, waypoints, initial, 4, 0.01, trace) is None
+    assert isinstance(trace.events[-1], Note) and "not kept" in trace.events[-1].message
+
+
+def test_repair_smoothed_gives_up_when_a_part_cannot_be_put_back():
+    m = two_walls_maze()
+    checker = ClearanceChecker(m, RADIUS)
+    initial = line((2.0, 10.0), (18.0, 10.0), 6)  # straight through the wall
+    trace = Trace()
+    assert repair_smoothed(checker, splice_stride(initial, 4), initial, 4, np.inf, trace) is None
+    assert "cannot be put back" in trace.events[-1].message
 
 
 def splice_stride(initial: np.ndarray, stride: int) -> np.ndarray:

@@ -624,3 +624,36 @@ def test_detours_only_for_the_geodesic_rrt_gpmp2_with_sharp_turns(bundled):
         init="straight", smooth=False, robot_radius=maze.robot_radius, trace=True))
     assert paper.metrics["sharp_turns"] > 0 and paper.metrics["detour_rounds"] == 0
     assert paper.trace.of_kind("detour") == []
+
+
+def test_random_clutter_is_cut_from_the_benchmark_map():
+    full = movingai_map("random512-40-0")
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    h = full.height
+    np.testing.assert_array_equal(maze.blocked, full.blocked[h - 326 : h - 286, 237:277])
+
+
+def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, monkeypatch):
+    """random-clutter (cut from Moving AI random512-40-0): the smoothing pass pulls its path
+    into one-cell gaps; those parts go back on the spliced path, and the rest stays smooth."""
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    start, goal = maze.start, maze.goal
+    params = PlanParams(robot_radius=0.4, time_limit_s=20.0, detour_rounds=0)
+    result = plan(maze, start, goal, params)
+    assert_verified(result, maze, start, goal, 0.4, brute)
+    assert result.metrics["smoothed"] is True
+    messages = [e.message for e in result.trace.of_kind("note")]
+    assert any(m.endswith("put back on the spliced path there; kept") for m in messages)
+    smoothing_runs = [e for e in result.trace.of_kind("gpmp2_path") if e.stage == "smoothing"]
+    assert smoothing_runs and not any(e.collision_free for e in smoothing_runs)
+    spliced = result.trace.of_kind("spliced_path")[0].points
+    assert hybrid.sharpest_turn(result.path) <= hybrid.sharpest_turn(spliced)
+    assert path_length(result.path) < path_length(spliced)
+
+    # without the repair the smoothing pass gives up, and the sharper spliced path is kept
+    monkeypatch.setattr(hybrid, "repair_smoothed", lambda *args, **kwargs: None)
+    plain = plan(maze, start, goal, params)
+    assert_verified(plain, maze, start, goal, 0.4, brute)
+    assert plain.metrics["smoothed"] is False
+    np.testing.assert_array_equal(plain.path, spliced)
+    assert plain.metrics["curvature_max_deg_per_m"] > result.metrics["curvature_max_deg_per_m"]

@@ -104,6 +104,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
                 print(f"  {result.sharp_turns_text()}")
             if result.detour_text():
                 print(f"  {result.detour_text()}")
+            if result.final_pass_text():
+                print(f"  {result.final_pass_text()}")
         if m.get("gpmp2_timed_out"):
             print(f"  time limit reached: GPMP2 stopped after {m['gpmp2_iterations']} "
                   "iteration(s)")

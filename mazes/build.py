@@ -210,14 +210,15 @@ def random_gap() -> Maze:
 
 
 def random_clutter() -> Maze:
-    """40 x 40 cells of Moving AI random512-40-0 (as ``random_gap``): x 237-277, y 286-326
-    counted from the south, corner to corner. The routes squeeze through gaps of a cell;
+    """40 x 40 cells of Moving AI random512-40-0 (as ``random_gap``): x 16-56, y 68-108
+    counted from the south, corner to corner. The routes squeeze through gaps of a cell:
     the smoothing pass pulls its path into a few of them and puts those parts back on the
-    spliced path (``hybrid.repair_smoothed``, ``tests/test_pipeline.py``)."""
+    spliced path (``hybrid.repair_smoothed``), and the final pass shortens the path that
+    still turns sharply (``tests/test_pipeline.py``)."""
     full = load_maze(MOVINGAI / "random512-40-0.map")
     h = full.height
-    return Maze(blocked=full.blocked[h - 326 : h - 286, 237:277], resolution=1.0,
-                name="random-clutter", start=(0.5, 39.5), goal=(28.5, 0.5), robot_radius=0.4)
+    return Maze(blocked=full.blocked[h - 108 : h - 68, 16:56], resolution=1.0,
+                name="random-clutter", start=(0.5, 39.5), goal=(39.5, 0.5), robot_radius=0.4)
 
 
 BUILDERS: dict[str, Callable[[], Maze]] = {

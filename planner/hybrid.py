@@ -620,14 +620,14 @@ def repair_smoothed(
     trace: Trace,
 ) -> np.ndarray | None:
     """A smoothing run's dense path that still collides, with its colliding parts put back
-    on the run's start ``points`` (on the taut spliced path, which is free): the waypoint
-    finder, ``repair_from_initial`` and the integrator once more.
+    on the run's start ``points`` (on the taut path it started from, which is free): the
+    waypoint finder, ``repair_from_initial`` and the integrator once more.
 
     Among random obstacles GPMP2 pulls a long path taut past a few gaps in a hundred; the
     rest of it is smooth. A part that cannot be put back merges with its neighbours
     (``merge_unrepaired``). The result is kept only if every part is repaired, it verifies
-    free, and its sharpest turn is no sharper than ``limit`` (rad/m, the spliced path's):
-    a connector into the start can turn sharply too. Else ``None``.
+    free, and its sharpest turn is no sharper than ``limit`` (rad/m, the sharpest of the path
+    the pass started from): a connector into the start can turn sharply too. Else ``None``.
     """
     parts = find_parts(checker, dense)
     repairs = repair_from_initial(checker, dense, parts, points, stride)
@@ -640,19 +640,19 @@ def repair_smoothed(
     missing = sum(local is None for _, local in repairs)
     what = f"smoothed path collides in {len(parts)} part(s)"
     if missing:
-        trace.add(Note(f"{what}; {missing} cannot be put back on the spliced path"))
+        trace.add(Note(f"{what}; {missing} cannot be put back on the path it started from"))
         return None
     path = splice(dense, [part for part, _ in repairs], [local for _, local in repairs])
     peak = sharpest_turn(path)
     if not checker.path_free(path):
-        outcome = "the repaired path collides, not kept"
+        outcome = "that collides, rejected"
     elif peak > limit:
-        outcome = (f"turns at {np.degrees(peak):.0f} deg/m, sharper than the spliced path's "
-                   f"{np.degrees(limit):.0f}, not kept")
+        outcome = (f"that turns at {np.degrees(peak):.0f} deg/m, sharper than the "
+                   f"{np.degrees(limit):.0f} it started from, rejected")
     else:
-        trace.add(Note(f"{what}, put back on the spliced path there; kept"))
+        trace.add(Note(f"{what}, put back on the path it started from there: free"))
         return path
-    trace.add(Note(f"{what}, put back on the spliced path there: {outcome}"))
+    trace.add(Note(f"{what}, put back on the path it started from there: {outcome}"))
     return None
 
 

@@ -22,7 +22,9 @@ from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .rrt import plan_rrt
 from .sdf import cached_sdf
 from .trace import (
+    CLOSING,
     Detour,
+    FinalPass,
     FinalPath,
     GPMP2Path,
     InitialPath,
@@ -130,8 +132,74 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
                                     dict(metrics))
         if _detours_apply(params, result):
             result = _detour_rounds(maze, checker, s, g, params, deadline, result, metrics)
+        if _final_pass_applies(params, result):
+            result = _final_pass(maze, checker, s, g, params, deadline, result)
     result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
     return result
+
+
+# ----------------------------------------------------------------------------- final pass
+def _final_pass_applies(params: PlanParams, result: PlanResult) -> bool:
+    """The final smoothing pass is for the geodesic RRT-GPMP2 with its smoothing on (never
+    the paper's method), where the kept path still turns sharply."""
+    return (params.planner == "rrt-gpmp2" and params.init == "geodesic" and params.smooth
+            and result.ok and result.metrics["sharp_turns"] > 0)
+
+
+def final_pass_kept(candidate: dict, kept: dict) -> bool:
+    """A final pass's path replaces the kept one when it turns no more sharply at its
+    sharpest and is no longer: it must be better on one and worse on neither."""
+    gentler = candidate["curvature_max_deg_per_m"] <= kept["curvature_max_deg_per_m"]
+    shorter = candidate["path_length_m"] <= kept["path_length_m"]
+    better = (candidate["curvature_max_deg_per_m"] < kept["curvature_max_deg_per_m"]
+              or candidate["path_length_m"] < kept["path_length_m"])
+    return bool(gentler and shorter and better)
+
+
+def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> PlanResult:
+    """One more smoothing pass, from the kept path, where it still turns sharply.
+
+    The kept path is free and lies in its corridor, so a pass from it, pulled taut, starts
+    where the first runs ended: among random obstacles and room doors it often shortens the
+    path by a few per cent and widens some turns (``final_pass_kept`` decides). The trace
+    gets a ``final_pass`` event and the pass's own after the plan's, then the closing events
+    of the path kept.
+    """
+    t = time.perf_counter()
+    metrics = dict(kept.metrics)
+    settings = replace(params.gpmp2, epsilon=metrics["epsilon_m"])
+    bend = metrics["turning_radius_m"]
+    sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))
+    trace = Trace(enabled=params.trace)
+    events = [e for e in kept.trace.events if e.kind not in CLOSING]
+    trace.add(FinalPass(kept.path, metrics["sharp_turns"]))
+    path, _, _ = hybrid.smoothing_pass(
+        sdf, checker, kept.path, curvature_settings(settings, bend), params.support_spacing,
+        trace, params.robot_radius, deadline)
+    keep = False
+    if path is not None:
+        path[0], path[-1] = s, g
+        if checker.path_free(path):  # the pass verifies its own; the ends moved to s, g
+            candidate = path_metrics(path, checker, sharp_turn_limit(params))
+            keep = final_pass_kept(candidate, metrics)
+            trace.add(Note(
+                f"final pass: {candidate['path_length_m']:.1f} m (was "
+                f"{metrics['path_length_m']:.1f}), sharpest turn "
+                f"{candidate['curvature_max_deg_per_m']:.0f} deg/m (was "
+                f"{metrics['curvature_max_deg_per_m']:.0f}); {'kept' if keep else 'not kept'}"))
+        trace.add(SmoothedPath(path, keep))
+    elif not deadline.expired():
+        trace.add(Note("final pass: no path that verifies; the kept path stays"))
+    merged = Trace(enabled=params.trace)
+    for e in events + trace.events:
+        merged.add(e)
+    metrics["final_pass"] = keep
+    metrics["final_pass_ms"] = (time.perf_counter() - t) * 1e3
+    if not keep:
+        for e in kept.trace.closing():
+            merged.add(e)
+        return replace(kept, metrics=metrics, trace=merged)
+    return _finish(path, checker, merged, metrics, params)
 
 
 # ----------------------------------------------------------------------------- detours
@@ -348,7 +416,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
                        init_length_cap: float | None = None) -> PlanResult:
     """GPMP2 and what follows it (RRT-GPMP2, or plain GPMP2). ``avoid``: places the initial
     route keeps away from; ``init_length_cap``: a route longer than this (m) is given up."""
-    metrics.update(detour_rounds=0, detour_kept=0, detour_ms=0.0)
+    metrics.update(detour_rounds=0, detour_kept=0, detour_ms=0.0, final_pass=False,
+                   final_pass_ms=0.0)
     margin = safety_margin(params, maze.resolution)
     settings = replace(params.gpmp2, epsilon=params.robot_radius + margin)
     metrics["epsilon_m"] = settings.epsilon

@@ -141,6 +141,14 @@ class PlanResult:
         return (f"{rounds} detour round{'s' if rounds > 1 else ''}, {verdict} "
                 f"({self.metrics.get('detour_ms', 0.0) / 1e3:.1f} s)")
 
+    def final_pass_text(self) -> str:
+        """``final smoothing pass kept (2.1 s)``, or ``""`` when none ran."""
+        ms = self.metrics.get("final_pass_ms") or 0.0
+        if not ms:
+            return ""
+        verdict = "kept" if self.metrics.get("final_pass") else "not kept, nothing better"
+        return f"final smoothing pass {verdict} ({ms / 1e3:.1f} s)"
+
     def to_dict(self, *, include_trace: bool = True) -> dict:
         return {
             "status": self.status,

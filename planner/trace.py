@@ -152,6 +152,16 @@ class Detour(Event):
 
 
 @dataclass(frozen=True)
+class FinalPass(Event):
+    """The final pass begins: one more smoothing pass from the kept path ``points``, which
+    still turns sharply in ``sharp_turns`` places. Earlier layers are done with."""
+
+    kind = "final_pass"
+    points: np.ndarray
+    sharp_turns: int
+
+
+@dataclass(frozen=True)
 class Note(Event):
     """Something the planner decided that a user should see (a fallback, a widening)."""
 
@@ -178,11 +188,13 @@ class Trace:
 
     def round_events(self, k: int) -> list[Event]:
         """The events of detour round ``k`` (0: the first plan, before any ``detour``
-        event), without the ``closing`` ones."""
+        event), without the ``closing`` ones or the final pass's."""
         out, current = [], 0
         for e in self.events:
             if e.kind == "detour":
                 current = e.round  # type: ignore[attr-defined]
+            elif e.kind == "final_pass":
+                current = -1
             if current == k and e.kind not in CLOSING:
                 out.append(e)
         return out

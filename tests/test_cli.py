@@ -171,5 +171,14 @@ def test_detour_rounds_option(capsys):
     assert "sharper than" not in out
     assert main(["plan", "--maze", "random-gap", "--detour-rounds", "0"]) == 0
     out = capsys.readouterr().out
-    assert "detour" not in out and "sharper than 30 deg/m" in out
+    assert "detour" not in out  # the final pass widens the turn in the gap instead
+    assert "final smoothing pass kept" in out and "sharper than" not in out
     assert main(["plan", "--maze", "random-gap", "--detour-rounds", "-1"]) == 2
+
+
+def test_final_pass_line(capsys):
+    assert main(["plan", "--maze", "random-clutter"]) == 0
+    out = capsys.readouterr().out
+    assert re.search(r"\n  final smoothing pass kept \(\d+\.\d s\)\n", out)
+    assert main(["plan", "--maze", "random-gap"]) == 0  # a detour without a sharp turn kept
+    assert "final smoothing pass" not in capsys.readouterr().out

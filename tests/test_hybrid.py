@@ -501,7 +501,7 @@ def test_repair_smoothed_puts_the_colliding_parts_back(brute):
     assert brute.path_clearance(m, repaired, RADIUS) >= RADIUS - 1e-9
     np.testing.assert_array_equal(repaired[0], waypoints[0])
     np.testing.assert_array_equal(repaired[-1], waypoints[-1])
-    assert "kept" in trace.events[-1].message
+    assert trace.events[-1].message.endswith(": free")
 
 
 def test_repair_smoothed_keeps_nothing_sharper_than_the_spliced_path():
@@ -510,7 +510,7 @@ def test_repair_smoothed_keeps_nothing_sharper_than_the_spliced_path():
     initial, waypoints = cut_through_wall(4)
     trace = Trace()
     assert repair_smoothed(checker, waypoints, initial, 4, 0.01, trace) is None
-    assert isinstance(trace.events[-1], Note) and "not kept" in trace.events[-1].message
+    assert isinstance(trace.events[-1], Note) and "sharper" in trace.events[-1].message
 
 
 def test_repair_smoothed_gives_up_when_a_part_cannot_be_put_back():

@@ -573,13 +573,15 @@ def test_random_gap_is_cut_from_the_benchmark_map():
     np.testing.assert_array_equal(maze.blocked, full.blocked[h - 508 : h - 465, 457:502])
 
 
-def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute):
+def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute, monkeypatch):
     """random-gap (cut from Moving AI random512-10-0): the shortest route threads a gap where
     the path turns at about 40 deg/m; a route round it turns at most at 30."""
     maze = load_maze(bundled_maze_path("random-gap"))
     start, goal = maze.start, maze.goal
     base = PlanParams(robot_radius=0.4, time_limit_s=20.0)
-    plain = plan(maze, start, goal, replace(base, detour_rounds=0))
+    with monkeypatch.context() as m:  # the plan as it comes, before any final pass
+        m.setattr(pipeline, "_final_pass_applies", lambda *args: False)
+        plain = plan(maze, start, goal, replace(base, detour_rounds=0))
     assert_verified(plain, maze, start, goal, 0.4, brute)
     pm = plain.metrics
     assert pm["sharp_turns"] >= 1 and pm["detour_rounds"] == 0
@@ -630,7 +632,7 @@ def test_random_clutter_is_cut_from_the_benchmark_map():
     full = movingai_map("random512-40-0")
     maze = load_maze(bundled_maze_path("random-clutter"))
     h = full.height
-    np.testing.assert_array_equal(maze.blocked, full.blocked[h - 326 : h - 286, 237:277])
+    np.testing.assert_array_equal(maze.blocked, full.blocked[h - 108 : h - 68, 16:56])
 
 
 def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, monkeypatch):
@@ -639,11 +641,12 @@ def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, m
     maze = load_maze(bundled_maze_path("random-clutter"))
     start, goal = maze.start, maze.goal
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, detour_rounds=0)
+    monkeypatch.setattr(pipeline, "_final_pass_applies", lambda *args: False)
     result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
     assert result.metrics["smoothed"] is True
     messages = [e.message for e in result.trace.of_kind("note")]
-    assert any(m.endswith("put back on the spliced path there; kept") for m in messages)
+    assert any(m.endswith("put back on the path it started from there: free") for m in messages)
     smoothing_runs = [e for e in result.trace.of_kind("gpmp2_path") if e.stage == "smoothing"]
     assert smoothing_runs and not any(e.collision_free for e in smoothing_runs)
     spliced = result.trace.of_kind("spliced_path")[0].points
@@ -657,3 +660,58 @@ def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, m
     assert plain.metrics["smoothed"] is False
     np.testing.assert_array_equal(plain.path, spliced)
     assert plain.metrics["curvature_max_deg_per_m"] > result.metrics["curvature_max_deg_per_m"]
+
+
+def test_final_pass_keeps_a_shorter_gentler_path_only():
+    kept = {"curvature_max_deg_per_m": 60.0, "path_length_m": 100.0}
+    assert pipeline.final_pass_kept({"curvature_max_deg_per_m": 59.0, "path_length_m": 99.0}, kept)
+    assert pipeline.final_pass_kept({"curvature_max_deg_per_m": 60.0, "path_length_m": 99.0}, kept)
+    assert pipeline.final_pass_kept({"curvature_max_deg_per_m": 50.0, "path_length_m": 100.0},
+                                    kept)
+    assert not pipeline.final_pass_kept(dict(kept), kept)  # no better on either
+    assert not pipeline.final_pass_kept({"curvature_max_deg_per_m": 61.0, "path_length_m": 90.0},
+                                        kept)
+    assert not pipeline.final_pass_kept({"curvature_max_deg_per_m": 30.0, "path_length_m": 101.0},
+                                        kept)
+
+
+def test_final_pass_only_for_the_smoothed_geodesic_rrt_gpmp2_with_sharp_turns():
+    sharp = PlanResult("success", None, np.zeros((2, 2)), {"sharp_turns": 3}, Trace())
+    assert pipeline._final_pass_applies(PlanParams(), sharp)
+    for params in (PlanParams(init="straight"), PlanParams(planner="gpmp2"),
+                   PlanParams(smooth=False)):
+        assert not pipeline._final_pass_applies(params, sharp)
+    smooth = replace(sharp, metrics={"sharp_turns": 0})
+    assert not pipeline._final_pass_applies(PlanParams(), smooth)
+    assert not pipeline._final_pass_applies(PlanParams(), replace(sharp, status="failure"))
+
+
+def test_final_pass_from_the_kept_path(brute, monkeypatch):
+    """random-clutter: the kept path still turns sharply among the random obstacles; one more
+    smoothing pass from it gives a shorter path that turns no more sharply."""
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    start, goal = maze.start, maze.goal
+    params = PlanParams(robot_radius=0.4, time_limit_s=20.0)
+    result = plan(maze, start, goal, params)
+    assert_verified(result, maze, start, goal, 0.4, brute)
+    m = result.metrics
+    assert m["final_pass"] is True and m["final_pass_ms"] > 0
+    assert result.final_pass_text().startswith("final smoothing pass kept (")
+    monkeypatch.setattr(pipeline, "_final_pass_applies", lambda *args: False)
+    before = plan(maze, start, goal, params)
+    assert before.metrics["final_pass"] is False and before.metrics["sharp_turns"] > 0
+    assert before.final_pass_text() == ""
+    assert pipeline.final_pass_kept(m, before.metrics)
+    assert hybrid.sharpest_turn(result.path) <= hybrid.sharpest_turn(before.path) + 1e-9
+    assert path_length(result.path) < path_length(before.path)
+    # the pass's events come after the plan's; one final path, the kept one, closes the trace
+    kinds = [e.kind for e in result.trace.events]
+    assert kinds[-2:] == ["final_path", "sharp_turns"] and kinds.count("final_path") == 1
+    np.testing.assert_array_equal(result.trace.events[-2].points, result.path)
+    (start_pass,) = result.trace.of_kind("final_pass")  # from the path kept before it
+    np.testing.assert_array_equal(start_pass.points, before.path)
+    assert start_pass.sharp_turns == before.metrics["sharp_turns"]
+    after = result.trace.events[result.trace.events.index(start_pass):]
+    assert [e.kind for e in after].count("smoothed_path") == 1
+    notes = [e.message for e in result.trace.of_kind("note")]
+    assert notes[-1].startswith("final pass:") and notes[-1].endswith("; kept")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.trace import Detour, FinalPath, InitialPath, Note, SharpTurns, Trace
+from planner.trace import Detour, FinalPass, FinalPath, InitialPath, Note, SharpTurns, Trace
 
 PTS = np.array([[0.0, 0.0], [1.0, 1.0]])
 
@@ -28,3 +28,13 @@ def test_round_events_split_a_trace_at_its_detour_events():
 def test_detour_event_as_json():
     d = Detour(2, np.array([[1.23456, 2.0]]), 1.0).to_dict()
     assert d == {"kind": "detour", "round": 2, "points": [[1.2346, 2.0]], "radius": 1.0}
+
+
+def test_round_events_leave_the_final_pass_out():
+    trace = Trace()
+    first = [InitialPath("global", "geodesic", PTS), Note("first plan")]
+    for e in [*first, FinalPass(PTS, 2), InitialPath("smoothing", "spliced", PTS), FinalPath(PTS)]:
+        trace.add(e)
+    assert trace.round_events(0) == first
+    assert FinalPass(PTS, 2).to_dict() == {"kind": "final_pass", "points": PTS.tolist(),
+                                           "sharp_turns": 2}

@@ -362,6 +362,8 @@ class Panels:
             lines.append(f"{result.sharp_turns_text()} (red dots)")
         if result.detour_text():
             lines.append(result.detour_text())
+        if result.final_pass_text():
+            lines.append(result.final_pass_text())
         self.result.content = "\n\n".join(lines)
 
     @_live

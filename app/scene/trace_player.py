@@ -1,7 +1,8 @@
 """Replays a plan's trace events as steps: GPMP2 iterates bending the purple path, the red
 collision parts, each RRT tree growing in insertion order (cyan), the blue local paths, the
 splice, the smoothing pass, the final path and its sharp turns (red dots). A detour round
-starts afresh, with the places it keeps away from shown as brown disks.
+starts afresh, with the places it keeps away from shown as brown disks; so does the final
+pass, from the kept path (drawn where the spliced path is).
 
 Step ``k`` is a pure function of the events, so the slider can jump anywhere; handles are
 created once and updated (``handle.points = ...``), never re-added.
@@ -76,6 +77,10 @@ def _label(event: Event) -> str:
         n = len(event.points)  # type: ignore[attr-defined]
         return (f"detour round {event.round}: planning again on a route that keeps away from "  # type: ignore[attr-defined]
                 f"{n} sharp turn{'s' if n > 1 else ''} (brown disks)")
+    if kind == "final_pass":
+        n = event.sharp_turns  # type: ignore[attr-defined]
+        return (f"final pass: one more smoothing pass from the kept path, which turns sharply "
+                f"in {n} place{'s' if n > 1 else ''}")
     if kind == "note":
         return f"note: {event.message}"  # type: ignore[attr-defined]
     return kind
@@ -129,6 +134,10 @@ def frame_at(events: Sequence[Event], step: Step) -> Frame:
         if kind == "detour":  # the whole plan again: what earlier rounds drew is done with
             f = Frame(parts=[], trees={}, rrt_paths=[], solved_parts=set(),
                       avoided=e.points, avoided_radius=e.radius)  # type: ignore[attr-defined]
+            latest_tree.clear()
+        elif kind == "final_pass":  # a pass from the kept path, drawn as what it starts from
+            f = Frame(parts=[], trees={}, rrt_paths=[], solved_parts=set(),
+                      spliced=e.points)  # type: ignore[attr-defined]
             latest_tree.clear()
         elif kind == "initial_path" and stage == "global":
             f.initial = e.points  # type: ignore[attr-defined]

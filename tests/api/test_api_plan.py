@@ -58,7 +58,19 @@ def test_detour_rounds_in_the_answer(client):
     assert detours[0]["radius"] == 1.0 and len(detours[0]["points"]) >= 1
     off = client.post("/api/plan", json={"maze_id": "random-gap",
                                          "params": {"detour_rounds": 0}}).json()["metrics"]
-    assert off["detour_rounds"] == 0 and off["sharp_turns"] >= 1
+    assert off["detour_rounds"] == 0 and off["final_pass"] is True  # it widens the turn
+
+
+def test_final_pass_in_the_answer(client):
+    # random-clutter: among random obstacles the kept path turns sharply; a final pass follows
+    data = client.post("/api/plan", json={"maze_id": "random-clutter", "trace": True}).json()
+    m = data["metrics"]
+    assert data["status"] == "success" and m["sharp_turns"] >= 1
+    assert m["final_pass"] is True and 0 < m["final_pass_ms"] <= m["total_ms"]
+    kinds = [e["kind"] for e in data["trace"]["events"]]
+    assert kinds.count("final_pass") == 1 and kinds[-2:] == ["final_path", "sharp_turns"]
+    start = data["trace"]["events"][kinds.index("final_pass")]
+    assert start["sharp_turns"] >= 1 and len(start["points"]) >= 2
 
 
 def test_maze_id_uses_the_maze_defaults(client):

@@ -458,6 +458,28 @@ def test_a_detour_round_starts_afresh_and_shows_what_it_avoids() -> None:
     np.testing.assert_array_equal(last.avoided, avoided)  # still shown with its round
 
 
+def test_the_final_pass_starts_afresh_from_the_kept_path() -> None:
+    from planner.trace import CollisionPartFound, FinalPass, FinalPath, GPMP2Iterate
+
+    pts = np.array([[1.0, 1.0], [4.0, 1.0]])
+    events = [
+        GPMP2Iterate("global", 0, 10.0, pts),
+        CollisionPartFound(0, (1.0, 1.0), (4.0, 1.0), pts),
+        FinalPass(pts + 1.0, 3),
+        GPMP2Iterate("smoothing", 0, 5.0, pts + 2.0),
+        FinalPath(pts + 2.0),
+    ]
+    steps = build_steps(events)
+    assert steps[2].label == ("final pass: one more smoothing pass from the kept path, which "
+                              "turns sharply in 3 places")
+    at = frame_at(events, steps[2])
+    assert at.parts == [] and at.gpmp2 is None
+    np.testing.assert_array_equal(at.spliced, pts + 1.0)
+    last = frame_at(events, steps[-1])
+    np.testing.assert_array_equal(last.smoothing, pts + 2.0)
+    np.testing.assert_array_equal(last.final, pts + 2.0)
+
+
 def test_detour_rounds_from_the_plan_panel(session, browser: FakeBrowser, pool) -> None:
     ui = session.ui
     assert ui.detours.value == PlanParams().detour_rounds == 5

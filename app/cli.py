@@ -54,6 +54,9 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
                    help="at most N times, plan again on a route that keeps away from the "
                    "sharp turns found so far (geodesic rrt-gpmp2; 0: off; default "
                    "%(default)s)")
+    p.add_argument("--no-final-pass", action="store_true",
+                   help="skip the final pass: one more smoothing pass from the kept path "
+                   "where it still turns sharply (geodesic rrt-gpmp2)")
 
 
 def problem_from_args(args: argparse.Namespace):
@@ -73,6 +76,7 @@ def problem_from_args(args: argparse.Namespace):
         base, planner=args.planner, init=args.init, robot_radius=radius, seed=args.seed,
         time_limit_s=args.time_limit, smooth=not args.no_smooth,
         turning_radius=args.turning_radius, detour_rounds=args.detour_rounds,
+        final_pass=not args.no_final_pass,
         rrt=replace(base.rrt, algorithm=args.rrt, step=args.step),
     )
     return maze, tuple(start), tuple(goal), params

@@ -251,6 +251,11 @@ class PlanParamsIn(StrictModel):
         "again on a route that keeps away from the sharp turns found so far; the first round "
         "without a sharp turn and at most 2 % longer is kept (0: off)",
     )
+    final_pass: bool = Field(
+        _PLAN.final_pass,
+        description="beyond the paper (geodesic rrt-gpmp2 with smooth): one more smoothing pass "
+        "from the kept path where it still turns sharply, kept if no longer and no sharper",
+    )
     support_spacing: float | None = Field(
         _PLAN.support_spacing, gt=0, le=10_000, allow_inf_nan=False,
         json_schema_extra=_unit("m"),
@@ -323,6 +328,7 @@ _PLAN_FIELD_LOCS: dict[str, Loc] = {
     "init": ("params", "init"),
     "n_support": ("params", "n_support"),
     "detour_rounds": ("params", "detour_rounds"),
+    "final_pass": ("params", "final_pass"),
     "support_spacing": ("params", "support_spacing"),
     "safety_margin": ("params", "safety_margin"),
     "turning_radius": ("params", "turning_radius"),
@@ -389,6 +395,7 @@ def to_plan_job(
         support_spacing=p.support_spacing,
         smooth=p.smooth,
         detour_rounds=p.detour_rounds,
+        final_pass=p.final_pass,
         trace=req.trace,
     )
     try:
@@ -562,7 +569,7 @@ PLANNER_INFO = [
     PlannerInfo(
         name="rrt-gpmp2",
         description="GPMP2 global plan; RRT re-plans the colliding parts, then a smoothing pass",
-        params=[*_GPMP2_KNOBS, *_RRT_KNOBS, "smooth", "detour_rounds"],
+        params=[*_GPMP2_KNOBS, *_RRT_KNOBS, "smooth", "detour_rounds", "final_pass"],
     ),
     PlannerInfo(name="rrt", description="OMPL RRT over the whole map", params=_RRT_KNOBS),
     PlannerInfo(

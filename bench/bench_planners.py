@@ -6,6 +6,7 @@ planners interleaved seed by seed:
 - ``rrt-gpmp2 (geodesic)``: the default (grid-geodesic initialisation, final smoothing);
 - ``rrt-gpmp2 (no curvature)``: the default without its curvature factors;
 - ``rrt-gpmp2 (no detours)``: the default without its detour rounds;
+- ``rrt-gpmp2 (no final pass)``: the default without its final pass;
 - ``rrt-gpmp2 (paper)``: the paper's exact method (straight-line initialisation, no
   smoothing), and ``rrt-gpmp2 (paper+smooth)`` with the final GPMP2 smoothing pass;
 - ``rrt global``: OMPL RRT start -> goal, the paper's baseline (raw path);
@@ -63,6 +64,7 @@ def planners(time_limit: float, safety_margin: float | None = None) -> dict[str,
         "rrt-gpmp2 (geodesic)": base,
         "rrt-gpmp2 (no curvature)": replace(base, turning_radius=0.0),
         "rrt-gpmp2 (no detours)": replace(base, detour_rounds=0),
+        "rrt-gpmp2 (no final pass)": replace(base, final_pass=False),
         "rrt-gpmp2 (paper)": replace(base, init="straight", smooth=False),
         "rrt-gpmp2 (paper+smooth)": replace(base, init="straight", smooth=True),
         "rrt global": replace(base, planner="rrt"),
@@ -234,7 +236,7 @@ def ratios(table: dict) -> str:
             else float("nan")
         for label in ("rrt-gpmp2 (paper)", "rrt-gpmp2 (paper+smooth)",
                       "rrt-gpmp2 (no curvature)", "rrt-gpmp2 (no detours)",
-                      "rrt-gpmp2 (geodesic)"):
+                      "rrt-gpmp2 (no final pass)", "rrt-gpmp2 (geodesic)"):
             if (name, label) not in table:
                 continue
             s = summarise(*table[(name, label)])

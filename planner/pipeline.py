@@ -140,10 +140,10 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
 
 # ----------------------------------------------------------------------------- final pass
 def _final_pass_applies(params: PlanParams, result: PlanResult) -> bool:
-    """The final smoothing pass is for the geodesic RRT-GPMP2 with its smoothing on (never
-    the paper's method), where the kept path still turns sharply."""
+    """The final pass is for the geodesic RRT-GPMP2 with its smoothing and ``final_pass`` on
+    (never the paper's method), where the kept path still turns sharply."""
     return (params.planner == "rrt-gpmp2" and params.init == "geodesic" and params.smooth
-            and result.ok and result.metrics["sharp_turns"] > 0)
+            and params.final_pass and result.ok and result.metrics["sharp_turns"] > 0)
 
 
 def final_pass_kept(candidate: dict, kept: dict) -> bool:

@@ -45,6 +45,8 @@ class PlanParams:
     ``detour_rounds``: beyond the paper, for the geodesic ``rrt-gpmp2``: how many times at
     most the whole plan is made again on a route that keeps away from the places where the
     path so far turns more sharply than the sharp-turn limit (``0``: never).
+    ``final_pass``: beyond the paper, for the geodesic ``rrt-gpmp2`` with ``smooth``: one more
+    smoothing pass from the kept path where it still turns sharply.
     """
 
     planner: str = "rrt-gpmp2"
@@ -60,6 +62,7 @@ class PlanParams:
     support_spacing: float | None = None
     smooth: bool = True
     detour_rounds: int = 5
+    final_pass: bool = True
     trace: bool = True
 
     def validate(self) -> None:
@@ -80,6 +83,8 @@ class PlanParams:
         if not isinstance(self.detour_rounds, int) or isinstance(self.detour_rounds, bool) \
                 or self.detour_rounds < 0:
             raise PlanError("detour_rounds", "must be a whole number >= 0")
+        if not isinstance(self.final_pass, bool):
+            raise PlanError("final_pass", "must be true or false")
         if self.support_spacing is not None and not self.support_spacing > 0:
             raise PlanError("support_spacing", "must be > 0")
         if self.safety_margin is not None and not self.safety_margin >= 0:

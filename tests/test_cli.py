@@ -182,3 +182,6 @@ def test_final_pass_line(capsys):
     assert re.search(r"\n  final smoothing pass kept \(\d+\.\d s\)\n", out)
     assert main(["plan", "--maze", "random-gap"]) == 0  # a detour without a sharp turn kept
     assert "final smoothing pass" not in capsys.readouterr().out
+    assert main(["plan", "--maze", "random-clutter", "--no-final-pass"]) == 0
+    out = capsys.readouterr().out
+    assert "final smoothing pass" not in out and "sharper than 30 deg/m" in out

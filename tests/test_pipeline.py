@@ -102,6 +102,7 @@ def test_bad_endpoints(start, goal, field, message):
         (PlanParams(detour_rounds=-1), "detour_rounds"),
         (PlanParams(detour_rounds=1.5), "detour_rounds"),
         (PlanParams(detour_rounds=True), "detour_rounds"),
+        (PlanParams(final_pass=1), "final_pass"),
     ],
 )
 def test_bad_parameters(params, field):
@@ -573,15 +574,13 @@ def test_random_gap_is_cut_from_the_benchmark_map():
     np.testing.assert_array_equal(maze.blocked, full.blocked[h - 508 : h - 465, 457:502])
 
 
-def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute, monkeypatch):
+def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute):
     """random-gap (cut from Moving AI random512-10-0): the shortest route threads a gap where
     the path turns at about 40 deg/m; a route round it turns at most at 30."""
     maze = load_maze(bundled_maze_path("random-gap"))
     start, goal = maze.start, maze.goal
     base = PlanParams(robot_radius=0.4, time_limit_s=20.0)
-    with monkeypatch.context() as m:  # the plan as it comes, before any final pass
-        m.setattr(pipeline, "_final_pass_applies", lambda *args: False)
-        plain = plan(maze, start, goal, replace(base, detour_rounds=0))
+    plain = plan(maze, start, goal, replace(base, detour_rounds=0, final_pass=False))
     assert_verified(plain, maze, start, goal, 0.4, brute)
     pm = plain.metrics
     assert pm["sharp_turns"] >= 1 and pm["detour_rounds"] == 0
@@ -640,8 +639,8 @@ def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, m
     into one-cell gaps; those parts go back on the spliced path, and the rest stays smooth."""
     maze = load_maze(bundled_maze_path("random-clutter"))
     start, goal = maze.start, maze.goal
-    params = PlanParams(robot_radius=0.4, time_limit_s=20.0, detour_rounds=0)
-    monkeypatch.setattr(pipeline, "_final_pass_applies", lambda *args: False)
+    params = PlanParams(robot_radius=0.4, time_limit_s=20.0, detour_rounds=0,
+                        final_pass=False)
     result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
     assert result.metrics["smoothed"] is True
@@ -679,14 +678,14 @@ def test_final_pass_only_for_the_smoothed_geodesic_rrt_gpmp2_with_sharp_turns():
     sharp = PlanResult("success", None, np.zeros((2, 2)), {"sharp_turns": 3}, Trace())
     assert pipeline._final_pass_applies(PlanParams(), sharp)
     for params in (PlanParams(init="straight"), PlanParams(planner="gpmp2"),
-                   PlanParams(smooth=False)):
+                   PlanParams(smooth=False), PlanParams(final_pass=False)):
         assert not pipeline._final_pass_applies(params, sharp)
     smooth = replace(sharp, metrics={"sharp_turns": 0})
     assert not pipeline._final_pass_applies(PlanParams(), smooth)
     assert not pipeline._final_pass_applies(PlanParams(), replace(sharp, status="failure"))
 
 
-def test_final_pass_from_the_kept_path(brute, monkeypatch):
+def test_final_pass_from_the_kept_path(brute):
     """random-clutter: the kept path still turns sharply among the random obstacles; one more
     smoothing pass from it gives a shorter path that turns no more sharply."""
     maze = load_maze(bundled_maze_path("random-clutter"))
@@ -697,8 +696,7 @@ def test_final_pass_from_the_kept_path(brute, monkeypatch):
     m = result.metrics
     assert m["final_pass"] is True and m["final_pass_ms"] > 0
     assert result.final_pass_text().startswith("final smoothing pass kept (")
-    monkeypatch.setattr(pipeline, "_final_pass_applies", lambda *args: False)
-    before = plan(maze, start, goal, params)
+    before = plan(maze, start, goal, replace(params, final_pass=False))
     assert before.metrics["final_pass"] is False and before.metrics["sharp_turns"] > 0
     assert before.final_pass_text() == ""
     assert pipeline.final_pass_kept(m, before.metrics)

@@ -176,7 +176,8 @@ def test_unknown_fields_are_rejected(client):
      ("safety_margin", -1, "greater than or equal to 0"), ("qc", 0, "greater than 0"),
      ("turning_radius", -0.5, "greater than or equal to 0"),
      ("detour_rounds", -1, "greater than or equal to 0"),
-     ("detour_rounds", 11, "less than or equal to 10"), ("detour_rounds", 1.5, "integer")],
+     ("detour_rounds", 11, "less than or equal to 10"), ("detour_rounds", 1.5, "integer"),
+     ("final_pass", 5, "boolean")],
 )
 def test_params_ranges(client, param, value, words):
     r = client.post("/api/plan", json=small_problem(params={param: value}))

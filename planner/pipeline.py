@@ -146,22 +146,25 @@ def _final_pass_applies(params: PlanParams, result: PlanResult) -> bool:
             and params.final_pass and result.ok and result.metrics["sharp_turns"] > 0)
 
 
+FINAL_PASS_KEYS = ("path_length_m", "curvature_max_deg_per_m", "sharp_turns")
+
+
 def final_pass_kept(candidate: dict, kept: dict) -> bool:
-    """A final pass's path replaces the kept one when it turns no more sharply at its
-    sharpest and is no longer: it must be better on one and worse on neither."""
-    gentler = candidate["curvature_max_deg_per_m"] <= kept["curvature_max_deg_per_m"]
-    shorter = candidate["path_length_m"] <= kept["path_length_m"]
-    better = (candidate["curvature_max_deg_per_m"] < kept["curvature_max_deg_per_m"]
-              or candidate["path_length_m"] < kept["path_length_m"])
-    return bool(gentler and shorter and better)
+    """A final pass's path replaces the kept one when it is better on one of length, the
+    sharpest turn and the number of sharp turns, and worse on none. In room maps a pass
+    often makes the path a few per cent shorter and its sharpest turn gentler while hugging
+    more corners (33 -> 50 sharp turns on 8room_000#37): that path is not kept."""
+    worse = any(candidate[k] > kept[k] for k in FINAL_PASS_KEYS)
+    better = any(candidate[k] < kept[k] for k in FINAL_PASS_KEYS)
+    return bool(better and not worse)
 
 
 def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> PlanResult:
     """One more smoothing pass, from the kept path, where it still turns sharply.
 
     The kept path is free and lies in its corridor, so a pass from it, pulled taut, starts
-    where the first runs ended: among random obstacles and room doors it often shortens the
-    path by a few per cent and widens some turns (``final_pass_kept`` decides). The trace
+    where the first runs ended: among random obstacles it shortens the path by several per
+    cent and widens many turns (``final_pass_kept`` decides). The trace
     gets a ``final_pass`` event and the pass's own after the plan's, then the closing events
     of the path kept.
     """

@@ -661,17 +661,20 @@ def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, m
     assert plain.metrics["curvature_max_deg_per_m"] > result.metrics["curvature_max_deg_per_m"]
 
 
-def test_final_pass_keeps_a_shorter_gentler_path_only():
-    kept = {"curvature_max_deg_per_m": 60.0, "path_length_m": 100.0}
-    assert pipeline.final_pass_kept({"curvature_max_deg_per_m": 59.0, "path_length_m": 99.0}, kept)
-    assert pipeline.final_pass_kept({"curvature_max_deg_per_m": 60.0, "path_length_m": 99.0}, kept)
-    assert pipeline.final_pass_kept({"curvature_max_deg_per_m": 50.0, "path_length_m": 100.0},
-                                    kept)
-    assert not pipeline.final_pass_kept(dict(kept), kept)  # no better on either
-    assert not pipeline.final_pass_kept({"curvature_max_deg_per_m": 61.0, "path_length_m": 90.0},
-                                        kept)
-    assert not pipeline.final_pass_kept({"curvature_max_deg_per_m": 30.0, "path_length_m": 101.0},
-                                        kept)
+def test_final_pass_keeps_a_path_better_on_one_and_worse_on_none():
+    kept = {"path_length_m": 100.0, "curvature_max_deg_per_m": 60.0, "sharp_turns": 10}
+
+    def kept_if(**changes) -> bool:
+        return pipeline.final_pass_kept({**kept, **changes}, kept)
+
+    assert kept_if(path_length_m=99.0, curvature_max_deg_per_m=59.0, sharp_turns=9)
+    assert kept_if(path_length_m=99.0)
+    assert kept_if(curvature_max_deg_per_m=50.0)
+    assert kept_if(sharp_turns=9)
+    assert not kept_if()  # better on none
+    assert not kept_if(path_length_m=90.0, curvature_max_deg_per_m=61.0)
+    assert not kept_if(curvature_max_deg_per_m=30.0, path_length_m=101.0)
+    assert not kept_if(path_length_m=95.0, curvature_max_deg_per_m=55.0, sharp_turns=11)
 
 
 def test_final_pass_only_for_the_smoothed_geodesic_rrt_gpmp2_with_sharp_turns():

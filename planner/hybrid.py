@@ -542,9 +542,11 @@ def smoothing_pass(
     trace: Trace,
     radius: float | None = None,
     deadline: Deadline | None = None,
+    source: str = "spliced",
 ) -> tuple[np.ndarray | None, float, bool]:
-    """GPMP2 from the spliced path, pulled taut: the dense path if verified free (else
-    ``None``), the milliseconds spent, and whether its turns were polished (``polish_turns``).
+    """GPMP2 from the spliced path (``source`` names it in the trace), pulled taut: the
+    dense path if verified free (else ``None``), the milliseconds spent, and whether its
+    turns were polished (``polish_turns``).
 
     With the robot ``radius`` the hinge adapts to the corridors (``corridor_hinge``), as in
     the global run from a geodesic start; without it one hinge holds everywhere.
@@ -563,7 +565,7 @@ def smoothing_pass(
         if out_of_time(deadline, "the smoothing pass", trace):
             break
         points = place_supports(taut, checker, sdf, spacing, scale=factor)
-        trace.add(InitialPath("smoothing", "spliced", points))
+        trace.add(InitialPath("smoothing", source, points))
         hinge = None if radius is None else corridor_hinge(sdf, points, radius, settings)
         margin = None if hinge is None else hinge.margin
         run_settings = follow_settings(settings, points, checker.res, margin)

@@ -178,7 +178,7 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
     trace.add(FinalPass(kept.path, metrics["sharp_turns"]))
     path, _, _ = hybrid.smoothing_pass(
         sdf, checker, kept.path, curvature_settings(settings, bend), params.support_spacing,
-        trace, params.robot_radius, deadline)
+        trace, params.robot_radius, deadline, source="kept")
     keep = False
     if path is not None:
         path[0], path[-1] = s, g

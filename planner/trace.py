@@ -34,7 +34,8 @@ class Event:
 
 @dataclass(frozen=True)
 class InitialPath(Event):
-    """The trajectory GPMP2 starts from (``method``: straight / geodesic / spliced)."""
+    """The trajectory GPMP2 starts from (``method``: straight / geodesic / spliced / kept,
+    the last for the final pass)."""
 
     kind = "initial_path"
     stage: str

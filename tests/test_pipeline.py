@@ -714,5 +714,6 @@ def test_final_pass_from_the_kept_path(brute):
     assert start_pass.sharp_turns == before.metrics["sharp_turns"]
     after = result.trace.events[result.trace.events.index(start_pass):]
     assert [e.kind for e in after].count("smoothed_path") == 1
+    assert {e.method for e in after if e.kind == "initial_path"} == {"kept"}
     notes = [e.message for e in result.trace.of_kind("note")]
     assert notes[-1].startswith("final pass:") and notes[-1].endswith("; kept")

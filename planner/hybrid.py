@@ -560,7 +560,7 @@ def smoothing_pass(
     taut = pull_taut(spliced, checker)
     total_ms = 0.0
     limit = sharpest_turn(spliced)
-    repaired: np.ndarray | None = None  # the first try's, repaired
+    repaired: np.ndarray | None = None  # the gentlest repaired try so far
     for factor in (1.0, 0.5):
         if out_of_time(deadline, "the smoothing pass", trace):
             break

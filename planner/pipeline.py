@@ -164,9 +164,9 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
 
     The kept path is free and lies in its corridor, so a pass from it, pulled taut, starts
     where the first runs ended: among random obstacles it shortens the path by several per
-    cent and widens many turns (``final_pass_kept`` decides). The trace
-    gets a ``final_pass`` event and the pass's own after the plan's, then the closing events
-    of the path kept.
+    cent and widens many turns (``final_pass_kept`` decides). The trace gets a
+    ``final_pass`` event and the pass's own after the plan's, then the closing events of the
+    path kept.
     """
     t = time.perf_counter()
     metrics = dict(kept.metrics)
@@ -185,11 +185,11 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
         if checker.path_free(path):  # the pass verifies its own; the ends moved to s, g
             candidate = path_metrics(path, checker, sharp_turn_limit(params))
             keep = final_pass_kept(candidate, metrics)
-            trace.add(Note(
-                f"final pass: {candidate['path_length_m']:.1f} m (was "
-                f"{metrics['path_length_m']:.1f}), sharpest turn "
-                f"{candidate['curvature_max_deg_per_m']:.0f} deg/m (was "
-                f"{metrics['curvature_max_deg_per_m']:.0f}); {'kept' if keep else 'not kept'}"))
+            trace.add(Note(f"final pass: {_compared(candidate, metrics)}; "
+                           f"{'kept' if keep else 'not kept'}"))
+        else:
+            trace.add(Note("final pass: its path collides with its ends at the start and "
+                           "goal; the kept path stays"))
         trace.add(SmoothedPath(path, keep))
     elif not deadline.expired():
         trace.add(Note("final pass: no path that verifies; the kept path stays"))
@@ -203,6 +203,14 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
             merged.add(e)
         return replace(kept, metrics=metrics, trace=merged)
     return _finish(path, checker, merged, metrics, params)
+
+
+def _compared(candidate: dict, kept: dict) -> str:
+    """``76.4 m (was 77.0), sharpest turn 60 deg/m (was 61), 16 sharp turns (was 22)``."""
+    return (f"{candidate['path_length_m']:.1f} m (was {kept['path_length_m']:.1f}), sharpest "
+            f"turn {candidate['curvature_max_deg_per_m']:.0f} deg/m (was "
+            f"{kept['curvature_max_deg_per_m']:.0f}), {candidate['sharp_turns']} sharp turns "
+            f"(was {kept['sharp_turns']})")
 
 
 # ----------------------------------------------------------------------------- detours

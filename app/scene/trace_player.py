@@ -256,7 +256,7 @@ class TracePlayer:
             self.steps = build_steps(self.events)
             self.scale = scale
             self.support.point_size = max(scale * 0.006, 0.5)
-            self.sharp.point_size = max(scale * 0.008, 1.0)
+            self.sharp.point_size = max(scale * 0.008, 0.6)  # visible, inside a 1 m corridor
             self.step = -1
         if not self.steps:
             self.clear()

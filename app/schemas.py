@@ -254,7 +254,8 @@ class PlanParamsIn(StrictModel):
     final_pass: bool = Field(
         _PLAN.final_pass,
         description="beyond the paper (geodesic rrt-gpmp2 with smooth): one more smoothing pass "
-        "from the kept path where it still turns sharply, kept if no longer and no sharper",
+        "from the kept path where it still turns sharply, kept if better on one of length, "
+        "sharpest turn and number of sharp turns and worse on none",
     )
     support_spacing: float | None = Field(
         _PLAN.support_spacing, gt=0, le=10_000, allow_inf_nan=False,

@@ -4,8 +4,9 @@ owns, identically on every run.
 Each maze comes from :mod:`planner.generate` with a fixed base seed. Where a layout must meet
 conditions (start and goal clear of walls, the straight start-goal segment blocked, a detour
 ratio like the paper's), seeds are tried in order from the base seed and the first layout
-that passes is kept, so the result is deterministic. ``random-gap`` is cut from a public
-benchmark map instead (``../shared/benchmarks/movingai``); without that map it is kept as is.
+that passes is kept, so the result is deterministic. ``random-gap`` and ``random-clutter`` are
+cut from public benchmark maps instead (``../shared/benchmarks/movingai``); without those maps
+they are kept as they are.
 """
 
 from __future__ import annotations
@@ -198,15 +199,21 @@ def small_perfect() -> Maze:
     )
 
 
+def movingai_crop(map_name: str, x: tuple[int, int], y: tuple[int, int], **kwargs) -> Maze:
+    """Cells ``x[0] <= column < x[1]``, ``y[0] <= row < y[1]`` (rows counted from the south)
+    of a Moving AI map in ``../shared/benchmarks/movingai``, 1 m per cell."""
+    full = load_maze(MOVINGAI / f"{map_name}.map")
+    h = full.height
+    return Maze(blocked=full.blocked[h - y[1] : h - y[0], x[0] : x[1]], resolution=1.0, **kwargs)
+
+
 def random_gap() -> Maze:
     """45 x 43 cells of Moving AI random512-10-0 (N. Sturtevant's grid benchmark, Open Data
     Commons Attribution): x 457-502, y 465-508 counted from the south. The shortest route
     threads a gap where the path turns at about 40 deg/m; a detour round finds a route
     without a sharp turn (``tests/test_pipeline.py``)."""
-    full = load_maze(MOVINGAI / "random512-10-0.map")
-    h = full.height
-    return Maze(blocked=full.blocked[h - 508 : h - 465, 457:502], resolution=1.0,
-                name="random-gap", start=(34.5, 32.5), goal=(10.5, 10.5), robot_radius=0.4)
+    return movingai_crop("random512-10-0", (457, 502), (465, 508), name="random-gap",
+                         start=(34.5, 32.5), goal=(10.5, 10.5), robot_radius=0.4)
 
 
 def random_clutter() -> Maze:
@@ -215,10 +222,8 @@ def random_clutter() -> Maze:
     the smoothing pass pulls its path into a few of them and puts those parts back on the
     spliced path (``hybrid.repair_smoothed``), and the final pass shortens the path that
     still turns sharply (``tests/test_pipeline.py``)."""
-    full = load_maze(MOVINGAI / "random512-40-0.map")
-    h = full.height
-    return Maze(blocked=full.blocked[h - 108 : h - 68, 16:56], resolution=1.0,
-                name="random-clutter", start=(0.5, 39.5), goal=(39.5, 0.5), robot_radius=0.4)
+    return movingai_crop("random512-40-0", (16, 56), (68, 108), name="random-clutter",
+                         start=(0.5, 39.5), goal=(39.5, 0.5), robot_radius=0.4)
 
 
 BUILDERS: dict[str, Callable[[], Maze]] = {

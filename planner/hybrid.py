@@ -560,7 +560,7 @@ def smoothing_pass(
     taut = pull_taut(spliced, checker)
     total_ms = 0.0
     limit = sharpest_turn(spliced)
-    repaired: np.ndarray | None = None  # the gentlest repaired try so far
+    repaired: tuple[float, np.ndarray] | None = None  # the gentlest repaired try: peak, path
     for factor in (1.0, 0.5):
         if out_of_time(deadline, "the smoothing pass", trace):
             break
@@ -582,19 +582,20 @@ def smoothing_pass(
             polish = polish_turns(sdf, checker, result, dense, run_settings, "smoothing",
                                   trace, hinge, deadline)
             total_ms += polish.time_ms
-            if repaired is not None and sharpest_turn(repaired) < sharpest_turn(polish.path):
+            if repaired is not None and repaired[0] < sharpest_turn(polish.path):
                 trace.add(Note("the first try, repaired, turns more gently; kept"))
-                return repaired, total_ms, False
+                return repaired[1], total_ms, False
             return polish.path, total_ms, polish.kept
         dense[0], dense[-1] = spliced[0], spliced[-1]
         stride = dense_stride(result, run_settings, checker.res)
         candidate = repair_smoothed(checker, dense, points, stride, limit, trace)
-        if candidate is not None and (repaired is None
-                                      or sharpest_turn(candidate) < sharpest_turn(repaired)):
-            repaired = candidate
+        if candidate is not None:
+            peak = sharpest_turn(candidate)
+            if repaired is None or peak < repaired[0]:
+                repaired = (peak, candidate)
         if factor == 1.0:
             trace.add(Note("smoothed path collides; trying again with more support states"))
-    return repaired, total_ms, False
+    return (None if repaired is None else repaired[1]), total_ms, False
 
 
 MERGE_ROUNDS = 3  # how often parts that cannot be put back merge with their neighbours

@@ -170,8 +170,7 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
     """
     t = time.perf_counter()
     metrics = dict(kept.metrics)
-    settings = replace(params.gpmp2, epsilon=metrics["epsilon_m"])
-    bend = metrics["turning_radius_m"]
+    settings, bend = _gpmp2_settings(params, maze.resolution)
     sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))
     trace = Trace(enabled=params.trace)
     events = [e for e in kept.trace.events if e.kind not in CLOSING]
@@ -179,13 +178,13 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
     path, _, _ = hybrid.smoothing_pass(
         sdf, checker, kept.path, curvature_settings(settings, bend), params.support_spacing,
         trace, params.robot_radius, deadline, source="kept")
-    keep = False
+    keep, candidate = False, None
     if path is not None:
-        path[0], path[-1] = s, g
-        if checker.path_free(path):  # the pass verifies its own; the ends moved to s, g
-            candidate = path_metrics(path, checker, sharp_turn_limit(params))
-            keep = final_pass_kept(candidate, metrics)
-            trace.add(Note(f"final pass: {_compared(candidate, metrics)}; "
+        path[0], path[-1] = s, g  # the pass verified its own path; the ends moved to s, g
+        candidate = _verified(path, checker, params, metrics)
+        if candidate is not None:
+            keep = final_pass_kept(candidate, kept.metrics)
+            trace.add(Note(f"final pass: {_compared(candidate, kept.metrics)}; "
                            f"{'kept' if keep else 'not kept'}"))
         else:
             trace.add(Note("final pass: its path collides with its ends at the start and "
@@ -201,8 +200,9 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
     if not keep:
         for e in kept.trace.closing():
             merged.add(e)
+        metrics["verify_ms"] = kept.metrics["verify_ms"]  # the kept path's own check
         return replace(kept, metrics=metrics, trace=merged)
-    return _finish(path, checker, merged, metrics, params)
+    return _success(path, merged, metrics, candidate)
 
 
 def _compared(candidate: dict, kept: dict) -> str:
@@ -299,15 +299,36 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
 
 
 # ----------------------------------------------------------------------------- helpers
-def _finish(path: np.ndarray, checker: ClearanceChecker, trace: Trace, metrics: dict,
-            params: PlanParams) -> PlanResult:
+def _gpmp2_settings(params: PlanParams, resolution: float) -> tuple[GPMP2Settings, float]:
+    """A plan's GPMP2 settings (the hinge at the robot radius plus the safety margin) and
+    the turning radius its curvature factors aim for (0 for the paper's exact method)."""
+    settings = replace(params.gpmp2,
+                       epsilon=params.robot_radius + safety_margin(params, resolution))
+    bend = 0.0 if params.init == "straight" and not params.smooth else turning_radius(params)
+    return settings, bend
+
+
+def _verified(path: np.ndarray, checker: ClearanceChecker, params: PlanParams,
+              metrics: dict) -> dict | None:
+    """The independent check of a path (its time in ``metrics["verify_ms"]``), then its
+    ``path_metrics`` with the plan's sharp-turn limit; ``None`` if it collides."""
     t = time.perf_counter()
     free = checker.path_free(path)
     metrics["verify_ms"] = (time.perf_counter() - t) * 1e3
-    if not free:  # never hand out an unverified path
+    return path_metrics(path, checker, sharp_turn_limit(params)) if free else None
+
+
+def _finish(path: np.ndarray, checker: ClearanceChecker, trace: Trace, metrics: dict,
+            params: PlanParams) -> PlanResult:
+    measured = _verified(path, checker, params, metrics)
+    if measured is None:  # never hand out an unverified path
         return _failure("the final path failed the independent collision check", trace, metrics)
-    limit = sharp_turn_limit(params)
-    metrics.update(path_metrics(path, checker, limit))
+    return _success(path, trace, metrics, measured)
+
+
+def _success(path: np.ndarray, trace: Trace, metrics: dict, measured: dict) -> PlanResult:
+    """A verified path (``measured``: its ``_verified`` metrics) closes the plan."""
+    metrics.update(measured)
     metrics["success"] = True
     trace.add(FinalPath(path))
     sharp = np.array(metrics["sharp_turn_points"], dtype=float).reshape(-1, 4)
@@ -429,10 +450,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
     route keeps away from; ``init_length_cap``: a route longer than this (m) is given up."""
     metrics.update(detour_rounds=0, detour_kept=0, detour_ms=0.0, final_pass=False,
                    final_pass_ms=0.0)
-    margin = safety_margin(params, maze.resolution)
-    settings = replace(params.gpmp2, epsilon=params.robot_radius + margin)
+    settings, bend = _gpmp2_settings(params, maze.resolution)
     metrics["epsilon_m"] = settings.epsilon
-    bend = 0.0 if params.init == "straight" and not params.smooth else turning_radius(params)
     metrics["turning_radius_m"] = bend
     t = time.perf_counter()
     sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))

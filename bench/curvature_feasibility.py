@@ -1,0 +1,206 @@
+"""Is there a path that meets both the curvature and the length target? An exhaustive search.
+
+Issue 6 asks for at most 30 deg/m anywhere on the path (heading change between the 1 m
+chords of the path resampled every metre) and at most 1.05 x the optimum. Where no plan meets
+both, this tells whether any path does. It searches every polyline of 1 m chords from the
+start whose consecutive chords turn by at most the bound, whose chords keep the robot radius
+(the planner's exact clearance check), and whose length plus an admissible estimate of the
+rest (fast marching, scaled down) stays within the length bound. Such a polyline is its own
+1 m resampling, so it is exactly a path the curvature measure accepts.
+
+A* over (x, y, heading) with duplicate states merged on a grid (``--xy`` metres,
+``--headings`` bins), as hybrid A* does: that merging is the search's one approximation, so
+"none" means none at that resolution. Deterministic, no seed.
+
+    python bench/curvature_feasibility.py 8room_000#16 16room_000#30
+    python bench/curvature_feasibility.py --maze narrow-door --start 1.5 1.5 --goal 9 9
+"""
+
+from __future__ import annotations
+
+import argparse
+import heapq
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import skfmm
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from planner.collision import ClearanceChecker  # noqa: E402
+from planner.geodesic import geodesic_length, traversable  # noqa: E402
+from planner.maze import Maze, bundled_maze_path, load_maze  # noqa: E402
+from planner.metrics import path_length, smoothness  # noqa: E402
+
+HEURISTIC_SCALE = 0.97  # fast marching overestimates by a fraction of a percent: stay below
+HEURISTIC_SHRINK = 0.05  # m: the estimate's mask uses a smaller radius, so it opens more
+
+
+@dataclass(frozen=True)
+class Feasibility:
+    """The search's answer: a path (``found``), none within the bound, or out of budget."""
+
+    verdict: str  # "found" | "none" | "undecided"
+    expansions: int
+    seconds: float
+    optimum: float
+    path: np.ndarray | None = None
+
+
+def distance_estimate(maze: Maze, goal: np.ndarray, radius: float,
+                      refine: int = 5) -> tuple[np.ndarray, float]:
+    """A lower bound ``[iy, ix]`` (m) of the free-space distance to ``goal``, and its cell."""
+    mask = traversable(maze, max(radius - HEURISTIC_SHRINK, 0.0), refine).copy()
+    cell = maze.resolution / refine
+    g = (int(goal[1] // cell), int(goal[0] // cell))
+    mask[g] = True
+    phi = np.ones(mask.shape)
+    phi[g] = -1.0
+    dist = skfmm.distance(np.ma.MaskedArray(phi, ~mask), dx=cell, order=2)
+    return HEURISTIC_SCALE * np.ma.filled(dist.astype(float), np.inf), cell
+
+
+def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
+           curvature_deg: float = 30.0, length_bound: float = 1.05, xy: float = 0.1,
+           headings: int = 72, turns: int = 13, max_expansions: int = 5_000_000,
+           time_limit: float = 1800.0, optimum: float | None = None) -> Feasibility:
+    """Shortest polyline of 1 m chords turning at most ``curvature_deg`` between chords,
+    within ``length_bound`` x the optimum (fast marching, as in bench_planners)."""
+    t0 = time.perf_counter()
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    if optimum is None:
+        optimum = geodesic_length(maze, start, goal, radius, refine=5)
+    fmax = length_bound * optimum
+    checker = ClearanceChecker(maze, radius)
+    h, cell = distance_estimate(maze, goal, radius)
+    rows, cols = h.shape
+    bound = np.radians(curvature_deg)
+    deltas = np.linspace(-bound, bound, turns)
+    samples = np.linspace(0.0, 1.0, int(np.ceil(1.0 / checker.step)) + 1)[1:]
+    bin_w = 2 * np.pi / headings
+
+    def estimate(p: np.ndarray) -> np.ndarray:
+        ix = np.clip((p[..., 0] / cell).astype(int), 0, cols - 1)
+        iy = np.clip((p[..., 1] / cell).astype(int), 0, rows - 1)
+        return h[iy, ix]
+
+    def key(x: float, y: float, th: float) -> tuple[int, int, int]:
+        return (round(x / xy), round(y / xy), round(th / bin_w) % headings)
+
+    best: dict = {}  # the shortest known length to each merged state
+    closed: dict = {}  # merged state -> (x, y, the state it was reached from)
+    heap: list = []
+    h0 = float(estimate(start))
+    for i in range(headings):  # the first chord may point anywhere
+        th = i * bin_w
+        heapq.heappush(heap, (h0, 0.0, (-1, -1, i), (start[0], start[1], th), None))
+    expansions = 0
+    while heap:
+        _, g, k, (x, y, th), came_from = heapq.heappop(heap)
+        if k in closed:
+            continue
+        closed[k] = (x, y, came_from)
+        expansions += 1
+        if expansions > max_expansions or time.perf_counter() - t0 > time_limit:
+            return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum)
+        first = came_from is None
+        d = goal - (x, y)
+        gap = float(np.hypot(*d))
+        if gap <= 1.0 and g + gap <= fmax:  # the last, shorter chord
+            turn = abs(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - th))))
+            if (first or turn <= bound + 1e-9) and checker.segment_free((x, y), goal):
+                points = [tuple(goal)]
+                while k is not None:
+                    px, py, k = closed[k]
+                    points.append((px, py))
+                return Feasibility("found", expansions, time.perf_counter() - t0, optimum,
+                                   np.array(points[::-1]))
+        heads = np.array([th]) if first else th + deltas
+        dirs = np.stack([np.cos(heads), np.sin(heads)], 1)
+        ends = np.array([x, y]) + dirs
+        along = np.array([x, y]) + dirs[:, None, :] * samples[None, :, None]
+        free = checker.points_free(along.reshape(-1, 2)).reshape(len(heads), -1).all(1)
+        ng = g + 1.0
+        est = estimate(ends)
+        for j in np.flatnonzero(free & (ng + est <= fmax)):
+            nx, ny, nth = float(ends[j, 0]), float(ends[j, 1]), float(heads[j] % (2 * np.pi))
+            nk = key(nx, ny, nth)
+            if nk in closed or ng >= best.get(nk, np.inf):
+                continue
+            best[nk] = ng
+            heapq.heappush(heap, (ng + est[j], ng, nk, (nx, ny, nth), k))
+    return Feasibility("none", expansions, time.perf_counter() - t0, optimum)
+
+
+def movingai_problem(name: str):
+    """A named Moving AI problem of bench_planners' runs (``map#index``)."""
+    from bench_planners import movingai_problems
+
+    for prob in movingai_problems(1, 0) + movingai_problems(3, 1):
+        if prob.name == name:
+            return prob
+    raise SystemExit(f"no Moving AI problem named {name!r} (see docs/benchmarks.md)")
+
+
+def report(name: str, answer: Feasibility, checker: ClearanceChecker, args) -> str:
+    """One line: the verdict, and for a path found its own check and measures."""
+    head = (f"{name}: within {args.length:g} x the optimum ({answer.optimum:.1f} m) at "
+            f"<= {args.curvature:g} deg/m")
+    cost = f"{answer.expansions} states expanded, {answer.seconds:.1f} s"
+    if answer.verdict == "none":
+        return f"{head}: no path ({cost})"
+    if answer.verdict == "undecided":
+        return f"{head}: undecided, search budget spent ({cost})"
+    m = smoothness(answer.path)
+    length = path_length(answer.path)
+    return (f"{head}: path of {length:.1f} m = {length / answer.optimum:.3f} x, curvature max "
+            f"{m['curvature_max_deg_per_m']:.1f} deg/m, free {checker.path_free(answer.path)} "
+            f"({cost})")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("problems", nargs="*", help="Moving AI problems by name, e.g. 8room_000#16")
+    ap.add_argument("--maze", help="a bundled maze name or a maze file, with --start/--goal")
+    ap.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"))
+    ap.add_argument("--goal", type=float, nargs=2, metavar=("X", "Y"))
+    ap.add_argument("--radius", type=float, default=0.4, help="robot radius, m (default 0.4)")
+    ap.add_argument("--curvature", type=float, default=30.0,
+                    help="largest heading change between 1 m chords, deg (default 30)")
+    ap.add_argument("--length", type=float, default=1.05,
+                    help="longest path, x the optimum (default 1.05)")
+    ap.add_argument("--xy", type=float, default=0.1, help="merging grid, m (default 0.1)")
+    ap.add_argument("--headings", type=int, default=72, help="heading bins (default 72)")
+    ap.add_argument("--turns", type=int, default=13,
+                    help="turns tried per chord, evenly over +-curvature (default 13)")
+    ap.add_argument("--max-expansions", type=int, default=5_000_000)
+    ap.add_argument("--time-limit", type=float, default=1800.0, help="s per problem")
+    args = ap.parse_args(argv)
+    jobs = []
+    if args.maze:
+        if args.start is None or args.goal is None:
+            ap.error("--maze needs --start and --goal")
+        path = Path(args.maze)
+        maze = load_maze(path if path.exists() else bundled_maze_path(args.maze))
+        jobs.append((args.maze, maze, args.start, args.goal, args.radius))
+    for name in args.problems:
+        prob = movingai_problem(name)
+        jobs.append((name, prob.maze, prob.start, prob.goal, prob.radius))
+    if not jobs:
+        ap.error("name a Moving AI problem or give --maze, --start and --goal")
+    for name, maze, start, goal, radius in jobs:
+        answer = search(maze, start, goal, radius, curvature_deg=args.curvature,
+                        length_bound=args.length, xy=args.xy, headings=args.headings,
+                        turns=args.turns, max_expansions=args.max_expansions,
+                        time_limit=args.time_limit)
+        print(report(name, answer, ClearanceChecker(maze, radius), args), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,85 @@
+"""The benchmark's exhaustive search for paths that meet the curvature and length targets."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+
+from curvature_feasibility import main, search  # noqa: E402
+
+from planner.collision import ClearanceChecker  # noqa: E402
+from planner.maze import Maze  # noqa: E402
+from planner.metrics import path_length, smoothness  # noqa: E402
+
+# Room A (top left) leads into room C (bottom) only through two one-cell doors that share a
+# wall corner: east through the vertical wall, then at once south through the horizontal one.
+CORNER_DOORS = Maze.from_rows([
+    "@@@@@@@@@@",
+    "@....@...@",
+    "@....@...@",
+    "@....@...@",
+    "@........@",
+    "@@@@@@.@@@",
+    "@........@",
+    "@........@",
+    "@........@",
+    "@@@@@@@@@@",
+])
+OPEN = Maze.from_rows(["@@@@@@@@@@@@"] + ["@..........@"] * 4 + ["@@@@@@@@@@@@"])
+
+
+def check_found(maze: Maze, start, goal, curvature: float, bound: float = 1.05) -> None:
+    answer = search(maze, start, goal, 0.4, curvature_deg=curvature, length_bound=bound)
+    assert answer.verdict == "found"
+    path = answer.path
+    np.testing.assert_allclose(path[0], start)
+    np.testing.assert_allclose(path[-1], goal)
+    assert ClearanceChecker(maze, 0.4).path_free(path)
+    assert smoothness(path)["curvature_max_deg_per_m"] <= curvature + 1e-6
+    assert path_length(path) <= bound * answer.optimum + 1e-9
+
+
+def test_open_field_has_a_gentle_path_near_the_optimum():
+    check_found(OPEN, (1.5, 1.5), (10.5, 4.5), 30.0)
+
+
+def test_corner_doors_force_a_sharp_turn():
+    answer = search(CORNER_DOORS, (2.5, 7.5), (7.5, 2.5), 0.4, curvature_deg=30.0)
+    assert answer.verdict == "none" and answer.path is None
+    assert answer.expansions > 0
+
+
+def test_corner_doors_pass_with_a_looser_bound():
+    """The same search finds the way once sharper turns are allowed: "none" above is the
+    doors' doing, not a search that cannot get through them."""
+    check_found(CORNER_DOORS, (2.5, 7.5), (7.5, 2.5), 90.0)
+
+
+def test_length_bound_prunes():
+    """A bound under the optimum leaves nothing to find."""
+    answer = search(OPEN, (1.5, 1.5), (10.5, 4.5), 0.4, length_bound=0.9)
+    assert answer.verdict == "none"
+
+
+def test_budget_spent_is_undecided():
+    answer = search(OPEN, (1.5, 1.5), (10.5, 4.5), 0.4, max_expansions=5)
+    assert answer.verdict == "undecided"
+
+
+def test_cli_needs_a_problem(capsys):
+    with pytest.raises(SystemExit):
+        main([])
+    assert "name a Moving AI problem" in capsys.readouterr().err
+
+
+def test_last_chord_turns_within_the_bound_too():
+    """The goal sits in a pocket just off a corridor's end: only a last chord turning 90
+    degrees reaches it, and the last, shorter chord counts like any other."""
+    pocket = Maze.from_rows(["@@@@@@@@", "@@@@@@.@", "@......@", "@@@@@@@@"])
+    answer = search(pocket, (1.5, 1.5), (6.5, 2.5), 0.4, curvature_deg=30.0)
+    assert answer.verdict == "none"

@@ -49,6 +49,7 @@ class Feasibility:
     expansions: int
     seconds: float
     optimum: float
+    lower_bound: float  # m: no such path is shorter (the largest A* key taken, admissible)
     path: np.ndarray | None = None
 
 
@@ -62,15 +63,24 @@ def distance_estimate(maze: Maze, goal: np.ndarray, radius: float,
     phi = np.ones(mask.shape)
     phi[g] = -1.0
     dist = skfmm.distance(np.ma.MaskedArray(phi, ~mask), dx=cell, order=2)
-    return HEURISTIC_SCALE * np.ma.filled(dist.astype(float), np.inf), cell
+    # a point lies up to half a cell diagonal from the centre its value is marched to
+    dist = HEURISTIC_SCALE * np.ma.filled(dist.astype(float), np.inf) - cell / np.sqrt(2)
+    return np.maximum(dist, 0.0), cell
 
 
 def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
            curvature_deg: float = 30.0, length_bound: float = 1.05, xy: float = 0.1,
            headings: int = 72, turns: int = 13, max_expansions: int = 5_000_000,
-           time_limit: float = 1800.0, optimum: float | None = None) -> Feasibility:
+           time_limit: float = 1800.0, optimum: float | None = None,
+           weight: float = 1.0) -> Feasibility:
     """Shortest polyline of 1 m chords turning at most ``curvature_deg`` between chords,
-    within ``length_bound`` x the optimum (fast marching, as in bench_planners)."""
+    within ``length_bound`` x the optimum (fast marching, as in bench_planners).
+
+    A ``weight`` over 1 orders the search by ``g + weight * h`` (weighted A*): a path comes
+    sooner and may be up to ``weight`` x longer than the shortest, but the search stays
+    exhaustive within the length bound, so "none" keeps its meaning; the lower bound is
+    then only the length bound's.
+    """
     t0 = time.perf_counter()
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     if optimum is None:
@@ -98,16 +108,20 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     h0 = float(estimate(start))
     for i in range(headings):  # the first chord may point anywhere
         th = i * bin_w
-        heapq.heappush(heap, (h0, 0.0, (-1, -1, i), (start[0], start[1], th), None))
+        heapq.heappush(heap, (weight * h0, 0.0, (-1, -1, i), (start[0], start[1], th), None))
     expansions = 0
+    lower = 0.0
     while heap:
-        _, g, k, (x, y, th), came_from = heapq.heappop(heap)
+        f, g, k, (x, y, th), came_from = heapq.heappop(heap)
         if k in closed:
             continue
+        if weight == 1.0:
+            lower = max(lower, f)
         closed[k] = (x, y, came_from)
         expansions += 1
         if expansions > max_expansions or time.perf_counter() - t0 > time_limit:
-            return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum)
+            return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum,
+                               lower)
         first = came_from is None
         d = goal - (x, y)
         gap = float(np.hypot(*d))
@@ -119,7 +133,7 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
                     px, py, k = closed[k]
                     points.append((px, py))
                 return Feasibility("found", expansions, time.perf_counter() - t0, optimum,
-                                   np.array(points[::-1]))
+                                   lower, np.array(points[::-1]))
         heads = np.array([th]) if first else th + deltas
         dirs = np.stack([np.cos(heads), np.sin(heads)], 1)
         ends = np.array([x, y]) + dirs
@@ -133,8 +147,8 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
             if nk in closed or ng >= best.get(nk, np.inf):
                 continue
             best[nk] = ng
-            heapq.heappush(heap, (ng + est[j], ng, nk, (nx, ny, nth), k))
-    return Feasibility("none", expansions, time.perf_counter() - t0, optimum)
+            heapq.heappush(heap, (ng + weight * est[j], ng, nk, (nx, ny, nth), k))
+    return Feasibility("none", expansions, time.perf_counter() - t0, optimum, fmax)
 
 
 def movingai_problem(name: str):
@@ -155,7 +169,9 @@ def report(name: str, answer: Feasibility, checker: ClearanceChecker, args) -> s
     if answer.verdict == "none":
         return f"{head}: no path ({cost})"
     if answer.verdict == "undecided":
-        return f"{head}: undecided, search budget spent ({cost})"
+        known = (f"; any such path is at least {answer.lower_bound / answer.optimum:.3f} x"
+                 if answer.lower_bound > 0 else "")
+        return f"{head}: undecided, search budget spent{known} ({cost})"
     m = smoothness(answer.path)
     length = path_length(answer.path)
     return (f"{head}: path of {length:.1f} m = {length / answer.optimum:.3f} x, curvature max "
@@ -174,10 +190,16 @@ def main(argv: list[str] | None = None) -> int:
                     help="largest heading change between 1 m chords, deg (default 30)")
     ap.add_argument("--length", type=float, default=1.05,
                     help="longest path, x the optimum (default 1.05)")
+    ap.add_argument("--optimum", type=float,
+                    help="the reference optimum, m (default: fast marching, as bench_planners "
+                         "uses unless a verified path is shorter)")
     ap.add_argument("--xy", type=float, default=0.1, help="merging grid, m (default 0.1)")
     ap.add_argument("--headings", type=int, default=72, help="heading bins (default 72)")
     ap.add_argument("--turns", type=int, default=13,
                     help="turns tried per chord, evenly over +-curvature (default 13)")
+    ap.add_argument("--weight", type=float, default=1.0,
+                    help="weighted A* (> 1): a path sooner, up to this x the shortest; "
+                         "'no path' keeps its meaning (default 1)")
     ap.add_argument("--max-expansions", type=int, default=5_000_000)
     ap.add_argument("--time-limit", type=float, default=1800.0, help="s per problem")
     args = ap.parse_args(argv)
@@ -197,7 +219,8 @@ def main(argv: list[str] | None = None) -> int:
         answer = search(maze, start, goal, radius, curvature_deg=args.curvature,
                         length_bound=args.length, xy=args.xy, headings=args.headings,
                         turns=args.turns, max_expansions=args.max_expansions,
-                        time_limit=args.time_limit)
+                        time_limit=args.time_limit, optimum=args.optimum,
+                        weight=args.weight)
         print(report(name, answer, ClearanceChecker(maze, radius), args), flush=True)
     return 0
 

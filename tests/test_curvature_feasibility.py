@@ -42,6 +42,7 @@ def check_found(maze: Maze, start, goal, curvature: float, bound: float = 1.05) 
     assert ClearanceChecker(maze, 0.4).path_free(path)
     assert smoothness(path)["curvature_max_deg_per_m"] <= curvature + 1e-6
     assert path_length(path) <= bound * answer.optimum + 1e-9
+    assert answer.lower_bound <= path_length(path) + 1e-9
 
 
 def test_open_field_has_a_gentle_path_near_the_optimum():
@@ -69,6 +70,7 @@ def test_length_bound_prunes():
 def test_budget_spent_is_undecided():
     answer = search(OPEN, (1.5, 1.5), (10.5, 4.5), 0.4, max_expansions=5)
     assert answer.verdict == "undecided"
+    assert 0.0 < answer.lower_bound <= search(OPEN, (1.5, 1.5), (10.5, 4.5), 0.4).lower_bound
 
 
 def test_cli_needs_a_problem(capsys):
@@ -83,3 +85,13 @@ def test_last_chord_turns_within_the_bound_too():
     pocket = Maze.from_rows(["@@@@@@@@", "@@@@@@.@", "@......@", "@@@@@@@@"])
     answer = search(pocket, (1.5, 1.5), (6.5, 2.5), 0.4, curvature_deg=30.0)
     assert answer.verdict == "none"
+
+
+def test_weighted_search_stays_exhaustive():
+    """Weighted A* finds the way past the corner doors with a loose bound, and still finds
+    none with a tight one."""
+    loose = search(CORNER_DOORS, (2.5, 7.5), (7.5, 2.5), 0.4, curvature_deg=90.0, weight=2.0)
+    assert loose.verdict == "found"
+    assert ClearanceChecker(CORNER_DOORS, 0.4).path_free(loose.path)
+    tight = search(CORNER_DOORS, (2.5, 7.5), (7.5, 2.5), 0.4, curvature_deg=30.0, weight=2.0)
+    assert tight.verdict == "none"

@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from planner.collision import ClearanceChecker  # noqa: E402
-from planner.geodesic import geodesic_length, traversable  # noqa: E402
+from planner.geodesic import GeodesicError, geodesic_length, traversable  # noqa: E402
 from planner.maze import Maze, bundled_maze_path, load_maze  # noqa: E402
 from planner.metrics import path_length, smoothness  # noqa: E402
 
@@ -73,8 +73,10 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
            headings: int = 72, turns: int = 13, max_expansions: int = 5_000_000,
            time_limit: float = 1800.0, optimum: float | None = None,
            weight: float = 1.0) -> Feasibility:
-    """Shortest polyline of 1 m chords turning at most ``curvature_deg`` between chords,
-    within ``length_bound`` x the optimum (fast marching, as in bench_planners).
+    """A polyline of 1 m chords turning at most ``curvature_deg`` between chords, within
+    ``length_bound`` x the optimum (fast marching, as in bench_planners, unless given), or
+    the verdict that none exists at the merging grid. With weight 1 the path found is about
+    the shortest (the goal is tested as its last chord's start is taken, so to a chord).
 
     A ``weight`` over 1 orders the search by ``g + weight * h`` (weighted A*): a path comes
     sooner and may be up to ``weight`` x longer than the shortest, but the search stays
@@ -185,7 +187,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--maze", help="a bundled maze name or a maze file, with --start/--goal")
     ap.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"))
     ap.add_argument("--goal", type=float, nargs=2, metavar=("X", "Y"))
-    ap.add_argument("--radius", type=float, default=0.4, help="robot radius, m (default 0.4)")
+    ap.add_argument("--radius", type=float,
+                    help="robot radius, m (default: the problem's, 0.4 for --maze)")
     ap.add_argument("--curvature", type=float, default=30.0,
                     help="largest heading change between 1 m chords, deg (default 30)")
     ap.add_argument("--length", type=float, default=1.05,
@@ -209,17 +212,23 @@ def main(argv: list[str] | None = None) -> int:
             ap.error("--maze needs --start and --goal")
         path = Path(args.maze)
         maze = load_maze(path if path.exists() else bundled_maze_path(args.maze))
-        jobs.append((args.maze, maze, args.start, args.goal, args.radius))
+        jobs.append((args.maze, maze, args.start, args.goal, args.radius or 0.4))
     for name in args.problems:
         prob = movingai_problem(name)
-        jobs.append((name, prob.maze, prob.start, prob.goal, prob.radius))
+        jobs.append((name, prob.maze, prob.start, prob.goal, args.radius or prob.radius))
     if not jobs:
         ap.error("name a Moving AI problem or give --maze, --start and --goal")
     for name, maze, start, goal, radius in jobs:
+        try:
+            fmm = args.optimum or geodesic_length(maze, np.array(start), np.array(goal),
+                                                  radius, refine=5)
+        except GeodesicError:
+            print(f"{name}: no path at all for a robot radius of {radius:g} m", flush=True)
+            continue
         answer = search(maze, start, goal, radius, curvature_deg=args.curvature,
                         length_bound=args.length, xy=args.xy, headings=args.headings,
                         turns=args.turns, max_expansions=args.max_expansions,
-                        time_limit=args.time_limit, optimum=args.optimum,
+                        time_limit=args.time_limit, optimum=fmm,
                         weight=args.weight)
         print(report(name, answer, ClearanceChecker(maze, radius), args), flush=True)
     return 0

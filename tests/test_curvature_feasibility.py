@@ -95,3 +95,15 @@ def test_weighted_search_stays_exhaustive():
     assert ClearanceChecker(CORNER_DOORS, 0.4).path_free(loose.path)
     tight = search(CORNER_DOORS, (2.5, 7.5), (7.5, 2.5), 0.4, curvature_deg=30.0, weight=2.0)
     assert tight.verdict == "none"
+
+
+def test_cli_searches_a_maze_file(tmp_path, capsys):
+    import json
+
+    path = tmp_path / "corner.json"
+    path.write_text(json.dumps(CORNER_DOORS.to_dict()))
+    args = ["--maze", str(path), "--start", "2.5", "7.5", "--goal", "7.5", "2.5"]
+    main(args + ["--curvature", "90"])
+    assert "path of" in capsys.readouterr().out
+    main(args + ["--curvature", "90", "--radius", "0.55"])  # too wide for the doors
+    assert "no path at all for a robot radius of 0.55 m" in capsys.readouterr().out

@@ -1,19 +1,20 @@
 """Is there a path that meets both the curvature and the length target? An exhaustive search.
 
-Issue 6 asks for at most 30 deg/m anywhere on the path (heading change between the 1 m
-chords of the path resampled every metre) and at most 1.05 x the optimum. Where no plan meets
-both, this tells whether any path does. It searches every polyline of 1 m chords from the
-start whose consecutive chords turn by at most the bound, whose chords keep the robot radius
-(the planner's exact clearance check), and whose length plus an admissible estimate of the
-rest (fast marching, scaled down) stays within the length bound. Such a polyline is its own
-1 m resampling, so it is exactly a path the curvature measure accepts.
+The targets ask for at most 30 deg/m anywhere on the path (heading change between the 1 m
+chords of the path resampled every metre) and a length of at most 1.05 x the optimum. Where
+no plan meets both, this tells whether any path does. It searches every polyline of 1 m
+chords from the start whose consecutive chords turn by at most the bound, whose chords keep
+the robot radius (the planner's exact clearance check), and whose length plus an admissible
+estimate of the rest (fast marching, scaled down) stays within the length bound. Such a
+polyline is its own 1 m resampling, so it is exactly a path the curvature measure accepts.
 
 A* over (x, y, heading) with duplicate states merged on a grid (``--xy`` metres,
 ``--headings`` bins), as hybrid A* does: that merging is the search's one approximation, so
 "none" means none at that resolution. Deterministic, no seed.
 
     python bench/curvature_feasibility.py 8room_000#16 16room_000#30
-    python bench/curvature_feasibility.py --maze narrow-door --start 1.5 1.5 --goal 9 9
+    python bench/curvature_feasibility.py --maze narrow-door --start 10.5 20.5 --goal 49.5 20.5
+    python bench/curvature_feasibility.py random512-40-0#17 --radius 0.33 --length 3 --xy 0.05
 """
 
 from __future__ import annotations

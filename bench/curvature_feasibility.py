@@ -27,14 +27,18 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import skfmm
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from planner.collision import ClearanceChecker  # noqa: E402
-from planner.geodesic import GeodesicError, geodesic_length, traversable  # noqa: E402
+from planner.geodesic import (  # noqa: E402
+    GeodesicError,
+    distance_to,
+    geodesic_length,
+    traversable,
+)
 from planner.maze import Maze, bundled_maze_path, load_maze  # noqa: E402
 from planner.metrics import path_length, smoothness  # noqa: E402
 
@@ -57,16 +61,11 @@ class Feasibility:
 def distance_estimate(maze: Maze, goal: np.ndarray, radius: float,
                       refine: int = 5) -> tuple[np.ndarray, float]:
     """A lower bound ``[iy, ix]`` (m) of the free-space distance to ``goal``, and its cell."""
-    mask = traversable(maze, max(radius - HEURISTIC_SHRINK, 0.0), refine).copy()
     cell = maze.resolution / refine
-    g = (int(goal[1] // cell), int(goal[0] // cell))
-    mask[g] = True
-    phi = np.ones(mask.shape)
-    phi[g] = -1.0
-    dist = skfmm.distance(np.ma.MaskedArray(phi, ~mask), dx=cell, order=2)
+    mask = traversable(maze, max(radius - HEURISTIC_SHRINK, 0.0), refine)
+    dist = distance_to(mask, cell, (int(goal[1] // cell), int(goal[0] // cell)), order=2)
     # a point lies up to half a cell diagonal from the centre its value is marched to
-    dist = HEURISTIC_SCALE * np.ma.filled(dist.astype(float), np.inf) - cell / np.sqrt(2)
-    return np.maximum(dist, 0.0), cell
+    return np.maximum(HEURISTIC_SCALE * dist - cell / np.sqrt(2), 0.0), cell
 
 
 def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,

@@ -60,14 +60,16 @@ def _pool_min(mask: np.ndarray, factor: int) -> np.ndarray:
     return padded.reshape(hc, factor, wc, factor).all(axis=(1, 3))
 
 
-def distance_to(mask: np.ndarray, cell: float, target: tuple[int, int]) -> np.ndarray:
-    """Fast-marching distance ``[iy, ix]`` (m) from ``target`` through ``mask``; inf elsewhere."""
+def distance_to(mask: np.ndarray, cell: float, target: tuple[int, int],
+                order: int = 1) -> np.ndarray:
+    """Fast-marching distance ``[iy, ix]`` (m) from ``target`` through ``mask``; inf elsewhere.
+    ``order`` 2 marches more accurately along diagonals (skfmm's second order)."""
     phi = np.ones(mask.shape)
     phi[target] = -1.0
     blocked = ~mask
     blocked[target] = False
     try:
-        dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=1)
+        dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=order)
     except ValueError:  # the target is walled in: no zero contour to march from
         out = np.full(mask.shape, np.inf)
         out[target] = 0.0

@@ -414,7 +414,7 @@ def colliding_intervals(
 
 
 POLISH_SLACK = 1.25  # polish a path that turns more sharply than this times the bound
-POLISH_SIGMAS = (0.25, 0.5)  # the polish runs' curvature sigmas, relative to the first's
+POLISH_SIGMAS = (0.1, 0.25, 0.5)  # the polish runs' curvature sigmas, relative to the first's
 POLISH_TOL = 5e-3  # their relative stopping tolerance
 POLISH_LENGTH = 1.005  # the longest it may make the path, relative
 

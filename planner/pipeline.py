@@ -214,7 +214,8 @@ def _compared(candidate: dict, kept: dict) -> str:
 
 
 # ----------------------------------------------------------------------------- detours
-DETOUR_SLACK = 1.02  # a detour's route and path may be at most 2 % longer than the first's
+DETOUR_SLACK = 1.02  # a detour's path may be at most 2 % longer than the first's
+DETOUR_ROUTE_SLACK = 1.045  # and at most 4.5 % longer than the first's route (shortest, taut)
 DETOUR_AVOID = 1.0  # cells: the radius of the disk a detour keeps away from, per sharp turn
 
 
@@ -225,15 +226,45 @@ def _detours_apply(params: PlanParams, result: PlanResult) -> bool:
             and params.detour_rounds > 0 and result.ok and result.metrics["sharp_turns"] > 0)
 
 
-def detour_accepted(candidate: dict, first: dict) -> bool:
-    """A detour is kept when its path has no sharp turn and is at most ``DETOUR_SLACK``
-    times the first path's length. Fewer sharp turns are not enough: a vehicle still cannot
-    follow such a path, and its extra length could break the length target."""
-    return bool(
-        candidate.get("success")
-        and candidate["sharp_turns"] == 0
-        and candidate["path_length_m"] <= DETOUR_SLACK * first["path_length_m"]
-    )
+DETOUR_SEVERE = hybrid.POLISH_SLACK  # turns over this times the limit are avoided first
+
+
+def detour_length_cap(first: dict) -> float:
+    """The longest path a detour may keep (m): ``DETOUR_SLACK`` times the first path, and
+    ``DETOUR_ROUTE_SLACK`` times the first's route, the shortest grid route pulled taut. The
+    route is within about 1 % of the optimum, so a detour keeps the length target (1.05 x)
+    even where the first path already came close to it."""
+    return min(DETOUR_SLACK * first["path_length_m"],
+               DETOUR_ROUTE_SLACK * first["init_length_m"])
+
+
+def detour_better(candidate: dict, best: dict, first: dict) -> bool:
+    """A detour's path replaces the best so far when it is at most ``detour_length_cap``
+    long and has no sharp turn, or only mild ones (at most ``DETOUR_SEVERE`` times the
+    limit), a gentler sharpest turn and no more sharp turns than the best. A route through
+    other doors that turns at 32 deg/m where the first turned at 49 is worth keeping: a
+    later round or the final pass may widen it under the limit. One that still turns at
+    60 deg/m is not worth any length."""
+    if not candidate.get("success"):
+        return False
+    if candidate["path_length_m"] > detour_length_cap(first):
+        return False
+    if candidate["sharp_turns"] == 0:
+        return True
+    sharpest = candidate["curvature_max_deg_per_m"]
+    return bool(sharpest <= DETOUR_SEVERE * candidate["sharp_turn_limit_deg_per_m"]
+                and sharpest < best["curvature_max_deg_per_m"]
+                and candidate["sharp_turns"] <= best["sharp_turns"])
+
+
+def turns_to_avoid(sharp: np.ndarray, limit_deg: float) -> np.ndarray:
+    """The sharp turns (rows ``[x, y, deg/m, clearance]``) a detour round keeps away from:
+    the severe ones, over ``DETOUR_SEVERE`` times the limit (``limit_deg``, deg/m), when there
+    are any, else all. A mild sharp turn often lies on the route a detour should find (a
+    door it must pass anyway), and polishing widens it; closing it closes that route too."""
+    sharp = np.asarray(sharp, dtype=float).reshape(-1, 4)
+    severe = sharp[sharp[:, 2] > DETOUR_SEVERE * limit_deg]
+    return severe if len(severe) else sharp
 
 
 def places_to_avoid(points: np.ndarray, start: np.ndarray, goal: np.ndarray,
@@ -252,23 +283,24 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
 
     Where the walls force a sharp turn (two doors at a corner, a gap between obstacles), no
     smoothing of that route removes it; a route through other doors may have none. Each
-    round closes a disk round every sharp turn of the previous round (they accumulate) and
-    runs the whole pipeline from the new geodesic route. The first round without a sharp
-    turn is kept (``detour_accepted``); the rounds also stop when the new route is too long,
-    no route is left, or time is up, and then the first path stays. The trace has every
-    round, then the kept path.
+    round closes a disk round the previous round's severe sharp turns (``turns_to_avoid``;
+    they accumulate) and runs the whole pipeline from the new geodesic route. A round's
+    path replaces the best so far when ``detour_better``; the rounds stop at a path without
+    a sharp turn, when the new route is too long, no route is left, or time is up. The
+    trace has every round, then the kept path.
     """
     t0 = time.perf_counter()
     radius = DETOUR_AVOID * maze.resolution
     events = first.trace.round_events(0)
     best, kept, latest, rounds = first, 0, first, 0
     places = np.zeros((0, 2))
-    cap = DETOUR_SLACK * first.metrics["init_length_m"]  # the longest route worth a round
+    cap = detour_length_cap(first.metrics)  # no longer route can give a path to keep
     for k in range(1, params.detour_rounds + 1):
         if deadline.expired():
             events.append(Note(f"time limit reached: no detour round {k}"))
             break
-        sharp = np.array(latest.metrics["sharp_turn_points"], dtype=float).reshape(-1, 4)
+        sharp = turns_to_avoid(latest.metrics["sharp_turn_points"],
+                               latest.metrics["sharp_turn_limit_deg_per_m"])
         new = places_to_avoid(sharp[:, :2], s, g, radius)
         if not len(new):
             events.append(Note("no sharp turn left that a detour could avoid"))
@@ -283,13 +315,15 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
         if not latest.ok:
             break  # the failure's note says why; nothing further to avoid
         m = latest.metrics
-        accepted = detour_accepted(m, first.metrics)
+        accepted = detour_better(m, best.metrics, first.metrics)
+        verdict = "the best so far" if accepted else "not kept"
         events.append(Note(f"detour round {k}: {m['sharp_turns']} sharp turn(s), the sharpest "
                            f"{m['curvature_max_deg_per_m']:.0f} deg/m, "
-                           f"{m['path_length_m']:.1f} m; {'kept' if accepted else 'not kept'}"))
+                           f"{m['path_length_m']:.1f} m; {verdict}"))
         if accepted:
             best, kept = latest, k
-            break
+            if m["sharp_turns"] == 0:
+                break
     trace = Trace(enabled=params.trace)
     for e in events + best.trace.closing():
         trace.add(e)

@@ -10,6 +10,7 @@ import pytest
 from planner.collision import ClearanceChecker, path_mask
 from planner.gpmp2 import GPMP2Settings
 from planner.hybrid import (
+    POLISH_SIGMAS,
     Part,
     adapted_hinge,
     corridor_hinge,
@@ -316,7 +317,8 @@ def test_polish_keeps_nothing_that_collides(monkeypatch):
     polish = polish_turns(sdf, checker, result, dense, bound, "global", trace)
     assert polish.tried and not polish.kept
     notes = [e.message for e in trace.of_kind("note")]
-    assert len(notes) == 2 and all("collides" in n for n in notes)  # stiff, then softer
+    # stiffest first, then each softer one
+    assert len(notes) == len(POLISH_SIGMAS) and all("collides" in n for n in notes)
 
 
 def test_polish_stops_where_the_stiffest_factors_turn_no_gentler(monkeypatch):
@@ -332,7 +334,7 @@ def test_polish_stops_where_the_stiffest_factors_turn_no_gentler(monkeypatch):
     dense = dense_path(result, settings, 1.0)
     polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result, dense, bound, "global", trace)
     assert polish.tried and not polish.kept
-    assert calls == [0.25 * bound.curvature_sigma]  # the softer sigma is not tried
+    assert calls == [POLISH_SIGMAS[0] * bound.curvature_sigma]  # no softer sigma is tried
     assert [e.message.endswith("no gentler, not kept") for e in trace.of_kind("note")] == [True]
 
 

@@ -546,18 +546,40 @@ def test_default_safety_margin(radius, margin):
 
 
 # --------------------------------------------------------------------------- detour rounds
-def _m(sharp: int, cmax: float, length: float, ok: bool = True) -> dict:
+def _m(sharp: int, cmax: float, length: float, ok: bool = True, route: float = 97.0) -> dict:
     return {"success": ok, "sharp_turns": sharp, "curvature_max_deg_per_m": cmax,
-            "path_length_m": length}
+            "path_length_m": length, "init_length_m": route, "sharp_turn_limit_deg_per_m": 30.0}
 
 
-def test_detour_accepted():
-    first = _m(4, 60.0, 100.0)
-    assert pipeline.detour_accepted(_m(0, 25.0, 101.0), first)
-    assert pipeline.detour_accepted(_m(0, 29.0, 102.0), first)
-    assert not pipeline.detour_accepted(_m(1, 31.0, 100.0), first)  # fewer is not enough
-    assert not pipeline.detour_accepted(_m(0, 25.0, 102.5), first)  # over 2 % longer
-    assert not pipeline.detour_accepted(_m(0, 25.0, 90.0, ok=False), first)
+def test_detour_length_cap():
+    assert pipeline.detour_length_cap(_m(4, 60.0, 100.0, route=99.0)) == pytest.approx(102.0)
+    # the first path already 3 % over its route: a detour may add at most 1.5 % more
+    assert pipeline.detour_length_cap(_m(4, 60.0, 100.0, route=97.0)) == pytest.approx(101.365)
+
+
+def test_detour_better():
+    first = _m(4, 60.0, 100.0, route=99.0)
+    better = pipeline.detour_better
+    assert better(_m(0, 25.0, 101.0), first, first)
+    assert better(_m(0, 29.0, 102.0), first, first)
+    assert better(_m(1, 31.0, 100.0), first, first)  # mild, gentler, fewer
+    assert better(_m(4, 37.5, 100.0), first, first)  # mild (1.25 x 30), as many
+    assert not better(_m(1, 38.0, 100.0), first, first)  # still severe
+    assert not better(_m(5, 33.0, 100.0), first, first)  # mild but more sharp turns
+    assert not better(_m(0, 25.0, 102.5), first, first)  # over 2 % longer
+    assert not better(_m(0, 25.0, 90.0, ok=False), first, first)
+    best = _m(2, 32.0, 101.0)  # measured against the best so far, the length against the first
+    assert not better(_m(2, 33.0, 100.0), best, first)
+    assert better(_m(2, 31.0, 101.9), best, first)
+    assert not better(_m(0, 25.0, 101.5), first, _m(4, 60.0, 100.0, route=97.0))  # > 1.045 x
+
+
+def test_turns_to_avoid_are_the_severe_ones_if_any():
+    sharp = [[1.0, 1.0, 32.0, 0.5], [2.0, 2.0, 49.0, 0.5], [3.0, 3.0, 37.0, 0.5]]
+    np.testing.assert_array_equal(pipeline.turns_to_avoid(sharp, 30.0), [sharp[1]])
+    mild = [sharp[0], sharp[2]]  # 37 <= 1.25 x 30: polishing may widen these
+    np.testing.assert_array_equal(pipeline.turns_to_avoid(mild, 30.0), mild)
+    assert pipeline.turns_to_avoid([], 30.0).shape == (0, 4)
 
 
 def test_places_to_avoid_leave_the_start_and_goal_alone():
@@ -593,13 +615,15 @@ def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute):
     assert m["sharp_turns"] == 0
     _, turns = turns_at(result.path)  # the final path's own turns, measured here
     assert np.degrees(turns.max()) <= m["sharp_turn_limit_deg_per_m"]
-    assert m["path_length_m"] <= pipeline.DETOUR_SLACK * pm["path_length_m"]
+    assert m["path_length_m"] <= pipeline.detour_length_cap(pm)
     assert m["detour_ms"] > 0 and m["total_ms"] >= m["detour_ms"]
     assert f"round {m['detour_kept']} kept" in result.detour_text()
     # the first detour round keeps away from the plain plan's sharp turns, seen from its trace
     detours = result.trace.of_kind("detour")
     assert len(detours) == m["detour_rounds"] and detours[0].round == 1
-    first_sharp = np.array(pm["sharp_turn_points"])[:, :2]
+    first_sharp = pipeline.turns_to_avoid(pm["sharp_turn_points"],
+                                          pm["sharp_turn_limit_deg_per_m"])[:, :2]
+    assert len(first_sharp) >= 1
     np.testing.assert_allclose(detours[0].points, first_sharp)
     route = result.trace.events[result.trace.events.index(detours[0]) + 1]
     assert route.kind == "initial_path"

@@ -95,6 +95,11 @@ class Panels:
                 hint="beyond the paper: plan again, at most this often, on a route that keeps "
                 "away from the sharp turns found so far (geodesic RRT-GPMP2; 0: off)",
             )
+            self.final_pass = gui.add_checkbox(
+                "Final pass", PlanParams().final_pass,
+                hint="beyond the paper: one more smoothing pass from a path that still turns "
+                "sharply, kept only if better (geodesic RRT-GPMP2)",
+            )
             self.time_limit = gui.add_number("Time limit (s)", 10.0, min=0.5, max=60.0, step=0.5)
             self.plan_button = gui.add_button("Plan", icon=viser.Icon.PLAYER_PLAY, color="violet")
             self.result = gui.add_markdown("")
@@ -265,7 +270,7 @@ class Panels:
             safety_margin=None if self.auto_margin.value else float(self.margin.value),
             turning_radius=None if self.auto_turn.value else float(self.turn.value),
             n_support=int(self.n_support.value), time_limit_s=float(self.time_limit.value),
-            detour_rounds=int(self.detours.value),
+            detour_rounds=int(self.detours.value), final_pass=bool(self.final_pass.value),
         )
 
     def _auto_margin(self, robot_radius: float) -> float:

@@ -60,6 +60,7 @@ class PlanForm:
     n_support: int = 51
     time_limit_s: float = 10.0
     detour_rounds: int = PlanParams().detour_rounds
+    final_pass: bool = PlanParams().final_pass
 
     def params(self, planner: str | None = None) -> PlanParams:
         base = PlanParams()
@@ -68,7 +69,8 @@ class PlanForm:
             robot_radius=float(self.robot_radius), safety_margin=self.safety_margin,
             turning_radius=self.turning_radius,
             n_support=int(self.n_support), time_limit_s=float(self.time_limit_s),
-            detour_rounds=int(self.detour_rounds), rrt=replace(base.rrt, step=float(self.step)),
+            detour_rounds=int(self.detour_rounds), final_pass=bool(self.final_pass),
+            rrt=replace(base.rrt, step=float(self.step)),
         )
 
 

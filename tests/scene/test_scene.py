@@ -487,3 +487,12 @@ def test_detour_rounds_from_the_plan_panel(session, browser: FakeBrowser, pool) 
     browser.send(_messages.GuiUpdateMessage(ui.plan_button._impl.uuid, {"value": True}))
     wait_for(lambda: session.result is not None, timeout=30, what="a plan")
     assert pool.jobs[-1].params.detour_rounds == 0
+
+
+def test_final_pass_from_the_plan_panel(session, browser: FakeBrowser, pool) -> None:
+    ui = session.ui
+    assert ui.final_pass.value is PlanParams().final_pass is True
+    ui.final_pass.value = False
+    browser.send(_messages.GuiUpdateMessage(ui.plan_button._impl.uuid, {"value": True}))
+    wait_for(lambda: session.result is not None, timeout=30, what="a plan")
+    assert pool.jobs[-1].params.final_pass is False

@@ -15,6 +15,10 @@ A* over (x, y, heading) with duplicate states merged on a grid (``--xy`` metres,
     python bench/curvature_feasibility.py 8room_000#16 16room_000#30
     python bench/curvature_feasibility.py --maze narrow-door --start 10.5 20.5 --goal 49.5 20.5
     python bench/curvature_feasibility.py random512-40-0#17 --radius 0.33 --length 3 --xy 0.05
+    python bench/curvature_feasibility.py 8room_000#16 --sweep --xy 0.2 --headings 72
+
+``--sweep`` runs the same search breadth-first with each layer's chords checked at once
+(``sweep``), many times faster where A* would have to expand everything anyway.
 """
 
 from __future__ import annotations
@@ -153,6 +157,142 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     return Feasibility("none", expansions, time.perf_counter() - t0, optimum, fmax)
 
 
+class NodeClearance:
+    """Clearance on a grid of nodes ``spacing`` apart, computed exactly once per node on
+    demand, for a point check that is liberal or conservative by the grid's error.
+
+    Clearance is 1-Lipschitz and a point lies within ``spacing / sqrt 2`` of its nearest
+    node, so ``liberal`` passes every point that keeps the radius (a search with it that
+    finds nothing proves that nothing exists), and ``conservative`` only such points.
+    """
+
+    def __init__(self, checker: ClearanceChecker, spacing: float) -> None:
+        self.checker = checker
+        self.spacing = float(spacing)
+        maze = checker.maze
+        self.shape = (int(np.ceil(maze.height * maze.resolution / spacing)) + 1,
+                      int(np.ceil(maze.width * maze.resolution / spacing)) + 1)
+        self.values = np.full(self.shape, np.nan, dtype=np.float32)
+        self.slack = spacing / np.sqrt(2)
+
+    def free(self, points: np.ndarray, liberal: bool = True) -> np.ndarray:
+        """Whether each point ``(N, 2)`` passes; points off the map never do."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        ix = np.rint(p[:, 0] / self.spacing).astype(np.intp)
+        iy = np.rint(p[:, 1] / self.spacing).astype(np.intp)
+        on = (ix >= 0) & (iy >= 0) & (ix < self.shape[1]) & (iy < self.shape[0])
+        out = np.zeros(len(p), dtype=bool)
+        ix, iy = ix[on], iy[on]
+        c = self.values[iy, ix]
+        todo = np.isnan(c)
+        if todo.any():
+            flat = np.unique(iy[todo] * self.shape[1] + ix[todo])  # each node once
+            ny, nx = np.divmod(flat, self.shape[1])
+            nodes = np.stack([nx * self.spacing, ny * self.spacing], 1)
+            self.values[ny, nx] = self.checker.clearance(nodes)
+            c = self.values[iy, ix]
+        need = self.checker.radius + (-self.slack if liberal else self.slack)
+        out[on] = c >= need
+        return out
+
+
+def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
+          curvature_deg: float = 30.0, length_bound: float = 1.05, xy: float = 0.1,
+          headings: int = 72, turns: int = 13, max_expansions: int = 50_000_000,
+          time_limit: float = 1800.0, optimum: float | None = None,
+          nodes: float = 0.05) -> Feasibility:
+    """The search of ``search`` (weight 1) breadth-first, a layer of chords at a time, with
+    every layer's chords checked at once: many times faster, for problems A* cannot finish.
+
+    Every chord is 1 m, so layer ``n`` holds the states ``n`` m from the start and the first
+    state to reach a merged cell is a shortest one, as in A*. Chords are checked on a node
+    grid (``NodeClearance``, ``nodes`` m) liberally, so "none" is a proof at the merging
+    grid; a path found is then checked exactly and returned only if it passes ("undecided"
+    otherwise, with the path for a look).
+    """
+    t0 = time.perf_counter()
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    if optimum is None:
+        optimum = geodesic_length(maze, start, goal, radius, refine=5)
+    fmax = length_bound * optimum
+    checker = ClearanceChecker(maze, radius)
+    grid = NodeClearance(checker, nodes)
+    h, cell = distance_estimate(maze, goal, radius)
+    rows, cols = h.shape
+    bound = np.radians(curvature_deg)
+    deltas = np.linspace(-bound, bound, turns)
+    samples = np.linspace(0.0, 1.0, int(np.ceil(1.0 / checker.step)) + 1)[1:]
+    bin_w = 2 * np.pi / headings
+    ny = int(np.ceil(maze.height * maze.resolution / xy)) + 2
+
+    def estimate(p: np.ndarray) -> np.ndarray:
+        ix = np.clip((p[..., 0] / cell).astype(int), 0, cols - 1)
+        iy = np.clip((p[..., 1] / cell).astype(int), 0, rows - 1)
+        return h[iy, ix]
+
+    def chords_free(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        along = a[:, None, :] + (b - a)[:, None, :] * samples[None, :, None]
+        return grid.free(along.reshape(-1, 2)).reshape(len(a), len(samples)).all(1)
+
+    # layer 0: the start, any heading (the first chord may point anywhere)
+    xs = np.tile(start, (headings, 1))
+    ths = np.arange(headings) * bin_w
+    first = True
+    layers: list[tuple[np.ndarray, np.ndarray]] = []  # per layer: points, parent indices
+    parents = np.full(headings, -1)
+    seen: set[int] = set()
+    expansions, g, lower = 0, 0.0, 0.0
+    while len(xs):
+        layers.append((xs, parents))
+        expansions += len(xs)
+        lower = float((g + estimate(xs)).min())
+        if expansions > max_expansions or time.perf_counter() - t0 > time_limit:
+            return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum,
+                               lower)
+        d = goal - xs
+        gap = np.hypot(d[:, 0], d[:, 1])
+        turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d[:, 1], d[:, 0]) - ths))))
+        last = np.flatnonzero((gap <= 1.0) & (g + gap <= fmax) & (first | (turn <= bound + 1e-9)))
+        if len(last):
+            ok = last[chords_free(xs[last], np.tile(goal, (len(last), 1)))]
+            for i in ok[np.argsort(gap[ok])]:
+                path = _unwind(layers, int(i), goal)
+                if checker.path_free(path):
+                    return Feasibility("found", expansions, time.perf_counter() - t0, optimum,
+                                       lower, path)
+            if len(ok):
+                return Feasibility("undecided", expansions, time.perf_counter() - t0,
+                                   optimum, lower, _unwind(layers, int(ok[0]), goal))
+        heads = ths[:, None] + (np.zeros(1) if first else deltas)[None, :]
+        idx = np.repeat(np.arange(len(xs)), heads.shape[1])
+        heads = heads.ravel() % (2 * np.pi)
+        ends = xs[idx] + np.stack([np.cos(heads), np.sin(heads)], 1)
+        g += 1.0
+        keep = g + estimate(ends) <= fmax
+        idx, heads, ends = idx[keep], heads[keep], ends[keep]
+        keep = chords_free(xs[idx], ends)
+        idx, heads, ends = idx[keep], heads[keep], ends[keep]
+        keys = ((np.rint(ends[:, 0] / xy).astype(np.int64) * ny
+                 + np.rint(ends[:, 1] / xy).astype(np.int64)) * headings
+                + np.rint(heads / bin_w).astype(np.int64) % headings)
+        keys, at = np.unique(keys, return_index=True)
+        fresh = np.fromiter((k not in seen for k in keys.tolist()), bool, len(keys))
+        seen.update(keys[fresh].tolist())
+        at = at[fresh]
+        xs, ths, parents = ends[at], heads[at], idx[at]
+        first = False
+    return Feasibility("none", expansions, time.perf_counter() - t0, optimum, fmax)
+
+
+def _unwind(layers: list, i: int, goal: np.ndarray) -> np.ndarray:
+    """The polyline from the start to the last layer's state ``i``, then the goal."""
+    points = [goal]
+    for xs, parents in reversed(layers):
+        points.append(xs[i])
+        i = int(parents[i])
+    return np.array(points[::-1])
+
+
 def movingai_problem(name: str):
     """A named Moving AI problem of bench_planners' runs (``map#index``)."""
     from bench_planners import movingai_problems
@@ -203,7 +343,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--weight", type=float, default=1.0,
                     help="weighted A* (> 1): a path sooner, up to this x the shortest; "
                          "'no path' keeps its meaning (default 1)")
-    ap.add_argument("--max-expansions", type=int, default=5_000_000)
+    ap.add_argument("--sweep", action="store_true",
+                    help="breadth-first, a layer of chords at a time, vectorised (many times "
+                         "faster; chords checked liberally on a node grid, so 'no path' is a "
+                         "proof, and a path found is checked exactly)")
+    ap.add_argument("--nodes", type=float, default=0.05,
+                    help="--sweep's clearance node spacing, m (default 0.05)")
+    ap.add_argument("--max-expansions", type=int, default=None,
+                    help="states to expand at most (default 5 M, 50 M with --sweep)")
     ap.add_argument("--time-limit", type=float, default=1800.0, help="s per problem")
     args = ap.parse_args(argv)
     jobs = []
@@ -225,11 +372,15 @@ def main(argv: list[str] | None = None) -> int:
         except GeodesicError:
             print(f"{name}: no path at all for a robot radius of {radius:g} m", flush=True)
             continue
-        answer = search(maze, start, goal, radius, curvature_deg=args.curvature,
-                        length_bound=args.length, xy=args.xy, headings=args.headings,
-                        turns=args.turns, max_expansions=args.max_expansions,
-                        time_limit=args.time_limit, optimum=fmm,
-                        weight=args.weight)
+        common = dict(curvature_deg=args.curvature, length_bound=args.length, xy=args.xy,
+                      headings=args.headings, turns=args.turns, time_limit=args.time_limit,
+                      optimum=fmm)
+        if args.sweep:
+            answer = sweep(maze, start, goal, radius, nodes=args.nodes,
+                           max_expansions=args.max_expansions or 50_000_000, **common)
+        else:
+            answer = search(maze, start, goal, radius, weight=args.weight,
+                            max_expansions=args.max_expansions or 5_000_000, **common)
         print(report(name, answer, ClearanceChecker(maze, radius), args), flush=True)
     return 0
 

@@ -10,7 +10,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
-from curvature_feasibility import main, search  # noqa: E402
+from curvature_feasibility import NodeClearance, main, search, sweep  # noqa: E402
 
 from planner.collision import ClearanceChecker  # noqa: E402
 from planner.maze import Maze  # noqa: E402
@@ -33,8 +33,9 @@ CORNER_DOORS = Maze.from_rows([
 OPEN = Maze.from_rows(["@@@@@@@@@@@@"] + ["@..........@"] * 4 + ["@@@@@@@@@@@@"])
 
 
-def check_found(maze: Maze, start, goal, curvature: float, bound: float = 1.05) -> None:
-    answer = search(maze, start, goal, 0.4, curvature_deg=curvature, length_bound=bound)
+def check_found(maze: Maze, start, goal, curvature: float, bound: float = 1.05,
+                finder=search) -> None:
+    answer = finder(maze, start, goal, 0.4, curvature_deg=curvature, length_bound=bound)
     assert answer.verdict == "found"
     path = answer.path
     np.testing.assert_allclose(path[0], start)
@@ -107,3 +108,54 @@ def test_cli_searches_a_maze_file(tmp_path, capsys):
     assert "path of" in capsys.readouterr().out
     main(args + ["--curvature", "90", "--radius", "0.55"])  # too wide for the doors
     assert "no path at all for a robot radius of 0.55 m" in capsys.readouterr().out
+
+
+# --------------------------------------------------------------------------- the sweep
+@pytest.mark.parametrize("maze, start, goal, curvature, verdict", [
+    (OPEN, (1.5, 1.5), (10.5, 4.5), 30.0, "found"),
+    (CORNER_DOORS, (2.5, 7.5), (7.5, 2.5), 30.0, "none"),
+    (CORNER_DOORS, (2.5, 7.5), (7.5, 2.5), 60.0, "none"),
+    (CORNER_DOORS, (2.5, 7.5), (7.5, 2.5), 90.0, "found"),
+    (Maze.from_rows(["@@@@@@@@", "@@@@@@.@", "@......@", "@@@@@@@@"]), (1.5, 1.5), (6.5, 2.5),
+     30.0, "none"),  # the pocket: the last chord's turn counts
+])
+def test_sweep_agrees_with_the_search(maze, start, goal, curvature, verdict):
+    assert search(maze, start, goal, 0.4, curvature_deg=curvature).verdict == verdict
+    if verdict == "found":
+        check_found(maze, start, goal, curvature, finder=sweep)
+    else:
+        answer = sweep(maze, start, goal, 0.4, curvature_deg=curvature)
+        assert answer.verdict == "none" and answer.path is None and answer.expansions > 0
+
+
+def test_sweep_budget_and_length_bound():
+    assert sweep(OPEN, (1.5, 1.5), (10.5, 4.5), 0.4, length_bound=0.9).verdict == "none"
+    spent = sweep(OPEN, (1.5, 1.5), (10.5, 4.5), 0.4, max_expansions=100)
+    assert spent.verdict == "undecided" and spent.path is None
+    assert 0.0 < spent.lower_bound <= spent.optimum * 1.05
+
+
+def test_node_clearance_brackets_the_exact_check():
+    """Liberal passes every point that keeps the radius, conservative none that does not."""
+    checker = ClearanceChecker(CORNER_DOORS, 0.4)
+    grid = NodeClearance(checker, 0.05)
+    pts = np.random.default_rng(3).uniform(0.0, 10.0, (20000, 2))
+    exact = checker.points_free(pts)
+    liberal, conservative = grid.free(pts, liberal=True), grid.free(pts, liberal=False)
+    assert exact.any() and not exact.all()
+    assert np.all(liberal[exact]) and not np.any(conservative[~exact])
+    assert liberal.sum() > exact.sum() > conservative.sum()  # the grid's error, both ways
+    assert not grid.free(np.array([[-1.0, 5.0], [5.0, 10.5]])).any()  # off the map
+
+
+def test_cli_sweep(tmp_path, capsys):
+    import json
+
+    path = tmp_path / "corner.json"
+    path.write_text(json.dumps(CORNER_DOORS.to_dict()))
+    args = ["--maze", str(path), "--start", "2.5", "7.5", "--goal", "7.5", "2.5", "--sweep"]
+    main(args + ["--curvature", "90"])
+    out = capsys.readouterr().out
+    assert "path of" in out and "free True" in out
+    main(args)
+    assert "no path (" in capsys.readouterr().out

@@ -159,3 +159,16 @@ def test_cli_sweep(tmp_path, capsys):
     assert "path of" in out and "free True" in out
     main(args)
     assert "no path (" in capsys.readouterr().out
+
+
+def test_sweep_returns_only_paths_the_exact_check_passes():
+    """A door one cell wide, for a robot 1 cm too wide: the liberal node check lets the
+    sweep through, the exact check on its path does not, so the answer is undecided."""
+    room = "@....@....@"
+    door = Maze.from_rows(["@" * 11, room, room, "@.........@", room, room, "@" * 11])
+    answer = sweep(door, (2.5, 3.5), (8.5, 3.5), 0.51, curvature_deg=90.0, optimum=6.0,
+                   length_bound=1.5)
+    assert answer.verdict == "undecided" and answer.path is not None
+    checker = ClearanceChecker(door, 0.51)
+    assert not checker.path_free(answer.path)
+    assert checker.path_free(answer.path[:2]) and checker.path_free(answer.path[-2:])

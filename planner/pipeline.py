@@ -217,13 +217,17 @@ def _compared(candidate: dict, kept: dict) -> str:
 DETOUR_SLACK = 1.02  # a detour's path may be at most 2 % longer than the first's
 DETOUR_ROUTE_SLACK = 1.045  # and at most 4.5 % longer than the first's route (shortest, taut)
 DETOUR_AVOID = 1.0  # cells: the radius of the disk a detour keeps away from, per sharp turn
+DETOUR_MAX_SHARP = 12  # a path with more sharp turns gets no detour rounds
 
 
 def _detours_apply(params: PlanParams, result: PlanResult) -> bool:
     """Detour rounds are for the geodesic RRT-GPMP2 (never the paper's method) with turns
-    to avoid."""
+    to avoid, at most ``DETOUR_MAX_SHARP`` of them. In the benchmark every kept detour
+    started from at most 8 sharp turns; from 30 to 218 (8room, random512-40) no round was
+    ever kept, and five rounds cost 5-10 s there."""
     return (params.planner == "rrt-gpmp2" and params.init == "geodesic"
-            and params.detour_rounds > 0 and result.ok and result.metrics["sharp_turns"] > 0)
+            and params.detour_rounds > 0 and result.ok
+            and 0 < result.metrics["sharp_turns"] <= DETOUR_MAX_SHARP)
 
 
 DETOUR_SEVERE = hybrid.POLISH_SLACK  # turns over this times the limit are avoided first

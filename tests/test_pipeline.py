@@ -643,6 +643,10 @@ def test_detours_only_for_the_geodesic_rrt_gpmp2_with_sharp_turns(bundled):
         assert not pipeline._detours_apply(params, sharp)
     smooth = replace(sharp, metrics={"sharp_turns": 0})
     assert not pipeline._detours_apply(PlanParams(), smooth)
+    many = pipeline.DETOUR_MAX_SHARP
+    assert pipeline._detours_apply(PlanParams(), replace(sharp, metrics={"sharp_turns": many}))
+    assert not pipeline._detours_apply(PlanParams(),
+                                       replace(sharp, metrics={"sharp_turns": many + 1}))
     assert not pipeline._detours_apply(PlanParams(), replace(sharp, status="failure"))
     maze = bundled["paper-1"]  # the paper's method turns sharply, and stays as published
     paper = plan(maze, maze.start, maze.goal, PlanParams(

@@ -198,7 +198,7 @@ class NodeClearance:
 
 def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
           curvature_deg: float = 30.0, length_bound: float = 1.05, xy: float = 0.1,
-          headings: int = 72, turns: int = 13, max_expansions: int = 50_000_000,
+          headings: int = 72, turns: int = 13, max_expansions: int = 200_000_000,
           time_limit: float = 1800.0, optimum: float | None = None,
           nodes: float = 0.05) -> Feasibility:
     """The search of ``search`` (weight 1) breadth-first, a layer of chords at a time, with
@@ -223,7 +223,9 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     deltas = np.linspace(-bound, bound, turns)
     samples = np.linspace(0.0, 1.0, int(np.ceil(1.0 / checker.step)) + 1)[1:]
     bin_w = 2 * np.pi / headings
+    nx = int(np.ceil(maze.width * maze.resolution / xy)) + 2
     ny = int(np.ceil(maze.height * maze.resolution / xy)) + 2
+    seen = np.zeros(nx * ny * headings, dtype=bool)  # merged states reached (0.5 GB for 8room)
 
     def estimate(p: np.ndarray) -> np.ndarray:
         ix = np.clip((p[..., 0] / cell).astype(int), 0, cols - 1)
@@ -240,7 +242,6 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     first = True
     layers: list[tuple[np.ndarray, np.ndarray]] = []  # per layer: points, parent indices
     parents = np.full(headings, -1)
-    seen: set[int] = set()
     expansions, g, lower = 0, 0.0, 0.0
     while len(xs):
         layers.append((xs, parents))
@@ -276,8 +277,8 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
                  + np.rint(ends[:, 1] / xy).astype(np.int64)) * headings
                 + np.rint(heads / bin_w).astype(np.int64) % headings)
         keys, at = np.unique(keys, return_index=True)
-        fresh = np.fromiter((k not in seen for k in keys.tolist()), bool, len(keys))
-        seen.update(keys[fresh].tolist())
+        fresh = ~seen[keys]
+        seen[keys[fresh]] = True
         at = at[fresh]
         xs, ths, parents = ends[at], heads[at], idx[at]
         first = False
@@ -350,7 +351,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--nodes", type=float, default=0.05,
                     help="--sweep's clearance node spacing, m (default 0.05)")
     ap.add_argument("--max-expansions", type=int, default=None,
-                    help="states to expand at most (default 5 M, 50 M with --sweep)")
+                    help="states to expand at most (default 5 M, 200 M with --sweep)")
     ap.add_argument("--time-limit", type=float, default=1800.0, help="s per problem")
     args = ap.parse_args(argv)
     jobs = []
@@ -377,7 +378,7 @@ def main(argv: list[str] | None = None) -> int:
                       optimum=fmm)
         if args.sweep:
             answer = sweep(maze, start, goal, radius, nodes=args.nodes,
-                           max_expansions=args.max_expansions or 50_000_000, **common)
+                           max_expansions=args.max_expansions or 200_000_000, **common)
         else:
             answer = search(maze, start, goal, radius, weight=args.weight,
                             max_expansions=args.max_expansions or 5_000_000, **common)

@@ -224,7 +224,7 @@ def _detours_apply(params: PlanParams, result: PlanResult) -> bool:
     """Detour rounds are for the geodesic RRT-GPMP2 (never the paper's method) with turns
     to avoid, at most ``DETOUR_MAX_SHARP`` of them. In the benchmark every kept detour
     started from at most 8 sharp turns; from 30 to 218 (8room, random512-40) no round was
-    ever kept, and five rounds cost 5-10 s there."""
+    ever kept, and five rounds cost 3-10 s there."""
     return (params.planner == "rrt-gpmp2" and params.init == "geodesic"
             and params.detour_rounds > 0 and result.ok
             and 0 < result.metrics["sharp_turns"] <= DETOUR_MAX_SHARP)

@@ -72,6 +72,45 @@ def distance_estimate(maze: Maze, goal: np.ndarray, radius: float,
     return np.maximum(HEURISTIC_SCALE * dist - cell / np.sqrt(2), 0.0), cell
 
 
+@dataclass(frozen=True)
+class Setup:
+    """What both searches share for one problem: the bound, the checks and the estimate."""
+
+    start: np.ndarray
+    goal: np.ndarray
+    optimum: float
+    fmax: float  # m: the longest path searched
+    checker: ClearanceChecker
+    h: np.ndarray  # the distance estimate ``[iy, ix]`` (``distance_estimate``)
+    cell: float
+    bound: float  # rad: the largest turn between chords
+    deltas: np.ndarray  # the turns tried per chord
+    samples: np.ndarray  # fractions along a chord where it is checked
+    bin_w: float  # rad: a heading bin
+
+    def estimate(self, p: np.ndarray) -> np.ndarray:
+        """The estimate at points ``(..., 2)``."""
+        rows, cols = self.h.shape
+        ix = np.clip((p[..., 0] / self.cell).astype(int), 0, cols - 1)
+        iy = np.clip((p[..., 1] / self.cell).astype(int), 0, rows - 1)
+        return self.h[iy, ix]
+
+
+def setup(maze: Maze, start, goal, radius: float, curvature_deg: float, length_bound: float,
+          headings: int, turns: int, optimum: float | None) -> Setup:
+    """The ``Setup`` of one problem (the optimum by fast marching unless given)."""
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    if optimum is None:
+        optimum = geodesic_length(maze, start, goal, radius, refine=5)
+    checker = ClearanceChecker(maze, radius)
+    h, cell = distance_estimate(maze, goal, radius)
+    bound = float(np.radians(curvature_deg))
+    return Setup(start, goal, optimum, length_bound * optimum, checker, h, cell, bound,
+                 np.linspace(-bound, bound, turns),
+                 np.linspace(0.0, 1.0, int(np.ceil(1.0 / checker.step)) + 1)[1:],
+                 2 * np.pi / headings)
+
+
 def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
            curvature_deg: float = 30.0, length_bound: float = 1.05, xy: float = 0.1,
            headings: int = 72, turns: int = 13, max_expansions: int = 5_000_000,
@@ -88,22 +127,10 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     then only the length bound's.
     """
     t0 = time.perf_counter()
-    start, goal = np.asarray(start, float), np.asarray(goal, float)
-    if optimum is None:
-        optimum = geodesic_length(maze, start, goal, radius, refine=5)
-    fmax = length_bound * optimum
-    checker = ClearanceChecker(maze, radius)
-    h, cell = distance_estimate(maze, goal, radius)
-    rows, cols = h.shape
-    bound = np.radians(curvature_deg)
-    deltas = np.linspace(-bound, bound, turns)
-    samples = np.linspace(0.0, 1.0, int(np.ceil(1.0 / checker.step)) + 1)[1:]
-    bin_w = 2 * np.pi / headings
-
-    def estimate(p: np.ndarray) -> np.ndarray:
-        ix = np.clip((p[..., 0] / cell).astype(int), 0, cols - 1)
-        iy = np.clip((p[..., 1] / cell).astype(int), 0, rows - 1)
-        return h[iy, ix]
+    su = setup(maze, start, goal, radius, curvature_deg, length_bound, headings, turns, optimum)
+    start, goal, optimum, fmax, checker = su.start, su.goal, su.optimum, su.fmax, su.checker
+    bound, deltas, samples, bin_w, estimate = su.bound, su.deltas, su.samples, su.bin_w, \
+        su.estimate
 
     def key(x: float, y: float, th: float) -> tuple[int, int, int]:
         return (round(x / xy), round(y / xy), round(th / bin_w) % headings)
@@ -211,26 +238,14 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     otherwise, with the path for a look).
     """
     t0 = time.perf_counter()
-    start, goal = np.asarray(start, float), np.asarray(goal, float)
-    if optimum is None:
-        optimum = geodesic_length(maze, start, goal, radius, refine=5)
-    fmax = length_bound * optimum
-    checker = ClearanceChecker(maze, radius)
+    su = setup(maze, start, goal, radius, curvature_deg, length_bound, headings, turns, optimum)
+    start, goal, optimum, fmax, checker = su.start, su.goal, su.optimum, su.fmax, su.checker
+    bound, deltas, samples, bin_w, estimate = su.bound, su.deltas, su.samples, su.bin_w, \
+        su.estimate
     grid = NodeClearance(checker, nodes)
-    h, cell = distance_estimate(maze, goal, radius)
-    rows, cols = h.shape
-    bound = np.radians(curvature_deg)
-    deltas = np.linspace(-bound, bound, turns)
-    samples = np.linspace(0.0, 1.0, int(np.ceil(1.0 / checker.step)) + 1)[1:]
-    bin_w = 2 * np.pi / headings
     nx = int(np.ceil(maze.width * maze.resolution / xy)) + 2
     ny = int(np.ceil(maze.height * maze.resolution / xy)) + 2
     seen = np.zeros(nx * ny * headings, dtype=bool)  # merged states reached (0.5 GB for 8room)
-
-    def estimate(p: np.ndarray) -> np.ndarray:
-        ix = np.clip((p[..., 0] / cell).astype(int), 0, cols - 1)
-        iy = np.clip((p[..., 1] / cell).astype(int), 0, rows - 1)
-        return h[iy, ix]
 
     def chords_free(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         along = a[:, None, :] + (b - a)[:, None, :] * samples[None, :, None]

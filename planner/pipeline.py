@@ -218,6 +218,7 @@ DETOUR_SLACK = 1.02  # a detour's path may be at most 2 % longer than the first'
 DETOUR_ROUTE_SLACK = 1.045  # and at most 4.5 % longer than the first's route (shortest, taut)
 DETOUR_AVOID = 1.0  # cells: the radius of the disk a detour keeps away from, per sharp turn
 DETOUR_MAX_SHARP = 12  # a path with more sharp turns gets no detour rounds
+DETOUR_SEVERE = hybrid.POLISH_SLACK  # turns over this times the limit are avoided first
 
 
 def _detours_apply(params: PlanParams, result: PlanResult) -> bool:
@@ -228,9 +229,6 @@ def _detours_apply(params: PlanParams, result: PlanResult) -> bool:
     return (params.planner == "rrt-gpmp2" and params.init == "geodesic"
             and params.detour_rounds > 0 and result.ok
             and 0 < result.metrics["sharp_turns"] <= DETOUR_MAX_SHARP)
-
-
-DETOUR_SEVERE = hybrid.POLISH_SLACK  # turns over this times the limit are avoided first
 
 
 def detour_length_cap(first: dict) -> float:

@@ -227,15 +227,17 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
           curvature_deg: float = 30.0, length_bound: float = 1.05, xy: float = 0.1,
           headings: int = 72, turns: int = 13, max_expansions: int = 200_000_000,
           time_limit: float = 1800.0, optimum: float | None = None,
-          nodes: float = 0.05) -> Feasibility:
+          nodes: float = 0.05, liberal: bool = True) -> Feasibility:
     """The search of ``search`` (weight 1) breadth-first, a layer of chords at a time, with
     every layer's chords checked at once: many times faster, for problems A* cannot finish.
 
     Every chord is 1 m, so layer ``n`` holds the states ``n`` m from the start and the first
     state to reach a merged cell is a shortest one, as in A*. Chords are checked on a node
-    grid (``NodeClearance``, ``nodes`` m) liberally, so "none" is a proof at the merging
-    grid; a path found is then checked exactly and returned only if it passes ("undecided"
-    otherwise, with the path for a look).
+    grid (``NodeClearance``, ``nodes`` m), by default liberally, so "none" is a proof at the
+    merging grid; a path found is then checked exactly and returned only if it passes
+    ("undecided" otherwise, with the path for a look). ``liberal=False`` checks
+    conservatively instead: every path it finds passes the exact check, but its "none" is
+    no proof.
     """
     t0 = time.perf_counter()
     su = setup(maze, start, goal, radius, curvature_deg, length_bound, headings, turns, optimum)
@@ -249,7 +251,8 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
 
     def chords_free(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         along = a[:, None, :] + (b - a)[:, None, :] * samples[None, :, None]
-        return grid.free(along.reshape(-1, 2)).reshape(len(a), len(samples)).all(1)
+        free = grid.free(along.reshape(-1, 2), liberal=liberal)
+        return free.reshape(len(a), len(samples)).all(1)
 
     # layer 0: the start, any heading (the first chord may point anywhere)
     xs = np.tile(start, (headings, 1))
@@ -326,6 +329,11 @@ def report(name: str, answer: Feasibility, checker: ClearanceChecker, args) -> s
     cost = f"{answer.expansions} states expanded, {answer.seconds:.1f} s"
     if answer.verdict == "none":
         return f"{head}: no path ({cost})"
+    if answer.verdict == "undecided" and answer.path is not None:
+        short = checker.radius - checker.min_clearance(answer.path)
+        return (f"{head}: undecided, a path of {path_length(answer.path):.1f} m passes the "
+                f"liberal node check but comes {short * 100:.1f} cm inside the radius "
+                f"({cost}); try --conservative or a finer --nodes")
     if answer.verdict == "undecided":
         known = (f"; any such path is at least {answer.lower_bound / answer.optimum:.3f} x"
                  if answer.lower_bound > 0 else "")
@@ -365,6 +373,9 @@ def main(argv: list[str] | None = None) -> int:
                          "proof, and a path found is checked exactly)")
     ap.add_argument("--nodes", type=float, default=0.05,
                     help="--sweep's clearance node spacing, m (default 0.05)")
+    ap.add_argument("--conservative", action="store_true",
+                    help="--sweep checks chords conservatively: every path found passes the "
+                         "exact check, but 'no path' is no proof")
     ap.add_argument("--max-expansions", type=int, default=None,
                     help="states to expand at most (default 5 M, 200 M with --sweep)")
     ap.add_argument("--time-limit", type=float, default=1800.0, help="s per problem")
@@ -393,6 +404,7 @@ def main(argv: list[str] | None = None) -> int:
                       optimum=fmm)
         if args.sweep:
             answer = sweep(maze, start, goal, radius, nodes=args.nodes,
+                           liberal=not args.conservative,
                            max_expansions=args.max_expansions or 200_000_000, **common)
         else:
             answer = search(maze, start, goal, radius, weight=args.weight,

@@ -172,3 +172,23 @@ def test_sweep_returns_only_paths_the_exact_check_passes():
     checker = ClearanceChecker(door, 0.51)
     assert not checker.path_free(answer.path)
     assert checker.path_free(answer.path[:2]) and checker.path_free(answer.path[-2:])
+    # conservatively the door is closed; a robot that fits gets through either way
+    strict = sweep(door, (2.5, 3.5), (8.5, 3.5), 0.51, curvature_deg=90.0, optimum=6.0,
+                   length_bound=1.5, liberal=False)
+    assert strict.verdict == "none"
+    fits = sweep(door, (2.5, 3.5), (8.5, 3.5), 0.45, curvature_deg=90.0, optimum=6.0,
+                 length_bound=1.5, liberal=False)
+    assert fits.verdict == "found" and ClearanceChecker(door, 0.45).path_free(fits.path)
+
+
+def test_cli_says_when_only_the_liberal_check_passes(tmp_path, capsys):
+    import json
+
+    room = "@....@....@"
+    door = Maze.from_rows(["@" * 11, room, room, "@.........@", room, room, "@" * 11])
+    path = tmp_path / "door.json"
+    path.write_text(json.dumps(door.to_dict()))
+    main(["--maze", str(path), "--start", "2.5", "3.5", "--goal", "8.5", "3.5", "--sweep",
+          "--radius", "0.51", "--optimum", "6", "--length", "1.5", "--curvature", "90"])
+    out = capsys.readouterr().out
+    assert "passes the liberal node check but comes 1.0 cm inside the radius" in out

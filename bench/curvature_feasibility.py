@@ -15,7 +15,7 @@ A* over (x, y, heading) with duplicate states merged on a grid (``--xy`` metres,
     python bench/curvature_feasibility.py 8room_000#16 16room_000#30
     python bench/curvature_feasibility.py --maze narrow-door --start 10.5 20.5 --goal 49.5 20.5
     python bench/curvature_feasibility.py random512-40-0#17 --radius 0.33 --length 3 --xy 0.05
-    python bench/curvature_feasibility.py 8room_000#16 --sweep --xy 0.2 --headings 72
+    python bench/curvature_feasibility.py 8room_000#16 --sweep --xy 0.2 --nodes 0.02
 
 ``--sweep`` runs the same search breadth-first with each layer's chords checked at once
 (``sweep``), many times faster where A* would have to expand everything anyway.

@@ -52,8 +52,8 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--detour-rounds", type=int, default=PlanParams().detour_rounds,
                    metavar="N",
                    help="at most N times, plan again on a route that keeps away from the "
-                   "sharp turns found so far (geodesic rrt-gpmp2; 0: off; default "
-                   "%(default)s)")
+                   "severe sharp turns found so far (geodesic rrt-gpmp2, paths with 1-12 "
+                   "sharp turns; the best round is kept; 0: off; default %(default)s)")
     p.add_argument("--no-final-pass", action="store_true",
                    help="skip the final pass: one more smoothing pass from the kept path "
                    "where it still turns sharply (geodesic rrt-gpmp2)")

@@ -247,9 +247,11 @@ class PlanParamsIn(StrictModel):
     )
     detour_rounds: int = Field(
         _PLAN.detour_rounds, ge=0, le=10,
-        description="beyond the paper (geodesic rrt-gpmp2): at most this many times, plan "
-        "again on a route that keeps away from the sharp turns found so far; the first round "
-        "without a sharp turn and at most 2 % longer is kept (0: off)",
+        description="beyond the paper (geodesic rrt-gpmp2, paths with 1-12 sharp turns): at "
+        "most this many times, plan again on a route that keeps away from the severe sharp "
+        "turns found so far (the milder ones when none is left); a round replaces the best "
+        "so far if it has no sharp turn, or only milder, gentler ones, and is at most 2 % "
+        "longer than the first path and 4.5 % longer than its route (0: off)",
     )
     final_pass: bool = Field(
         _PLAN.final_pass,

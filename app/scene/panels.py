@@ -93,7 +93,8 @@ class Panels:
             self.detours = gui.add_number(
                 "Detour rounds", PlanParams().detour_rounds, min=0, max=10, step=1,
                 hint="beyond the paper: plan again, at most this often, on a route that keeps "
-                "away from the sharp turns found so far (geodesic RRT-GPMP2; 0: off)",
+                "away from the severe sharp turns found so far (geodesic RRT-GPMP2, paths with "
+                "1-12 sharp turns; 0: off)",
             )
             self.final_pass = gui.add_checkbox(
                 "Final pass", PlanParams().final_pass,

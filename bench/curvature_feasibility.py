@@ -52,7 +52,9 @@ HEURISTIC_SHRINK = 0.05  # m: the estimate's mask uses a smaller radius, so it o
 
 @dataclass(frozen=True)
 class Feasibility:
-    """The search's answer: a path (``found``), none within the bound, or out of budget."""
+    """The search's answer: a path (``found``), none within the bound, or ``undecided``:
+    out of budget, or (``exhausted``) searched to the end with only near misses, paths that
+    pass the sweep's liberal node check but not the exact one (``path``, the first)."""
 
     verdict: str  # "found" | "none" | "undecided"
     expansions: int
@@ -60,6 +62,7 @@ class Feasibility:
     optimum: float
     lower_bound: float  # m: no such path is shorter (the largest A* key taken, admissible)
     path: np.ndarray | None = None
+    exhausted: bool = False
 
 
 def distance_estimate(maze: Maze, goal: np.ndarray, radius: float,
@@ -234,10 +237,11 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     Every chord is 1 m, so layer ``n`` holds the states ``n`` m from the start and the first
     state to reach a merged cell is a shortest one, as in A*. Chords are checked on a node
     grid (``NodeClearance``, ``nodes`` m), by default liberally, so "none" is a proof at the
-    merging grid; a path found is then checked exactly and returned only if it passes
-    ("undecided" otherwise, with the path for a look). ``liberal=False`` checks
-    conservatively instead: every path it finds passes the exact check, but its "none" is
-    no proof.
+    merging grid; a path found is then checked exactly and returned only if it passes.
+    One that fails is kept as the near miss and the sweep goes on, since a longer path may
+    pass; if none does, the answer is "undecided", with the near miss for a look.
+    ``liberal=False`` checks conservatively instead: every path it finds passes the exact
+    check, but its "none" is no proof.
     """
     t0 = time.perf_counter()
     su = setup(maze, start, goal, radius, curvature_deg, length_bound, headings, turns, optimum)
@@ -261,13 +265,14 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     layers: list[tuple[np.ndarray, np.ndarray]] = []  # per layer: points, parent indices
     parents = np.full(headings, -1)
     expansions, g, lower = 0, 0.0, 0.0
+    near: np.ndarray | None = None  # the first path that passes only the node check
     while len(xs):
         layers.append((xs, parents))
         expansions += len(xs)
         lower = float((g + estimate(xs)).min())
         if expansions > max_expansions or time.perf_counter() - t0 > time_limit:
             return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum,
-                               lower)
+                               lower, near)
         d = goal - xs
         gap = np.hypot(d[:, 0], d[:, 1])
         turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d[:, 1], d[:, 0]) - ths))))
@@ -279,9 +284,8 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
                 if checker.path_free(path):
                     return Feasibility("found", expansions, time.perf_counter() - t0, optimum,
                                        lower, path)
-            if len(ok):
-                return Feasibility("undecided", expansions, time.perf_counter() - t0,
-                                   optimum, lower, _unwind(layers, int(ok[0]), goal))
+            if len(ok) and near is None:
+                near = _unwind(layers, int(ok[0]), goal)
         heads = ths[:, None] + (np.zeros(1) if first else deltas)[None, :]
         idx = np.repeat(np.arange(len(xs)), heads.shape[1])
         heads = heads.ravel() % (2 * np.pi)
@@ -300,6 +304,9 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
         at = at[fresh]
         xs, ths, parents = ends[at], heads[at], idx[at]
         first = False
+    if near is not None:
+        return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum, lower,
+                           near, exhausted=True)
     return Feasibility("none", expansions, time.perf_counter() - t0, optimum, fmax)
 
 
@@ -331,9 +338,11 @@ def report(name: str, answer: Feasibility, checker: ClearanceChecker, args) -> s
         return f"{head}: no path ({cost})"
     if answer.verdict == "undecided" and answer.path is not None:
         short = checker.radius - checker.min_clearance(answer.path)
-        return (f"{head}: undecided, a path of {path_length(answer.path):.1f} m passes the "
-                f"liberal node check but comes {short * 100:.1f} cm inside the radius "
-                f"({cost}); try --conservative or a finer --nodes")
+        how = ("searched to the end: the only paths" if answer.exhausted
+               else "search budget spent: the paths so far")
+        return (f"{head}: undecided, {how} pass the liberal node check but not the exact one; "
+                f"the first, {path_length(answer.path):.1f} m, comes {short * 100:.1f} cm "
+                f"inside the radius ({cost}); try --conservative or a finer --nodes")
     if answer.verdict == "undecided":
         known = (f"; any such path is at least {answer.lower_bound / answer.optimum:.3f} x"
                  if answer.lower_bound > 0 else "")

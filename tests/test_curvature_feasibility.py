@@ -168,7 +168,7 @@ def test_sweep_returns_only_paths_the_exact_check_passes():
     door = Maze.from_rows(["@" * 11, room, room, "@.........@", room, room, "@" * 11])
     answer = sweep(door, (2.5, 3.5), (8.5, 3.5), 0.51, curvature_deg=90.0, optimum=6.0,
                    length_bound=1.5)
-    assert answer.verdict == "undecided" and answer.path is not None
+    assert answer.verdict == "undecided" and answer.path is not None and answer.exhausted
     checker = ClearanceChecker(door, 0.51)
     assert not checker.path_free(answer.path)
     assert checker.path_free(answer.path[:2]) and checker.path_free(answer.path[-2:])
@@ -181,6 +181,25 @@ def test_sweep_returns_only_paths_the_exact_check_passes():
     assert fits.verdict == "found" and ClearanceChecker(door, 0.45).path_free(fits.path)
 
 
+def test_sweep_goes_on_past_a_near_miss():
+    """The short way through a door 1 cm too narrow passes only the liberal node check; the
+    sweep goes on and finds the longer way through a door two cells wide."""
+    room = "@....@....@"
+    two = Maze.from_rows(["@" * 11, room, room, "@.........@", room, room,
+                          "@.........@", "@.........@", room, "@" * 11])
+    answer = sweep(two, (2.5, 6.5), (8.5, 6.5), 0.51, curvature_deg=90.0, optimum=6.0,
+                   length_bound=1.7)
+    assert answer.verdict == "found"
+    assert ClearanceChecker(two, 0.51).path_free(answer.path)
+    assert answer.path[:, 1].min() < 4.0  # down through the wide door
+    assert path_length(answer.path) > 8.0
+    # a budget spent after the near miss keeps it for a look
+    spent = sweep(two, (2.5, 6.5), (8.5, 6.5), 0.51, curvature_deg=90.0, optimum=6.0,
+                  length_bound=1.7, max_expansions=answer.expansions - 1)
+    assert spent.verdict == "undecided" and not spent.exhausted
+    assert spent.path is not None and path_length(spent.path) < 7.0
+
+
 def test_cli_says_when_only_the_liberal_check_passes(tmp_path, capsys):
     import json
 
@@ -191,4 +210,5 @@ def test_cli_says_when_only_the_liberal_check_passes(tmp_path, capsys):
     main(["--maze", str(path), "--start", "2.5", "3.5", "--goal", "8.5", "3.5", "--sweep",
           "--radius", "0.51", "--optimum", "6", "--length", "1.5", "--curvature", "90"])
     out = capsys.readouterr().out
-    assert "passes the liberal node check but comes 1.0 cm inside the radius" in out
+    assert ("searched to the end: the only paths pass the liberal node check but not the "
+            "exact one; the first, 6.0 m, comes 1.0 cm inside the radius") in out

@@ -47,7 +47,11 @@ def browser(server: viser.ViserServer) -> Iterator[FakeBrowser]:
 
 
 @pytest.fixture
-def session(scene_app: SceneApp, browser: FakeBrowser) -> Session:
-    return session_of(scene_app)
+def session(scene_app: SceneApp, browser: FakeBrowser) -> Iterator[Session]:
+    s = session_of(scene_app)
+    yield s
+    # let the last gesture's scene updates go out before the browser disconnects, or viser
+    # warns of messages queued on a closed connection
+    s.wait_idle()
 
 

@@ -21,6 +21,7 @@ planner in the run. The "reference optimum" table says which it was.
 
     python bench/bench_planners.py --seeds 50                 # paper-1, paper-2
     python bench/bench_planners.py --movingai --seeds 5       # + Moving AI maps
+    python bench/bench_planners.py --bundled --no-paper       # the other bundled mazes
     python bench/bench_planners.py --write docs/benchmarks.md
 """
 
@@ -41,7 +42,7 @@ sys.path.insert(0, str(ROOT))
 
 from planner.collision import ClearanceChecker  # noqa: E402
 from planner.geodesic import geodesic_length, grid_path, pull_taut  # noqa: E402
-from planner.maze import Maze, bundled_maze_path, load_maze  # noqa: E402
+from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze  # noqa: E402
 from planner.pipeline import path_metrics, plan, sharp_turn_limit  # noqa: E402
 from planner.problem import PlanParams  # noqa: E402
 
@@ -74,12 +75,25 @@ def planners(time_limit: float, safety_margin: float | None = None) -> dict[str,
     }
 
 
+PAPER = ("paper-1", "paper-2")
+
+
+def bundled_problem(name: str) -> Problem:
+    """A bundled maze with its own start, goal and robot radius. The RRT step is the
+    paper's 10 m, or a twentieth of the maze's longer side where that is less (OMPL's own
+    default range is a fifth of the space's extent)."""
+    maze = load_maze(bundled_maze_path(name))
+    step = 10.0 if name in PAPER else min(10.0, max(maze.extent) / 20)
+    return Problem(name, maze, maze.start, maze.goal, maze.robot_radius, step)
+
+
 def paper_problems() -> list[Problem]:
-    out = []
-    for name in ("paper-1", "paper-2"):
-        maze = load_maze(bundled_maze_path(name))
-        out.append(Problem(name, maze, maze.start, maze.goal, maze.robot_radius, 10.0))
-    return out
+    return [bundled_problem(name) for name in PAPER]
+
+
+def bundled_problems() -> list[Problem]:
+    """Every other bundled maze (``mazes/``), as the app opens it."""
+    return [bundled_problem(name) for name in bundled_maze_names() if name not in PAPER]
 
 
 def movingai_problems(per_map: int, seed: int) -> list[Problem]:
@@ -280,6 +294,9 @@ def main() -> int:
     ap.add_argument("--movingai", action="store_true", help="also run the Moving AI maps")
     ap.add_argument("--per-map", type=int, default=2, help="Moving AI problems per map")
     ap.add_argument("--no-paper", action="store_true", help="skip paper-1 / paper-2")
+    ap.add_argument("--bundled", action="store_true",
+                    help="also run every other bundled maze (mazes/) with its own start, goal "
+                         "and robot radius")
     ap.add_argument("--seed", type=int, default=0, help="seed for choosing Moving AI problems")
     ap.add_argument("--write", type=Path, help="write the markdown tables to this file")
     ap.add_argument("--planners", nargs="+", metavar="LABEL", choices=list(planners(1.0)),
@@ -291,6 +308,8 @@ def main() -> int:
                     help="odd grid refinement of the fast-marching reference optimum")
     args = ap.parse_args()
     problems = [] if args.no_paper else paper_problems()
+    if args.bundled:
+        problems += bundled_problems()
     if args.movingai:
         problems += movingai_problems(args.per_map, args.seed)
     if args.optimum_refine < 1 or args.optimum_refine % 2 == 0:

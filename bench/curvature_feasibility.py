@@ -47,7 +47,6 @@ from planner.maze import Maze, bundled_maze_path, load_maze  # noqa: E402
 from planner.metrics import path_length, smoothness  # noqa: E402
 
 HEURISTIC_SCALE = 0.97  # fast marching overestimates by a fraction of a percent: stay below
-HEURISTIC_SHRINK = 0.05  # m: the estimate's mask uses a smaller radius, so it opens more
 
 
 @dataclass(frozen=True)
@@ -67,9 +66,16 @@ class Feasibility:
 
 def distance_estimate(maze: Maze, goal: np.ndarray, radius: float,
                       refine: int = 5) -> tuple[np.ndarray, float]:
-    """A lower bound ``[iy, ix]`` (m) of the free-space distance to ``goal``, and its cell."""
+    """A lower bound ``[iy, ix]`` (m) of the free-space distance to ``goal``, and its cell.
+
+    The march runs through the sub-cells whose centre keeps the radius less half a sub-cell
+    diagonal. Clearance is 1-Lipschitz and a point lies within that of its sub-cell's
+    centre, so every sub-cell a free path passes through is open: the mask never closes a
+    passage the exact check allows (a mask for the full radius closes the narrow gaps
+    between random obstacles, and the estimate was infinite on verified paths there).
+    """
     cell = maze.resolution / refine
-    mask = traversable(maze, max(radius - HEURISTIC_SHRINK, 0.0), refine)
+    mask = traversable(maze, max(radius - cell / np.sqrt(2), 0.0), refine)
     dist = distance_to(mask, cell, (int(goal[1] // cell), int(goal[0] // cell)), order=2)
     # a point lies up to half a cell diagonal from the centre its value is marched to
     return np.maximum(HEURISTIC_SCALE * dist - cell / np.sqrt(2), 0.0), cell

@@ -10,11 +10,13 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
-from curvature_feasibility import NodeClearance, main, search, sweep  # noqa: E402
+from curvature_feasibility import NodeClearance, distance_estimate, main, search, sweep  # noqa: E402
 
 from planner.collision import ClearanceChecker  # noqa: E402
-from planner.maze import Maze  # noqa: E402
-from planner.metrics import path_length, smoothness  # noqa: E402
+from planner.maze import Maze, bundled_maze_path, load_maze  # noqa: E402
+from planner.metrics import path_length, resample, smoothness  # noqa: E402
+from planner.pipeline import plan  # noqa: E402
+from planner.problem import PlanParams  # noqa: E402
 
 # Room A (top left) leads into room C (bottom) only through two one-cell doors that share a
 # wall corner: east through the vertical wall, then at once south through the horizontal one.
@@ -44,6 +46,21 @@ def check_found(maze: Maze, start, goal, curvature: float, bound: float = 1.05,
     assert smoothness(path)["curvature_max_deg_per_m"] <= curvature + 1e-6
     assert path_length(path) <= bound * answer.optimum + 1e-9
     assert answer.lower_bound <= path_length(path) + 1e-9
+
+
+def test_estimate_stays_under_a_verified_path_through_narrow_gaps():
+    """Among random obstacles (the bundled random-clutter, cut from Moving AI random512-40)
+    the planner's verified path squeezes through gaps that a fast-marching mask for the full
+    radius closes; the estimate must stay finite there and below the length still to go."""
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    result = plan(maze, maze.start, maze.goal,
+                  PlanParams(robot_radius=maze.robot_radius, turning_radius=0.0))
+    assert result.ok and ClearanceChecker(maze, maze.robot_radius).path_free(result.path)
+    h, cell = distance_estimate(maze, np.asarray(maze.goal), maze.robot_radius)
+    q = resample(result.path, 0.25)
+    rest = np.r_[np.cumsum(np.hypot(*np.diff(q[::-1], axis=0).T))[::-1], 0.0]
+    at = h[(q[:, 1] / cell).astype(int), (q[:, 0] / cell).astype(int)]
+    assert np.all(at <= rest + 1e-9)
 
 
 def test_open_field_has_a_gentle_path_near_the_optimum():
@@ -124,7 +141,9 @@ def test_sweep_agrees_with_the_search(maze, start, goal, curvature, verdict):
     if verdict == "found":
         check_found(maze, start, goal, curvature, finder=sweep)
     else:
-        answer = sweep(maze, start, goal, 0.4, curvature_deg=curvature)
+        # 2 cm nodes: at 5 cm a path at 60 deg/m through the corner doors comes 2 cm inside
+        # the radius and passes the liberal node check ("undecided")
+        answer = sweep(maze, start, goal, 0.4, curvature_deg=curvature, nodes=0.02)
         assert answer.verdict == "none" and answer.path is None and answer.expansions > 0
 
 

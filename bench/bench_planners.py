@@ -7,6 +7,8 @@ planners interleaved seed by seed:
 - ``rrt-gpmp2 (no curvature)``: the default without its curvature factors;
 - ``rrt-gpmp2 (no detours)``: the default without its detour rounds;
 - ``rrt-gpmp2 (no final pass)``: the default without its final pass;
+- ``rrt-gpmp2 (no margin round)``: the default with its automatic safety margin given
+  explicitly, which turns the margin round off;
 - ``rrt-gpmp2 (paper)``: the paper's exact method (straight-line initialisation, no
   smoothing), and ``rrt-gpmp2 (paper+smooth)`` with the final GPMP2 smoothing pass;
 - ``rrt global``: OMPL RRT start -> goal, the paper's baseline (raw path);
@@ -43,7 +45,12 @@ sys.path.insert(0, str(ROOT))
 from planner.collision import ClearanceChecker  # noqa: E402
 from planner.geodesic import geodesic_length, grid_path, pull_taut  # noqa: E402
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze  # noqa: E402
-from planner.pipeline import path_metrics, plan, sharp_turn_limit  # noqa: E402
+from planner.pipeline import (  # noqa: E402
+    path_metrics,
+    plan,
+    safety_margin,
+    sharp_turn_limit,
+)
 from planner.problem import PlanParams  # noqa: E402
 
 MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
@@ -59,13 +66,25 @@ class Problem:
     step: float
 
 
-def planners(time_limit: float, safety_margin: float | None = None) -> dict[str, PlanParams]:
-    base = PlanParams(time_limit_s=time_limit, trace=False, safety_margin=safety_margin)
+NO_MARGIN_ROUND = "rrt-gpmp2 (no margin round)"
+
+
+def with_margin(label: str, params: PlanParams, maze: Maze) -> PlanParams:
+    """``params``, for ``NO_MARGIN_ROUND`` with the automatic safety margin made explicit
+    (the margin round runs only for an automatic one)."""
+    if label != NO_MARGIN_ROUND or params.safety_margin is not None:
+        return params
+    return replace(params, safety_margin=safety_margin(params, maze.resolution))
+
+
+def planners(time_limit: float, margin: float | None = None) -> dict[str, PlanParams]:
+    base = PlanParams(time_limit_s=time_limit, trace=False, safety_margin=margin)
     return {
         "rrt-gpmp2 (geodesic)": base,
         "rrt-gpmp2 (no curvature)": replace(base, turning_radius=0.0),
         "rrt-gpmp2 (no detours)": replace(base, detour_rounds=0),
         "rrt-gpmp2 (no final pass)": replace(base, final_pass=False),
+        NO_MARGIN_ROUND: base,  # its margin is set per problem (``with_margin``)
         "rrt-gpmp2 (paper)": replace(base, init="straight", smooth=False),
         "rrt-gpmp2 (paper+smooth)": replace(base, init="straight", smooth=True),
         "rrt global": replace(base, planner="rrt"),
@@ -118,7 +137,7 @@ def movingai_problems(per_map: int, seed: int) -> list[Problem]:
 
 def run(problems: list[Problem], seeds: int, time_limit: float,
         only: list[str] | None = None, refine: int = 5,
-        safety_margin: float | None = None) -> tuple[dict, dict]:
+        margin: float | None = None) -> tuple[dict, dict]:
     """Every planner on every problem and seed; planners interleaved seed by seed, so a
     slower spell of the machine weighs on all of them alike. Also returns, per problem, the
     reference optimum's candidates (``optimum_row``)."""
@@ -129,9 +148,10 @@ def run(problems: list[Problem], seeds: int, time_limit: float,
                               prob.radius, refine=refine)
         checker = ClearanceChecker(prob.maze, prob.radius)
         reference = reference_row(prob, checker)
-        chosen = {label: replace(params, robot_radius=prob.radius,
-                                 rrt=replace(params.rrt, step=prob.step))
-                  for label, params in planners(time_limit, safety_margin).items()
+        chosen = {label: with_margin(label, replace(params, robot_radius=prob.radius,
+                                                    rrt=replace(params.rrt, step=prob.step)),
+                                     prob.maze)
+                  for label, params in planners(time_limit, margin).items()
                   if not only or label in only}
         rows: dict[str, list] = {label: [] for label in chosen}
         for params in chosen.values():  # warm the per-maze caches (a short run is enough)

@@ -130,12 +130,87 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
         # each run fills its own copy: a detour round starts from these keys, not the last's
         result = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace,
                                     dict(metrics))
+        if _margin_round_applies(params, result):
+            result, params = _margin_round(maze, checker, s, g, params, deadline, result,
+                                           metrics)
         if _detours_apply(params, result):
             result = _detour_rounds(maze, checker, s, g, params, deadline, result, metrics)
         if _final_pass_applies(params, result):
             result = _final_pass(maze, checker, s, g, params, deadline, result)
     result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
     return result
+
+
+# ----------------------------------------------------------------------------- margin round
+MARGIN_SQUEEZE = 1.05  # a route at the margin this much longer than the path: it squeezes
+MARGIN_ROUND_FACTOR = 0.5  # the margin round's safety margin, x the automatic one
+
+
+def _margin_round_applies(params: PlanParams, result: PlanResult) -> bool:
+    """The margin round is for the geodesic RRT-GPMP2 with its smoothing and an automatic
+    safety margin (never the paper's method, nor a margin the caller chose), where the
+    margin squeezes the route: the initial route, which keeps the robot radius plus the
+    margin from the walls wherever it can, is over ``MARGIN_SQUEEZE`` x the final path.
+    In corridors a few robot widths wide that route runs on the centre lines, and GPMP2
+    pulls the path only part of the way back (the bundled small-perfect: route 145 m,
+    path 129 m, the optimum 117 m)."""
+    return (params.planner == "rrt-gpmp2" and params.init == "geodesic" and params.smooth
+            and params.safety_margin is None and result.ok
+            and result.metrics["init_length_m"]
+            > MARGIN_SQUEEZE * result.metrics["path_length_m"])
+
+
+def margin_round_kept(candidate: dict, kept: dict) -> bool:
+    """The margin round's path replaces the first when it is shorter, has no more sharp
+    turns and, if it has any, turns no more sharply at its sharpest."""
+    if candidate["path_length_m"] >= kept["path_length_m"]:
+        return False
+    if candidate["sharp_turns"] > kept["sharp_turns"]:
+        return False
+    return bool(candidate["sharp_turns"] == 0
+                or candidate["curvature_max_deg_per_m"] <= kept["curvature_max_deg_per_m"])
+
+
+def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
+                  metrics: dict) -> tuple[PlanResult, PlanParams]:
+    """The whole plan again with ``MARGIN_ROUND_FACTOR`` x the automatic safety margin; the
+    better of the two by ``margin_round_kept``, and the params that made it (the detour
+    rounds and the final pass go on with its margin). A kept round's trace replaces the
+    first plan's, after a note that compares the two; otherwise the note joins the first's.
+    """
+    t = time.perf_counter()
+    margin = safety_margin(params, maze.resolution)
+    smaller = replace(params, safety_margin=MARGIN_ROUND_FACTOR * margin)
+    head = (f"margin round: the route at a safety margin of {margin:.2f} m is "
+            f"{first.metrics['init_length_m']:.1f} m, the path "
+            f"{first.metrics['path_length_m']:.1f} m; again at {smaller.safety_margin:.2f} m")
+    latest = None
+    if deadline.expired():
+        verdict = "time limit reached, skipped"
+    else:
+        trace = Trace(enabled=params.trace)
+        trace.add(Note(head))
+        latest = _plan_gpmp2_family(maze, checker, s, g, smaller, deadline, trace,
+                                    dict(metrics))
+        if not latest.ok:
+            verdict = "no path; not kept"
+        else:
+            keep = margin_round_kept(latest.metrics, first.metrics)
+            verdict = (f"{_compared(latest.metrics, first.metrics)}; "
+                       f"{'kept' if keep else 'not kept'}")
+            if keep:
+                latest.trace.add(Note(f"margin round: {verdict}"))
+                latest.metrics.update(margin_round=True,
+                                      margin_round_ms=(time.perf_counter() - t) * 1e3)
+                return latest, smaller
+    merged = Trace(enabled=params.trace)
+    for e in [e for e in first.trace.events if e.kind not in CLOSING]:
+        merged.add(e)
+    merged.add(Note(f"{head}: {verdict}"))
+    for e in first.trace.closing():
+        merged.add(e)
+    first.metrics.update(margin_round=False, margin_round_ms=(time.perf_counter() - t) * 1e3)
+    return replace(first, trace=merged), params
 
 
 # ----------------------------------------------------------------------------- final pass
@@ -485,7 +560,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
     """GPMP2 and what follows it (RRT-GPMP2, or plain GPMP2). ``avoid``: places the initial
     route keeps away from; ``init_length_cap``: a route longer than this (m) is given up."""
     metrics.update(detour_rounds=0, detour_kept=0, detour_ms=0.0, final_pass=False,
-                   final_pass_ms=0.0)
+                   final_pass_ms=0.0, margin_round=False, margin_round_ms=0.0)
     settings, bend = _gpmp2_settings(params, maze.resolution)
     metrics["epsilon_m"] = settings.epsilon
     metrics["turning_radius_m"] = bend

@@ -745,3 +745,50 @@ def test_final_pass_from_the_kept_path(brute):
     assert {e.method for e in after if e.kind == "initial_path"} == {"kept"}
     notes = [e.message for e in result.trace.of_kind("note")]
     assert notes[-1].startswith("final pass:") and notes[-1].endswith("; kept")
+
+
+# ----------------------------------------------------------------------------- margin round
+def test_margin_round_kept_only_shorter_and_no_sharper():
+    kept = {"path_length_m": 100.0, "curvature_max_deg_per_m": 40.0, "sharp_turns": 2}
+
+    def kept_if(**changes) -> bool:
+        return pipeline.margin_round_kept({**kept, **changes}, kept)
+
+    assert kept_if(path_length_m=99.0)
+    assert kept_if(path_length_m=99.0, sharp_turns=0, curvature_max_deg_per_m=45.0)
+    assert not kept_if()  # no shorter
+    assert not kept_if(path_length_m=99.0, sharp_turns=3)
+    assert not kept_if(path_length_m=99.0, curvature_max_deg_per_m=41.0)
+
+
+def test_margin_round_only_where_an_automatic_margin_squeezes_the_route():
+    squeezed = PlanResult("success", None, np.zeros((2, 2)),
+                          {"init_length_m": 145.0, "path_length_m": 129.0}, Trace())
+    assert pipeline._margin_round_applies(PlanParams(), squeezed)
+    for params in (PlanParams(init="straight"), PlanParams(planner="gpmp2"),
+                   PlanParams(smooth=False), PlanParams(safety_margin=0.6)):
+        assert not pipeline._margin_round_applies(params, squeezed)
+    loose = replace(squeezed, metrics={"init_length_m": 130.0, "path_length_m": 129.0})
+    assert not pipeline._margin_round_applies(PlanParams(), loose)
+    assert not pipeline._margin_round_applies(PlanParams(), replace(squeezed, status="failure"))
+
+
+def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
+    """small-perfect: corridors three cells wide, a robot of half a cell. The route that keeps
+    the automatic margin runs on the centre lines and the path stays 10 % over the optimum
+    (117 m); at half the margin it is within 5 %, still without a sharp turn."""
+    maze = load_maze(bundled_maze_path("small-perfect"))
+    start, goal, radius = maze.start, maze.goal, maze.robot_radius
+    result = plan(maze, start, goal, PlanParams(robot_radius=radius))
+    assert_verified(result, maze, start, goal, radius, brute)
+    m = result.metrics
+    auto = pipeline.safety_margin(PlanParams(robot_radius=radius), maze.resolution)
+    fixed = plan(maze, start, goal, PlanParams(robot_radius=radius, safety_margin=auto))
+    assert fixed.ok and fixed.metrics["margin_round"] is False
+    assert fixed.metrics["path_length_m"] > 1.08 * 117.0
+    assert m["margin_round"] is True and m["margin_round_ms"] > 0
+    assert m["epsilon_m"] == pytest.approx(radius + pipeline.MARGIN_ROUND_FACTOR * auto)
+    assert m["path_length_m"] < 1.05 * 117.0 and m["sharp_turns"] == 0
+    notes = [e.message for e in result.trace.of_kind("note") if e.message.startswith("margin")]
+    assert notes[-1].endswith("; kept")
+    assert [e.kind for e in result.trace.events].count("final_path") == 1

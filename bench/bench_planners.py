@@ -231,7 +231,7 @@ def summarise(rows, optimum) -> dict:
 
 def summary_line(name, label, rows, optimum) -> str:
     s = summarise(rows, optimum)
-    return (f"{name:18s} {label:26s} ok {s['success']:.0%} total {s['total_ms']:8.1f} ms "
+    return (f"{name:18s} {label:27s} ok {s['success']:.0%} total {s['total_ms']:8.1f} ms "
             f"gpmp2 {s['gpmp2_ms']:6.1f} rrt {s['rrt_ms']:8.1f} len {s['length']:7.1f} "
             f"({s['ratio']:.3f}x opt) smooth {s['smooth']:.2f} curvmax {s['curvmax']:.1f}")
 

@@ -34,7 +34,9 @@ class PlanParams:
     """Everything that chooses how a plan is made. Defaults follow the paper where it says.
 
     ``safety_margin``: metres beyond the robot radius at which GPMP2's hinge starts pushing
-    (``epsilon = robot_radius + safety_margin``); ``None`` picks it from the resolution.
+    (``epsilon = robot_radius + safety_margin``); ``None`` picks it from the resolution,
+    and for the geodesic ``rrt-gpmp2`` with ``smooth`` plans once more at half of it where
+    it squeezes the route (``pipeline._margin_round``; a margin given is kept as given).
     ``turning_radius``: the smallest turning radius (m) GPMP2's curvature factors aim for,
     beyond the paper (the geodesic pipeline, the smoothing pass and the turn polish; never
     the paper's straight-line run itself); ``0`` turns them off, ``None`` picks it from the

@@ -106,6 +106,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
                   + (", turns polished" if m.get("turns_polished") else ""))
             if result.sharp_turns_text():
                 print(f"  {result.sharp_turns_text()}")
+            if result.margin_round_text():
+                print(f"  {result.margin_round_text()}")
             if result.detour_text():
                 print(f"  {result.detour_text()}")
             if result.final_pass_text():

@@ -563,6 +563,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
                    final_pass_ms=0.0, margin_round=False, margin_round_ms=0.0)
     settings, bend = _gpmp2_settings(params, maze.resolution)
     metrics["epsilon_m"] = settings.epsilon
+    metrics["safety_margin_m"] = settings.epsilon - params.robot_radius
     metrics["turning_radius_m"] = bend
     t = time.perf_counter()
     sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))

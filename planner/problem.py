@@ -149,6 +149,17 @@ class PlanResult:
         return (f"{rounds} detour round{'s' if rounds > 1 else ''}, {verdict} "
                 f"({self.metrics.get('detour_ms', 0.0) / 1e3:.1f} s)")
 
+    def margin_round_text(self) -> str:
+        """``margin round kept: safety margin 0.31 m (42 ms)``, or ``""`` when none ran."""
+        ms = self.metrics.get("margin_round_ms") or 0.0
+        if not ms:
+            return ""
+        took = f"{ms:.0f} ms" if ms < 1e3 else f"{ms / 1e3:.1f} s"
+        if self.metrics.get("margin_round"):
+            margin = self.metrics["safety_margin_m"]
+            return f"margin round kept: safety margin {margin:.2f} m ({took})"
+        return f"margin round not kept, nothing shorter and as smooth ({took})"
+
     def final_pass_text(self) -> str:
         """``final smoothing pass kept (2.1 s)``, or ``""`` when none ran."""
         ms = self.metrics.get("final_pass_ms") or 0.0

@@ -788,6 +788,9 @@ def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
     assert fixed.metrics["path_length_m"] > 1.08 * 117.0
     assert m["margin_round"] is True and m["margin_round_ms"] > 0
     assert m["epsilon_m"] == pytest.approx(radius + pipeline.MARGIN_ROUND_FACTOR * auto)
+    assert m["safety_margin_m"] == pytest.approx(pipeline.MARGIN_ROUND_FACTOR * auto)
+    assert result.margin_round_text().startswith("margin round kept: safety margin 0.31 m (")
+    assert fixed.margin_round_text() == ""
     assert m["path_length_m"] < 1.05 * 117.0 and m["sharp_turns"] == 0
     notes = [e.message for e in result.trace.of_kind("note") if e.message.startswith("margin")]
     assert notes[-1].endswith("; kept")

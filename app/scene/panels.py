@@ -366,6 +366,8 @@ class Panels:
         )
         if result.sharp_turns_text():
             lines.append(f"{result.sharp_turns_text()} (red dots)")
+        if result.margin_round_text():
+            lines.append(result.margin_round_text())
         if result.detour_text():
             lines.append(result.detour_text())
         if result.final_pass_text():

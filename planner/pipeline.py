@@ -199,10 +199,13 @@ def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
             verdict = (f"{_compared(latest.metrics, first.metrics)}; "
                        f"{'kept' if keep else 'not kept'}")
             if keep:
-                latest.trace.add(Note(f"margin round: {verdict}"))
+                kept = Trace(enabled=params.trace)
+                for e in ([e for e in latest.trace.events if e.kind not in CLOSING]
+                          + [Note(f"margin round: {verdict}")] + latest.trace.closing()):
+                    kept.add(e)
                 latest.metrics.update(margin_round=True,
                                       margin_round_ms=(time.perf_counter() - t) * 1e3)
-                return latest, smaller
+                return replace(latest, trace=kept), smaller
     merged = Trace(enabled=params.trace)
     for e in [e for e in first.trace.events if e.kind not in CLOSING]:
         merged.add(e)

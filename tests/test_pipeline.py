@@ -793,5 +793,27 @@ def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
     assert fixed.margin_round_text() == ""
     assert m["path_length_m"] < 1.05 * 117.0 and m["sharp_turns"] == 0
     notes = [e.message for e in result.trace.of_kind("note") if e.message.startswith("margin")]
+    assert notes[0].startswith("margin round: the route at a safety margin of 0.62 m is")
     assert notes[-1].endswith("; kept")
-    assert [e.kind for e in result.trace.events].count("final_path") == 1
+    kinds = [e.kind for e in result.trace.events]
+    assert kinds[-2:] == ["final_path", "sharp_turns"] and kinds.count("final_path") == 1
+    np.testing.assert_array_equal(result.trace.events[-2].points, result.path)
+
+
+def test_margin_round_not_kept_leaves_the_first_path():
+    """random-clutter: the route at the margin is 1.10 x the path, but at half the margin the
+    path is no shorter; the first plan's path stays, and its trace says why."""
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    params = PlanParams(robot_radius=0.4, time_limit_s=20.0, final_pass=False)
+    result = plan(maze, maze.start, maze.goal, params)
+    m = result.metrics
+    assert result.ok and m["margin_round"] is False and m["margin_round_ms"] > 0
+    auto = pipeline.safety_margin(params, maze.resolution)
+    assert m["safety_margin_m"] == pytest.approx(auto)
+    fixed = plan(maze, maze.start, maze.goal, replace(params, safety_margin=auto))
+    np.testing.assert_array_equal(result.path, fixed.path)
+    notes = [e.message for e in result.trace.of_kind("note") if e.message.startswith("margin")]
+    assert len(notes) == 1 and notes[0].endswith("; not kept")
+    assert result.margin_round_text().startswith("margin round not kept")
+    kinds = [e.kind for e in result.trace.events]
+    assert kinds[-2:] == ["final_path", "sharp_turns"] and kinds.count("final_path") == 1

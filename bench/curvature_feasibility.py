@@ -193,13 +193,18 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     return Feasibility("none", expansions, time.perf_counter() - t0, optimum, fmax)
 
 
+CHECKS = ("exact", "liberal", "conservative")
+
+
 class NodeClearance:
     """Clearance on a grid of nodes ``spacing`` apart, computed exactly once per node on
-    demand, for a point check that is liberal or conservative by the grid's error.
+    demand, for a point check that is liberal, conservative or exact.
 
     Clearance is 1-Lipschitz and a point lies within ``spacing / sqrt 2`` of its nearest
     node, so ``liberal`` passes every point that keeps the radius (a search with it that
     finds nothing proves that nothing exists), and ``conservative`` only such points.
+    ``exact`` settles the points in between, within the grid's error of the radius, by the
+    exact check: the answer is the exact check's, at the cost of those few points.
     """
 
     def __init__(self, checker: ClearanceChecker, spacing: float) -> None:
@@ -211,8 +216,9 @@ class NodeClearance:
         self.values = np.full(self.shape, np.nan, dtype=np.float32)
         self.slack = spacing / np.sqrt(2)
 
-    def free(self, points: np.ndarray, liberal: bool = True) -> np.ndarray:
-        """Whether each point ``(N, 2)`` passes; points off the map never do."""
+    def free(self, points: np.ndarray, check: str = "liberal") -> np.ndarray:
+        """Whether each point ``(N, 2)`` passes ``check`` (``CHECKS``); points off the map
+        never do."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
         ix = np.rint(p[:, 0] / self.spacing).astype(np.intp)
         iy = np.rint(p[:, 1] / self.spacing).astype(np.intp)
@@ -227,8 +233,18 @@ class NodeClearance:
             nodes = np.stack([nx * self.spacing, ny * self.spacing], 1)
             self.values[ny, nx] = self.checker.clearance(nodes)
             c = self.values[iy, ix]
-        need = self.checker.radius + (-self.slack if liberal else self.slack)
-        out[on] = c >= need
+        r = self.checker.radius
+        if check == "liberal":
+            out[on] = c >= r - self.slack
+        elif check == "conservative":
+            out[on] = c >= r + self.slack
+        elif check == "exact":
+            sure, maybe = c >= r + self.slack, (c >= r - self.slack) & (c < r + self.slack)
+            if maybe.any():
+                sure[maybe] = self.checker.points_free(p[on][maybe])
+            out[on] = sure
+        else:
+            raise ValueError(f"check must be one of {CHECKS}, not {check!r}")
         return out
 
 
@@ -236,19 +252,23 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
           curvature_deg: float = 30.0, length_bound: float = 1.05, xy: float = 0.1,
           headings: int = 72, turns: int = 13, max_expansions: int = 200_000_000,
           time_limit: float = 1800.0, optimum: float | None = None,
-          nodes: float = 0.05, liberal: bool = True) -> Feasibility:
+          nodes: float = 0.05, check: str = "exact") -> Feasibility:
     """The search of ``search`` (weight 1) breadth-first, a layer of chords at a time, with
     every layer's chords checked at once: many times faster, for problems A* cannot finish.
 
     Every chord is 1 m, so layer ``n`` holds the states ``n`` m from the start and the first
     state to reach a merged cell is a shortest one, as in A*. Chords are checked on a node
-    grid (``NodeClearance``, ``nodes`` m), by default liberally, so "none" is a proof at the
-    merging grid; a path found is then checked exactly and returned only if it passes.
-    One that fails is kept as the near miss and the sweep goes on, since a longer path may
-    pass; if none does, the answer is "undecided", with the near miss for a look.
-    ``liberal=False`` checks conservatively instead: every path it finds passes the exact
-    check, but its "none" is no proof.
+    grid (``NodeClearance``, ``nodes`` m), by default exactly (``check="exact"``): "none" is
+    a proof at the merging grid, and a path found passes the exact check. ``"liberal"``
+    passes a little more, so its "none" is a proof too, but a path it finds may fail the
+    exact check; such a path is kept as the near miss and the sweep goes on, since a longer
+    one may pass (if none does, the answer is "undecided", with the near miss for a look).
+    A near miss also holds its merged cells against later paths that would pass.
+    ``"conservative"`` passes a little less: every path it finds passes, but its "none" is
+    no proof.
     """
+    if check not in CHECKS:
+        raise ValueError(f"check must be one of {CHECKS}, not {check!r}")
     t0 = time.perf_counter()
     su = setup(maze, start, goal, radius, curvature_deg, length_bound, headings, turns, optimum)
     start, goal, optimum, fmax, checker = su.start, su.goal, su.optimum, su.fmax, su.checker
@@ -261,7 +281,7 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
 
     def chords_free(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         along = a[:, None, :] + (b - a)[:, None, :] * samples[None, :, None]
-        free = grid.free(along.reshape(-1, 2), liberal=liberal)
+        free = grid.free(along.reshape(-1, 2), check=check)
         return free.reshape(len(a), len(samples)).all(1)
 
     # layer 0: the start, any heading (the first chord may point anywhere)
@@ -348,7 +368,7 @@ def report(name: str, answer: Feasibility, checker: ClearanceChecker, args) -> s
                else "search budget spent: the paths so far")
         return (f"{head}: undecided, {how} pass the liberal node check but not the exact one; "
                 f"the first, {path_length(answer.path):.1f} m, comes {short * 100:.1f} cm "
-                f"inside the radius ({cost}); try --conservative or a finer --nodes")
+                f"inside the radius ({cost}); the default exact check settles it")
     if answer.verdict == "undecided":
         known = (f"; any such path is at least {answer.lower_bound / answer.optimum:.3f} x"
                  if answer.lower_bound > 0 else "")
@@ -384,13 +404,18 @@ def main(argv: list[str] | None = None) -> int:
                          "'no path' keeps its meaning (default 1)")
     ap.add_argument("--sweep", action="store_true",
                     help="breadth-first, a layer of chords at a time, vectorised (many times "
-                         "faster; chords checked liberally on a node grid, so 'no path' is a "
-                         "proof, and a path found is checked exactly)")
+                         "faster; chords checked exactly, through a node grid of clearance)")
     ap.add_argument("--nodes", type=float, default=0.05,
                     help="--sweep's clearance node spacing, m (default 0.05)")
-    ap.add_argument("--conservative", action="store_true",
-                    help="--sweep checks chords conservatively: every path found passes the "
-                         "exact check, but 'no path' is no proof")
+    how = ap.add_mutually_exclusive_group()
+    how.add_argument("--liberal", action="store_const", const="liberal", dest="check",
+                     default="exact",
+                     help="--sweep checks chords liberally on the node grid alone: 'no path' "
+                          "is still a proof, but a path found may fail the exact check")
+    how.add_argument("--conservative", action="store_const", const="conservative",
+                     dest="check",
+                     help="--sweep checks chords conservatively on the node grid alone: every "
+                          "path found passes the exact check, but 'no path' is no proof")
     ap.add_argument("--max-expansions", type=int, default=None,
                     help="states to expand at most (default 5 M, 200 M with --sweep)")
     ap.add_argument("--time-limit", type=float, default=1800.0, help="s per problem")
@@ -418,8 +443,7 @@ def main(argv: list[str] | None = None) -> int:
                       headings=args.headings, turns=args.turns, time_limit=args.time_limit,
                       optimum=fmm)
         if args.sweep:
-            answer = sweep(maze, start, goal, radius, nodes=args.nodes,
-                           liberal=not args.conservative,
+            answer = sweep(maze, start, goal, radius, nodes=args.nodes, check=args.check,
                            max_expansions=args.max_expansions or 200_000_000, **common)
         else:
             answer = search(maze, start, goal, radius, weight=args.weight,

@@ -141,9 +141,7 @@ def test_sweep_agrees_with_the_search(maze, start, goal, curvature, verdict):
     if verdict == "found":
         check_found(maze, start, goal, curvature, finder=sweep)
     else:
-        # 2 cm nodes: at 5 cm a path at 60 deg/m through the corner doors comes 2 cm inside
-        # the radius and passes the liberal node check ("undecided")
-        answer = sweep(maze, start, goal, 0.4, curvature_deg=curvature, nodes=0.02)
+        answer = sweep(maze, start, goal, 0.4, curvature_deg=curvature)
         assert answer.verdict == "none" and answer.path is None and answer.expansions > 0
 
 
@@ -160,7 +158,8 @@ def test_node_clearance_brackets_the_exact_check():
     grid = NodeClearance(checker, 0.05)
     pts = np.random.default_rng(3).uniform(0.0, 10.0, (20000, 2))
     exact = checker.points_free(pts)
-    liberal, conservative = grid.free(pts, liberal=True), grid.free(pts, liberal=False)
+    liberal, conservative = grid.free(pts, "liberal"), grid.free(pts, "conservative")
+    np.testing.assert_array_equal(grid.free(pts, "exact"), exact)
     assert exact.any() and not exact.all()
     assert np.all(liberal[exact]) and not np.any(conservative[~exact])
     assert liberal.sum() > exact.sum() > conservative.sum()  # the grid's error, both ways
@@ -182,22 +181,28 @@ def test_cli_sweep(tmp_path, capsys):
 
 def test_sweep_returns_only_paths_the_exact_check_passes():
     """A door one cell wide, for a robot 1 cm too wide: the liberal node check lets the
-    sweep through, the exact check on its path does not, so the answer is undecided."""
+    sweep through, the exact check on its path does not, so the answer is undecided; the
+    exact chord check closes the door ("none")."""
     room = "@....@....@"
     door = Maze.from_rows(["@" * 11, room, room, "@.........@", room, room, "@" * 11])
     answer = sweep(door, (2.5, 3.5), (8.5, 3.5), 0.51, curvature_deg=90.0, optimum=6.0,
-                   length_bound=1.5)
+                   length_bound=1.5, check="liberal")
     assert answer.verdict == "undecided" and answer.path is not None and answer.exhausted
+    exact = sweep(door, (2.5, 3.5), (8.5, 3.5), 0.51, curvature_deg=90.0, optimum=6.0,
+                  length_bound=1.5)
+    assert exact.verdict == "none" and exact.path is None
     checker = ClearanceChecker(door, 0.51)
     assert not checker.path_free(answer.path)
     assert checker.path_free(answer.path[:2]) and checker.path_free(answer.path[-2:])
     # conservatively the door is closed; a robot that fits gets through either way
     strict = sweep(door, (2.5, 3.5), (8.5, 3.5), 0.51, curvature_deg=90.0, optimum=6.0,
-                   length_bound=1.5, liberal=False)
+                   length_bound=1.5, check="conservative")
     assert strict.verdict == "none"
     fits = sweep(door, (2.5, 3.5), (8.5, 3.5), 0.45, curvature_deg=90.0, optimum=6.0,
-                 length_bound=1.5, liberal=False)
+                 length_bound=1.5, check="conservative")
     assert fits.verdict == "found" and ClearanceChecker(door, 0.45).path_free(fits.path)
+    with pytest.raises(ValueError, match="check must be one of"):
+        sweep(door, (2.5, 3.5), (8.5, 3.5), 0.45, check="loose")
 
 
 def test_sweep_goes_on_past_a_near_miss():
@@ -207,14 +212,14 @@ def test_sweep_goes_on_past_a_near_miss():
     two = Maze.from_rows(["@" * 11, room, room, "@.........@", room, room,
                           "@.........@", "@.........@", room, "@" * 11])
     answer = sweep(two, (2.5, 6.5), (8.5, 6.5), 0.51, curvature_deg=90.0, optimum=6.0,
-                   length_bound=1.7)
+                   length_bound=1.7, check="liberal")
     assert answer.verdict == "found"
     assert ClearanceChecker(two, 0.51).path_free(answer.path)
     assert answer.path[:, 1].min() < 4.0  # down through the wide door
     assert path_length(answer.path) > 8.0
     # a budget spent after the near miss keeps it for a look
     spent = sweep(two, (2.5, 6.5), (8.5, 6.5), 0.51, curvature_deg=90.0, optimum=6.0,
-                  length_bound=1.7, max_expansions=answer.expansions - 1)
+                  length_bound=1.7, max_expansions=answer.expansions - 1, check="liberal")
     assert spent.verdict == "undecided" and not spent.exhausted
     assert spent.path is not None and path_length(spent.path) < 7.0
 
@@ -226,8 +231,11 @@ def test_cli_says_when_only_the_liberal_check_passes(tmp_path, capsys):
     door = Maze.from_rows(["@" * 11, room, room, "@.........@", room, room, "@" * 11])
     path = tmp_path / "door.json"
     path.write_text(json.dumps(door.to_dict()))
-    main(["--maze", str(path), "--start", "2.5", "3.5", "--goal", "8.5", "3.5", "--sweep",
-          "--radius", "0.51", "--optimum", "6", "--length", "1.5", "--curvature", "90"])
+    args = ["--maze", str(path), "--start", "2.5", "3.5", "--goal", "8.5", "3.5", "--sweep",
+            "--radius", "0.51", "--optimum", "6", "--length", "1.5", "--curvature", "90"]
+    main(args)
+    assert "no path (" in capsys.readouterr().out  # the exact chord check
+    main(args + ["--liberal"])
     out = capsys.readouterr().out
     assert ("searched to the end: the only paths pass the liberal node check but not the "
             "exact one; the first, 6.0 m, comes 1.0 cm inside the radius") in out

@@ -176,7 +176,8 @@ def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
     """The whole plan again with ``MARGIN_ROUND_FACTOR`` x the automatic safety margin; the
     better of the two by ``margin_round_kept``, and the params that made it (the detour
     rounds and the final pass go on with its margin). A kept round's trace replaces the
-    first plan's, after a note that compares the two; otherwise the note joins the first's.
+    first plan's, with notes that say why it ran and how the two compare; otherwise such a
+    note joins the first plan's trace.
     """
     t = time.perf_counter()
     margin = safety_margin(params, maze.resolution)
@@ -184,7 +185,6 @@ def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
     head = (f"margin round: the route at a safety margin of {margin:.2f} m is "
             f"{first.metrics['init_length_m']:.1f} m, the path "
             f"{first.metrics['path_length_m']:.1f} m; again at {smaller.safety_margin:.2f} m")
-    latest = None
     if deadline.expired():
         verdict = "time limit reached, skipped"
     else:

@@ -199,21 +199,21 @@ def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
             verdict = (f"{_compared(latest.metrics, first.metrics)}; "
                        f"{'kept' if keep else 'not kept'}")
             if keep:
-                kept = Trace(enabled=params.trace)
-                for e in ([e for e in latest.trace.events if e.kind not in CLOSING]
-                          + [Note(f"margin round: {verdict}")] + latest.trace.closing()):
-                    kept.add(e)
+                kept = _noted(latest.trace, Note(f"margin round: {verdict}"), params)
                 latest.metrics.update(margin_round=True,
                                       margin_round_ms=(time.perf_counter() - t) * 1e3)
                 return replace(latest, trace=kept), smaller
-    merged = Trace(enabled=params.trace)
-    for e in [e for e in first.trace.events if e.kind not in CLOSING]:
-        merged.add(e)
-    merged.add(Note(f"{head}: {verdict}"))
-    for e in first.trace.closing():
-        merged.add(e)
+    merged = _noted(first.trace, Note(f"{head}: {verdict}"), params)
     first.metrics.update(margin_round=False, margin_round_ms=(time.perf_counter() - t) * 1e3)
     return replace(first, trace=merged), params
+
+
+def _noted(trace: Trace, note: Note, params: PlanParams) -> Trace:
+    """``trace`` with ``note`` added before its closing events (final path, sharp turns)."""
+    out = Trace(enabled=params.trace)
+    for e in [e for e in trace.events if e.kind not in CLOSING] + [note] + trace.closing():
+        out.add(e)
+    return out
 
 
 # ----------------------------------------------------------------------------- final pass

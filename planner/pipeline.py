@@ -149,15 +149,20 @@ MARGIN_ROUND_FACTOR = 0.5  # the margin round's safety margin, x the automatic o
 def _margin_round_applies(params: PlanParams, result: PlanResult) -> bool:
     """The margin round is for the geodesic RRT-GPMP2 with its smoothing and an automatic
     safety margin (never the paper's method, nor a margin the caller chose), where the
-    margin squeezes the route: the initial route, which keeps the robot radius plus the
-    margin from the walls wherever it can, is over ``MARGIN_SQUEEZE`` x the final path.
-    In corridors a few robot widths wide that route runs on the centre lines, and GPMP2
-    pulls the path only part of the way back (the bundled small-perfect: route 145 m,
-    path 129 m, the optimum 117 m)."""
-    return (params.planner == "rrt-gpmp2" and params.init == "geodesic" and params.smooth
-            and params.safety_margin is None and result.ok
-            and result.metrics["init_length_m"]
-            > MARGIN_SQUEEZE * result.metrics["path_length_m"])
+    margin squeezes the route: the initial route kept the margin (it comes no closer to the
+    walls than the radius plus the round's margin) and is over ``MARGIN_SQUEEZE`` x the
+    final path. In corridors a few robot widths wide that route runs on the centre lines,
+    and GPMP2 pulls the path only part of the way back (the bundled small-perfect: route
+    145 m, path 129 m, the optimum 117 m). A route found at the robot radius, because a door
+    or gap leaves no room for the margin, is not squeezed by it, and a round there changed
+    nothing but the time (4.2 s on Moving AI random512-40-0#30)."""
+    if not (params.planner == "rrt-gpmp2" and params.init == "geodesic" and params.smooth
+            and params.safety_margin is None and result.ok):
+        return False
+    m = result.metrics
+    kept_margin = m["init_clearance_m"] > params.robot_radius + MARGIN_ROUND_FACTOR * m[
+        "safety_margin_m"]
+    return kept_margin and m["init_length_m"] > MARGIN_SQUEEZE * m["path_length_m"]
 
 
 def margin_round_kept(candidate: dict, kept: dict) -> bool:
@@ -585,6 +590,8 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
         return _failure(f"{what}: {exc}", trace, metrics)
     metrics["init_ms"] = (time.perf_counter() - t) * 1e3
     metrics["init_length_m"] = path_length(points)
+    # the route's closest approach to the walls, at its supports (every taut corner is one)
+    metrics["init_clearance_m"] = float(sdf.distance(points).min())
     trace.add(InitialPath("global", params.init, points))
     if init_length_cap is not None and metrics["init_length_m"] > init_length_cap:
         metrics.update(gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, replanned_parts=0)

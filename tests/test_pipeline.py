@@ -762,15 +762,22 @@ def test_margin_round_kept_only_shorter_and_no_sharper():
 
 
 def test_margin_round_only_where_an_automatic_margin_squeezes_the_route():
-    squeezed = PlanResult("success", None, np.zeros((2, 2)),
-                          {"init_length_m": 145.0, "path_length_m": 129.0}, Trace())
+    radius, margin = PlanParams().robot_radius, 1.0
+    kept_margin = {"init_length_m": 145.0, "path_length_m": 129.0, "safety_margin_m": margin,
+                   "init_clearance_m": radius + 0.8 * margin}
+    squeezed = PlanResult("success", None, np.zeros((2, 2)), kept_margin, Trace())
     assert pipeline._margin_round_applies(PlanParams(), squeezed)
     for params in (PlanParams(init="straight"), PlanParams(planner="gpmp2"),
                    PlanParams(smooth=False), PlanParams(safety_margin=0.6)):
         assert not pipeline._margin_round_applies(params, squeezed)
-    loose = replace(squeezed, metrics={"init_length_m": 130.0, "path_length_m": 129.0})
+    loose = replace(squeezed, metrics={**kept_margin, "init_length_m": 130.0})
     assert not pipeline._margin_round_applies(PlanParams(), loose)
     assert not pipeline._margin_round_applies(PlanParams(), replace(squeezed, status="failure"))
+    # a route at the robot radius (a door or gap had no room for the margin) is not squeezed
+    # by it, however much longer than the path it is
+    for closest in (radius + 0.05, radius + pipeline.MARGIN_ROUND_FACTOR * margin):
+        at_radius = replace(squeezed, metrics={**kept_margin, "init_clearance_m": closest})
+        assert not pipeline._margin_round_applies(PlanParams(), at_radius)
 
 
 def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
@@ -800,17 +807,37 @@ def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
     np.testing.assert_array_equal(result.trace.events[-2].points, result.path)
 
 
-def test_margin_round_not_kept_leaves_the_first_path():
-    """random-clutter: the route at the margin is 1.10 x the path, but at half the margin the
-    path is no shorter; the first plan's path stays, and its trace says why."""
+def test_margin_round_skipped_where_the_route_keeps_only_the_radius():
+    """random-clutter: the route is 1.10 x the path, but its gaps leave no room for the
+    margin, so it was found at the robot radius; no round runs, and the path is the one
+    planned with that margin given explicitly."""
     maze = load_maze(bundled_maze_path("random-clutter"))
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, final_pass=False)
     result = plan(maze, maze.start, maze.goal, params)
     m = result.metrics
-    assert result.ok and m["margin_round"] is False and m["margin_round_ms"] > 0
+    assert result.ok and m["init_length_m"] > pipeline.MARGIN_SQUEEZE * m["path_length_m"]
+    assert m["init_clearance_m"] - 0.4 < 0.25 * m["safety_margin_m"]
+    assert m["margin_round"] is False and m["margin_round_ms"] == 0.0
     auto = pipeline.safety_margin(params, maze.resolution)
     assert m["safety_margin_m"] == pytest.approx(auto)
     fixed = plan(maze, maze.start, maze.goal, replace(params, safety_margin=auto))
+    np.testing.assert_array_equal(result.path, fixed.path)
+    assert not [e for e in result.trace.of_kind("note") if e.message.startswith("margin")]
+    assert result.margin_round_text() == ""
+
+
+def test_margin_round_not_kept_leaves_the_first_path(monkeypatch):
+    """small-perfect with the keep rule refusing every round: the first plan's path stays,
+    and its trace says why the round ran and how the two compare."""
+    maze = load_maze(bundled_maze_path("small-perfect"))
+    params = PlanParams(robot_radius=maze.robot_radius, final_pass=False)
+    auto = pipeline.safety_margin(params, maze.resolution)
+    fixed = plan(maze, maze.start, maze.goal, replace(params, safety_margin=auto))
+    monkeypatch.setattr(pipeline, "margin_round_kept", lambda candidate, kept: False)
+    result = plan(maze, maze.start, maze.goal, params)
+    m = result.metrics
+    assert result.ok and m["margin_round"] is False and m["margin_round_ms"] > 0
+    assert m["safety_margin_m"] == pytest.approx(auto)
     np.testing.assert_array_equal(result.path, fixed.path)
     notes = [e.message for e in result.trace.of_kind("note") if e.message.startswith("margin")]
     assert len(notes) == 1 and notes[0].endswith("; not kept")

@@ -22,7 +22,6 @@ from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .rrt import plan_rrt
 from .sdf import cached_sdf
 from .trace import (
-    CLOSING,
     Detour,
     FinalPass,
     FinalPath,
@@ -215,10 +214,7 @@ def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
 
 def _noted(trace: Trace, note: Note, params: PlanParams) -> Trace:
     """``trace`` with ``note`` added before its closing events (final path, sharp turns)."""
-    out = Trace(enabled=params.trace)
-    for e in [e for e in trace.events if e.kind not in CLOSING] + [note] + trace.closing():
-        out.add(e)
-    return out
+    return Trace.joined(params.trace, trace.body(), [note], trace.closing())
 
 
 # ----------------------------------------------------------------------------- final pass
@@ -256,7 +252,7 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
     settings, bend = _gpmp2_settings(params, maze.resolution)
     sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))
     trace = Trace(enabled=params.trace)
-    events = [e for e in kept.trace.events if e.kind not in CLOSING]
+    events = kept.trace.body()
     trace.add(FinalPass(kept.path, metrics["sharp_turns"]))
     path, _, _ = hybrid.smoothing_pass(
         sdf, checker, kept.path, curvature_settings(settings, bend), params.support_spacing,
@@ -275,17 +271,14 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
         trace.add(SmoothedPath(path, keep))
     elif not deadline.expired():
         trace.add(Note("final pass: no path that verifies; the kept path stays"))
-    merged = Trace(enabled=params.trace)
-    for e in events + trace.events:
-        merged.add(e)
     metrics["final_pass"] = keep
     metrics["final_pass_ms"] = (time.perf_counter() - t) * 1e3
     if not keep:
-        for e in kept.trace.closing():
-            merged.add(e)
         metrics["verify_ms"] = kept.metrics["verify_ms"]  # the kept path's own check
-        return replace(kept, metrics=metrics, trace=merged)
-    return _success(path, merged, metrics, candidate)
+        return replace(kept, metrics=metrics,
+                       trace=Trace.joined(params.trace, events, trace.events,
+                                          kept.trace.closing()))
+    return _success(path, Trace.joined(params.trace, events, trace.events), metrics, candidate)
 
 
 def _compared(candidate: dict, kept: dict) -> str:
@@ -409,11 +402,9 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
             best, kept = latest, k
             if m["sharp_turns"] == 0:
                 break
-    trace = Trace(enabled=params.trace)
-    for e in events + best.trace.closing():
-        trace.add(e)
     out = dict(best.metrics)
     out.update(detour_rounds=rounds, detour_kept=kept, detour_ms=(time.perf_counter() - t0) * 1e3)
+    trace = Trace.joined(params.trace, events, best.trace.closing())
     return replace(best, metrics=out, trace=trace)
 
 

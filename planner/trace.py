@@ -6,6 +6,7 @@ the scene consume the same events.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -203,6 +204,20 @@ class Trace:
     def closing(self) -> list[Event]:
         """The events that close a successful plan: its final path and sharp turns."""
         return [e for e in self.events if e.kind in CLOSING]
+
+    def body(self) -> list[Event]:
+        """Every event but the ``closing`` ones, in order."""
+        return [e for e in self.events if e.kind not in CLOSING]
+
+    @classmethod
+    def joined(cls, enabled: bool, *parts: Iterable[Event]) -> Trace:
+        """A new trace of the events of ``parts``, one after another (a later stage's
+        events spliced between a plan's body and its closing events)."""
+        out = cls(enabled=enabled)
+        for part in parts:
+            for e in part:
+                out.add(e)
+        return out
 
     def to_dict(self) -> dict:
         return {"events": [e.to_dict() for e in self.events]}

@@ -38,3 +38,17 @@ def test_round_events_leave_the_final_pass_out():
     assert trace.round_events(0) == first
     assert FinalPass(PTS, 2).to_dict() == {"kind": "final_pass", "points": PTS.tolist(),
                                            "sharp_turns": 2}
+
+
+def test_body_and_joined_splice_a_stage_before_the_closing_events():
+    trace = Trace()
+    body = [InitialPath("global", "geodesic", PTS), Note("first plan")]
+    closing = [FinalPath(PTS), SharpTurns(30.0, PTS[:0], PTS[:0, 0], PTS[:0, 0])]
+    for e in [body[0], closing[0], body[1], closing[1]]:
+        trace.add(e)
+    assert trace.body() == body
+    stage = [Note("a later stage")]
+    joined = Trace.joined(True, trace.body(), stage, trace.closing())
+    assert joined.events == [*body, *stage, *closing]
+    assert trace.events == [body[0], closing[0], body[1], closing[1]]  # left as it was
+    assert Trace.joined(False, body, stage).events == []

@@ -137,19 +137,17 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     """
     t0 = time.perf_counter()
     su = setup(maze, start, goal, radius, curvature_deg, length_bound, headings, turns, optimum)
-    start, goal, optimum, fmax, checker = su.start, su.goal, su.optimum, su.fmax, su.checker
-    bound, deltas, samples, bin_w, estimate = su.bound, su.deltas, su.samples, su.bin_w, \
-        su.estimate
+    start, goal = su.start, su.goal
 
     def key(x: float, y: float, th: float) -> tuple[int, int, int]:
-        return (round(x / xy), round(y / xy), round(th / bin_w) % headings)
+        return (round(x / xy), round(y / xy), round(th / su.bin_w) % headings)
 
     best: dict = {}  # the shortest known length to each merged state
     closed: dict = {}  # merged state -> (x, y, the state it was reached from)
     heap: list = []
-    h0 = float(estimate(start))
+    h0 = float(su.estimate(start))
     for i in range(headings):  # the first chord may point anywhere
-        th = i * bin_w
+        th = i * su.bin_w
         heapq.heappush(heap, (weight * h0, 0.0, (-1, -1, i), (start[0], start[1], th), None))
     expansions = 0
     lower = 0.0
@@ -162,35 +160,35 @@ def search(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
         closed[k] = (x, y, came_from)
         expansions += 1
         if expansions > max_expansions or time.perf_counter() - t0 > time_limit:
-            return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum,
+            return Feasibility("undecided", expansions, time.perf_counter() - t0, su.optimum,
                                lower)
         first = came_from is None
         d = goal - (x, y)
         gap = float(np.hypot(*d))
-        if gap <= 1.0 and g + gap <= fmax:  # the last, shorter chord
+        if gap <= 1.0 and g + gap <= su.fmax:  # the last, shorter chord
             turn = abs(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - th))))
-            if (first or turn <= bound + 1e-9) and checker.segment_free((x, y), goal):
+            if (first or turn <= su.bound + 1e-9) and su.checker.segment_free((x, y), goal):
                 points = [tuple(goal)]
                 while k is not None:
                     px, py, k = closed[k]
                     points.append((px, py))
-                return Feasibility("found", expansions, time.perf_counter() - t0, optimum,
+                return Feasibility("found", expansions, time.perf_counter() - t0, su.optimum,
                                    lower, np.array(points[::-1]))
-        heads = np.array([th]) if first else th + deltas
+        heads = np.array([th]) if first else th + su.deltas
         dirs = np.stack([np.cos(heads), np.sin(heads)], 1)
         ends = np.array([x, y]) + dirs
-        along = np.array([x, y]) + dirs[:, None, :] * samples[None, :, None]
-        free = checker.points_free(along.reshape(-1, 2)).reshape(len(heads), -1).all(1)
+        along = np.array([x, y]) + dirs[:, None, :] * su.samples[None, :, None]
+        free = su.checker.points_free(along.reshape(-1, 2)).reshape(len(heads), -1).all(1)
         ng = g + 1.0
-        est = estimate(ends)
-        for j in np.flatnonzero(free & (ng + est <= fmax)):
+        est = su.estimate(ends)
+        for j in np.flatnonzero(free & (ng + est <= su.fmax)):
             nx, ny, nth = float(ends[j, 0]), float(ends[j, 1]), float(heads[j] % (2 * np.pi))
             nk = key(nx, ny, nth)
             if nk in closed or ng >= best.get(nk, np.inf):
                 continue
             best[nk] = ng
             heapq.heappush(heap, (ng + weight * est[j], ng, nk, (nx, ny, nth), k))
-    return Feasibility("none", expansions, time.perf_counter() - t0, optimum, fmax)
+    return Feasibility("none", expansions, time.perf_counter() - t0, su.optimum, su.fmax)
 
 
 CHECKS = ("exact", "liberal", "conservative")
@@ -271,22 +269,20 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
         raise ValueError(f"check must be one of {CHECKS}, not {check!r}")
     t0 = time.perf_counter()
     su = setup(maze, start, goal, radius, curvature_deg, length_bound, headings, turns, optimum)
-    start, goal, optimum, fmax, checker = su.start, su.goal, su.optimum, su.fmax, su.checker
-    bound, deltas, samples, bin_w, estimate = su.bound, su.deltas, su.samples, su.bin_w, \
-        su.estimate
-    grid = NodeClearance(checker, nodes)
+    start, goal = su.start, su.goal
+    grid = NodeClearance(su.checker, nodes)
     nx = int(np.ceil(maze.width * maze.resolution / xy)) + 2
     ny = int(np.ceil(maze.height * maze.resolution / xy)) + 2
     seen = np.zeros(nx * ny * headings, dtype=bool)  # merged states reached (0.5 GB for 8room)
 
     def chords_free(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        along = a[:, None, :] + (b - a)[:, None, :] * samples[None, :, None]
+        along = a[:, None, :] + (b - a)[:, None, :] * su.samples[None, :, None]
         free = grid.free(along.reshape(-1, 2), check=check)
-        return free.reshape(len(a), len(samples)).all(1)
+        return free.reshape(len(a), len(su.samples)).all(1)
 
     # layer 0: the start, any heading (the first chord may point anywhere)
     xs = np.tile(start, (headings, 1))
-    ths = np.arange(headings) * bin_w
+    ths = np.arange(headings) * su.bin_w
     first = True
     layers: list[tuple[np.ndarray, np.ndarray]] = []  # per layer: points, parent indices
     parents = np.full(headings, -1)
@@ -295,35 +291,36 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
     while len(xs):
         layers.append((xs, parents))
         expansions += len(xs)
-        lower = float((g + estimate(xs)).min())
+        lower = float((g + su.estimate(xs)).min())
         if expansions > max_expansions or time.perf_counter() - t0 > time_limit:
-            return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum,
+            return Feasibility("undecided", expansions, time.perf_counter() - t0, su.optimum,
                                lower, near)
         d = goal - xs
         gap = np.hypot(d[:, 0], d[:, 1])
         turn = np.abs(np.angle(np.exp(1j * (np.arctan2(d[:, 1], d[:, 0]) - ths))))
-        last = np.flatnonzero((gap <= 1.0) & (g + gap <= fmax) & (first | (turn <= bound + 1e-9)))
+        last = np.flatnonzero((gap <= 1.0) & (g + gap <= su.fmax)
+                              & (first | (turn <= su.bound + 1e-9)))
         if len(last):
             ok = last[chords_free(xs[last], np.tile(goal, (len(last), 1)))]
             for i in ok[np.argsort(gap[ok])]:
                 path = _unwind(layers, int(i), goal)
-                if checker.path_free(path):
-                    return Feasibility("found", expansions, time.perf_counter() - t0, optimum,
+                if su.checker.path_free(path):
+                    return Feasibility("found", expansions, time.perf_counter() - t0, su.optimum,
                                        lower, path)
             if len(ok) and near is None:
                 near = _unwind(layers, int(ok[0]), goal)
-        heads = ths[:, None] + (np.zeros(1) if first else deltas)[None, :]
+        heads = ths[:, None] + (np.zeros(1) if first else su.deltas)[None, :]
         idx = np.repeat(np.arange(len(xs)), heads.shape[1])
         heads = heads.ravel() % (2 * np.pi)
         ends = xs[idx] + np.stack([np.cos(heads), np.sin(heads)], 1)
         g += 1.0
-        keep = g + estimate(ends) <= fmax
+        keep = g + su.estimate(ends) <= su.fmax
         idx, heads, ends = idx[keep], heads[keep], ends[keep]
         keep = chords_free(xs[idx], ends)
         idx, heads, ends = idx[keep], heads[keep], ends[keep]
         keys = ((np.rint(ends[:, 0] / xy).astype(np.int64) * ny
                  + np.rint(ends[:, 1] / xy).astype(np.int64)) * headings
-                + np.rint(heads / bin_w).astype(np.int64) % headings)
+                + np.rint(heads / su.bin_w).astype(np.int64) % headings)
         keys, at = np.unique(keys, return_index=True)
         fresh = ~seen[keys]
         seen[keys[fresh]] = True
@@ -331,9 +328,9 @@ def sweep(maze: Maze, start: np.ndarray, goal: np.ndarray, radius: float, *,
         xs, ths, parents = ends[at], heads[at], idx[at]
         first = False
     if near is not None:
-        return Feasibility("undecided", expansions, time.perf_counter() - t0, optimum, lower,
+        return Feasibility("undecided", expansions, time.perf_counter() - t0, su.optimum, lower,
                            near, exhausted=True)
-    return Feasibility("none", expansions, time.perf_counter() - t0, optimum, fmax)
+    return Feasibility("none", expansions, time.perf_counter() - t0, su.optimum, su.fmax)
 
 
 def _unwind(layers: list, i: int, goal: np.ndarray) -> np.ndarray:

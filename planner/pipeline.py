@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import hybrid
+from . import hybrid, rounds
 from .collision import ClearanceChecker
 from .geodesic import Avoid, GeodesicError
 from .gpmp2 import GPMP2Result, GPMP2Settings
@@ -129,63 +129,29 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
         # each run fills its own copy: a detour round starts from these keys, not the last's
         result = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace,
                                     dict(metrics))
-        if _margin_round_applies(params, result):
+        if rounds.margin_round_applies(params, result):
             result, params = _margin_round(maze, checker, s, g, params, deadline, result,
                                            metrics)
-        if _detours_apply(params, result):
+        if rounds.detours_apply(params, result):
             result = _detour_rounds(maze, checker, s, g, params, deadline, result, metrics)
-        if _final_pass_applies(params, result):
+        if rounds.final_pass_applies(params, result):
             result = _final_pass(maze, checker, s, g, params, deadline, result)
     result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
     return result
 
 
 # ----------------------------------------------------------------------------- margin round
-MARGIN_SQUEEZE = 1.05  # a route at the margin this much longer than the path: it squeezes
-MARGIN_ROUND_FACTOR = 0.5  # the margin round's safety margin, x the automatic one
-
-
-def _margin_round_applies(params: PlanParams, result: PlanResult) -> bool:
-    """The margin round is for the geodesic RRT-GPMP2 with its smoothing and an automatic
-    safety margin (never the paper's method, nor a margin the caller chose), where the
-    margin squeezes the route: the initial route kept the margin (it comes no closer to the
-    walls than the radius plus the round's margin) and is over ``MARGIN_SQUEEZE`` x the
-    final path. In corridors a few robot widths wide that route runs on the centre lines,
-    and GPMP2 pulls the path only part of the way back (the bundled small-perfect: route
-    145 m, path 129 m, the optimum 117 m). A route found at the robot radius, because a door
-    or gap leaves no room for the margin, is not squeezed by it, and a round there changed
-    nothing but the time (4.2 s on Moving AI random512-40-0#30)."""
-    if not (params.planner == "rrt-gpmp2" and params.init == "geodesic" and params.smooth
-            and params.safety_margin is None and result.ok):
-        return False
-    m = result.metrics
-    kept_margin = m["init_clearance_m"] > params.robot_radius + MARGIN_ROUND_FACTOR * m[
-        "safety_margin_m"]
-    return kept_margin and m["init_length_m"] > MARGIN_SQUEEZE * m["path_length_m"]
-
-
-def margin_round_kept(candidate: dict, kept: dict) -> bool:
-    """The margin round's path replaces the first when it is shorter, has no more sharp
-    turns and, if it has any, turns no more sharply at its sharpest."""
-    if candidate["path_length_m"] >= kept["path_length_m"]:
-        return False
-    if candidate["sharp_turns"] > kept["sharp_turns"]:
-        return False
-    return bool(candidate["sharp_turns"] == 0
-                or candidate["curvature_max_deg_per_m"] <= kept["curvature_max_deg_per_m"])
-
-
 def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
                   metrics: dict) -> tuple[PlanResult, PlanParams]:
-    """The whole plan again with ``MARGIN_ROUND_FACTOR`` x the automatic safety margin; the
-    better of the two by ``margin_round_kept``, and the params that made it (the detour
-    rounds and the final pass go on with its margin). A kept round's trace replaces the
-    first plan's, with notes that say why it ran and how the two compare; otherwise such a
-    note joins the first plan's trace.
+    """The whole plan again with ``rounds.MARGIN_ROUND_FACTOR`` x the automatic safety
+    margin; the better of the two by ``rounds.margin_round_kept``, and the params that made
+    it (the detour rounds and the final pass go on with its margin). A kept round's trace
+    replaces the first plan's, with notes that say why it ran and how the two compare;
+    otherwise such a note joins the first plan's trace.
     """
     t = time.perf_counter()
     margin = safety_margin(params, maze.resolution)
-    smaller = replace(params, safety_margin=MARGIN_ROUND_FACTOR * margin)
+    smaller = replace(params, safety_margin=rounds.MARGIN_ROUND_FACTOR * margin)
     head = (f"margin round: the route at a safety margin of {margin:.2f} m is "
             f"{first.metrics['init_length_m']:.1f} m, the path "
             f"{first.metrics['path_length_m']:.1f} m; again at {smaller.safety_margin:.2f} m")
@@ -199,7 +165,7 @@ def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
         if not latest.ok:
             verdict = "no path; not kept"
         else:
-            keep = margin_round_kept(latest.metrics, first.metrics)
+            keep = rounds.margin_round_kept(latest.metrics, first.metrics)
             verdict = (f"{_compared(latest.metrics, first.metrics)}; "
                        f"{'kept' if keep else 'not kept'}")
             if keep:
@@ -218,32 +184,12 @@ def _noted(trace: Trace, note: Note, params: PlanParams) -> Trace:
 
 
 # ----------------------------------------------------------------------------- final pass
-def _final_pass_applies(params: PlanParams, result: PlanResult) -> bool:
-    """The final pass is for the geodesic RRT-GPMP2 with its smoothing and ``final_pass`` on
-    (never the paper's method), where the kept path still turns sharply."""
-    return (params.planner == "rrt-gpmp2" and params.init == "geodesic" and params.smooth
-            and params.final_pass and result.ok and result.metrics["sharp_turns"] > 0)
-
-
-FINAL_PASS_KEYS = ("path_length_m", "curvature_max_deg_per_m", "sharp_turns")
-
-
-def final_pass_kept(candidate: dict, kept: dict) -> bool:
-    """A final pass's path replaces the kept one when it is better on one of length, the
-    sharpest turn and the number of sharp turns, and worse on none. In room maps a pass
-    often makes the path a few per cent shorter and its sharpest turn gentler while hugging
-    more corners (33 -> 50 sharp turns on 8room_000#37): that path is not kept."""
-    worse = any(candidate[k] > kept[k] for k in FINAL_PASS_KEYS)
-    better = any(candidate[k] < kept[k] for k in FINAL_PASS_KEYS)
-    return bool(better and not worse)
-
-
 def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> PlanResult:
     """One more smoothing pass, from the kept path, where it still turns sharply.
 
     The kept path is free and lies in its corridor, so a pass from it, pulled taut, starts
     where the first runs ended: among random obstacles it shortens the path by several per
-    cent and widens many turns (``final_pass_kept`` decides). The trace gets a
+    cent and widens many turns (``rounds.final_pass_kept`` decides). The trace gets a
     ``final_pass`` event and the pass's own after the plan's, then the closing events of the
     path kept.
     """
@@ -262,7 +208,7 @@ def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> Plan
         path[0], path[-1] = s, g  # the pass verified its own path; the ends moved to s, g
         candidate = _verified(path, checker, params, metrics)
         if candidate is not None:
-            keep = final_pass_kept(candidate, kept.metrics)
+            keep = rounds.final_pass_kept(candidate, kept.metrics)
             trace.add(Note(f"final pass: {_compared(candidate, kept.metrics)}; "
                            f"{'kept' if keep else 'not kept'}"))
         else:
@@ -290,101 +236,36 @@ def _compared(candidate: dict, kept: dict) -> str:
 
 
 # ----------------------------------------------------------------------------- detours
-DETOUR_SLACK = 1.02  # a detour's path may be at most 2 % longer than the first's
-DETOUR_ROUTE_SLACK = 1.045  # and at most 4.5 % longer than the first's route (shortest, taut)
-DETOUR_AVOID = 1.0  # cells: the radius of the disk a detour keeps away from, per sharp turn
-DETOUR_MAX_SHARP = 12  # a path with more sharp turns gets no detour rounds
-DETOUR_SEVERE = hybrid.POLISH_SLACK  # turns over this times the limit are avoided first
-
-
-def _detours_apply(params: PlanParams, result: PlanResult) -> bool:
-    """Detour rounds are for the geodesic RRT-GPMP2 (never the paper's method) with turns
-    to avoid, at most ``DETOUR_MAX_SHARP`` of them. In the benchmark every kept detour
-    started from at most 8 sharp turns; from 30 to 218 (8room, random512-40) no round was
-    ever kept, and five rounds cost 3-10 s there."""
-    return (params.planner == "rrt-gpmp2" and params.init == "geodesic"
-            and params.detour_rounds > 0 and result.ok
-            and 0 < result.metrics["sharp_turns"] <= DETOUR_MAX_SHARP)
-
-
-def detour_length_cap(first: dict) -> float:
-    """The longest path a detour may keep (m): ``DETOUR_SLACK`` times the first path, and
-    ``DETOUR_ROUTE_SLACK`` times the first's route, the shortest grid route pulled taut. The
-    route is within about 1 % of the optimum, so a detour keeps the length target (1.05 x)
-    even where the first path already came close to it."""
-    return min(DETOUR_SLACK * first["path_length_m"],
-               DETOUR_ROUTE_SLACK * first["init_length_m"])
-
-
-def detour_better(candidate: dict, best: dict, first: dict) -> bool:
-    """A detour's path replaces the best so far when it is at most ``detour_length_cap``
-    long and has no sharp turn, or only mild ones (at most ``DETOUR_SEVERE`` times the
-    limit), a gentler sharpest turn and no more sharp turns than the best. A route through
-    other doors that turns at 32 deg/m where the first turned at 49 is worth keeping: a
-    later round or the final pass may widen it under the limit. One that still turns at
-    60 deg/m is not worth any length."""
-    if not candidate.get("success"):
-        return False
-    if candidate["path_length_m"] > detour_length_cap(first):
-        return False
-    if candidate["sharp_turns"] == 0:
-        return True
-    sharpest = candidate["curvature_max_deg_per_m"]
-    return bool(sharpest <= DETOUR_SEVERE * candidate["sharp_turn_limit_deg_per_m"]
-                and sharpest < best["curvature_max_deg_per_m"]
-                and candidate["sharp_turns"] <= best["sharp_turns"])
-
-
-def turns_to_avoid(sharp: np.ndarray, limit_deg: float) -> np.ndarray:
-    """The sharp turns (rows ``[x, y, deg/m, clearance]``) a detour round keeps away from:
-    the severe ones, over ``DETOUR_SEVERE`` times the limit (``limit_deg``, deg/m), when there
-    are any, else all. A mild sharp turn often lies on the route a detour should find (a
-    door it must pass anyway), and polishing widens it; closing it closes that route too."""
-    sharp = np.asarray(sharp, dtype=float).reshape(-1, 4)
-    severe = sharp[sharp[:, 2] > DETOUR_SEVERE * limit_deg]
-    return severe if len(severe) else sharp
-
-
-def places_to_avoid(points: np.ndarray, start: np.ndarray, goal: np.ndarray,
-                    radius: float) -> np.ndarray:
-    """Sharp-turn places ``(K, 2)`` a detour can keep away from: those farther than twice the
-    avoid ``radius`` from the start and the goal (a forced turn there has no way round)."""
-    points = np.asarray(points, dtype=float).reshape(-1, 2)
-    far = ((np.hypot(*(points - start).T) > 2 * radius)
-           & (np.hypot(*(points - goal).T) > 2 * radius))
-    return points[far]
-
-
 def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
                    metrics: dict) -> PlanResult:
     """Plan again on routes that keep away from the sharp turns found so far.
 
     Where the walls force a sharp turn (two doors at a corner, a gap between obstacles), no
     smoothing of that route removes it; a route through other doors may have none. Each
-    round closes a disk round the previous round's severe sharp turns (``turns_to_avoid``;
-    they accumulate) and runs the whole pipeline from the new geodesic route. A round's
-    path replaces the best so far when ``detour_better``; the rounds stop at a path without
-    a sharp turn, when the new route is too long, no route is left, or time is up. The
-    trace has every round, then the kept path.
+    round closes a disk round the previous round's severe sharp turns
+    (``rounds.turns_to_avoid``; they accumulate) and runs the whole pipeline from the new
+    geodesic route. A round's path replaces the best so far when ``rounds.detour_better``;
+    the rounds stop at a path without a sharp turn, when the new route is too long, no
+    route is left, or time is up. The trace has every round, then the kept path.
     """
     t0 = time.perf_counter()
-    radius = DETOUR_AVOID * maze.resolution
+    radius = rounds.DETOUR_AVOID * maze.resolution
     events = first.trace.round_events(0)
-    best, kept, latest, rounds = first, 0, first, 0
+    best, kept, latest, ran = first, 0, first, 0
     places = np.zeros((0, 2))
-    cap = detour_length_cap(first.metrics)  # no longer route can give a path to keep
+    cap = rounds.detour_length_cap(first.metrics)  # no longer route can give a path to keep
     for k in range(1, params.detour_rounds + 1):
         if deadline.expired():
             events.append(Note(f"time limit reached: no detour round {k}"))
             break
-        sharp = turns_to_avoid(latest.metrics["sharp_turn_points"],
+        sharp = rounds.turns_to_avoid(latest.metrics["sharp_turn_points"],
                                latest.metrics["sharp_turn_limit_deg_per_m"])
-        new = places_to_avoid(sharp[:, :2], s, g, radius)
+        new = rounds.places_to_avoid(sharp[:, :2], s, g, radius)
         if not len(new):
             events.append(Note("no sharp turn left that a detour could avoid"))
             break
         places = np.vstack([places, new])
-        rounds += 1
+        ran += 1
         trace = Trace(enabled=params.trace)
         trace.add(Detour(k, places.copy(), radius))
         latest = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, dict(metrics),
@@ -393,7 +274,7 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
         if not latest.ok:
             break  # the failure's note says why; nothing further to avoid
         m = latest.metrics
-        accepted = detour_better(m, best.metrics, first.metrics)
+        accepted = rounds.detour_better(m, best.metrics, first.metrics)
         verdict = "the best so far" if accepted else "not kept"
         events.append(Note(f"detour round {k}: {m['sharp_turns']} sharp turn(s), the sharpest "
                            f"{m['curvature_max_deg_per_m']:.0f} deg/m, "
@@ -403,7 +284,7 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
             if m["sharp_turns"] == 0:
                 break
     out = dict(best.metrics)
-    out.update(detour_rounds=rounds, detour_kept=kept, detour_ms=(time.perf_counter() - t0) * 1e3)
+    out.update(detour_rounds=ran, detour_kept=kept, detour_ms=(time.perf_counter() - t0) * 1e3)
     trace = Trace.joined(params.trace, events, best.trace.closing())
     return replace(best, metrics=out, trace=trace)
 

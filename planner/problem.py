@@ -46,8 +46,8 @@ class PlanParams:
     distance fields and the fast march of the initialisation always finish.
     ``detour_rounds``: beyond the paper, for the geodesic ``rrt-gpmp2``: how many times at
     most the whole plan is made again on a route that keeps away from the places where the
-    path so far turns most sharply (``pipeline.turns_to_avoid``; only for paths with 1 to
-    ``pipeline.DETOUR_MAX_SHARP`` sharp turns; ``0``: never).
+    path so far turns most sharply (``rounds.turns_to_avoid``; only for paths with 1 to
+    ``rounds.DETOUR_MAX_SHARP`` sharp turns; ``0``: never).
     ``final_pass``: beyond the paper, for the geodesic ``rrt-gpmp2`` with ``smooth``: one more
     smoothing pass from the kept path where it still turns sharply.
     """

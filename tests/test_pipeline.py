@@ -10,14 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner import hybrid, pipeline
+from planner import hybrid, pipeline, rounds
 from planner.collision import ClearanceChecker
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
 from planner.pipeline import plan
-from planner.problem import PlanError, PlanParams, PlanResult
+from planner.problem import PlanError, PlanParams
 from planner.rrt import RRTSettings
-from planner.trace import Trace
 
 SAMPLE = 0.05  # m, the brute-force sampling of every returned path
 
@@ -546,49 +545,6 @@ def test_default_safety_margin(radius, margin):
 
 
 # --------------------------------------------------------------------------- detour rounds
-def _m(sharp: int, cmax: float, length: float, ok: bool = True, route: float = 97.0) -> dict:
-    return {"success": ok, "sharp_turns": sharp, "curvature_max_deg_per_m": cmax,
-            "path_length_m": length, "init_length_m": route, "sharp_turn_limit_deg_per_m": 30.0}
-
-
-def test_detour_length_cap():
-    assert pipeline.detour_length_cap(_m(4, 60.0, 100.0, route=99.0)) == pytest.approx(102.0)
-    # the first path already 3 % over its route: a detour may add at most 1.5 % more
-    assert pipeline.detour_length_cap(_m(4, 60.0, 100.0, route=97.0)) == pytest.approx(101.365)
-
-
-def test_detour_better():
-    first = _m(4, 60.0, 100.0, route=99.0)
-    better = pipeline.detour_better
-    assert better(_m(0, 25.0, 101.0), first, first)
-    assert better(_m(0, 29.0, 102.0), first, first)
-    assert better(_m(1, 31.0, 100.0), first, first)  # mild, gentler, fewer
-    assert better(_m(4, 37.5, 100.0), first, first)  # mild (1.25 x 30), as many
-    assert not better(_m(1, 38.0, 100.0), first, first)  # still severe
-    assert not better(_m(5, 33.0, 100.0), first, first)  # mild but more sharp turns
-    assert not better(_m(0, 25.0, 102.5), first, first)  # over 2 % longer
-    assert not better(_m(0, 25.0, 90.0, ok=False), first, first)
-    best = _m(2, 32.0, 101.0)  # measured against the best so far, the length against the first
-    assert not better(_m(2, 33.0, 100.0), best, first)
-    assert better(_m(2, 31.0, 101.9), best, first)
-    assert not better(_m(0, 25.0, 101.5), first, _m(4, 60.0, 100.0, route=97.0))  # > 1.045 x
-
-
-def test_turns_to_avoid_are_the_severe_ones_if_any():
-    sharp = [[1.0, 1.0, 32.0, 0.5], [2.0, 2.0, 49.0, 0.5], [3.0, 3.0, 37.0, 0.5]]
-    np.testing.assert_array_equal(pipeline.turns_to_avoid(sharp, 30.0), [sharp[1]])
-    mild = [sharp[0], sharp[2]]  # 37 <= 1.25 x 30: polishing may widen these
-    np.testing.assert_array_equal(pipeline.turns_to_avoid(mild, 30.0), mild)
-    assert pipeline.turns_to_avoid([], 30.0).shape == (0, 4)
-
-
-def test_places_to_avoid_leave_the_start_and_goal_alone():
-    pts = np.array([[1.0, 1.0], [10.0, 10.0], [19.0, 19.5], [3.2, 1.0], [2.9, 1.0]])
-    out = pipeline.places_to_avoid(pts, np.array([1.0, 1.5]), np.array([20.0, 20.0]), 1.0)
-    np.testing.assert_array_equal(out, [[10.0, 10.0], [3.2, 1.0]])  # 2.26 m off; not 1.96
-    assert pipeline.places_to_avoid(np.zeros((0, 2)), np.zeros(2), np.ones(2), 1.0).shape == (0, 2)
-
-
 def test_random_gap_is_cut_from_the_benchmark_map():
     full = movingai_map("random512-10-0")
     maze = load_maze(bundled_maze_path("random-gap"))
@@ -615,13 +571,13 @@ def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute):
     assert m["sharp_turns"] == 0
     _, turns = turns_at(result.path)  # the final path's own turns, measured here
     assert np.degrees(turns.max()) <= m["sharp_turn_limit_deg_per_m"]
-    assert m["path_length_m"] <= pipeline.detour_length_cap(pm)
+    assert m["path_length_m"] <= rounds.detour_length_cap(pm)
     assert m["detour_ms"] > 0 and m["total_ms"] >= m["detour_ms"]
     assert f"round {m['detour_kept']} kept" in result.detour_text()
     # the first detour round keeps away from the plain plan's sharp turns, seen from its trace
     detours = result.trace.of_kind("detour")
     assert len(detours) == m["detour_rounds"] and detours[0].round == 1
-    first_sharp = pipeline.turns_to_avoid(pm["sharp_turn_points"],
+    first_sharp = rounds.turns_to_avoid(pm["sharp_turn_points"],
                                           pm["sharp_turn_limit_deg_per_m"])[:, :2]
     assert len(first_sharp) >= 1
     np.testing.assert_allclose(detours[0].points, first_sharp)
@@ -635,19 +591,7 @@ def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute):
     np.testing.assert_array_equal(result.trace.events[-2].points, result.path)
 
 
-def test_detours_only_for_the_geodesic_rrt_gpmp2_with_sharp_turns(bundled):
-    sharp = PlanResult("success", None, np.zeros((2, 2)), {"sharp_turns": 3}, Trace())
-    assert pipeline._detours_apply(PlanParams(), sharp)
-    for params in (PlanParams(init="straight"), PlanParams(planner="gpmp2"),
-                   PlanParams(detour_rounds=0)):
-        assert not pipeline._detours_apply(params, sharp)
-    smooth = replace(sharp, metrics={"sharp_turns": 0})
-    assert not pipeline._detours_apply(PlanParams(), smooth)
-    many = pipeline.DETOUR_MAX_SHARP
-    assert pipeline._detours_apply(PlanParams(), replace(sharp, metrics={"sharp_turns": many}))
-    assert not pipeline._detours_apply(PlanParams(),
-                                       replace(sharp, metrics={"sharp_turns": many + 1}))
-    assert not pipeline._detours_apply(PlanParams(), replace(sharp, status="failure"))
+def test_the_papers_method_never_detours(bundled):
     maze = bundled["paper-1"]  # the paper's method turns sharply, and stays as published
     paper = plan(maze, maze.start, maze.goal, PlanParams(
         init="straight", smooth=False, robot_radius=maze.robot_radius, trace=True))
@@ -689,33 +633,6 @@ def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, m
     assert plain.metrics["curvature_max_deg_per_m"] > result.metrics["curvature_max_deg_per_m"]
 
 
-def test_final_pass_keeps_a_path_better_on_one_and_worse_on_none():
-    kept = {"path_length_m": 100.0, "curvature_max_deg_per_m": 60.0, "sharp_turns": 10}
-
-    def kept_if(**changes) -> bool:
-        return pipeline.final_pass_kept({**kept, **changes}, kept)
-
-    assert kept_if(path_length_m=99.0, curvature_max_deg_per_m=59.0, sharp_turns=9)
-    assert kept_if(path_length_m=99.0)
-    assert kept_if(curvature_max_deg_per_m=50.0)
-    assert kept_if(sharp_turns=9)
-    assert not kept_if()  # better on none
-    assert not kept_if(path_length_m=90.0, curvature_max_deg_per_m=61.0)
-    assert not kept_if(curvature_max_deg_per_m=30.0, path_length_m=101.0)
-    assert not kept_if(path_length_m=95.0, curvature_max_deg_per_m=55.0, sharp_turns=11)
-
-
-def test_final_pass_only_for_the_smoothed_geodesic_rrt_gpmp2_with_sharp_turns():
-    sharp = PlanResult("success", None, np.zeros((2, 2)), {"sharp_turns": 3}, Trace())
-    assert pipeline._final_pass_applies(PlanParams(), sharp)
-    for params in (PlanParams(init="straight"), PlanParams(planner="gpmp2"),
-                   PlanParams(smooth=False), PlanParams(final_pass=False)):
-        assert not pipeline._final_pass_applies(params, sharp)
-    smooth = replace(sharp, metrics={"sharp_turns": 0})
-    assert not pipeline._final_pass_applies(PlanParams(), smooth)
-    assert not pipeline._final_pass_applies(PlanParams(), replace(sharp, status="failure"))
-
-
 def test_final_pass_from_the_kept_path(brute):
     """random-clutter: the kept path still turns sharply among the random obstacles; one more
     smoothing pass from it gives a shorter path that turns no more sharply."""
@@ -730,7 +647,7 @@ def test_final_pass_from_the_kept_path(brute):
     before = plan(maze, start, goal, replace(params, final_pass=False))
     assert before.metrics["final_pass"] is False and before.metrics["sharp_turns"] > 0
     assert before.final_pass_text() == ""
-    assert pipeline.final_pass_kept(m, before.metrics)
+    assert rounds.final_pass_kept(m, before.metrics)
     assert hybrid.sharpest_turn(result.path) <= hybrid.sharpest_turn(before.path) + 1e-9
     assert path_length(result.path) < path_length(before.path)
     # the pass's events come after the plan's; one final path, the kept one, closes the trace
@@ -748,38 +665,6 @@ def test_final_pass_from_the_kept_path(brute):
 
 
 # ----------------------------------------------------------------------------- margin round
-def test_margin_round_kept_only_shorter_and_no_sharper():
-    kept = {"path_length_m": 100.0, "curvature_max_deg_per_m": 40.0, "sharp_turns": 2}
-
-    def kept_if(**changes) -> bool:
-        return pipeline.margin_round_kept({**kept, **changes}, kept)
-
-    assert kept_if(path_length_m=99.0)
-    assert kept_if(path_length_m=99.0, sharp_turns=0, curvature_max_deg_per_m=45.0)
-    assert not kept_if()  # no shorter
-    assert not kept_if(path_length_m=99.0, sharp_turns=3)
-    assert not kept_if(path_length_m=99.0, curvature_max_deg_per_m=41.0)
-
-
-def test_margin_round_only_where_an_automatic_margin_squeezes_the_route():
-    radius, margin = PlanParams().robot_radius, 1.0
-    kept_margin = {"init_length_m": 145.0, "path_length_m": 129.0, "safety_margin_m": margin,
-                   "init_clearance_m": radius + 0.8 * margin}
-    squeezed = PlanResult("success", None, np.zeros((2, 2)), kept_margin, Trace())
-    assert pipeline._margin_round_applies(PlanParams(), squeezed)
-    for params in (PlanParams(init="straight"), PlanParams(planner="gpmp2"),
-                   PlanParams(smooth=False), PlanParams(safety_margin=0.6)):
-        assert not pipeline._margin_round_applies(params, squeezed)
-    loose = replace(squeezed, metrics={**kept_margin, "init_length_m": 130.0})
-    assert not pipeline._margin_round_applies(PlanParams(), loose)
-    assert not pipeline._margin_round_applies(PlanParams(), replace(squeezed, status="failure"))
-    # a route at the robot radius (a door or gap had no room for the margin) is not squeezed
-    # by it, however much longer than the path it is
-    for closest in (radius + 0.05, radius + pipeline.MARGIN_ROUND_FACTOR * margin):
-        at_radius = replace(squeezed, metrics={**kept_margin, "init_clearance_m": closest})
-        assert not pipeline._margin_round_applies(PlanParams(), at_radius)
-
-
 def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
     """small-perfect: corridors three cells wide, a robot of half a cell. The route that keeps
     the automatic margin runs on the centre lines and the path stays 10 % over the optimum
@@ -794,8 +679,8 @@ def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
     assert fixed.ok and fixed.metrics["margin_round"] is False
     assert fixed.metrics["path_length_m"] > 1.08 * 117.0
     assert m["margin_round"] is True and m["margin_round_ms"] > 0
-    assert m["epsilon_m"] == pytest.approx(radius + pipeline.MARGIN_ROUND_FACTOR * auto)
-    assert m["safety_margin_m"] == pytest.approx(pipeline.MARGIN_ROUND_FACTOR * auto)
+    assert m["epsilon_m"] == pytest.approx(radius + rounds.MARGIN_ROUND_FACTOR * auto)
+    assert m["safety_margin_m"] == pytest.approx(rounds.MARGIN_ROUND_FACTOR * auto)
     assert result.margin_round_text().startswith("margin round kept: safety margin 0.31 m (")
     assert fixed.margin_round_text() == ""
     assert m["path_length_m"] < 1.05 * 117.0 and m["sharp_turns"] == 0
@@ -815,7 +700,7 @@ def test_margin_round_skipped_where_the_route_keeps_only_the_radius():
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, final_pass=False)
     result = plan(maze, maze.start, maze.goal, params)
     m = result.metrics
-    assert result.ok and m["init_length_m"] > pipeline.MARGIN_SQUEEZE * m["path_length_m"]
+    assert result.ok and m["init_length_m"] > rounds.MARGIN_SQUEEZE * m["path_length_m"]
     assert m["init_clearance_m"] - 0.4 < 0.25 * m["safety_margin_m"]
     assert m["margin_round"] is False and m["margin_round_ms"] == 0.0
     auto = pipeline.safety_margin(params, maze.resolution)
@@ -833,7 +718,7 @@ def test_margin_round_not_kept_leaves_the_first_path(monkeypatch):
     params = PlanParams(robot_radius=maze.robot_radius, final_pass=False)
     auto = pipeline.safety_margin(params, maze.resolution)
     fixed = plan(maze, maze.start, maze.goal, replace(params, safety_margin=auto))
-    monkeypatch.setattr(pipeline, "margin_round_kept", lambda candidate, kept: False)
+    monkeypatch.setattr(rounds, "margin_round_kept", lambda candidate, kept: False)
     result = plan(maze, maze.start, maze.goal, params)
     m = result.metrics
     assert result.ok and m["margin_round"] is False and m["margin_round_ms"] > 0

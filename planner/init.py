@@ -59,7 +59,7 @@ def geodesic(problem: InitProblem) -> np.ndarray:
     res = problem.maze.resolution
     wish = max(problem.clearance or radius, radius)
     taut = None
-    if wish > radius:
+    if wish > radius + MIN_MARGIN * res:
         # initialisation only, with a margin beyond the radius: coarser checks that keep
         # wish - step/2 are enough, and the exact check at the radius confirms the result
         step = min(0.25 * res, wish - radius)
@@ -88,6 +88,10 @@ def geodesic(problem: InitProblem) -> np.ndarray:
 
 
 SLACK = 0.05  # cells beyond the robot radius that a taut path through narrow doors keeps
+# cells: a margin under this gets no route of its own, whose checks would need steps as fine
+# (a robot radius of 1e-6 m took 30 s on a 3 x 9 maze; 2e-206 m asked for more samples than
+# numpy can count)
+MIN_MARGIN = 0.01
 FULL_GRID = 10**9  # grid_path's max_cells that never coarsens
 
 

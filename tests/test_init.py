@@ -102,6 +102,19 @@ def test_geodesic_initialisation_on_a_small_maze(brute):
     assert np.hypot(*np.diff(fixed, axis=0).T).max() <= 2.0 + 1e-9
 
 
+@pytest.mark.parametrize(("radius", "margin"), [(2e-206, 2.5e-206), (0.4, 1e-300),
+                                               (1e-9, 1.25e-9)])
+def test_geodesic_with_a_vanishing_margin_takes_the_route_at_the_radius(radius, margin, brute):
+    """A margin of a hair gets no route of its own: its checks would need steps as fine
+    (the fuzzer's robot radius of 2e-206 m asked numpy for more samples than it can count)."""
+    m = load_maze(bundled_maze_path("rooms"))
+    p = InitProblem(m, ClearanceChecker(m, radius), np.asarray(m.start, float),
+                    np.asarray(m.goal, float), 11, None, clearance=radius + margin)
+    pts = geodesic(p)
+    np.testing.assert_allclose(pts[[0, -1]], [m.start, m.goal])
+    assert brute.path_clearance(m, pts, radius) >= radius
+
+
 def test_geodesic_at_the_radius_takes_the_one_cell_gap_a_coarse_grid_closes(brute):
     """300 x 300 m (the fast marching would coarsen it 2x): a wall across the map with a
     one-cell gap at x = 151 and a two-cell gap at x = 290. A 2x2 coarse cell round the

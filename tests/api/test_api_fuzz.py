@@ -237,3 +237,15 @@ def test_the_fuzzers_reached_the_planner():
         print("ENGINE ERROR:", reason, "<-", body)
     assert SEEN[("/api/plan", 200)] > 20 and SEEN[("/api/simulate", 200)] > 0
     assert SEEN[("POST /api/plan", 503)] == 0 and SEEN[("/api/plan", 503)] == 0
+
+
+def test_a_vanishing_radius_or_margin_plans(fuzz_client):
+    """The fuzzer's robot radius of 2e-206 m once raised in the planner (answered as a
+    failure), and 1e-6 m held a worker for 30 s: a hair of a margin now plans at once."""
+    rows = ["...", ".@.", "...", "...", "...", "..@", ".@.", "...", "..@"]  # the fuzzer's
+    base = {"maze": {"rows": rows}, "start": [0.5, 6.5], "goal": [1.5, 0.5],
+            "robot_radius": 0.3, "time_limit_s": 0.5}
+    for change in ({"robot_radius": 2e-206}, {"robot_radius": 1e-6},
+                   {"params": {"safety_margin": 1e-300}}):
+        r = fuzz_client.post("/api/plan", json={**base, **change})
+        assert r.status_code == 200 and r.json()["status"] == "success", (change, r.text[:300])

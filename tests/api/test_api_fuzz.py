@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 import schemathesis
 from api_helpers import make_settings, open_rows
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from app.main import create_app
@@ -187,10 +187,14 @@ def test_plan_mutated_problems(fuzz_client, body):
     _post(fuzz_client, "/api/plan", body)
 
 
-# derandomized: a fixed set of examples, so the guard below (some reached the simulator) is
-# decided by the code, not by the draw (a random draw of 25 sometimes left none valid)
+# derandomized, and with one valid request among the examples: which of the 25 draws are
+# valid still varied with the tests run before (none, in some runs of several test files),
+# so the guard below (some reached the simulator) holds by the explicit example
 @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck),
           derandomize=True)
+@example(body={"plan": {"maze": {"rows": open_rows()}, "start": [2, 2], "goal": [17, 9],
+                        "robot_radius": 0.5, "time_limit_s": 0.5},
+               "current": [0.1, 0.0], "wind": [2.0, 1.0]})
 @given(body=mutated(st.builds(lambda p, c, w: {"plan": p, "current": c, "wind": w}, problems(),
                               st.lists(st.floats(-3, 3), min_size=2, max_size=2),
                               st.lists(st.floats(-40, 40), min_size=2, max_size=2))))

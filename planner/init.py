@@ -18,6 +18,8 @@ import numpy as np
 from .collision import ClearanceChecker
 from .geodesic import Avoid, Avoiding, GeodesicError, GridVisibility, grid_path, pull_taut
 from .maze import Maze
+from .metrics import path_length
+from .problem import MAX_SUPPORTS, PlanError
 from .sdf import SignedDistanceField
 
 
@@ -59,7 +61,10 @@ def geodesic(problem: InitProblem) -> np.ndarray:
     res = problem.maze.resolution
     wish = max(problem.clearance or radius, radius)
     taut = None
-    if wish > radius + MIN_MARGIN * res:
+    # no route keeps more room than the maze has anywhere (a safety margin of 1000 m built
+    # clearance tables of 13 GB for the try)
+    room = np.inf if problem.sdf is None else float(problem.sdf.values.max()) + problem.sdf.cell
+    if radius + MIN_MARGIN * res < wish <= room:
         # initialisation only, with a margin beyond the radius: coarser checks that keep
         # wish - step/2 are enough, and the exact check at the radius confirms the result
         step = min(0.25 * res, wish - radius)
@@ -84,7 +89,20 @@ def geodesic(problem: InitProblem) -> np.ndarray:
         if slack.path_free(raw):
             checker = slack
         taut = taut_by(raw, checker)
+    if problem.spacing is not None:
+        check_spacing(taut, problem.spacing)
     return place_supports(taut, problem.checker, problem.sdf, problem.spacing)
+
+
+def check_spacing(path: np.ndarray, spacing: float) -> None:
+    """A ``PlanError`` if a support ``spacing`` (m) puts over ``MAX_SUPPORTS`` support
+    states along ``path``."""
+    length = path_length(path)
+    count = int(np.ceil(length / spacing))
+    if count > MAX_SUPPORTS:
+        raise PlanError("support_spacing",
+                        f"{spacing:g} m puts {count} support states on the {length:.1f} m route, "
+                        f"over {MAX_SUPPORTS}; use {length / MAX_SUPPORTS:.3g} m or more")
 
 
 SLACK = 0.05  # cells beyond the robot radius that a taut path through narrow doors keeps
@@ -108,8 +126,8 @@ def place_supports(
     around the path, ``2.5 x clearance`` (from the SDF), between 1 and 20 cells, times
     ``scale``: dense in doors and tight corners, sparse in open corridors.
     """
-    if spacing is not None:
-        return resample_keep_vertices(path, spacing * scale)
+    if spacing is not None:  # at most MAX_SUPPORTS (a smoothing retry scales the spacing down)
+        return resample_keep_vertices(path, max(spacing * scale, path_length(path) / MAX_SUPPORTS))
     if sdf is None:
         return resample_keep_vertices(path, auto_spacing(path, checker) * scale)
     res = checker.res

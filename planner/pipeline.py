@@ -61,6 +61,23 @@ def check_endpoint(checker: ClearanceChecker, point: object, name: str) -> np.nd
     return p
 
 
+def _check_fits(maze: Maze, params: PlanParams) -> None:
+    """A ``PlanError`` for a robot radius, or radius plus a given safety margin, over half
+    the map's shorter side: no point of the map is that far from its edges. Such a radius
+    built clearance tables of 0.5 GB before the start was found too close to a wall, and a
+    margin of 1000 m made GPMP2's corridor probes take 10 s on a 512 x 512 map."""
+    w, h = maze.extent
+    fits = 0.5 * min(w, h)
+    if params.robot_radius > fits:
+        raise PlanError("robot_radius", f"{params.robot_radius:g} m: no point of the "
+                        f"{w:g} x {h:g} m map is that far from its edges")
+    margin = params.safety_margin
+    if margin is not None and params.robot_radius + margin > fits:
+        raise PlanError("safety_margin", f"{margin:g} m beyond the robot radius of "
+                        f"{params.robot_radius:g} m: no point of the {w:g} x {h:g} m map is "
+                        "that far from its edges")
+
+
 def safety_margin(params: PlanParams, resolution: float) -> float:
     """Metres beyond the robot radius where GPMP2's hinge starts to push.
 
@@ -117,6 +134,7 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     """
     params.validate()
     t0 = time.perf_counter()
+    _check_fits(maze, params)
     checker = ClearanceChecker(maze, params.robot_radius)
     s = check_endpoint(checker, start, "start")
     g = check_endpoint(checker, goal, "goal")

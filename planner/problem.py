@@ -14,6 +14,7 @@ from .trace import Trace
 
 PLANNERS = ("rrt-gpmp2", "rrt", "gpmp2")
 INITS = ("geodesic", "straight")
+MAX_SUPPORTS = 10_000  # GPMP2 support states at most: its work grows with them
 DEFAULT_INIT = "geodesic"
 
 
@@ -81,8 +82,8 @@ class PlanParams:
             raise PlanError("robot_radius", "must be >= 0")
         if self.time_limit_s <= 0:
             raise PlanError("time_limit_s", "must be > 0")
-        if self.n_support < 2:
-            raise PlanError("n_support", "must be >= 2")
+        if not 2 <= self.n_support <= MAX_SUPPORTS:
+            raise PlanError("n_support", f"must be between 2 and {MAX_SUPPORTS}")
         if not isinstance(self.detour_rounds, int) or isinstance(self.detour_rounds, bool) \
                 or self.detour_rounds < 0:
             raise PlanError("detour_rounds", "must be a whole number >= 0")

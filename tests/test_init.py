@@ -11,13 +11,16 @@ from planner.init import (
     INITIALISERS,
     InitProblem,
     auto_spacing,
+    check_spacing,
     geodesic,
+    place_supports,
     resample_keep_vertices,
     straight_line,
     support_states,
 )
 from planner.maze import Maze, bundled_maze_path, load_maze
 from planner.metrics import path_length
+from planner.problem import MAX_SUPPORTS, PlanError
 
 
 def problem(maze: Maze, start, goal, radius: float, n_support: int = 11, spacing=None):
@@ -170,3 +173,18 @@ def test_geodesic_shortcuts_keep_away_from_the_places_to_avoid_in_the_open(brute
     dense = brute.sample(pts, 0.05)
     assert np.hypot(*(dense - avoid.points[0]).T).min() > avoid.radius
     assert path_length(pts) < 24.0 + 2.0 * np.pi * 3.0 / 2  # round the disk, not far off
+
+
+def test_support_spacing_is_held_to_max_supports():
+    """A route of 100 m: 1 cm spacing (10 k states) is the most ``check_spacing`` lets
+    through, and ``place_supports`` never places more (a smoothing retry scales the
+    spacing down)."""
+    m = Maze(blocked=np.zeros((10, 110), bool))
+    path = np.array([[2.0, 5.0], [102.0, 5.0]])
+    check_spacing(path, 100.0 / MAX_SUPPORTS)
+    with pytest.raises(PlanError, match="use 0.01 m or more") as info:
+        check_spacing(path, 0.5 * 100.0 / MAX_SUPPORTS)
+    assert info.value.field == "support_spacing"
+    pts = place_supports(path, ClearanceChecker(m, 0.5), None, 1e-6, scale=0.5)
+    assert len(pts) == MAX_SUPPORTS + 1
+    np.testing.assert_array_equal(pts[[0, -1]], path)

@@ -15,7 +15,7 @@ from planner.collision import ClearanceChecker
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
 from planner.pipeline import plan
-from planner.problem import PlanError, PlanParams
+from planner.problem import MAX_SUPPORTS, PlanError, PlanParams
 from planner.rrt import RRTSettings
 
 SAMPLE = 0.05  # m, the brute-force sampling of every returned path
@@ -102,6 +102,11 @@ def test_bad_endpoints(start, goal, field, message):
         (PlanParams(detour_rounds=1.5), "detour_rounds"),
         (PlanParams(detour_rounds=True), "detour_rounds"),
         (PlanParams(final_pass=1), "final_pass"),
+        # for the 30 x 30 m map: no point is over 15 m from its edges
+        (PlanParams(robot_radius=15.5), "robot_radius"),
+        (PlanParams(robot_radius=0.5, safety_margin=14.6), "safety_margin"),
+        (PlanParams(init="straight", n_support=MAX_SUPPORTS + 1), "n_support"),
+        (PlanParams(robot_radius=0.5, support_spacing=1e-4), "support_spacing"),  # 50 k states
     ],
 )
 def test_bad_parameters(params, field):

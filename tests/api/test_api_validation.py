@@ -51,6 +51,20 @@ def test_point_closer_than_the_radius(client):
     _one(r, ["body", "start"], "closer than the robot radius")
 
 
+@pytest.mark.parametrize(("change", "loc", "words"), [
+    ({"robot_radius": 7.0}, ["body", "robot_radius"], ("no point of the 20 x 12 m map",)),
+    ({"params": {"safety_margin": 1000.0}}, ["body", "params", "safety_margin"],
+     ("no point of the 20 x 12 m map",)),
+    ({"params": {"support_spacing": 1e-4}}, ["body", "params", "support_spacing"],
+     ("support states", "over 10000", "or more")),
+])
+def test_sizes_the_map_cannot_hold(client, change, loc, words):
+    """Answered at once: such a radius or margin used to build gigabytes of clearance
+    tables, such a spacing hundreds of thousands of support states."""
+    r = client.post("/api/plan", json={**small_problem(), **change})
+    _one(r, loc, *words)
+
+
 def test_missing_start_without_a_maze_default(client):
     body = small_problem()
     del body["start"]

@@ -63,7 +63,7 @@ def geodesic(problem: InitProblem) -> np.ndarray:
     taut = None
     # no route keeps more room than the maze has anywhere (a safety margin of 1000 m built
     # clearance tables of 13 GB for the try)
-    room = np.inf if problem.sdf is None else float(problem.sdf.values.max()) + problem.sdf.cell
+    room = np.inf if problem.sdf is None else problem.sdf.max_distance + problem.sdf.cell
     if radius + MIN_MARGIN * res < wish <= room:
         # initialisation only, with a margin beyond the radius: coarser checks that keep
         # wish - step/2 are enough, and the exact check at the radius confirms the result

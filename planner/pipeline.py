@@ -277,7 +277,7 @@ def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
             events.append(Note(f"time limit reached: no detour round {k}"))
             break
         sharp = rounds.turns_to_avoid(latest.metrics["sharp_turn_points"],
-                               latest.metrics["sharp_turn_limit_deg_per_m"])
+                                      latest.metrics["sharp_turn_limit_deg_per_m"])
         new = rounds.places_to_avoid(sharp[:, :2], s, g, radius)
         if not len(new):
             events.append(Note("no sharp turn left that a detour could avoid"))

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy import ndimage
@@ -67,6 +67,12 @@ class SignedDistanceField:
     def distance(self, points: np.ndarray) -> np.ndarray:
         """Signed distance only, ``(N,)`` metres."""
         return self.query(points)[0]
+
+    @cached_property
+    def max_distance(self) -> float:
+        """The largest signed distance sampled (m): no point of the map is much farther
+        from a wall (computed once per field; the fields are cached per maze)."""
+        return float(self.values.max())
 
 
 def signed_distance_grid(blocked: np.ndarray, cell: float) -> np.ndarray:

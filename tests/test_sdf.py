@@ -163,3 +163,11 @@ def test_cached_sdf_keys_on_content():
     assert cached_sdf(c) is not cached_sdf(a)
     d = Maze(blocked=a.blocked, resolution=1.0)
     assert maze_key(d) != maze_key(a)
+
+
+def test_max_distance_is_the_widest_room():
+    """An empty 20 x 12 m map (its border reads as a wall): the centre is 6 m from the
+    long sides, within a sample of it."""
+    field = build_sdf(Maze(blocked=np.zeros((12, 20), bool)), refine=3)
+    assert field.max_distance == pytest.approx(float(field.values.max()))
+    assert 6.0 - field.cell <= field.max_distance <= 6.0

@@ -8,7 +8,7 @@ checks and the final verification, so the planner never trusts a looser check th
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy import ndimage
@@ -18,6 +18,7 @@ from .maze import Maze
 from .sdf import _Keyed
 
 SQRT2 = float(np.sqrt(2.0))
+FLOAT32_TOL = 1e-6  # relative: bounds from a float32 distance transform keep this much slack
 
 
 class ClearanceChecker:
@@ -28,7 +29,8 @@ class ClearanceChecker:
     in a window around the point.
     """
 
-    def __init__(self, maze: Maze, robot_radius: float, *, step: float | None = None) -> None:
+    def __init__(self, maze: Maze, robot_radius: float, *, step: float | None = None,
+                 tables: Tables | None = None) -> None:
         if robot_radius < 0 or not np.isfinite(robot_radius):
             raise ValueError("robot_radius must be a finite number >= 0")
         self.maze = maze
@@ -37,9 +39,19 @@ class ClearanceChecker:
         self.step = float(step) if step else self.res / 20.0
         self.k = int(np.ceil(self.radius / self.res)) + 1
         self.reach = self.k * self.res  # clearance is exact up to this distance
-        self._tables = _tables(_Keyed(maze), self.k)
-        self._lower_rows = self._tables[2]
-        self._upper_rows = self._tables[3]
+        if tables is not None and tables.k != self.k:
+            raise ValueError(f"tables padded for k={tables.k}, the radius needs k={self.k}")
+        # by default its own tables, from its own distance transform: the verifier owes
+        # nothing to the World the planner optimises against
+        self._tables = tables if tables is not None else _tables(_Keyed(maze), self.k)
+
+    @property
+    def _lower_rows(self) -> list:
+        return self._tables.lower_rows
+
+    @property
+    def _upper_rows(self) -> list:
+        return self._tables.upper_rows
         offs = np.arange(-self.k, self.k + 1)
         ox, oy = np.meshgrid(offs, offs, indexing="xy")
         self._ox = ox.ravel()
@@ -135,10 +147,28 @@ class ClearanceChecker:
             sure = (bound >= self.radius) & (bound > 0)  # radius 0: a wall cell is not free
             free[sel[sure]] = True
             rest = sel[~sure]
+            if len(rest) and self._tables.lattice is not None:
+                low, high = self._lattice_bounds(p[rest])
+                sure = (low >= self.radius) & (low > 0)
+                free[rest[sure]] = True
+                rest = rest[~sure & (high >= self.radius)]  # the rest: certainly too close
             if len(rest):
                 c = self._exact(p[rest], ix[rest], iy[rest])
                 free[rest] = (c >= self.radius) & (c > 0)
         return free
+
+    def _lattice_bounds(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds on the clearance of points ``(N, 2)`` in the map, from the
+        exact clearance of their nearest lattice point (clearance is 1-Lipschitz)."""
+        t = self._tables
+        h = 0.5 * self.res
+        off = 2 * t.lattice_pad
+        i = np.rint(p[:, 0] / h).astype(np.intp)
+        j = np.rint(p[:, 1] / h).astype(np.intp)
+        d = t.lattice[j + off, i + off]
+        # the transform works in float32: its values are only that close to exact
+        gap = np.hypot(p[:, 0] - i * h, p[:, 1] - j * h) + FLOAT32_TOL * (1.0 + d)
+        return d - gap, d + gap
 
     def point_free(self, x: float, y: float) -> bool:
         """Single-point check for OMPL callbacks (plain ``bool``), table first."""
@@ -188,11 +218,46 @@ class ClearanceChecker:
         return all(self.points_free(pts[lo : lo + 128]).all() for lo in chunks)
 
     def path_free(self, path: np.ndarray) -> bool:
-        return bool(np.all(self.points_free(self.densify(path))))
+        """Whether every point of the polyline keeps the radius (every sample ``step`` apart).
+
+        Samples a quarter cell apart whose clearance exceeds the radius by half that spacing
+        prove the stretch between them free (clearance is 1-Lipschitz): a stronger answer
+        than the fine samples, for a fraction of the work. Only the stretches round the
+        samples that prove nothing get the fine samples.
+        """
+        path = np.asarray(path, dtype=float).reshape(-1, 2)
+        coarse = max(0.25 * self.res, self.step)
+        pts = densify(path, coarse)
+        c = self.clearance(pts)
+        if np.any((c < self.radius) | (c <= 0)):
+            return False  # a sample itself collides
+        open_ = c >= self.radius + 0.5 * coarse
+        if open_.all():
+            return True
+        # the fine samples of each stretch next to a sample that proves nothing
+        around = np.flatnonzero(~open_)
+        lo = np.unique(np.concatenate([np.maximum(around - 1, 0), around]))
+        lo = lo[lo < len(pts) - 1]
+        seg = pts[lo + 1] - pts[lo]
+        n = np.maximum(np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / self.step).astype(int), 1)
+        idx = np.repeat(np.arange(len(lo)), n + 1)
+        starts = np.concatenate([[0], np.cumsum(n + 1)[:-1]])
+        t = (np.arange(idx.size) - starts[idx]) / n[idx]
+        fine = pts[lo][idx] + seg[idx] * t[:, None]
+        return bool(np.all(self.points_free(fine)))
 
     def min_clearance(self, path: np.ndarray) -> float:
         """Smallest clearance along the densified path (metres, capped at ``reach``)."""
-        return float(self.clearance(self.densify(path)).min())
+        pts = self.densify(path)
+        if self._tables.lattice is None:
+            return float(self.clearance(pts).min())
+        # exact work only where the lattice's bounds leave the minimum undecided
+        inside = self.maze.contains(pts)
+        if not inside.all():
+            return 0.0
+        low, high = self._lattice_bounds(pts)
+        near = low <= high.min()
+        return float(min(self.clearance(pts[near]).min(), self.reach))
 
 
 def densify(path: np.ndarray, step: float) -> np.ndarray:
@@ -209,11 +274,69 @@ def densify(path: np.ndarray, step: float) -> np.ndarray:
     return np.vstack([pts, path[-1:]])
 
 
+class Tables:
+    """A checker's per-cell tables, padded by ``k`` wall cells: occupancy ``[iy, ix]``
+    (outside = wall), clearance lower and upper bounds valid for every point of a cell (-1
+    upper in walls), and a KD-tree of the centres of wall cells with an open side (the only
+    ones that can be nearest). The bounds as nested lists (fast scalar lookups from Python
+    callbacks: RRT's motion checks) are made on first use."""
+
+    def __init__(self, occ: np.ndarray, lower: np.ndarray, upper: np.ndarray, tree: cKDTree,
+                 k: int, lattice: np.ndarray | None = None, lattice_pad: int = 0) -> None:
+        for a in (occ, lower, upper):
+            a.setflags(write=False)
+        self.occ, self.lower, self.upper, self.tree, self.k = occ, lower, upper, tree, k
+        # optional: exact clearance at every half-cell lattice point (``planner.lattice``),
+        # padded by ``lattice_pad`` cells; it decides most points near walls without the
+        # exact computation (a point is within res/(2 sqrt2) of a lattice point)
+        self.lattice = lattice
+        self.lattice_pad = lattice_pad
+
+    def __getitem__(self, i: int):  # the order the checker's methods read them in
+        return (self.occ, self.lower, None, None, self.tree)[i]
+
+    @cached_property
+    def lower_rows(self) -> list:
+        return self.lower.tolist()
+
+    @cached_property
+    def upper_rows(self) -> list:
+        return self.upper.tolist()
+
+
+def boundary_tree(blocked_yx: np.ndarray, res: float) -> cKDTree:
+    """A KD-tree of the world centres of the wall cells ``[iy, ix]`` with an open side."""
+    occ = blocked_yx
+    free = ~occ
+    near_free = np.zeros_like(occ)
+    near_free[1:] |= free[:-1]
+    near_free[:-1] |= free[1:]
+    near_free[:, 1:] |= free[:, :-1]
+    near_free[:, :-1] |= free[:, 1:]
+    iy, ix = np.nonzero(occ & near_free)
+    centres = np.stack([(ix + 0.5) * res, (iy + 0.5) * res], 1)
+    return cKDTree(centres if len(centres) else np.full((1, 2), np.inf))
+
+
+def tables_from_clearance(occ_yx: np.ndarray, clearance_yx: np.ndarray, res: float, k: int,
+                          tree: cKDTree | None = None, lattice: np.ndarray | None = None,
+                          lattice_pad: int = 0) -> Tables:
+    """Tables from the exact clearance of every cell centre (``[iy, ix]``, m): clearance is
+    1-Lipschitz, so every point of a cell is within ``res/sqrt2`` of its centre's."""
+    occ = np.pad(occ_yx, k, constant_values=True)
+    centre = np.pad(clearance_yx, k, constant_values=0.0)
+    slack = res / SQRT2 + FLOAT32_TOL * (1.0 + centre)
+    lower = np.where(occ, 0.0, np.maximum(centre - slack, 0.0))
+    upper = np.where(occ, -1.0, centre + slack)
+    if tree is None:
+        tree = boundary_tree(np.pad(occ_yx, 1, constant_values=True), res)
+        tree = cKDTree(tree.data - res) if tree.n else tree
+    return Tables(occ, lower, upper, tree, k, lattice, lattice_pad)
+
+
 @lru_cache(maxsize=32)
-def _tables(keyed: _Keyed, k: int) -> tuple[np.ndarray, np.ndarray, list, list, cKDTree]:
-    """Padded occupancy ``[iy, ix]`` (outside = wall), per-cell clearance lower and upper
-    bounds as nested lists (fast scalar lookups from Python callbacks; -1 in walls), and a
-    KD-tree of the centres of wall cells with an open side (the only ones that can be nearest)."""
+def _tables(keyed: _Keyed, k: int) -> Tables:
+    """The checker's own tables, from scipy's distance transform between cell centres."""
     maze = keyed.maze
     occ = np.pad(maze.occupancy.T, k + 1, constant_values=True)
     centre = ndimage.distance_transform_edt(~occ) * maze.resolution
@@ -227,18 +350,9 @@ def _tables(keyed: _Keyed, k: int) -> tuple[np.ndarray, np.ndarray, list, list, 
     occ = occ[1:-1, 1:-1]
     lower = lower[1:-1, 1:-1]
     upper = upper[1:-1, 1:-1]
-    occ.setflags(write=False)
-    lower.setflags(write=False)
-    free = ~occ
-    near_free = np.zeros_like(occ)
-    near_free[1:] |= free[:-1]
-    near_free[:-1] |= free[1:]
-    near_free[:, 1:] |= free[:, :-1]
-    near_free[:, :-1] |= free[:, 1:]
-    iy, ix = np.nonzero(occ & near_free)
-    centres = np.stack([(ix - k + 0.5) * maze.resolution, (iy - k + 0.5) * maze.resolution], 1)
-    tree = cKDTree(centres if len(centres) else np.full((1, 2), np.inf))
-    return occ, lower, lower.tolist(), upper.tolist(), tree
+    tree = boundary_tree(occ, maze.resolution)
+    tree = cKDTree(tree.data - k * maze.resolution) if np.isfinite(tree.data).all() else tree
+    return Tables(occ, lower, upper, tree, k)
 
 
 def path_mask(checker: ClearanceChecker, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

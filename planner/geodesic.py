@@ -229,11 +229,13 @@ class GridVisibility:
     path pulled taut for initialisation needs; the caller checks the result exactly.
     """
 
-    def __init__(self, maze: Maze, clearance: float, step: float) -> None:
+    def __init__(self, maze: Maze, clearance: float, step: float, *,
+                 clear: np.ndarray | None = None) -> None:
         self.res = maze.resolution
         self.step = float(step)
         self.bound = clearance - self.res / np.sqrt(2.0) - 0.5 * self.step
-        self.clear = traversable(maze, clearance)
+        # ``clear``: the traversable mask for ``clearance`` when the caller has it (a World)
+        self.clear = traversable(maze, clearance) if clear is None else clear
         self.h, self.w = self.clear.shape
 
     def segment_free(self, a, b) -> bool:
@@ -252,6 +254,42 @@ class GridVisibility:
             if not inside.all() or not self.clear[iy, ix].all():
                 return False
         return True
+
+
+class LatticeVisibility:
+    """A fast, conservative ``segment_free`` from a checker's exact lattice clearance: a
+    segment is visible when samples ``step`` apart have lattice lower bounds of at least
+    ``clearance - step / 2``, so the whole segment keeps ``bound = clearance - step``. For
+    the initial route's taut pull at GPMP2's safety distance; the caller checks the result
+    exactly at the robot radius."""
+
+    def __init__(self, checker: ClearanceChecker, clearance: float, step: float) -> None:
+        tables = checker._tables
+        if tables.lattice is None:
+            raise ValueError("the checker has no lattice (a World's checkers have)")
+        self.lattice = tables.lattice
+        self.off = 2 * tables.lattice_pad
+        self.h = 0.5 * checker.res
+        self.step = float(step)
+        self.need = float(clearance) - 0.5 * self.step
+        self.bound = float(clearance) - self.step
+        self.w, self.hgt = checker.maze.extent
+
+    def segment_free(self, a, b) -> bool:
+        ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+        # the map is convex: a segment between points in it stays in it
+        if not (0 <= ax <= self.w and 0 <= bx <= self.w and 0 <= ay <= self.hgt
+                and 0 <= by <= self.hgt):
+            return False
+        n = int(((bx - ax) ** 2 + (by - ay) ** 2) ** 0.5 / self.step) + 1
+        t = np.arange(n + 1) * (1.0 / n)
+        x = (ax + (bx - ax) * t) / self.h
+        y = (ay + (by - ay) * t) / self.h
+        i = np.rint(x)
+        j = np.rint(y)
+        d = self.lattice[j.astype(np.intp) + self.off, i.astype(np.intp) + self.off]
+        gap = np.hypot(x - i, y - j) * self.h
+        return bool((d - gap).min() >= self.need)
 
 
 def pull_taut(path: np.ndarray, checker: ClearanceChecker) -> np.ndarray:

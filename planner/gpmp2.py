@@ -20,6 +20,7 @@ kept as the reference the fast path is tested against.
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -477,6 +478,15 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray, stop_at: float | None)
 
 
 # ----------------------------------------------------------------------------- front door
+_COUNT = threading.local()
+
+
+def runs() -> int:
+    """How many ``optimise`` runs (LM runs) this thread has started: a plan reports the
+    difference across it."""
+    return getattr(_COUNT, "n", 0)
+
+
 def optimise(
     sdf: SignedDistanceField,
     initial: np.ndarray,
@@ -499,6 +509,7 @@ def optimise(
     (the plan's time limit); the result is the last iterate, with ``timed_out``.
     """
     settings.validate()
+    _COUNT.n = runs() + 1
     x0 = np.asarray(initial, dtype=float)
     if x0.ndim != 2 or x0.shape[1] != 4 or len(x0) < 2:
         raise ValueError("initial states must be an (N, 4) array with N >= 2")

@@ -614,6 +614,20 @@ def merge_unrepaired(parts: list[Part], unrepaired: set[int]) -> list[Part]:
     return merged
 
 
+def repair_merging(checker: ClearanceChecker, dense: np.ndarray, parts: list[Part],
+                   points: np.ndarray, stride: int) -> list[tuple[Part, np.ndarray | None]]:
+    """``repair_from_initial``, with each part that cannot be put back merged into its
+    neighbours (``merge_unrepaired``) for up to ``MERGE_ROUNDS`` rounds."""
+    repairs = repair_from_initial(checker, dense, parts, points, stride)
+    for _ in range(MERGE_ROUNDS):
+        unrepaired = {i for i, (_, local) in enumerate(repairs) if local is None}
+        if not unrepaired:
+            break
+        spans = merge_unrepaired([part for part, _ in repairs], unrepaired)
+        repairs = repair_from_initial(checker, dense, spans, points, stride)
+    return repairs
+
+
 def repair_smoothed(
     checker: ClearanceChecker,
     dense: np.ndarray,
@@ -633,13 +647,7 @@ def repair_smoothed(
     the pass started from): a connector into the start can turn sharply too. Else ``None``.
     """
     parts = find_parts(checker, dense)
-    repairs = repair_from_initial(checker, dense, parts, points, stride)
-    for _ in range(MERGE_ROUNDS):
-        unrepaired = {i for i, (_, local) in enumerate(repairs) if local is None}
-        if not unrepaired:
-            break
-        spans = merge_unrepaired([part for part, _ in repairs], unrepaired)
-        repairs = repair_from_initial(checker, dense, spans, points, stride)
+    repairs = repair_merging(checker, dense, parts, points, stride)
     missing = sum(local is None for _, local in repairs)
     what = f"smoothed path collides in {len(parts)} part(s)"
     if missing:

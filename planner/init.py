@@ -16,24 +16,42 @@ from dataclasses import dataclass
 import numpy as np
 
 from .collision import ClearanceChecker
-from .geodesic import Avoid, Avoiding, GeodesicError, GridVisibility, grid_path, pull_taut
+from .geodesic import (
+    Avoid,
+    Avoiding,
+    GeodesicError,
+    GridVisibility,
+    LatticeVisibility,
+    pull_taut,
+)
 from .maze import Maze
 from .metrics import path_length
 from .problem import MAX_SUPPORTS, PlanError
 from .sdf import SignedDistanceField
+from .world import World
 
 
 @dataclass(frozen=True)
 class InitProblem:
-    maze: Maze
-    checker: ClearanceChecker
+    world: World  # the maze and robot radius, with their fields
     start: np.ndarray
     goal: np.ndarray
     n_support: int  # used by the straight line
     spacing: float | None  # support spacing (m) for path-following initialisers; None = auto
     clearance: float | None = None  # preferred clearance (GPMP2's epsilon), >= robot radius
-    sdf: SignedDistanceField | None = None  # for clearance-adaptive support spacing
     avoid: Avoid | None = None  # places a path-following route keeps away from (detours)
+
+    @property
+    def maze(self) -> Maze:
+        return self.world.maze
+
+    @property
+    def checker(self) -> ClearanceChecker:
+        return self.world.checker
+
+    @property
+    def sdf(self) -> SignedDistanceField:
+        return self.world.sdf
 
 
 def straight_line(problem: InitProblem) -> np.ndarray:
@@ -43,55 +61,73 @@ def straight_line(problem: InitProblem) -> np.ndarray:
 
 
 def geodesic(problem: InitProblem) -> np.ndarray:
-    """Fast-marching grid path, pulled taut, resampled along its legs.
+    """Fast-marching grid route (``World.route``), pulled taut, resampled along its legs.
 
-    The path is sought for the preferred clearance first (GPMP2's safety distance, so the
+    The route is sought for the preferred clearance first (GPMP2's safety distance, so the
     optimiser starts outside its hinge and converges in a few steps) and for the robot
-    radius if no such path exists (narrow doors). It is pulled taut with a little slack
-    beyond the radius where the grid path allows, so that corners are not grazed exactly.
+    radius if no such route exists (narrow doors). It is pulled taut with a little slack
+    beyond the radius where the grid route allows, so that corners are not grazed exactly.
     Either way the taut path is verified free at the robot radius. With ``avoid`` the route
     keeps out of its disks, grid and shortcuts alike.
     """
-    radius = problem.checker.radius
+    world = problem.world
+    radius = world.radius
     avoid = problem.avoid
+    closed = None if avoid is None else avoid.cells(world.blocked.shape, world.res)
 
     def taut_by(raw: np.ndarray, visibility) -> np.ndarray:
         return pull_taut(raw, visibility if avoid is None else Avoiding(visibility, avoid))
 
-    res = problem.maze.resolution
+    res = world.res
     wish = max(problem.clearance or radius, radius)
     taut = None
-    # no route keeps more room than the maze has anywhere (a safety margin of 1000 m built
-    # clearance tables of 13 GB for the try)
-    room = np.inf if problem.sdf is None else problem.sdf.max_distance + problem.sdf.cell
+    # no route keeps more room than the maze has anywhere
+    room = world.max_clearance
     if radius + MIN_MARGIN * res < wish <= room:
         # initialisation only, with a margin beyond the radius: coarser checks that keep
         # wish - step/2 are enough, and the exact check at the radius confirms the result
         step = min(0.25 * res, wish - radius)
         try:
-            raw = grid_path(problem.maze, problem.start, problem.goal, wish, step=step,
-                            avoid=avoid)
+            raw = world.route(problem.start, problem.goal, wish, blocked=closed)
         except GeodesicError:
             raw = None
         if raw is not None:
-            visible = GridVisibility(problem.maze, wish, step)
+            visible = GridVisibility(world.maze, wish, step, clear=world.traversable(wish))
             if visible.bound >= radius + SLACK * res:
                 taut = taut_by(raw, visible)
-            if taut is None or not problem.checker.path_free(taut):
-                taut = taut_by(raw, ClearanceChecker(problem.maze, wish, step=step))
+            if taut is None or not world.checker.path_free(taut):
+                # as close as the cell-centre table lets a route come: a cell's points are
+                # within res/sqrt2 of its centre (never closer than the radius plus slack)
+                near = max(wish - res / np.sqrt(2.0), radius + SLACK * res + step)
+                taut = taut_by(raw, LatticeVisibility(world.checker, near, step))
+            if not world.checker.path_free(taut):
+                taut = None
     if taut is None:
-        # at the radius every gap counts: the coarse grid's conservative cells close one-cell
-        # gaps, and the route it finds round them can be far longer (random maps: +25 %)
-        raw = grid_path(problem.maze, problem.start, problem.goal, radius, max_cells=FULL_GRID,
-                        avoid=avoid)
-        checker = problem.checker
-        slack = ClearanceChecker(problem.maze, radius + SLACK * res)
-        if slack.path_free(raw):
-            checker = slack
-        taut = taut_by(raw, checker)
+        # at the radius every gap counts. Shortcuts keep a little slack beyond the radius
+        # where the route allows (a path at exactly the radius grazes corners to the last
+        # bit, and sampled checks of it disagree in the last digits)
+        try:
+            raw = world.route(problem.start, problem.goal, radius, blocked=closed)
+        except GeodesicError:
+            raw = None
+        for slack in (SLACK * res, 1e-3 * res):
+            if raw is None:  # a passage whose free line runs between cell centres
+                try:
+                    raw = world.lattice_route(problem.start, problem.goal, radius, slack,
+                                              blocked=closed)
+                except GeodesicError:
+                    if slack < SLACK * res:
+                        raise  # its message says what is known of the narrowest passage
+                    continue
+            loose = world.checker_at(radius + slack)
+            if loose.path_free(raw):
+                taut = taut_by(raw, loose)
+                break
+        if taut is None:
+            taut = taut_by(raw, world.checker)
     if problem.spacing is not None:
         check_spacing(taut, problem.spacing)
-    return place_supports(taut, problem.checker, problem.sdf, problem.spacing)
+    return place_supports(taut, world.checker, world.sdf, problem.spacing)
 
 
 def check_spacing(path: np.ndarray, spacing: float) -> None:
@@ -110,7 +146,6 @@ SLACK = 0.05  # cells beyond the robot radius that a taut path through narrow do
 # (a robot radius of 1e-6 m took 30 s on a 3 x 9 maze; 2e-206 m asked for more samples than
 # numpy can count)
 MIN_MARGIN = 0.01
-FULL_GRID = 10**9  # grid_path's max_cells that never coarsens
 
 
 def place_supports(

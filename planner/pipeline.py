@@ -11,17 +11,21 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import hybrid, rounds
+from . import hybrid
 from .collision import ClearanceChecker
 from .geodesic import Avoid, GeodesicError
 from .gpmp2 import GPMP2Result, GPMP2Settings
+from .gpmp2 import runs as gpmp2_runs
 from .init import INITIALISERS, InitProblem
 from .maze import Maze
 from .metrics import path_length, sharp_places, smoothness_of, turns_at
 from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .rrt import plan_rrt
-from .sdf import cached_sdf
+from .sdf import maze_key
+from .select import TUNING, Score, Tuning, length_cap, places_to_avoid, squeezed, turns_to_avoid
 from .trace import (
+    CandidateSpan,
+    CandidateVerdict,
     Detour,
     FinalPass,
     FinalPath,
@@ -36,6 +40,7 @@ from .trace import (
     SplicedPath,
     Trace,
 )
+from .world import World, world_for
 
 
 def check_endpoint(checker: ClearanceChecker, point: object, name: str) -> np.ndarray:
@@ -78,17 +83,23 @@ def _check_fits(maze: Maze, params: PlanParams) -> None:
                         "that far from its edges")
 
 
+# the World's SDF is exact at half-cell spacing; the cell-centre field before it read up to a
+# fifth of a cell too far near convex corners, so the same margin acted smaller there. This
+# scale keeps the paths of the pinned regression set (bench/regression.py) as short.
+MARGIN_SCALE = 0.75
+
+
 def safety_margin(params: PlanParams, resolution: float) -> float:
     """Metres beyond the robot radius where GPMP2's hinge starts to push.
 
-    By default a cell, or half the robot radius if that is more, but at most 1.25 robot
-    radii: a full cell kept a robot of 0.4 cells 6 % longer than the optimum round the many
-    corners of an 8-wide maze (Moving AI maze512-8-0, docs/benchmarks.md).
+    By default ``MARGIN_SCALE`` x a cell, or half the robot radius if that is more, but at
+    most 1.25 robot radii: a full cell kept a robot of 0.4 cells 6 % longer than the optimum
+    round the many corners of an 8-wide maze (Moving AI maze512-8-0, docs/benchmarks.md).
     """
     if params.safety_margin is not None:
         return params.safety_margin
     r = params.robot_radius
-    return max(0.5 * r, min(resolution, 1.25 * r))
+    return MARGIN_SCALE * max(0.5 * r, min(resolution, 1.25 * r))
 
 
 TURNING_RADIUS_MAX = 2.4  # m: 24 deg/m, a fifth inside the 30 deg/m that counts as no kink
@@ -126,185 +137,203 @@ def sdf_refine(radius: float, resolution: float) -> int:
     return 1 if radius >= resolution else 3
 
 
-def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParams()) -> PlanResult:
+def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParams(), *,
+         world: World | None = None) -> PlanResult:
     """Plan a collision-free path from ``start`` to ``goal`` (world metres) in ``maze``.
 
-    Raises ``PlanError`` for a malformed problem (bad parameters, start or goal outside the
-    map or too close to a wall); returns a ``failure`` result when no path is found in time.
+    ``world``: the maze's ``World`` for the robot radius, if the caller keeps one (the scene
+    after an edit); by default a recent one for the same maze content and radius is reused
+    (``world_for``), else one is built. Raises ``PlanError`` for a malformed problem (bad
+    parameters, start or goal outside the map or too close to a wall); returns a ``failure``
+    result when no path is found in time.
     """
     params.validate()
+    params = params.resolved()
     t0 = time.perf_counter()
     _check_fits(maze, params)
-    checker = ClearanceChecker(maze, params.robot_radius)
+    built = False
+    if world is None or world.radius != float(params.robot_radius) or (
+            world.maze is not maze and world.key != maze_key(maze)):
+        world, built = world_for(maze, params.robot_radius)
+    marches = world.stats.marches
+    checker = world.checker
     s = check_endpoint(checker, start, "start")
     g = check_endpoint(checker, goal, "goal")
     deadline = Deadline(params.time_limit_s)
     trace = Trace(enabled=params.trace)
-    metrics: dict = {"planner": params.planner, "init": params.init}
+    metrics: dict = {"planner": params.planner, "init": params.init,
+                     "world_builds": int(built),
+                     "world_ms": world.stats.build_ms if built else 0.0}
+    lm_runs = gpmp2_runs()
     if params.planner == "rrt":
-        result = _plan_rrt_global(checker, s, g, params, deadline, trace, metrics)
+        result = _plan_rrt_global(world, s, g, params, deadline, trace, metrics)
     else:
-        # each run fills its own copy: a detour round starts from these keys, not the last's
-        result = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace,
-                                    dict(metrics))
-        if rounds.margin_round_applies(params, result):
-            result, params = _margin_round(maze, checker, s, g, params, deadline, result,
-                                           metrics)
-        if rounds.detours_apply(params, result):
-            result = _detour_rounds(maze, checker, s, g, params, deadline, result, metrics)
-        if rounds.final_pass_applies(params, result):
-            result = _final_pass(maze, checker, s, g, params, deadline, result)
+        result = _candidates(world, s, g, params, deadline, metrics)
+    result.metrics["lm_runs"] = gpmp2_runs() - lm_runs
+    result.metrics["fast_marches"] = world.stats.marches - marches
     result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
     return result
 
 
-# ----------------------------------------------------------------------------- margin round
-def _margin_round(maze, checker, s, g, params, deadline, first: PlanResult,
-                  metrics: dict) -> tuple[PlanResult, PlanParams]:
-    """The whole plan again with ``rounds.MARGIN_ROUND_FACTOR`` x the automatic safety
-    margin; the better of the two by ``rounds.margin_round_kept``, and the params that made
-    it (the detour rounds and the final pass go on with its margin). A kept round's trace
-    replaces the first plan's, with notes that say why it ran and how the two compare;
-    otherwise such a note joins the first plan's trace.
+# ----------------------------------------------------------------------------- candidates
+@dataclass(frozen=True)
+class Route:
+    """A candidate route: what the plan tries next, and why."""
+
+    kind: str  # "geodesic", "margin", "detour" or "final pass"
+    label: str
+    params: PlanParams
+    avoid: Avoid | None = None  # places the route keeps away from (a detour)
+    start_path: np.ndarray | None = None  # the path a final pass starts from
+
+
+def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest: PlanResult,
+                  tried: list[Route],
+                  world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
+                  places: np.ndarray, tuning: Tuning = TUNING) -> Route | None:
+    """The next candidate route, or ``None`` when nothing more is worth a try.
+
+    In order: the geodesic route at a smaller safety margin where the first route squeezes
+    the path; routes that keep away from the sharp turns found so far (detours, for paths
+    with 1 to ``detour_max_sharp`` of them); a last pass from the best path where it still
+    turns sharply. Never for the paper's method, nor once the best path needs nothing more
+    (no sharp turn, and no margin variation pending).
     """
-    t = time.perf_counter()
-    margin = safety_margin(params, maze.resolution)
-    smaller = replace(params, safety_margin=rounds.MARGIN_ROUND_FACTOR * margin)
-    head = (f"margin round: the route at a safety margin of {margin:.2f} m is "
-            f"{first.metrics['init_length_m']:.1f} m, the path "
-            f"{first.metrics['path_length_m']:.1f} m; again at {smaller.safety_margin:.2f} m")
-    if deadline.expired():
-        verdict = "time limit reached, skipped"
-    else:
-        trace = Trace(enabled=params.trace)
-        trace.add(Note(head))
-        latest = _plan_gpmp2_family(maze, checker, s, g, smaller, deadline, trace,
-                                    dict(metrics))
-        if not latest.ok:
-            verdict = "no path; not kept"
-        else:
-            keep = rounds.margin_round_kept(latest.metrics, first.metrics)
-            verdict = (f"{_compared(latest.metrics, first.metrics)}; "
-                       f"{'kept' if keep else 'not kept'}")
-            if keep:
-                kept = _noted(latest.trace, Note(f"margin round: {verdict}"), params)
-                latest.metrics.update(margin_round=True,
-                                      margin_round_ms=(time.perf_counter() - t) * 1e3)
-                return replace(latest, trace=kept), smaller
-    merged = _noted(first.trace, Note(f"{head}: {verdict}"), params)
-    first.metrics.update(margin_round=False, margin_round_ms=(time.perf_counter() - t) * 1e3)
-    return replace(first, trace=merged), params
+    if not params.follows_route or params.planner != "rrt-gpmp2" or not best.ok:
+        return None
+    kinds = [r.kind for r in tried]
+    if ("margin" not in kinds and params.smooth and params.safety_margin is None
+            and squeezed(first, params.robot_radius, tuning)):
+        margin = safety_margin(params, world.res)
+        smaller = replace(params, safety_margin=tuning.margin_factor * margin)
+        return Route("margin", f"the route at a safety margin of {smaller.safety_margin:.2f} m "
+                     f"(it squeezed the path at {margin:.2f} m)", smaller)
+    score = Score.of(best)
+    if score.done:
+        return None
+    detours = kinds.count("detour")
+    base = best_route.params  # detours and the last pass go on with the best's margin
+    if (params.detour_rounds > detours and "final pass" not in kinds
+            and 0 < Score.of(latest).sharp_turns <= tuning.detour_max_sharp and latest.ok):
+        radius = tuning.detour_avoid * world.res
+        sharp = turns_to_avoid(latest.metrics["sharp_turn_points"],
+                               latest.metrics["sharp_turn_limit_deg_per_m"], tuning)
+        new = places_to_avoid(sharp[:, :2], s, g, radius)
+        if len(new):
+            return Route("detour", f"detour {detours + 1}: a route round "
+                         f"{len(places) + len(new)} sharp turn(s)", base,
+                         avoid=Avoid(np.vstack([places, new]), radius))
+    if params.smooth and params.final_pass and "final pass" not in kinds:
+        return Route("final pass", f"a last pass from the best path, which turns sharply in "
+                     f"{score.sharp_turns} place(s)", base, start_path=best.path)
+    return None
 
 
-def _noted(trace: Trace, note: Note, params: PlanParams) -> Trace:
-    """``trace`` with ``note`` added before its closing events (final path, sharp turns)."""
-    return Trace.joined(params.trace, trace.body(), [note], trace.closing())
-
-
-# ----------------------------------------------------------------------------- final pass
-def _final_pass(maze, checker, s, g, params, deadline, kept: PlanResult) -> PlanResult:
-    """One more smoothing pass, from the kept path, where it still turns sharply.
-
-    The kept path is free and lies in its corridor, so a pass from it, pulled taut, starts
-    where the first runs ended: among random obstacles it shortens the path by several per
-    cent and widens many turns (``rounds.final_pass_kept`` decides). The trace gets a
-    ``final_pass`` event and the pass's own after the plan's, then the closing events of the
-    path kept.
-    """
-    t = time.perf_counter()
-    metrics = dict(kept.metrics)
-    settings, bend = _gpmp2_settings(params, maze.resolution)
-    sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))
-    trace = Trace(enabled=params.trace)
-    events = kept.trace.body()
-    trace.add(FinalPass(kept.path, metrics["sharp_turns"]))
-    path, _, _ = hybrid.smoothing_pass(
-        sdf, checker, kept.path, curvature_settings(settings, bend), params.support_spacing,
-        trace, params.robot_radius, deadline, source="kept")
-    keep, candidate = False, None
-    if path is not None:
-        path[0], path[-1] = s, g  # the pass verified its own path; the ends moved to s, g
-        candidate = _verified(path, checker, params, metrics)
-        if candidate is not None:
-            keep = rounds.final_pass_kept(candidate, kept.metrics)
-            trace.add(Note(f"final pass: {_compared(candidate, kept.metrics)}; "
-                           f"{'kept' if keep else 'not kept'}"))
-        else:
-            trace.add(Note("final pass: its path collides with its ends at the start and "
-                           "goal; the kept path stays"))
-        trace.add(SmoothedPath(path, keep))
-    elif not deadline.expired():
-        trace.add(Note("final pass: no path that verifies; the kept path stays"))
-    metrics["final_pass"] = keep
-    metrics["final_pass_ms"] = (time.perf_counter() - t) * 1e3
-    if not keep:
-        metrics["verify_ms"] = kept.metrics["verify_ms"]  # the kept path's own check
-        return replace(kept, metrics=metrics,
-                       trace=Trace.joined(params.trace, events, trace.events,
-                                          kept.trace.closing()))
-    return _success(path, Trace.joined(params.trace, events, trace.events), metrics, candidate)
-
-
-def _compared(candidate: dict, kept: dict) -> str:
-    """``76.4 m (was 77.0), sharpest turn 60 deg/m (was 61), 16 sharp turns (was 22)``."""
-    return (f"{candidate['path_length_m']:.1f} m (was {kept['path_length_m']:.1f}), sharpest "
-            f"turn {candidate['curvature_max_deg_per_m']:.0f} deg/m (was "
-            f"{kept['curvature_max_deg_per_m']:.0f}), {candidate['sharp_turns']} sharp turns "
-            f"(was {kept['sharp_turns']})")
-
-
-# ----------------------------------------------------------------------------- detours
-def _detour_rounds(maze, checker, s, g, params, deadline, first: PlanResult,
-                   metrics: dict) -> PlanResult:
-    """Plan again on routes that keep away from the sharp turns found so far.
-
-    Where the walls force a sharp turn (two doors at a corner, a gap between obstacles), no
-    smoothing of that route removes it; a route through other doors may have none. Each
-    round closes a disk round the previous round's severe sharp turns
-    (``rounds.turns_to_avoid``; they accumulate) and runs the whole pipeline from the new
-    geodesic route. A round's path replaces the best so far when ``rounds.detour_better``;
-    the rounds stop at a path without a sharp turn, when the new route is too long, no
-    route is left, or time is up. The trace has every round, then the kept path.
-    """
+def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
+                deadline: Deadline, metrics: dict) -> PlanResult:
+    """routes -> (refine -> repair -> verify) -> select: every candidate route solved in
+    turn (``_solve``), each judged by one ``Score`` against the best so far, until one needs
+    nothing more, the routes run out, or time is up. The trace holds a span per candidate
+    (``CandidateSpan`` ... its events ... ``CandidateVerdict``), then the kept path's
+    closing events."""
     t0 = time.perf_counter()
-    radius = rounds.DETOUR_AVOID * maze.resolution
-    events = first.trace.round_events(0)
-    best, kept, latest, ran = first, 0, first, 0
+    events: list = []
+    tried: list[Route] = []
+    first = best = latest = best_route = None
+    spent: list[float] = []
     places = np.zeros((0, 2))
-    cap = rounds.detour_length_cap(first.metrics)  # no longer route can give a path to keep
-    for k in range(1, params.detour_rounds + 1):
-        if deadline.expired():
-            events.append(Note(f"time limit reached: no detour round {k}"))
+    cap = float("inf")
+    kept = 0
+    route: Route | None = Route("geodesic", f"the {params.init} route", params)
+    while route is not None:
+        if tried and deadline.expired():
+            events.append(Note(f"time limit reached: {route.kind} not tried"))
             break
-        sharp = rounds.turns_to_avoid(latest.metrics["sharp_turn_points"],
-                                      latest.metrics["sharp_turn_limit_deg_per_m"])
-        new = rounds.places_to_avoid(sharp[:, :2], s, g, radius)
-        if not len(new):
-            events.append(Note("no sharp turn left that a detour could avoid"))
-            break
-        places = np.vstack([places, new])
-        ran += 1
-        trace = Trace(enabled=params.trace)
-        trace.add(Detour(k, places.copy(), radius))
-        latest = _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, dict(metrics),
-                                    avoid=Avoid(places.copy(), radius), init_length_cap=cap)
-        events.extend(latest.trace.round_events(k))
-        if not latest.ok:
-            break  # the failure's note says why; nothing further to avoid
-        m = latest.metrics
-        accepted = rounds.detour_better(m, best.metrics, first.metrics)
-        verdict = "the best so far" if accepted else "not kept"
-        events.append(Note(f"detour round {k}: {m['sharp_turns']} sharp turn(s), the sharpest "
-                           f"{m['curvature_max_deg_per_m']:.0f} deg/m, "
-                           f"{m['path_length_m']:.1f} m; {verdict}"))
-        if accepted:
-            best, kept = latest, k
-            if m["sharp_turns"] == 0:
-                break
+        t = time.perf_counter()
+        result = _solve(world, s, g, route, deadline, dict(metrics))
+        ms = (time.perf_counter() - t) * 1e3
+        tried.append(route)
+        spent.append(ms)
+        index = len(tried) - 1
+        score = Score.of(result)
+        keep = first is None or score.beats(Score.of(best), cap)
+        verdict = _verdict(result, best, keep, first is None)
+        events.append(CandidateSpan(index, route.kind, route.label))
+        if route.kind == "detour":
+            events.append(Detour(sum(r.kind == "detour" for r in tried),
+                                 route.avoid.points.copy(), route.avoid.radius))
+        elif route.kind == "final pass":
+            events.append(FinalPass(best.path, int(best.metrics["sharp_turns"])))
+        events.extend(result.trace.body())
+        events.append(CandidateVerdict(index, keep, verdict, ms))
+        if first is None:
+            first = result
+            if result.ok:
+                cap = length_cap(result)
+        if keep:
+            best, kept = result, index
+            best_route = route
+        if route.kind == "detour":
+            places = route.avoid.points
+            if not result.ok:
+                break  # no route keeps away from those places: nothing further to avoid
+        latest = result
+        route = _routes_after(first, best, best_route, latest, tried, world, s, g, params,
+                              places)
     out = dict(best.metrics)
-    out.update(detour_rounds=ran, detour_kept=kept, detour_ms=(time.perf_counter() - t0) * 1e3)
+    kinds = [r.kind for r in tried]
+
+    def ms_of(kind: str) -> float:
+        return float(sum(ms for r, ms in zip(tried, spent) if r.kind == kind))
+
+    out.update(candidates=len(tried), candidate_kept=tried[kept].kind,
+               candidates_ms=(time.perf_counter() - t0) * 1e3,
+               margin_round=tried[kept].kind == "margin", margin_round_ms=ms_of("margin"),
+               detour_rounds=kinds.count("detour"), detour_ms=ms_of("detour"),
+               detour_kept=sum(r.kind == "detour" for r in tried[: kept + 1])
+               if tried[kept].kind == "detour" else 0,
+               final_pass=tried[kept].kind == "final pass", final_pass_ms=ms_of("final pass"))
     trace = Trace.joined(params.trace, events, best.trace.closing())
     return replace(best, metrics=out, trace=trace)
+
+
+def _verdict(result: PlanResult, best: PlanResult | None, keep: bool, first: bool) -> str:
+    """``76.4 m, sharpest turn 60 deg/m, 16 sharp turns; kept (was 77.0 m, 61, 22)``."""
+    if not result.ok:
+        return f"no path: {result.reason}"
+    m = result.metrics
+    text = (f"{m['path_length_m']:.1f} m, sharpest turn {m['curvature_max_deg_per_m']:.0f} "
+            f"deg/m, {m['sharp_turns']} sharp turn(s)")
+    if first:
+        return text
+    b = best.metrics
+    return (f"{text}; {'kept' if keep else 'not kept'} (the best so far: "
+            f"{b['path_length_m']:.1f} m, {b['curvature_max_deg_per_m']:.0f} deg/m, "
+            f"{b['sharp_turns']})")
+
+
+def _solve(world: World, s: np.ndarray, g: np.ndarray, route: Route, deadline: Deadline,
+           metrics: dict) -> PlanResult:
+    """One candidate: refine, repair and verify its route."""
+    trace = Trace(enabled=route.params.trace)
+    if route.kind == "final pass":
+        return _from_path(world, s, g, route.params, deadline, route.start_path, trace, metrics)
+    return _plan_gpmp2_family(world, s, g, route.params, deadline, trace, metrics,
+                              avoid=route.avoid)
+
+
+def _from_path(world, s, g, params, deadline, start_path, trace, metrics) -> PlanResult:
+    """GPMP2 from a verified path pulled taut (``hybrid.smoothing_pass``), then verified."""
+    settings, bend = _gpmp2_settings(params, world.res)
+    path, ms, _ = hybrid.smoothing_pass(
+        world.sdf, world.checker, start_path, curvature_settings(settings, bend),
+        params.support_spacing, trace, params.robot_radius, deadline, source="kept")
+    metrics["smoothing_ms"] = ms
+    if path is None:
+        return _failure("no path from it verifies", trace, metrics)
+    path[0], path[-1] = s, g  # the pass verified its own path; the ends moved to s, g
+    trace.add(SmoothedPath(path, True))
+    return _finish(path, world, trace, metrics, params)
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -313,23 +342,24 @@ def _gpmp2_settings(params: PlanParams, resolution: float) -> tuple[GPMP2Setting
     the turning radius its curvature factors aim for (0 for the paper's exact method)."""
     settings = replace(params.gpmp2,
                        epsilon=params.robot_radius + safety_margin(params, resolution))
-    bend = 0.0 if params.init == "straight" and not params.smooth else turning_radius(params)
+    bend = 0.0 if not params.follows_route and not params.smooth else turning_radius(params)
     return settings, bend
 
 
-def _verified(path: np.ndarray, checker: ClearanceChecker, params: PlanParams,
+def _verified(path: np.ndarray, world: World, params: PlanParams,
               metrics: dict) -> dict | None:
-    """The independent check of a path (its time in ``metrics["verify_ms"]``), then its
-    ``path_metrics`` with the plan's sharp-turn limit; ``None`` if it collides."""
+    """The independent check of a path (``World.verifier``, its time in
+    ``metrics["verify_ms"]``), then its ``path_metrics`` with the plan's sharp-turn limit;
+    ``None`` if it collides."""
     t = time.perf_counter()
-    free = checker.path_free(path)
+    free = world.verifier.path_free(path)
     metrics["verify_ms"] = (time.perf_counter() - t) * 1e3
-    return path_metrics(path, checker, sharp_turn_limit(params)) if free else None
+    return path_metrics(path, world.checker, sharp_turn_limit(params)) if free else None
 
 
-def _finish(path: np.ndarray, checker: ClearanceChecker, trace: Trace, metrics: dict,
+def _finish(path: np.ndarray, world: World, trace: Trace, metrics: dict,
             params: PlanParams) -> PlanResult:
-    measured = _verified(path, checker, params, metrics)
+    measured = _verified(path, world, params, metrics)
     if measured is None:  # never hand out an unverified path
         return _failure("the final path failed the independent collision check", trace, metrics)
     return _success(path, trace, metrics, measured)
@@ -380,9 +410,9 @@ def path_metrics(path: np.ndarray, checker: ClearanceChecker, limit: float | Non
     return out
 
 
-def _plan_rrt_global(checker, s, g, params, deadline, trace, metrics) -> PlanResult:
+def _plan_rrt_global(world, s, g, params, deadline, trace, metrics) -> PlanResult:
     settings = replace(params.rrt, seed=params.seed, time_limit=deadline.remaining())
-    result = plan_rrt(checker, s, g, settings)
+    result = plan_rrt(world.checker, s, g, settings)
     trace.add(RRTTree(-1, 0, result.bounds, result.vertices, result.parents, result.solved))
     metrics.update(
         gpmp2_ms=0.0,
@@ -395,7 +425,7 @@ def _plan_rrt_global(checker, s, g, params, deadline, trace, metrics) -> PlanRes
     if not result.solved:
         return _failure(result.reason or "RRT found no path", trace, metrics)
     trace.add(RRTPath(-1, result.path))
-    return _finish(result.path, checker, trace, metrics, params)
+    return _finish(result.path, world, trace, metrics, params)
 
 
 @dataclass
@@ -424,7 +454,7 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace,
     """GPMP2 from the initial points, the waypoint finder, and (from a geodesic start) the
     repairs from the initial path; every part of the paper's method is left to RRT."""
     maze = checker.maze
-    if params.init == "straight":
+    if not params.follows_route:
         # the paper: a fixed horizon over n_support states, one hinge everywhere
         run_settings, hinge = settings, None
     else:
@@ -444,40 +474,37 @@ def _global_run(sdf, checker, s, g, points, settings, params, bend, trace,
     parts = [] if settled.free else hybrid.find_parts(checker, waypoints)
     trace.add(GPMP2Path("global", waypoints, not parts))
     hybrid.record_parts(waypoints, parts, trace)
-    if parts and params.init != "straight" and params.planner != "gpmp2":
+    if parts and params.follows_route and params.planner != "gpmp2":
         stride = hybrid.dense_stride(gres, run_settings, maze.resolution)
-        repairs = hybrid.repair_from_initial(checker, waypoints, parts, points, stride)
+        repairs = hybrid.repair_merging(checker, waypoints, parts, points, stride)
     else:
         repairs = [(part, None) for part in parts]
     return _GlobalRun(gres, waypoints, parts, repairs, run_settings, hinge)
 
 
-def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
+def _plan_gpmp2_family(world, s, g, params, deadline, trace, metrics, *,
                        avoid: Avoid | None = None,
                        init_length_cap: float | None = None) -> PlanResult:
     """GPMP2 and what follows it (RRT-GPMP2, or plain GPMP2). ``avoid``: places the initial
     route keeps away from; ``init_length_cap``: a route longer than this (m) is given up."""
-    metrics.update(detour_rounds=0, detour_kept=0, detour_ms=0.0, final_pass=False,
-                   final_pass_ms=0.0, margin_round=False, margin_round_ms=0.0)
-    settings, bend = _gpmp2_settings(params, maze.resolution)
+    settings, bend = _gpmp2_settings(params, world.res)
     metrics["epsilon_m"] = settings.epsilon
     metrics["safety_margin_m"] = settings.epsilon - params.robot_radius
     metrics["turning_radius_m"] = bend
-    t = time.perf_counter()
-    sdf = cached_sdf(maze, refine=sdf_refine(params.robot_radius, maze.resolution))
-    metrics["sdf_ms"] = (time.perf_counter() - t) * 1e3
+    sdf, checker = world.sdf, world.checker
 
     # 1. initial trajectory (the pluggable step)
     t = time.perf_counter()
-    problem = InitProblem(maze, checker, s, g, params.n_support, params.support_spacing,
-                          clearance=settings.epsilon, sdf=sdf, avoid=avoid)
+    problem = InitProblem(world, s, g, params.n_support, params.support_spacing,
+                          clearance=settings.epsilon, avoid=avoid)
     try:
         points = INITIALISERS[params.init](problem)
     except GeodesicError as exc:
         metrics["init_ms"] = (time.perf_counter() - t) * 1e3
         metrics.update(gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, replanned_parts=0)
-        what = "no route keeps away from those places" if avoid is not None else "no path exists"
-        return _failure(f"{what}: {exc}", trace, metrics)
+        # the route's own words: "no path exists" only where it proved that none does
+        reason = str(exc) if avoid is None else f"no route keeps away from those places: {exc}"
+        return _failure(reason, trace, metrics)
     metrics["init_ms"] = (time.perf_counter() - t) * 1e3
     metrics["init_length_m"] = path_length(points)
     # the route's closest approach to the walls, at its supports (every taut corner is one)
@@ -525,7 +552,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
             metrics["gpmp2_ms"] += polish.time_ms
             metrics["turns_polished"] = polish.kept
             waypoints = polish.path
-        return _finish(waypoints, checker, trace, metrics, params)
+        return _finish(waypoints, world, trace, metrics, params)
     if params.planner == "gpmp2":
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
         return _failure(f"the GPMP2 path collides in {len(parts)} part(s)", trace, metrics)
@@ -555,7 +582,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
 
     # 5. trimmer + integrator
     spliced = hybrid.splice(waypoints, parts, locals_)
-    spliced_free = checker.path_free(spliced)
+    spliced_free = world.verifier.path_free(spliced)
     trace.add(SplicedPath(spliced, spliced_free))
     if not spliced_free:
         return _failure("the spliced path failed the independent collision check", trace, metrics)
@@ -563,7 +590,7 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
         metrics[f"spliced_{key}"] = value
     if not params.smooth:
         metrics["smoothed"] = False
-        return _finish(spliced, checker, trace, metrics, params)
+        return _finish(spliced, world, trace, metrics, params)
 
     # 6. beyond the paper: a final GPMP2 pass over the whole spliced path
     smoothed, smooth_ms, metrics["turns_polished"] = hybrid.smoothing_pass(
@@ -576,6 +603,6 @@ def _plan_gpmp2_family(maze, checker, s, g, params, deadline, trace, metrics, *,
                            smoothed is not None))
     if smoothed is None:
         trace.add(Note("smoothing pass did not verify; keeping the spliced path"))
-        return _finish(spliced, checker, trace, metrics, params)
+        return _finish(spliced, world, trace, metrics, params)
     smoothed[0], smoothed[-1] = s, g
-    return _finish(smoothed, checker, trace, metrics, params)
+    return _finish(smoothed, world, trace, metrics, params)

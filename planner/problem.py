@@ -13,6 +13,7 @@ from .rrt import ALGORITHMS, RRTSettings
 from .trace import Trace
 
 PLANNERS = ("rrt-gpmp2", "rrt", "gpmp2")
+MODES = ("default", "paper")
 INITS = ("geodesic", "straight")
 MAX_SUPPORTS = 10_000  # GPMP2 support states at most: its work grows with them
 DEFAULT_INIT = "geodesic"
@@ -54,6 +55,7 @@ class PlanParams:
     """
 
     planner: str = "rrt-gpmp2"
+    mode: str = "default"
     init: str = DEFAULT_INIT
     robot_radius: float = 2.5
     seed: int = 0
@@ -69,7 +71,25 @@ class PlanParams:
     final_pass: bool = True
     trace: bool = True
 
+    @property
+    def follows_route(self) -> bool:
+        """GPMP2 starts on a route through the maze (the geodesic initialisation) and what
+        is built on it applies: the corridor hinge, the repairs from the route, the
+        candidate variations. False for the paper's straight line."""
+        return self.init != "straight"
+
+    def resolved(self) -> PlanParams:
+        """The params a ``mode`` stands for: ``paper`` is the paper's exact method (a
+        straight-line start, one plain GPMP2 run, RRT for every colliding part, no
+        smoothing, no curvature factors, no further candidates)."""
+        if self.mode == "paper":
+            return replace(self, init="straight", smooth=False, detour_rounds=0,
+                           final_pass=False)
+        return self
+
     def validate(self) -> None:
+        if self.mode not in MODES:
+            raise PlanError("mode", f"unknown mode {self.mode!r}; one of {MODES}")
         if self.planner not in PLANNERS:
             raise PlanError("planner", f"unknown planner {self.planner!r}; one of {PLANNERS}")
         if self.init not in INITS:

@@ -164,6 +164,28 @@ class FinalPass(Event):
 
 
 @dataclass(frozen=True)
+class CandidateSpan(Event):
+    """A candidate route begins (the plan's ``index``-th): the events up to its
+    ``candidate_verdict`` are its span. ``route``: geodesic, margin, detour or final pass."""
+
+    kind = "candidate"
+    index: int
+    route: str
+    label: str
+
+
+@dataclass(frozen=True)
+class CandidateVerdict(Event):
+    """A candidate's span ends: whether its path replaced the best so far, and why."""
+
+    kind = "candidate_verdict"
+    index: int
+    kept: bool
+    message: str
+    time_ms: float
+
+
+@dataclass(frozen=True)
 class Note(Event):
     """Something the planner decided that a user should see (a fallback, a widening)."""
 
@@ -187,6 +209,18 @@ class Trace:
 
     def of_kind(self, kind: str) -> list[Event]:
         return [e for e in self.events if e.kind == kind]
+
+    def spans(self) -> list[tuple[CandidateSpan, list[Event], CandidateVerdict | None]]:
+        """Each candidate's span: its opening event, the events inside, its verdict."""
+        out: list = []
+        for e in self.events:
+            if e.kind == "candidate":
+                out.append((e, [], None))
+            elif e.kind == "candidate_verdict" and out:
+                out[-1] = (out[-1][0], out[-1][1], e)
+            elif out and out[-1][2] is None:
+                out[-1][1].append(e)
+        return out
 
     def round_events(self, k: int) -> list[Event]:
         """The events of detour round ``k`` (0: the first plan, before any ``detour``

@@ -21,10 +21,11 @@ from planner.init import (
 from planner.maze import Maze, bundled_maze_path, load_maze
 from planner.metrics import path_length
 from planner.problem import MAX_SUPPORTS, PlanError
+from planner.world import World
 
 
 def problem(maze: Maze, start, goal, radius: float, n_support: int = 11, spacing=None):
-    return InitProblem(maze, ClearanceChecker(maze, radius), np.asarray(start, float),
+    return InitProblem(World(maze, radius), np.asarray(start, float),
                        np.asarray(goal, float), n_support, spacing)
 
 
@@ -99,8 +100,8 @@ def test_geodesic_initialisation_on_a_small_maze(brute):
     np.testing.assert_allclose(pts[-1], m.goal)
     assert p.checker.path_free(pts)
     assert brute.path_clearance(m, pts, m.robot_radius) >= m.robot_radius
-    spacing = auto_spacing(pts, p.checker)
-    assert np.hypot(*np.diff(pts, axis=0).T).max() <= spacing + 1e-9
+    # the spacing follows the room round the path (the World's SDF): at most 20 cells
+    assert np.hypot(*np.diff(pts, axis=0).T).max() <= 20 * m.resolution + 1e-9
     fixed = geodesic(problem(m, m.start, m.goal, m.robot_radius, spacing=2.0))
     assert np.hypot(*np.diff(fixed, axis=0).T).max() <= 2.0 + 1e-9
 
@@ -111,7 +112,7 @@ def test_geodesic_with_a_vanishing_margin_takes_the_route_at_the_radius(radius, 
     """A margin of a hair gets no route of its own: its checks would need steps as fine
     (the fuzzer's robot radius of 2e-206 m asked numpy for more samples than it can count)."""
     m = load_maze(bundled_maze_path("rooms"))
-    p = InitProblem(m, ClearanceChecker(m, radius), np.asarray(m.start, float),
+    p = InitProblem(World(m, radius), np.asarray(m.start, float),
                     np.asarray(m.goal, float), 11, None, clearance=radius + margin)
     pts = geodesic(p)
     np.testing.assert_allclose(pts[[0, -1]], [m.start, m.goal])
@@ -132,7 +133,7 @@ def test_geodesic_at_the_radius_takes_the_one_cell_gap_a_coarse_grid_closes(brut
     start, goal = (151.5, 100.5), (151.5, 200.5)
     coarse = grid_path(maze, np.array(start), np.array(goal), 0.4)  # the default coarsening
     assert path_length(coarse) > 250.0  # the detour this guards against
-    p = InitProblem(maze, ClearanceChecker(maze, 0.4), np.array(start), np.array(goal), 11,
+    p = InitProblem(World(maze, 0.4), np.array(start), np.array(goal), 11,
                     None, clearance=1.4)
     pts = geodesic(p)
     assert path_length(pts) < 101.0
@@ -150,10 +151,10 @@ def test_geodesic_keeps_away_from_the_places_to_avoid(clearance, brute):
     maze = Maze(blocked=blocked)
     start, goal = np.array([10.0, 5.0]), np.array([30.0, 5.0])
     checker = ClearanceChecker(maze, 0.5)
-    plain = geodesic(InitProblem(maze, checker, start, goal, 11, None, clearance=clearance))
+    plain = geodesic(InitProblem(World(maze, checker.radius), start, goal, 11, None, clearance=clearance))
     assert plain[:, 1].max() < 8.0
     avoid = Avoid(np.array([[20.0, 4.5]]), 2.0)
-    pts = geodesic(InitProblem(maze, checker, start, goal, 11, None, clearance=clearance,
+    pts = geodesic(InitProblem(World(maze, checker.radius), start, goal, 11, None, clearance=clearance,
                                avoid=avoid))
     assert pts[:, 1].max() > 13.0
     dense = brute.sample(pts, 0.05)
@@ -168,7 +169,7 @@ def test_geodesic_shortcuts_keep_away_from_the_places_to_avoid_in_the_open(brute
     start, goal = np.array([3.0, 10.0]), np.array([27.0, 10.0])
     checker = ClearanceChecker(maze, 0.5)
     avoid = Avoid(np.array([[15.0, 10.0]]), 3.0)
-    pts = geodesic(InitProblem(maze, checker, start, goal, 11, None, clearance=1.0,
+    pts = geodesic(InitProblem(World(maze, checker.radius), start, goal, 11, None, clearance=1.0,
                                avoid=avoid))
     dense = brute.sample(pts, 0.05)
     assert np.hypot(*(dense - avoid.points[0]).T).min() > avoid.radius

@@ -15,6 +15,7 @@ from planner.collision import ClearanceChecker
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
 from planner.pipeline import plan
+from planner.gpmp2 import GPMP2Settings
 from planner.problem import MAX_SUPPORTS, PlanError, PlanParams
 from planner.rrt import RRTSettings
 
@@ -450,11 +451,12 @@ def test_repair_events_name_the_collision_parts_found(brute, monkeypatch):
     """Parts merged into one repair span are named by their first found part."""
     maze = movingai_map("32room_000")
     start, goal = (465.5, 60.5), (22.5, 498.5)
-    # with a cell of safety distance, no curvature factors and no settling continuation,
-    # GPMP2's path here collides in parts that merge
+    # with a soft hinge (obstacle sigma 0.5) close to the radius, no curvature factors and
+    # no settling continuation, GPMP2's path here collides in parts that merge
     monkeypatch.setattr(hybrid, "SETTLE_ROUNDS", 0)
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, turning_radius=0.0,
-                        safety_margin=1.0, detour_rounds=0)  # one plan in the trace
+                        safety_margin=0.3, detour_rounds=0,  # one plan in the trace
+                        gpmp2=GPMP2Settings(obstacle_sigma=0.5))
     result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
     found = result.trace.of_kind("collision_part")

@@ -1,0 +1,433 @@
+"""The World: everything one maze and one robot radius imply, built once, shared by every stage.
+
+Like OMPL's ``SimpleSetup`` (set up once, solve many times, clear), a ``World`` is built per
+maze and radius and then serves every plan on it:
+
+- ``sdf``: the exact signed distance field at half-cell spacing (``lattice``), which GPMP2's
+  obstacle factors read;
+- ``clearance``: the exact clearance of every cell centre, so the traversable mask for any
+  clearance is a threshold (``traversable``), never an exact check per cell;
+- ``checker`` / ``checker_at``: clearance checkers for the planning stages (RRT's motion
+  checks, the taut pull, the repairs) on tables made from that clearance;
+- ``verifier``: the independent check every returned path passes, on tables of its own
+  (scipy's transform between cell centres: nothing of the lattice);
+- ``route``: the geodesic route's grid path, from a fast march out of the goal that is cached
+  (a moved start re-plans without a new march) and stops once it has reached the start.
+
+``update`` paints or erases a rectangle of cells and returns the new World, recomputing the
+fields only in a window round the rectangle. ``world_for`` keeps recent Worlds per maze
+content and radius, so every request and the scene share them.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+import skfmm
+from scipy import ndimage
+from skimage.graph import MCP_Geometric
+
+from . import lattice
+from .collision import SQRT2, ClearanceChecker, Tables, tables_from_clearance
+from .geodesic import GeodesicError, descend
+from .maze import Maze
+from .sdf import SignedDistanceField, maze_key
+
+PAD = 4  # wall cells round the map in the SDF: GPMP2 reads a wall beyond the border
+
+
+@dataclass
+class WorldStats:
+    """What a World cost to make: build or update time and how often its fields were
+    reused (a plan reports the builds it caused and the marches it ran)."""
+
+    build_ms: float = 0.0
+    updates: int = 0
+    marches: int = 0
+    march_ms: float = 0.0
+
+
+@dataclass
+class _Field:
+    """A fast-marching field out of a goal cell for one clearance; ``reach`` (m) is how far
+    the march went (``inf``: the whole component)."""
+
+    dist: np.ndarray
+    reach: float
+
+
+class World:
+    """One maze and one robot radius, with every field the planners need (see the module)."""
+
+    def __init__(self, maze: Maze, robot_radius: float, *,
+                 _fields: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        t = time.perf_counter()
+        self.maze = maze
+        self.radius = float(robot_radius)
+        self.res = maze.resolution
+        self.key = maze_key(maze)
+        self.blocked = maze.occupancy.T  # [iy, ix], iy = 0 south
+        if _fields is None:
+            outside = lattice.wall_distance(self.blocked, self.res, PAD)
+            signed = lattice.signed_distance(self.blocked, self.res, PAD, outside)
+        else:
+            outside, signed = _fields
+        for a in (outside, signed):
+            a.setflags(write=False)
+        self._outside = outside
+        self._signed = signed
+        h = 0.5 * self.res
+        self.sdf = SignedDistanceField(values=signed, origin=(-PAD * self.res - 0.5 * h,) * 2,
+                                       cell=h)
+        self.clearance = lattice.centres(outside, PAD)  # [iy, ix], exact, m
+        self._tables: dict[int, Tables] = {}
+        self._checkers: dict[float, ClearanceChecker] = {}
+        self._masks: dict[float, np.ndarray] = {}
+        self._fields: OrderedDict[tuple, _Field] = OrderedDict()
+        self._verifier: ClearanceChecker | None = None
+        self._lock = threading.Lock()
+        self.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3)
+
+    # ------------------------------------------------------------------ checks
+    @property
+    def max_clearance(self) -> float:
+        """The largest clearance of any cell centre (m)."""
+        return float(self.clearance.max(initial=0.0))
+
+    def tables(self, k: int) -> Tables:
+        """Checker tables padded by ``k`` cells, from the exact centre clearance."""
+        with self._lock:
+            if k not in self._tables:
+                self._tables[k] = tables_from_clearance(
+                    self.blocked, self.clearance, self.res, k, lattice=self._outside,
+                    lattice_pad=PAD)
+            return self._tables[k]
+
+    def checker_at(self, radius: float, *, step: float | None = None) -> ClearanceChecker:
+        """A clearance checker for ``radius`` on the World's tables (planning stages)."""
+        key = (float(radius), step)
+        if key not in self._checkers:
+            k = int(np.ceil(float(radius) / self.res)) + 1
+            self._checkers[key] = ClearanceChecker(self.maze, radius, step=step,
+                                                   tables=self.tables(k))
+        return self._checkers[key]
+
+    @property
+    def checker(self) -> ClearanceChecker:
+        """The planning stages' checker at the robot radius."""
+        return self.checker_at(self.radius)
+
+    @property
+    def verifier(self) -> ClearanceChecker:
+        """The independent checker at the robot radius: its own tables, nothing of the
+        World's fields (made on first use)."""
+        if self._verifier is None:
+            self._verifier = ClearanceChecker(self.maze, self.radius)
+        return self._verifier
+
+    def traversable(self, clearance: float) -> np.ndarray:
+        """``[iy, ix]`` mask of cell centres at least ``clearance`` (m) from every wall and
+        the map's outside (a wall cell's centre is never traversable)."""
+        c = float(clearance)
+        if c not in self._masks:
+            mask = (self.clearance >= c) & (self.clearance > 0)
+            mask.setflags(write=False)
+            self._masks[c] = mask
+        return self._masks[c]
+
+    # ------------------------------------------------------------------ routes
+    def goal_field(self, goal: np.ndarray, clearance: float, *, reach_start: np.ndarray | None
+                   = None, blocked: np.ndarray | None = None) -> np.ndarray:
+        """Fast-marching distance (m) ``[iy, ix]`` from ``goal``'s cell through the cells
+        traversable at ``clearance``; ``inf`` where unreached.
+
+        The march stops once it has passed ``reach_start``'s cell (a band that widens by
+        doubling until it does, or the component ends), and the field is cached per goal
+        cell and clearance: a later start the band already covers costs no new march.
+        ``blocked``: extra closed cells (a detour's disks), never cached.
+        """
+        g = self.cell(goal)
+        key = (g, float(clearance))
+        s = None if reach_start is None else self.cell(reach_start)
+        if blocked is None and key in self._fields:
+            f = self._fields[key]
+            if s is None and f.reach == np.inf or s is not None and np.isfinite(f.dist[s]):
+                self._fields.move_to_end(key)
+                return f.dist
+        mask = self.traversable(clearance).copy()
+        if blocked is not None:
+            mask &= ~blocked
+        mask[g] = True
+        if s is not None:
+            mask[s] = True
+        if s is None:
+            reach = np.inf
+        else:
+            gap = float(np.hypot(*(np.asarray(s) - np.asarray(g)))) * self.res
+            reach = 2.5 * gap + 8.0 * self.res
+            if np.pi * reach**2 > 0.25 * mask.size * self.res**2:
+                reach = np.inf  # a band that large costs about a whole march: march it all
+        while True:
+            t = time.perf_counter()
+            dist = march(mask, self.res, g, reach)
+            self.stats.marches += 1
+            self.stats.march_ms += (time.perf_counter() - t) * 1e3
+            done = s is None or np.isfinite(dist[s]) or not np.isfinite(reach)
+            if not done and not _touches_band(dist, reach - self.res * SQRT2):
+                reach = np.inf  # the band is closed: the component ended inside it
+                done = True
+            if done:
+                break
+            reach *= 2.0
+        if blocked is None:
+            self._fields[key] = _Field(dist, reach)
+            while len(self._fields) > 8:
+                self._fields.popitem(last=False)
+        return dist
+
+    def route(self, start: np.ndarray, goal: np.ndarray, clearance: float, *,
+              blocked: np.ndarray | None = None) -> np.ndarray:
+        """The grid route ``(K, 2)`` world points from ``start`` to ``goal`` through cells
+        traversable at ``clearance`` (start and goal cells always open): steepest descent
+        of the goal's field. ``GeodesicError`` if none connects them."""
+        start = np.asarray(start, dtype=float)
+        goal = np.asarray(goal, dtype=float)
+        dist = self.goal_field(goal, clearance, reach_start=start, blocked=blocked)
+        s = self.cell(start)
+        if not np.isfinite(dist[s]):
+            raise GeodesicError(f"no path between start and goal for a clearance of "
+                                f"{clearance:g} m")
+        cells = descend(dist, s)
+        if len(cells) == 1:
+            return np.array([start, goal])
+        idx = np.asarray(cells, dtype=float)
+        pts = np.stack([(idx[:, 1] + 0.5) * self.res, (idx[:, 0] + 0.5) * self.res], axis=1)
+        pts[0], pts[-1] = start, goal
+        return pts
+
+    def lattice_route(self, start: np.ndarray, goal: np.ndarray, radius: float,
+                      slack: float = 0.0, *, blocked: np.ndarray | None = None) -> np.ndarray:
+        """A route ``(K, 2)`` through the points of the half-cell lattice at least
+        ``radius + slack`` from every wall: it finds the passages whose free line runs
+        between cell centres (a gap two cells wide at a robot radius of one cell), which no
+        cell-centre route can take. A march on four times the cells: only when the cell
+        route finds none.
+
+        ``GeodesicError`` when this finds none either, saying what is known: a path keeping
+        ``radius`` maps onto a chain of neighbouring lattice points each within
+        ``res / (2 sqrt2)`` of it, so if the points at ``radius - res / (2 sqrt2)`` do not
+        connect start and goal, no path exists; otherwise it names the widest route's
+        narrowest passage and how much it leaves beyond the radius.
+        """
+        h = 0.5 * self.res
+        lat = self._outside[2 * PAD : self._outside.shape[0] - 2 * PAD,
+                            2 * PAD : self._outside.shape[1] - 2 * PAD]
+        closed = np.zeros(lat.shape, dtype=bool)
+        if blocked is not None:
+            up = np.repeat(np.repeat(np.pad(blocked, ((0, 1), (0, 1)), mode="edge"), 2, axis=0),
+                           2, axis=1)
+            closed = up[: lat.shape[0], : lat.shape[1]]
+        start = np.asarray(start, dtype=float)
+        goal = np.asarray(goal, dtype=float)
+        s = (int(round(start[1] / h)), int(round(start[0] / h)))
+        g = (int(round(goal[1] / h)), int(round(goal[0] / h)))
+
+        def mask_at(c: float) -> np.ndarray:
+            m = (lat >= c) & (lat > 0) & ~closed
+            m[s] = m[g] = True
+            return m
+
+        t = time.perf_counter()
+        idx = lattice_chain(mask_at(radius + slack), g, s)
+        self.stats.marches += 1
+        self.stats.march_ms += (time.perf_counter() - t) * 1e3
+        if idx is not None:
+            pts = np.stack([idx[:, 1] * h, idx[:, 0] * h], axis=1).astype(float)
+            pts[0], pts[-1] = start, goal
+            return pts
+        structure = np.ones((3, 3), dtype=bool)
+
+        def connected(c: float) -> bool:
+            labels, _ = ndimage.label(mask_at(c), structure=structure)
+            return bool(labels[s] == labels[g])
+
+        loose = radius - h / SQRT2
+        if not connected(loose):
+            raise GeodesicError(f"no path exists for a robot radius of {radius:g} m: start "
+                                "and goal are not connected")
+        # the widest route's bottleneck, by bisection over the clearance
+        lo, hi = loose, radius + slack
+        for _ in range(14):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if connected(mid) else (lo, mid)
+        idx = lattice_chain(mask_at(lo), g, s)
+        j, i = idx[np.argmin(lat[idx[:, 0], idx[:, 1]])] if idx is not None else s
+        spare = lo - radius
+        where = f"the narrowest passage, near ({i * h:.1f}, {j * h:.1f})"
+        if spare >= 0:
+            raise GeodesicError(f"no path with {100 * slack:.1f} cm to spare beyond the robot "
+                                f"radius of {radius:g} m: {where}, leaves "
+                                f"{100 * spare:.2f} cm")
+        raise GeodesicError(f"no path found for a robot radius of {radius:g} m: {where}, is "
+                            f"{100 * -spare:.1f} cm too narrow at the lattice's points; one "
+                            f"may exist that passes between them")
+
+    def cell(self, point: np.ndarray) -> tuple[int, int]:
+        """``(iy, ix)`` of the cell holding a world point, clipped to the map."""
+        h, w = self.blocked.shape
+        x, y = float(point[0]), float(point[1])
+        return (min(max(int(y // self.res), 0), h - 1), min(max(int(x // self.res), 0), w - 1))
+
+    # ------------------------------------------------------------------ edits
+    def update(self, x0: int, y0: int, x1: int, y1: int, value: bool) -> World:
+        """The World after setting cells ``[iy, ix]`` with ``y0 <= iy < y1``, ``x0 <= ix < x1``
+        to wall (``value`` True) or free, its fields recomputed only in a window round them.
+
+        A point's distance changes only if the rectangle is nearer to it than its old
+        distance, so points farther from the rectangle than the largest old distance keep
+        theirs; in a window that reaches that far again beyond, every changed point's
+        nearest wall (old or new) lies inside the window, so the window's transform is exact
+        there. An erased rectangle can raise distances beyond the old largest: the window
+        grows until the new values inside it are all within reach.
+        """
+        t = time.perf_counter()
+        h, w = self.blocked.shape
+        x0, x1 = max(int(x0), 0), min(int(x1), w)
+        y0, y1 = max(int(y0), 0), min(int(y1), h)
+        blocked = self.blocked.copy()
+        if x0 >= x1 or y0 >= y1:
+            return self
+        blocked[y0:y1, x0:x1] = bool(value)
+        maze = self.maze.with_blocked(blocked[::-1].copy())
+        outside = self._outside.copy()
+        signed = self._signed.copy()
+        # cells: no distance of either sign changes farther from the rectangle than this
+        reach = int(np.ceil(np.abs(self._signed).max() / self.res)) + 2
+        while True:
+            ok = _patch(blocked, self.res, (x0, y0, x1, y1), reach, outside, signed)
+            if ok:
+                break
+            reach *= 2
+        new = World(maze, self.radius, _fields=(outside, signed))
+        new.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3,
+                               updates=self.stats.updates + 1)
+        return new
+
+    def clear(self) -> None:
+        """Drop the cached fields, checkers and masks (the grids stay)."""
+        with self._lock:
+            self._tables.clear()
+            self._checkers.clear()
+            self._masks.clear()
+            self._fields.clear()
+            self._verifier = None
+
+
+def _touches_band(dist: np.ndarray, level: float) -> bool:
+    """Whether the march reached ``level`` anywhere (so it may go on beyond the band)."""
+    finite = dist[np.isfinite(dist)]
+    return bool(finite.size and finite.max() >= level)
+
+
+def march(mask: np.ndarray, cell: float, target: tuple[int, int], reach: float) -> np.ndarray:
+    """Fast-marching distance (m) from ``target`` through ``mask`` out to ``reach`` (m,
+    ``inf``: everywhere reachable); ``inf`` beyond and in closed cells."""
+    phi = np.ones(mask.shape)
+    phi[target] = -1.0
+    closed = ~mask
+    closed[target] = False
+    narrow = 0.0 if not np.isfinite(reach) else float(reach)
+    try:
+        dist = skfmm.distance(np.ma.MaskedArray(phi, closed), dx=cell, narrow=narrow)
+    except ValueError:  # the target is walled in: no zero contour to march from
+        out = np.full(mask.shape, np.inf)
+        out[target] = 0.0
+        return out
+    out = np.ma.filled(dist.astype(float), np.inf)
+    if narrow:
+        out[np.abs(out) >= narrow] = np.inf  # skfmm marks points beyond the band with it
+    out[target] = 0.0
+    return out
+
+
+def lattice_chain(mask: np.ndarray, source: tuple[int, int],
+                  target: tuple[int, int]) -> np.ndarray | None:
+    """The shortest 8-connected chain ``(K, 2)`` of ``[j, i]`` indices through ``mask`` from
+    ``target`` to ``source`` (scikit-image's minimum-cost path, stopped once it reaches the
+    target), or ``None``. A fast march would miss the diagonal-only links through which the
+    lattice's narrowest passages run."""
+    costs = np.where(mask, 1.0, np.inf)
+    mcp = MCP_Geometric(costs, fully_connected=True)
+    cum, _ = mcp.find_costs([source], [target], find_all_ends=True)
+    if not np.isfinite(cum[target]):
+        return None
+    return np.asarray(mcp.traceback(target), dtype=int)[::-1]  # it runs source -> target
+
+
+def _patch(blocked: np.ndarray, res: float, rect: tuple[int, int, int, int], reach: int,
+           outside: np.ndarray, signed: np.ndarray) -> bool:
+    """Recompute the padded lattice fields in a window ``reach`` cells round ``rect`` (the
+    window's own transform, written back ``reach`` cells inside its edges). False when some
+    new distance there reaches past what the window can see (the caller widens it)."""
+    x0, y0, x1, y1 = rect
+    h, w = blocked.shape
+    # the window in map cells, twice the reach round the rectangle
+    wx0, wx1 = max(x0 - 2 * reach, -PAD), min(x1 + 2 * reach, w + PAD)
+    wy0, wy1 = max(y0 - 2 * reach, -PAD), min(y1 + 2 * reach, h + PAD)
+    grid = np.pad(blocked, PAD, constant_values=True)[wy0 + PAD : wy1 + PAD, wx0 + PAD : wx1 + PAD]
+    whole = (wx0, wy0, wx1, wy1) == (-PAD, -PAD, w + PAD, h + PAD)
+    # the window's edges: beyond them the world goes on, so no border counts as a wall
+    out_w = lattice.distance(lattice.cover(grid), 0.5 * res)
+    inside_w = lattice.distance(lattice.cover(~grid), 0.5 * res)
+    inside_w = np.where(np.isfinite(inside_w), inside_w, 0.0)
+    signed_w = np.where(out_w > 0, out_w, -inside_w)
+    # the part to write back: ``reach`` cells round the rectangle (all of it if whole)
+    ix0, ix1 = (wx0, wx1) if whole else (max(x0 - reach, -PAD), min(x1 + reach, w + PAD))
+    iy0, iy1 = (wy0, wy1) if whole else (max(y0 - reach, -PAD), min(y1 + reach, h + PAD))
+    # lattice indices, in the window and in the padded whole
+    a = (2 * (iy0 - wy0), 2 * (iy1 - wy0) + 1, 2 * (ix0 - wx0), 2 * (ix1 - wx0) + 1)
+    b = (2 * (iy0 + PAD), 2 * (iy1 + PAD) + 1, 2 * (ix0 + PAD), 2 * (ix1 + PAD) + 1)
+    new_out = out_w[a[0] : a[1], a[2] : a[3]]
+    new_signed = signed_w[a[0] : a[1], a[2] : a[3]]
+    if not whole:
+        # every value written back must be decided inside the window: a distance (either
+        # sign) no larger than the way to the window's nearer edge
+        limit = reach * res
+        if np.abs(new_signed).max(initial=0.0) > limit or not np.isfinite(new_out).all():
+            return False
+    outside[b[0] : b[1], b[2] : b[3]] = new_out
+    signed[b[0] : b[1], b[2] : b[3]] = new_signed
+    return True
+
+
+# --------------------------------------------------------------------------- sharing
+_CACHE: OrderedDict[tuple[str, float], World] = OrderedDict()
+_CACHE_LOCK = threading.Lock()
+CACHE_SIZE = 8
+
+
+def world_for(maze: Maze, robot_radius: float) -> tuple[World, bool]:
+    """The World for ``maze`` (by content) and ``robot_radius``, and whether it was built
+    now (``False``: a recent one reused)."""
+    key = (maze_key(maze), float(robot_radius))
+    with _CACHE_LOCK:
+        if key in _CACHE:
+            _CACHE.move_to_end(key)
+            return _CACHE[key], False
+    world = World(maze, robot_radius)
+    remember(world)
+    return world, True
+
+
+def remember(world: World) -> None:
+    """Keep ``world`` for ``world_for`` (an updated World replaces nothing: its maze is new)."""
+    with _CACHE_LOCK:
+        _CACHE[(world.key, world.radius)] = world
+        while len(_CACHE) > CACHE_SIZE:
+            _CACHE.popitem(last=False)
+
+

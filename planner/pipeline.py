@@ -180,7 +180,7 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
 class Route:
     """A candidate route: what the plan tries next, and why."""
 
-    kind: str  # "geodesic", "margin", "detour" or "final pass"
+    kind: str  # the first route ("geodesic" or "straight"), "margin", "detour", "final pass"
     label: str
     params: PlanParams
     avoid: Avoid | None = None  # places the route keeps away from (a detour)
@@ -190,7 +190,7 @@ class Route:
 def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest: PlanResult,
                   tried: list[Route],
                   world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
-                  places: np.ndarray, tuning: Tuning = TUNING) -> Route | None:
+                  places: np.ndarray, tuning: Tuning | None = None) -> Route | None:
     """The next candidate route, or ``None`` when nothing more is worth a try.
 
     In order: the geodesic route at a smaller safety margin where the first route squeezes
@@ -199,6 +199,7 @@ def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest
     turns sharply. Never for the paper's method, nor once the best path needs nothing more
     (no sharp turn, and no margin variation pending).
     """
+    tuning = tuning or TUNING
     if not params.follows_route or params.planner != "rrt-gpmp2" or not best.ok:
         return None
     kinds = [r.kind for r in tried]
@@ -244,7 +245,7 @@ def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
     places = np.zeros((0, 2))
     cap = float("inf")
     kept = 0
-    route: Route | None = Route("geodesic", f"the {params.init} route", params)
+    route: Route | None = Route(params.init, f"the {params.init} route", params)
     while route is not None:
         if tried and deadline.expired():
             events.append(Note(f"time limit reached: {route.kind} not tried"))

@@ -179,7 +179,8 @@ def test_detour_rounds_option(capsys):
 def test_final_pass_line(capsys):
     assert main(["plan", "--maze", "random-clutter"]) == 0
     out = capsys.readouterr().out
-    assert re.search(r"\n  final smoothing pass kept \(\d+\.\d s\)\n", out)
+    assert re.search(r"\n  final smoothing pass (kept|not kept, nothing better) \(\d+\.\d s\)\n",
+                     out)
     assert main(["plan", "--maze", "random-gap"]) == 0  # a detour without a sharp turn kept
     assert "final smoothing pass" not in capsys.readouterr().out
     assert main(["plan", "--maze", "random-clutter", "--no-final-pass"]) == 0

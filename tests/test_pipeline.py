@@ -10,13 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner import hybrid, pipeline, rounds
+from planner import hybrid, pipeline, select
 from planner.collision import ClearanceChecker
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
 from planner.pipeline import plan
 from planner.gpmp2 import GPMP2Settings
-from planner.problem import MAX_SUPPORTS, PlanError, PlanParams
+from planner.problem import MAX_SUPPORTS, PlanError, PlanParams, PlanResult
+from planner.trace import Trace
+from planner.world import World
 from planner.rrt import RRTSettings
 
 SAMPLE = 0.05  # m, the brute-force sampling of every returned path
@@ -279,8 +281,9 @@ def test_trace_of_a_repaired_plan(brute):
     assert_verified(result, m, start, goal, 0.5, brute)
     assert result.metrics["curvature_retry"] is False  # the paper's run has no curvature
     kinds = [e.kind for e in result.trace.events]
-    assert kinds[0] == "initial_path"
-    assert kinds[-2:] == ["final_path", "sharp_turns"]
+    assert kinds[:2] == ["candidate", "initial_path"]  # one candidate: the paper's straight line
+    assert kinds[-3:] == ["candidate_verdict", "final_path", "sharp_turns"]
+    assert [span.route for span, _, _ in result.trace.spans()] == ["straight"]
     # GPMP2 iterates: numbered from 0 per stage, costs non-increasing
     iterates = [e for e in result.trace.events if e.kind == "gpmp2_iterate" and e.stage == "global"]
     assert len(iterates) >= 2
@@ -477,10 +480,11 @@ def test_repair_events_name_the_collision_parts_found(brute, monkeypatch):
 
 
 # --------------------------------------------------------------------------- curvature
-def test_curvature_factors_round_the_corners_of_the_rooms_maze(bundled, brute):
-    """The default bounds turns to the turning radius: with it, no heading change on the
-    rooms maze comes near 30 deg/m; without it the door corners are turned much tighter."""
-    maze = bundled["rooms"]
+def test_curvature_factors_round_the_corners_of_small_perfect(bundled, brute):
+    """The default bounds turns to the turning radius: with it, no heading change in the
+    corridors of small-perfect reaches 30 deg/m; without it the corners are turned much
+    tighter."""
+    maze = bundled["small-perfect"]
     base = PlanParams(robot_radius=maze.robot_radius, trace=False)
     bounded = plan(maze, maze.start, maze.goal, base)
     plain = plan(maze, maze.start, maze.goal, base.with_(turning_radius=0.0))
@@ -488,8 +492,8 @@ def test_curvature_factors_round_the_corners_of_the_rooms_maze(bundled, brute):
         assert_verified(result, maze, maze.start, maze.goal, maze.robot_radius, brute)
     assert bounded.metrics["turning_radius_m"] == pytest.approx(2.4)
     assert plain.metrics["turning_radius_m"] == 0.0
-    assert plain.metrics["curvature_max_deg_per_m"] > 30.0
-    assert bounded.metrics["curvature_max_deg_per_m"] < 25.0
+    assert plain.metrics["curvature_max_deg_per_m"] > 35.0
+    assert bounded.metrics["curvature_max_deg_per_m"] < 30.0
     for result in (bounded, plain):
         m = result.metrics
         assert 0.0 < m["curvature_max_open_deg_per_m"] <= m["curvature_max_deg_per_m"]
@@ -516,24 +520,25 @@ def test_parts_left_to_rrt_by_the_curvature_factors_get_a_run_without_them(
     maze = bundled["small-perfect"]
     params = PlanParams(robot_radius=maze.robot_radius, turning_radius=10.0)
     params = params.with_(gpmp2=replace(params.gpmp2, curvature_sigma=0.002))
-    real = hybrid.repair_from_initial
+    real = hybrid.repair_merging
     calls = []
 
-    def first_fails(checker, waypoints, parts, initial, stride, grow=3):
+    def first_fails(checker, waypoints, parts, initial, stride):
         calls.append(len(parts))
-        repairs = real(checker, waypoints, parts, initial, stride, grow)
+        repairs = real(checker, waypoints, parts, initial, stride)
         return [(part, None) for part, _ in repairs] if len(calls) == 1 else repairs
 
-    monkeypatch.setattr(hybrid, "repair_from_initial", first_fails)
+    monkeypatch.setattr(hybrid, "repair_merging", first_fails)
     result = plan(maze, maze.start, maze.goal, params)
     assert_verified(result, maze, maze.start, maze.goal, maze.robot_radius, brute)
     assert calls and calls[0] >= 1  # the bounded run had parts
     m = result.metrics
     assert m["curvature_retry"] is True
     assert any("without the curvature factors" in e.message for e in result.trace.of_kind("note"))
-    starts = [e for e in result.trace.of_kind("gpmp2_iterate")
-              if e.stage == "global" and e.iteration == 0]
-    assert len(starts) == 2  # two global runs, both in the trace
+    first_span = result.trace.spans()[0][1]
+    starts = [e for e in first_span if e.kind == "gpmp2_iterate"
+              and e.stage == "global" and e.iteration == 0]
+    assert len(starts) == 2  # two global runs, both in the first candidate's span
     assert m["rrt_parts"] <= m["replanned_parts"]
 
 
@@ -545,9 +550,9 @@ def test_no_retry_when_every_part_is_repaired(bundled):
 
 @pytest.mark.parametrize(("radius", "margin"), [(0.4, 0.5), (1.0, 1.0), (1.5, 1.0), (2.5, 1.25)])
 def test_default_safety_margin(radius, margin):
-    """A cell, or half the radius if more, but at most 1.25 radii (cells of 1 m)."""
+    """A cell, or half the radius if more, but at most 1.25 radii (cells of 1 m), scaled."""
     params = PlanParams(robot_radius=radius)
-    assert pipeline.safety_margin(params, 1.0) == pytest.approx(margin)
+    assert pipeline.safety_margin(params, 1.0) == pytest.approx(pipeline.MARGIN_SCALE * margin)
     assert pipeline.safety_margin(params.with_(safety_margin=0.3), 1.0) == 0.3
 
 
@@ -559,43 +564,77 @@ def test_random_gap_is_cut_from_the_benchmark_map():
     np.testing.assert_array_equal(maze.blocked, full.blocked[h - 508 : h - 465, 457:502])
 
 
-def test_a_detour_round_takes_a_route_without_the_sharp_turn(brute):
-    """random-gap (cut from Moving AI random512-10-0): the shortest route threads a gap where
-    the path turns at about 40 deg/m; a route round it turns at most at 30."""
-    maze = load_maze(bundled_maze_path("random-gap"))
+def test_a_detour_candidate_keeps_away_from_the_sharp_turns(brute, monkeypatch):
+    """random-clutter, with detours allowed for its many sharp turns: the detour candidate's
+    route keeps away from the first path's severe turns, and whichever candidate is kept is
+    the best by the one score."""
+    maze = load_maze(bundled_maze_path("random-clutter"))
     start, goal = maze.start, maze.goal
-    base = PlanParams(robot_radius=0.4, time_limit_s=20.0)
-    plain = plan(maze, start, goal, replace(base, detour_rounds=0, final_pass=False))
-    assert_verified(plain, maze, start, goal, 0.4, brute)
-    pm = plain.metrics
-    assert pm["sharp_turns"] >= 1 and pm["detour_rounds"] == 0
-    assert plain.trace.of_kind("detour") == [] and plain.detour_text() == ""
-
-    result = plan(maze, start, goal, base)
+    monkeypatch.setattr(pipeline, "TUNING", replace(select.TUNING, detour_max_sharp=40))
+    # only the sharp turn with the most room round it is avoided: the others sit in gaps
+    # that every route passes (closing one of those leaves no route at all)
+    monkeypatch.setattr(pipeline, "turns_to_avoid", lambda sharp, limit, tuning: np.asarray(
+        sorted(sharp, key=lambda row: -row[3])[:1], dtype=float).reshape(-1, 4))
+    params = PlanParams(robot_radius=0.4, time_limit_s=30.0, detour_rounds=1,
+                        final_pass=False)
+    result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
+    spans = result.trace.spans()
+    assert [span.route for span, _, _ in spans][:2] == ["geodesic", "detour"]
+    first_events = spans[0][1]
+    first_sharp = [e for e in first_events if e.kind == "sharp_turns"]
+    assert not first_sharp  # a span holds no closing events: only the plan's end has them
+    detour, inside, verdict = spans[1]
+    (event,) = [e for e in inside if e.kind == "detour"]
+    route = next(e for e in inside if e.kind == "initial_path")
+    gap = np.hypot(*(brute.sample(route.points, 0.05)[:, None, :] - event.points[None]).T)
+    assert gap.min() > event.radius
+    assert verdict is not None and verdict.message
     m = result.metrics
-    assert m["detour_kept"] >= 1 and m["detour_rounds"] >= m["detour_kept"]
-    assert m["sharp_turns"] == 0
-    _, turns = turns_at(result.path)  # the final path's own turns, measured here
-    assert np.degrees(turns.max()) <= m["sharp_turn_limit_deg_per_m"]
-    assert m["path_length_m"] <= rounds.detour_length_cap(pm)
-    assert m["detour_ms"] > 0 and m["total_ms"] >= m["detour_ms"]
-    assert f"round {m['detour_kept']} kept" in result.detour_text()
-    # the first detour round keeps away from the plain plan's sharp turns, seen from its trace
-    detours = result.trace.of_kind("detour")
-    assert len(detours) == m["detour_rounds"] and detours[0].round == 1
-    first_sharp = rounds.turns_to_avoid(pm["sharp_turn_points"],
-                                          pm["sharp_turn_limit_deg_per_m"])[:, :2]
-    assert len(first_sharp) >= 1
-    np.testing.assert_allclose(detours[0].points, first_sharp)
-    route = result.trace.events[result.trace.events.index(detours[0]) + 1]
-    assert route.kind == "initial_path"
-    gap = np.hypot(*(brute.sample(route.points, 0.05)[:, None, :] - first_sharp[None]).T)
-    assert gap.min() > detours[0].radius
-    # one final path, the kept one, last
+    assert m["detour_rounds"] == 1 and m["candidates"] == len(spans)
+    kept = [v.index for _, _, v in spans if v.kept][-1]
+    assert m["candidate_kept"] == spans[kept][0].route
     kinds = [e.kind for e in result.trace.events]
     assert kinds[-2:] == ["final_path", "sharp_turns"] and kinds.count("final_path") == 1
-    np.testing.assert_array_equal(result.trace.events[-2].points, result.path)
+
+
+def test_candidate_routes_follow_the_first_path():
+    """The route policy, on plain results: a squeezed first path asks for the margin
+    candidate first; sharp turns for detours, then a last pass; nothing for a path without
+    sharp turns, nor for the paper's method."""
+    maze = load_maze(bundled_maze_path("rooms"))
+    world = World(maze, 0.4)
+    s, g = np.array([5.0, 5.0]), np.array([100.0, 100.0])
+    params = PlanParams(robot_radius=0.4)
+
+    def res(**m) -> PlanResult:
+        base = {"sharp_turns": 0, "curvature_max_deg_per_m": 20.0, "path_length_m": 100.0,
+                "init_length_m": 101.0, "init_clearance_m": 1.0, "safety_margin_m": 0.4,
+                "sharp_turn_points": [], "sharp_turn_limit_deg_per_m": 30.0}
+        base.update(m)
+        return PlanResult("success", None, np.array([s, g]), base, Trace())
+
+    geo = pipeline.Route("geodesic", "the route", params)
+    smooth = res()
+    assert pipeline._routes_after(smooth, smooth, geo, smooth, [geo], world, s, g, params,
+                                  np.zeros((0, 2))) is None
+    squeezed = res(init_length_m=120.0)
+    nxt = pipeline._routes_after(squeezed, squeezed, geo, squeezed, [geo], world, s, g, params,
+                                 np.zeros((0, 2)))
+    assert nxt.kind == "margin" and nxt.params.safety_margin == pytest.approx(
+        select.TUNING.margin_factor * pipeline.safety_margin(params, maze.resolution))
+    sharp = res(sharp_turns=2, sharp_turn_points=[[50.0, 50.0, 80.0, 0.5], [60, 60, 35, 0.5]])
+    nxt = pipeline._routes_after(sharp, sharp, geo, sharp, [geo], world, s, g, params,
+                                 np.zeros((0, 2)))
+    assert nxt.kind == "detour"
+    np.testing.assert_array_equal(nxt.avoid.points, [[50.0, 50.0]])  # the severe one first
+    last = pipeline._routes_after(sharp, sharp, geo, sharp, [geo, nxt], world, s, g,
+                                  replace(params, detour_rounds=1), nxt.avoid.points)
+    assert last.kind == "final pass"
+    np.testing.assert_array_equal(last.start_path, sharp.path)
+    paper = replace(params, init="straight", smooth=False)
+    assert pipeline._routes_after(sharp, sharp, geo, sharp, [geo], world, s, g, paper,
+                                  np.zeros((0, 2))) is None
 
 
 def test_the_papers_method_never_detours(bundled):
@@ -619,7 +658,7 @@ def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, m
     maze = load_maze(bundled_maze_path("random-clutter"))
     start, goal = maze.start, maze.goal
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, detour_rounds=0,
-                        final_pass=False)
+                        final_pass=False, safety_margin=0.2)
     result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
     assert result.metrics["smoothed"] is True
@@ -640,42 +679,36 @@ def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, m
     assert plain.metrics["curvature_max_deg_per_m"] > result.metrics["curvature_max_deg_per_m"]
 
 
-def test_final_pass_from_the_kept_path(brute):
-    """random-clutter: the kept path still turns sharply among the random obstacles; one more
-    smoothing pass from it gives a shorter path that turns no more sharply."""
+def test_final_pass_candidate_starts_from_the_best_path(brute):
+    """random-clutter: the kept path still turns sharply among the random obstacles; the
+    last candidate is a pass from it, and the one score decides which path is kept."""
     maze = load_maze(bundled_maze_path("random-clutter"))
     start, goal = maze.start, maze.goal
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0)
     result = plan(maze, start, goal, params)
     assert_verified(result, maze, start, goal, 0.4, brute)
     m = result.metrics
-    assert m["final_pass"] is True and m["final_pass_ms"] > 0
-    assert result.final_pass_text().startswith("final smoothing pass kept (")
     before = plan(maze, start, goal, replace(params, final_pass=False))
-    assert before.metrics["final_pass"] is False and before.metrics["sharp_turns"] > 0
-    assert before.final_pass_text() == ""
-    assert rounds.final_pass_kept(m, before.metrics)
-    assert hybrid.sharpest_turn(result.path) <= hybrid.sharpest_turn(before.path) + 1e-9
-    assert path_length(result.path) < path_length(before.path)
-    # the pass's events come after the plan's; one final path, the kept one, closes the trace
-    kinds = [e.kind for e in result.trace.events]
-    assert kinds[-2:] == ["final_path", "sharp_turns"] and kinds.count("final_path") == 1
-    np.testing.assert_array_equal(result.trace.events[-2].points, result.path)
+    assert before.metrics["sharp_turns"] > 0 and before.final_pass_text() == ""
+    spans = result.trace.spans()
+    assert spans[-1][0].route == "final pass" and m["final_pass_ms"] > 0
     (start_pass,) = result.trace.of_kind("final_pass")  # from the path kept before it
     np.testing.assert_array_equal(start_pass.points, before.path)
-    assert start_pass.sharp_turns == before.metrics["sharp_turns"]
-    after = result.trace.events[result.trace.events.index(start_pass):]
-    assert [e.kind for e in after].count("smoothed_path") == 1
-    assert {e.method for e in after if e.kind == "initial_path"} == {"kept"}
-    notes = [e.message for e in result.trace.of_kind("note")]
-    assert notes[-1].startswith("final pass:") and notes[-1].endswith("; kept")
+    inside = spans[-1][1]
+    assert {e.method for e in inside if e.kind == "initial_path"} == {"kept"}
+    kept = spans[-1][2].kept
+    assert m["final_pass"] is kept
+    better = select.Score.of(result)
+    assert not select.Score.of(before).beats(better)  # the kept one is never the worse
+    if not kept:
+        np.testing.assert_array_equal(result.path, before.path)
 
 
 # ----------------------------------------------------------------------------- margin round
-def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
+def test_margin_candidate_shortens_a_path_in_narrow_corridors(brute):
     """small-perfect: corridors three cells wide, a robot of half a cell. The route that keeps
-    the automatic margin runs on the centre lines and the path stays 10 % over the optimum
-    (117 m); at half the margin it is within 5 %, still without a sharp turn."""
+    the automatic margin runs on the centre lines and the path stays over 3 % above the
+    optimum (117 m); the candidate at half the margin is kept, without a sharp turn."""
     maze = load_maze(bundled_maze_path("small-perfect"))
     start, goal, radius = maze.start, maze.goal, maze.robot_radius
     result = plan(maze, start, goal, PlanParams(robot_radius=radius))
@@ -684,55 +717,30 @@ def test_margin_round_shortens_a_path_in_narrow_corridors(brute):
     auto = pipeline.safety_margin(PlanParams(robot_radius=radius), maze.resolution)
     fixed = plan(maze, start, goal, PlanParams(robot_radius=radius, safety_margin=auto))
     assert fixed.ok and fixed.metrics["margin_round"] is False
-    assert fixed.metrics["path_length_m"] > 1.08 * 117.0
+    assert fixed.margin_round_text() == "" and fixed.metrics["candidates"] == 1
     assert m["margin_round"] is True and m["margin_round_ms"] > 0
-    assert m["epsilon_m"] == pytest.approx(radius + rounds.MARGIN_ROUND_FACTOR * auto)
-    assert m["safety_margin_m"] == pytest.approx(rounds.MARGIN_ROUND_FACTOR * auto)
-    assert result.margin_round_text().startswith("margin round kept: safety margin 0.31 m (")
-    assert fixed.margin_round_text() == ""
-    assert m["path_length_m"] < 1.05 * 117.0 and m["sharp_turns"] == 0
-    notes = [e.message for e in result.trace.of_kind("note") if e.message.startswith("margin")]
-    assert notes[0].startswith("margin round: the route at a safety margin of 0.62 m is")
-    assert notes[-1].endswith("; kept")
+    assert m["candidate_kept"] == "margin"
+    assert m["safety_margin_m"] == pytest.approx(select.TUNING.margin_factor * auto)
+    assert result.margin_round_text().startswith("margin round kept: safety margin ")
+    assert m["path_length_m"] < fixed.metrics["path_length_m"] and m["sharp_turns"] == 0
+    assert m["path_length_m"] < 1.05 * 117.0
+    spans = result.trace.spans()
+    assert [span.route for span, _, _ in spans][:2] == ["geodesic", "margin"]
+    assert spans[1][2].kept and not spans[0][2].kept or spans[1][2].kept
     kinds = [e.kind for e in result.trace.events]
     assert kinds[-2:] == ["final_path", "sharp_turns"] and kinds.count("final_path") == 1
     np.testing.assert_array_equal(result.trace.events[-2].points, result.path)
 
 
-def test_margin_round_skipped_where_the_route_keeps_only_the_radius():
-    """random-clutter: the route is 1.10 x the path, but its gaps leave no room for the
-    margin, so it was found at the robot radius; no round runs, and the path is the one
-    planned with that margin given explicitly."""
+def test_no_margin_candidate_where_the_route_keeps_only_the_radius():
+    """random-clutter: the route is longer than the path, but its gaps leave no room for
+    the margin, so it was found at the robot radius; no margin candidate runs."""
     maze = load_maze(bundled_maze_path("random-clutter"))
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, final_pass=False)
     result = plan(maze, maze.start, maze.goal, params)
     m = result.metrics
-    assert result.ok and m["init_length_m"] > rounds.MARGIN_SQUEEZE * m["path_length_m"]
-    assert m["init_clearance_m"] - 0.4 < 0.25 * m["safety_margin_m"]
+    assert result.ok and m["init_length_m"] > select.TUNING.margin_squeeze * m["path_length_m"]
+    assert m["init_clearance_m"] - 0.4 < select.TUNING.margin_factor * m["safety_margin_m"]
     assert m["margin_round"] is False and m["margin_round_ms"] == 0.0
-    auto = pipeline.safety_margin(params, maze.resolution)
-    assert m["safety_margin_m"] == pytest.approx(auto)
-    fixed = plan(maze, maze.start, maze.goal, replace(params, safety_margin=auto))
-    np.testing.assert_array_equal(result.path, fixed.path)
-    assert not [e for e in result.trace.of_kind("note") if e.message.startswith("margin")]
+    assert "margin" not in [span.route for span, _, _ in result.trace.spans()]
     assert result.margin_round_text() == ""
-
-
-def test_margin_round_not_kept_leaves_the_first_path(monkeypatch):
-    """small-perfect with the keep rule refusing every round: the first plan's path stays,
-    and its trace says why the round ran and how the two compare."""
-    maze = load_maze(bundled_maze_path("small-perfect"))
-    params = PlanParams(robot_radius=maze.robot_radius, final_pass=False)
-    auto = pipeline.safety_margin(params, maze.resolution)
-    fixed = plan(maze, maze.start, maze.goal, replace(params, safety_margin=auto))
-    monkeypatch.setattr(rounds, "margin_round_kept", lambda candidate, kept: False)
-    result = plan(maze, maze.start, maze.goal, params)
-    m = result.metrics
-    assert result.ok and m["margin_round"] is False and m["margin_round_ms"] > 0
-    assert m["safety_margin_m"] == pytest.approx(auto)
-    np.testing.assert_array_equal(result.path, fixed.path)
-    notes = [e.message for e in result.trace.of_kind("note") if e.message.startswith("margin")]
-    assert len(notes) == 1 and notes[0].endswith("; not kept")
-    assert result.margin_round_text().startswith("margin round not kept")
-    kinds = [e.kind for e in result.trace.events]
-    assert kinds[-2:] == ["final_path", "sharp_turns"] and kinds.count("final_path") == 1

@@ -1,0 +1,130 @@
+"""Tests for planner.world: the World's fields, its routes, and its window updates."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.collision import ClearanceChecker
+from planner.geodesic import GeodesicError
+from planner.maze import Maze, bundled_maze_path, load_maze
+from planner.world import World, world_for
+
+
+def test_fields_match_a_world_built_the_plain_way(brute):
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    world = World(maze, 0.4)
+    iy, ix = np.nonzero(~world.blocked)
+    pts = np.stack([(ix + 0.5) * maze.resolution, (iy + 0.5) * maze.resolution], axis=1)
+    np.testing.assert_allclose(world.clearance[iy, ix], brute.clearance(maze, pts), atol=1e-5)
+    expected = brute.clearance(maze, pts) >= 0.4
+    np.testing.assert_array_equal(world.traversable(0.4)[iy, ix], expected)
+    # the SDF reads the exact distance at lattice points (cell corners here), and the
+    # outside of the map as wall
+    corners = np.floor(pts[::7]) + np.array([1.0, 1.0]) * maze.resolution
+    np.testing.assert_allclose(np.maximum(world.sdf.distance(corners), 0.0),
+                               brute.clearance(maze, corners), atol=1e-5)
+    assert world.sdf.distance(np.array([[-2.0, 5.0]]))[0] < 0
+
+
+def test_the_world_checkers_agree_with_the_independent_one():
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    world = World(maze, 0.4)
+    rng = np.random.default_rng(2)
+    pts = rng.uniform(0, 1, (20_000, 2)) * np.array(maze.extent)
+    independent = ClearanceChecker(maze, 0.4)
+    np.testing.assert_array_equal(world.checker.points_free(pts),
+                                  independent.points_free(pts))
+    path = pts[:200]
+    assert world.checker.min_clearance(path) == pytest.approx(
+        independent.min_clearance(path), abs=1e-9)
+    assert world.verifier is not world.checker
+    assert world.verifier._tables is not world.checker._tables  # nothing of the World's
+
+
+@pytest.mark.parametrize(("rect", "value"), [((10, 3, 20, 8), True), ((0, 0, 6, 30), False),
+                                             ((28, 0, 40, 4), True)])
+def test_an_update_gives_the_fields_of_a_rebuild(rect, value):
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    world = World(maze, 0.4)
+    x0, y0, x1, y1 = rect
+    new = world.update(x0, y0, x1, y1, value)
+    blocked = world.blocked.copy()
+    blocked[y0:y1, x0:x1] = value
+    rebuilt = World(maze.with_blocked(blocked[::-1].copy()), 0.4)
+    np.testing.assert_array_equal(new.blocked, rebuilt.blocked)
+    np.testing.assert_allclose(new.sdf.values, rebuilt.sdf.values, atol=1e-6)
+    np.testing.assert_allclose(new.clearance, rebuilt.clearance, atol=1e-6)
+    assert new.key == rebuilt.key and new.stats.updates == 1
+
+
+def test_an_erased_block_in_a_big_wall_still_matches_a_rebuild():
+    """Erasing cells deep in a wall changes distances far from the rectangle; the window
+    grows until every new value is decided inside it."""
+    blocked = np.zeros((40, 60), bool)
+    blocked[5:35, 10:50] = True
+    world = World(Maze(blocked=blocked), 0.5)
+    new = world.update(25, 15, 35, 25, False)
+    grid = world.blocked.copy()
+    grid[15:25, 25:35] = False
+    rebuilt = World(Maze(blocked=grid[::-1].copy()), 0.5)
+    np.testing.assert_allclose(new.sdf.values, rebuilt.sdf.values, atol=1e-6)
+
+
+def test_the_goal_field_is_cached_for_a_moved_start():
+    maze = load_maze(bundled_maze_path("rooms"))
+    world = World(maze, maze.robot_radius)
+    goal = np.array(maze.goal)
+    world.route(np.array(maze.start), goal, maze.robot_radius)
+    marches = world.stats.marches
+    near = np.array(maze.start) + np.array([2.0, 0.0])
+    path = world.route(near, goal, maze.robot_radius)
+    assert world.stats.marches == marches  # no new march
+    np.testing.assert_allclose(path[[0, -1]], [near, goal])
+
+
+def test_a_banded_march_gives_the_whole_march_inside_its_band():
+    maze = load_maze(bundled_maze_path("rooms"))
+    world = World(maze, maze.robot_radius)
+    goal = np.array(maze.goal)
+    whole = world.goal_field(goal, 2.0)
+    fresh = World(maze, maze.robot_radius)
+    banded = fresh.goal_field(goal, 2.0, reach_start=goal + np.array([5.0, 0.0]))
+    seen = np.isfinite(banded)
+    assert seen.sum() < np.isfinite(whole).sum()
+    np.testing.assert_allclose(banded[seen], whole[seen], rtol=1e-9)
+
+
+def test_the_lattice_route_takes_a_gap_between_cell_centres():
+    """A wall with a two-cell gap and a robot radius of one cell: the gap's free line runs
+    on the cells' shared edge, so no cell centre is a cell away from both sides."""
+    blocked = np.zeros((21, 21), bool)
+    blocked[10, :] = True
+    blocked[10, 9:11] = False  # x in [9, 11]: centre line x = 10 is a cell edge
+    world = World(Maze(blocked=blocked[::-1].copy()), 1.0)
+    start, goal = np.array([10.0, 4.0]), np.array([10.0, 17.0])
+    with pytest.raises(GeodesicError):
+        world.route(start, goal, 1.0)
+    route = world.lattice_route(start, goal, 1.0)
+    assert ClearanceChecker(world.maze, 1.0).path_free(route)
+    with pytest.raises(GeodesicError, match="0.0 cm"):
+        world.lattice_route(start, goal, 1.0, slack=0.05)  # the gap has no room to spare
+
+
+def test_no_path_exists_only_when_the_lattice_proves_it():
+    blocked = np.zeros((21, 21), bool)
+    blocked[10, :] = True
+    blocked[10, 10] = False  # one cell: too narrow for a radius of 1 m
+    world = World(Maze(blocked=blocked[::-1].copy()), 1.0)
+    with pytest.raises(GeodesicError, match="no path exists"):
+        world.lattice_route(np.array([10.5, 4.0]), np.array([10.5, 17.0]), 1.0)
+
+
+def test_world_for_shares_worlds_by_content_and_radius():
+    maze = load_maze(bundled_maze_path("narrow-door"))
+    same = Maze(blocked=maze.blocked.copy(), resolution=maze.resolution)
+    a, built = world_for(maze, 0.3)
+    b, again = world_for(same, 0.3)
+    assert b is a and not again
+    c, _ = world_for(maze, 0.35)
+    assert c is not a

@@ -14,16 +14,17 @@ import numpy as np
 DIM = 2  # planar positions
 
 
+_EYE = np.eye(DIM)
+
+
 def transition(dt: float) -> np.ndarray:
     """``Phi(dt)``, the ``(4, 4)`` constant-velocity state transition."""
-    eye = np.eye(DIM)
-    return np.block([[eye, dt * eye], [np.zeros((DIM, DIM)), eye]])
+    return np.kron(np.array([[1.0, dt], [0.0, 1.0]]), _EYE)
 
 
 def process_covariance(dt: float, qc: float) -> np.ndarray:
     """``Q(dt)``, the ``(4, 4)`` covariance gathered over ``dt`` for spectral density ``qc``."""
-    eye = np.eye(DIM) * qc
-    return np.block([[dt**3 / 3.0 * eye, dt**2 / 2.0 * eye], [dt**2 / 2.0 * eye, dt * eye]])
+    return np.kron(qc * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]]), _EYE)
 
 
 def whitening(dt: float, qc: float) -> np.ndarray:

@@ -20,7 +20,6 @@ from .geodesic import (
     Avoid,
     Avoiding,
     GeodesicError,
-    GridVisibility,
     LatticeVisibility,
     pull_taut,
 )
@@ -92,14 +91,10 @@ def geodesic(problem: InitProblem) -> np.ndarray:
         except GeodesicError:
             raw = None
         if raw is not None:
-            visible = GridVisibility(world.maze, wish, step, clear=world.traversable(wish))
-            if visible.bound >= radius + SLACK * res:
-                taut = taut_by(raw, visible)
-            if taut is None or not world.checker.path_free(taut):
-                # as close as the cell-centre table lets a route come: a cell's points are
-                # within res/sqrt2 of its centre (never closer than the radius plus slack)
-                near = max(wish - res / np.sqrt(2.0), radius + SLACK * res + step)
-                taut = taut_by(raw, LatticeVisibility(world.checker, near, step))
+            # as close as the cell-centre mask lets the route come: a cell's points are
+            # within res/sqrt2 of its centre (never closer than the radius plus slack)
+            near = max(wish - res / np.sqrt(2.0), radius + SLACK * res + step)
+            taut = taut_by(raw, LatticeVisibility(world.checker, near, step))
             if not world.checker.path_free(taut):
                 taut = None
     if taut is None:

@@ -48,15 +48,23 @@ def wall_distance(blocked: np.ndarray, res: float, pad: int) -> np.ndarray:
 
 def signed_distance(blocked: np.ndarray, res: float, pad: int,
                     outside: np.ndarray | None = None) -> np.ndarray:
-    """Exact signed distance (m) at the padded lattice: positive in free space (to the wall
-    squares), negative in walls (to the free squares), zero on the faces between.
-    ``outside``: ``wall_distance`` of the same grid, when already computed."""
+    """Signed distance (m) at the padded lattice: exact and positive in free space (to the
+    wall squares), zero on the faces between walls and free space, negative in walls.
+
+    Inside walls it is the distance from the wall cell's centre to the nearest free cell's
+    square (from one transform between cell centres, a quarter of the lattice's work): all
+    GPMP2 needs there is a slope that leads out. ``outside``: ``wall_distance`` of the same
+    grid, when already computed.
+    """
     grid = np.pad(blocked, pad, constant_values=True)
     if outside is None:
         outside = distance(cover(grid), 0.5 * res)
-    inside = distance(cover(~grid), 0.5 * res)
-    inside = np.where(np.isfinite(inside), inside, 0.0)
-    return np.where(outside > 0, outside, -inside)
+    face = cover(~grid)  # lattice points on a free square: zero unless in free space
+    inner = np.maximum(distance(~grid, res) - 0.5 * res, 0.5 * res)
+    inner = np.where(np.isfinite(inner), inner, 0.0)
+    up = np.repeat(np.repeat(inner, 2, axis=0), 2, axis=1)
+    up = np.pad(up, ((0, 1), (0, 1)), mode="edge")[: outside.shape[0], : outside.shape[1]]
+    return np.where(outside > 0, outside, np.where(face, 0.0, -up))
 
 
 def centres(lattice: np.ndarray, pad: int) -> np.ndarray:

@@ -38,6 +38,7 @@ from .maze import Maze
 from .sdf import SignedDistanceField, maze_key
 
 PAD = 4  # wall cells round the map in the SDF: GPMP2 reads a wall beyond the border
+CORRIDOR_CELLS = 40_000  # maps this large march a coarse corridor first (``World._corridor``)
 
 
 @dataclass
@@ -164,6 +165,17 @@ class World:
         mask[g] = True
         if s is not None:
             mask[s] = True
+        if s is not None and mask.size >= CORRIDOR_CELLS:
+            corridor = self._corridor(mask, g, s)
+            if corridor is not None:
+                t = time.perf_counter()
+                dist = march(mask & corridor, self.res, g, np.inf)
+                self.stats.marches += 1
+                self.stats.march_ms += (time.perf_counter() - t) * 1e3
+                if np.isfinite(dist[s]):
+                    if blocked is None:
+                        self._keep(key, _Field(dist, 0.0))  # a corridor's: not the whole
+                    return dist
         if s is None:
             reach = np.inf
         else:
@@ -184,10 +196,39 @@ class World:
                 break
             reach *= 2.0
         if blocked is None:
-            self._fields[key] = _Field(dist, reach)
-            while len(self._fields) > 8:
-                self._fields.popitem(last=False)
+            self._keep(key, _Field(dist, reach))
         return dist
+
+    def _keep(self, key: tuple, f: _Field) -> None:
+        self._fields[key] = f
+        while len(self._fields) > 8:
+            self._fields.popitem(last=False)
+
+    def _corridor(self, mask: np.ndarray, g: tuple[int, int], s: tuple[int, int],
+                  factor: int = 4, slack: float = 0.15) -> np.ndarray | None:
+        """The cells worth a fine march from ``g`` to ``s``: those of the coarse cells
+        (``factor`` x ``factor``, open where any of their cells is) whose coarse distances
+        from the goal and from the start add up to within ``slack`` of the coarse route's
+        length, plus a coarse cell round them: every route near the shortest, whatever way
+        round the obstacles it goes. ``None`` when the coarse grid finds no route."""
+        h, w = mask.shape
+        hc, wc = -(-h // factor), -(-w // factor)
+        padded = np.zeros((hc * factor, wc * factor), dtype=bool)
+        padded[:h, :w] = mask
+        coarse = padded.reshape(hc, factor, wc, factor).any(axis=(1, 3))
+        cg, cs = (g[0] // factor, g[1] // factor), (s[0] // factor, s[1] // factor)
+        cell = factor * self.res
+        t = time.perf_counter()
+        from_g = march(coarse, cell, cg, np.inf)
+        if not np.isfinite(from_g[cs]):
+            return None
+        from_s = march(coarse, cell, cs, np.inf)
+        self.stats.march_ms += (time.perf_counter() - t) * 1e3
+        total = from_g[cs]
+        near = from_g + from_s <= (1.0 + slack) * total + 2.0 * cell
+        near = ndimage.binary_dilation(near, structure=np.ones((3, 3), dtype=bool))
+        fine = np.repeat(np.repeat(near, factor, axis=0), factor, axis=1)[:h, :w]
+        return fine
 
     def route(self, start: np.ndarray, goal: np.ndarray, clearance: float, *,
               blocked: np.ndarray | None = None) -> np.ndarray:
@@ -382,9 +423,7 @@ def _patch(blocked: np.ndarray, res: float, rect: tuple[int, int, int, int], rea
     whole = (wx0, wy0, wx1, wy1) == (-PAD, -PAD, w + PAD, h + PAD)
     # the window's edges: beyond them the world goes on, so no border counts as a wall
     out_w = lattice.distance(lattice.cover(grid), 0.5 * res)
-    inside_w = lattice.distance(lattice.cover(~grid), 0.5 * res)
-    inside_w = np.where(np.isfinite(inside_w), inside_w, 0.0)
-    signed_w = np.where(out_w > 0, out_w, -inside_w)
+    signed_w = lattice.signed_distance(grid, res, 0, out_w)
     # the part to write back: ``reach`` cells round the rectangle (all of it if whole)
     ix0, ix1 = (wx0, wx1) if whole else (max(x0 - reach, -PAD), min(x1 + reach, w + PAD))
     iy0, iy1 = (wy0, wy1) if whole else (max(y0 - reach, -PAD), min(y1 + reach, h + PAD))

@@ -74,6 +74,9 @@ class PlanJob:
     start: tuple[float, float]
     goal: tuple[float, float]
     params: PlanParams
+    # the content key of the maze this one was edited from, and the painted rectangles
+    # since (``planner.world.world_for``): a worker that has its World updates it
+    edits: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -127,8 +130,10 @@ def run_plan(job: PlanJob) -> PlanResult:
     import numpy as np
 
     from planner.pipeline import plan
+    from planner.world import world_for
 
-    return plan(job.maze, np.asarray(job.start), np.asarray(job.goal), job.params)
+    world, _ = world_for(job.maze, job.params.robot_radius, since=job.edits)
+    return plan(job.maze, np.asarray(job.start), np.asarray(job.goal), job.params, world=world)
 
 
 def run_simulation(job: SimJob) -> SimOutcome:

@@ -449,14 +449,33 @@ _CACHE_LOCK = threading.Lock()
 CACHE_SIZE = 8
 
 
-def world_for(maze: Maze, robot_radius: float) -> tuple[World, bool]:
+Edit = tuple[int, int, int, int, bool]  # cells x0, y0, x1, y1 ([iy, ix], iy = 0 south), wall
+
+
+def world_for(maze: Maze, robot_radius: float, *,
+              since: tuple[str, tuple[Edit, ...]] | None = None) -> tuple[World, bool]:
     """The World for ``maze`` (by content) and ``robot_radius``, and whether it was built
-    now (``False``: a recent one reused)."""
+    now (``False``: a recent one reused, or updated).
+
+    ``since``: the content key of a maze this one was edited from, and the edits (painted
+    or erased rectangles, in order): if that maze's World is at hand, the edits update it
+    in windows instead of a new build (the scene after a stroke of the brush).
+    """
     key = (maze_key(maze), float(robot_radius))
     with _CACHE_LOCK:
         if key in _CACHE:
             _CACHE.move_to_end(key)
             return _CACHE[key], False
+        base = _CACHE.get((since[0], float(robot_radius))) if since else None
+    if base is not None and since[1]:
+        world = base
+        for x0, y0, x1, y1, value in since[1]:
+            world = world.update(x0, y0, x1, y1, value)
+        if world.key == key[0]:  # the edits made exactly this maze
+            world = World(maze, robot_radius, _fields=(world._outside, world._signed))
+            world.stats.updates = len(since[1])
+            remember(world)
+            return world, False
     world = World(maze, robot_radius)
     remember(world)
     return world, True

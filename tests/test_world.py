@@ -128,3 +128,20 @@ def test_world_for_shares_worlds_by_content_and_radius():
     assert b is a and not again
     c, _ = world_for(maze, 0.35)
     assert c is not a
+
+
+def test_world_for_updates_the_world_of_the_maze_it_was_edited_from():
+    maze = load_maze(bundled_maze_path("rooms"))
+    base, _ = world_for(maze, 0.5)
+    blocked = base.blocked.copy()
+    blocked[10:14, 20:30] = True
+    blocked[40:42, 5:9] = False
+    edited = maze.with_blocked(blocked[::-1].copy())
+    edits = ((20, 10, 30, 14, True), (5, 40, 9, 42, False))
+    world, built = world_for(edited, 0.5, since=(base.key, edits))
+    assert not built and world.stats.updates == 2 and world.maze is edited
+    np.testing.assert_allclose(world.sdf.values, World(edited, 0.5).sdf.values, atol=1e-6)
+    # edits that do not make the maze given are not trusted: the World is built anew
+    other = maze.with_blocked(np.zeros_like(maze.blocked))
+    fresh, built = world_for(other, 0.5, since=(base.key, edits))
+    assert built and fresh.stats.updates == 0

@@ -24,6 +24,7 @@ from app.jobs import PlanJob, QueueFull
 from planner.generate import clearance_at, generate, pick_endpoints
 from planner.maze import Maze, MazeError
 from planner.problem import DEFAULT_INIT, PlanError, PlanParams, PlanResult
+from planner.sdf import maze_key
 from planner.usv import MissionResult
 
 from . import style
@@ -118,6 +119,10 @@ class Session:
         self._token = 0
         self._last_stroke: XY | None = None
         self._dirty: list[int] | None = None  # [r0, r1, c0, c1] awaiting a texture refresh
+        # the content key of the maze last sent to the planner, and the rectangles painted
+        # since: a worker that still has that maze's World updates it instead of a rebuild
+        self._planned_key: str | None = None
+        self._edits: list[tuple[int, int, int, int, bool]] = []
         self._deferred = False
         self._queue: queue.Queue[tuple[Callable[..., Any], tuple, dict] | None] = queue.Queue()
         self._pending = 0  # posted calls not yet run (and their texture refresh not done)
@@ -237,6 +242,7 @@ class Session:
             self.walls = int(self.grid.sum())
             self.brush = int(min(max(round(max(self.grid.shape) / 125), 1), 25))
             self._dirty = None
+            self._planned_key, self._edits = None, []
             if maze.robot_radius is not None:
                 self.form = replace(self.form, robot_radius=maze.robot_radius)
             self.result, self.compared, self.mission, self.edited = None, {}, None, False
@@ -316,9 +322,19 @@ class Session:
                 self.walls += changed if wall else -changed
                 self.edited = True
                 self._mark(rows, cols)
+                self._note_edit(rows, cols, wall)
                 if not self._deferred:
                     self._flush()
             return changed
+
+    def _note_edit(self, rows: slice, cols: slice, wall: bool) -> None:
+        """Keep a painted rectangle for the planner's World (``[iy, ix]``, iy = 0 south)."""
+        h = self.grid.shape[0]
+        r0, r1, _ = rows.indices(h)
+        c0, c1, _ = cols.indices(self.grid.shape[1])
+        self._edits.append((c0, h - r1, c1, h - r0, bool(wall)))
+        if len(self._edits) > 512:  # a long session of strokes: a rebuild is as cheap
+            self._planned_key, self._edits = None, []
 
     def _brush_box(self, xy: XY, brush: int) -> tuple[slice, slice] | None:
         w, h = self.extent
@@ -471,7 +487,10 @@ class Session:
         return None
 
     def _submit(self, planner: str) -> Future | None:
-        job = PlanJob(self.maze(), self.start, self.goal, self.form.params(planner))
+        maze = self.maze()
+        since = (self._planned_key, tuple(self._edits)) if self._planned_key else None
+        job = PlanJob(maze, self.start, self.goal, self.form.params(planner), edits=since)
+        self._planned_key, self._edits = maze_key(maze), []
         try:
             return self.pool.submit_plan(job, timeout=self.form.time_limit_s + PLAN_GRACE_S)
         except QueueFull:

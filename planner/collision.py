@@ -210,12 +210,42 @@ class ClearanceChecker:
                 certified = False
         if certified:
             return True
+        if self._tables.lattice is not None:
+            return self._segment_by_lattice(ax, ay, bx, by, length)
         m = max(int(np.ceil(length / self.step)), 1)
         t = np.linspace(0.0, 1.0, m + 1)[:, None]
         pts = np.array([[ax, ay]]) * (1 - t) + np.array([[bx, by]]) * t
         # in order, in chunks, stopping at the first collision
         chunks = range(0, len(pts), 128)
         return all(self.points_free(pts[lo : lo + 128]).all() for lo in chunks)
+
+    def _segment_by_lattice(self, ax: float, ay: float, bx: float, by: float,
+                            length: float) -> bool:
+        """``segment_free`` past its coarse pass, on a World's lattice: samples a quarter
+        cell apart whose lattice bounds exceed the radius by half that spacing prove the
+        stretch between them free; the fine samples (``self.step`` apart) of the others are
+        checked point by point, in order, stopping at the first collision."""
+        quarter = 0.25 * self.res
+        n = max(int(np.ceil(length / quarter)), 1)
+        t = np.arange(n + 1) / n
+        pts = np.stack([ax + (bx - ax) * t, ay + (by - ay) * t], axis=1)
+        low, high = self._lattice_bounds(pts)
+        if np.any(high < self.radius):
+            return False  # a sample certainly too close
+        spacing = length / n
+        ok = low >= self.radius + 0.5 * spacing
+        pieces = np.flatnonzero(~(ok[:-1] & ok[1:]))  # stretches [i, i+1] left unproven
+        if not len(pieces):
+            return True
+        m = max(int(np.ceil(spacing / self.step)), 1)
+        u = np.arange(m + 1) / m
+        d = pts[1] - pts[0]
+        for lo in range(0, len(pieces), 16):
+            starts = pts[pieces[lo : lo + 16]]
+            fine = (starts[:, None, :] + u[None, :, None] * d[None, None, :]).reshape(-1, 2)
+            if not self.points_free(fine).all():
+                return False
+        return True
 
     def path_free(self, path: np.ndarray) -> bool:
         """Whether every point of the polyline keeps the radius (every sample ``step`` apart).

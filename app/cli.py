@@ -9,7 +9,7 @@ import sys
 from dataclasses import replace
 
 from planner.maze import MazeError, bundled_maze_path, load_maze
-from planner.problem import INITS, PLANNERS, PlanError, PlanParams
+from planner.problem import INITS, MODES, PLANNERS, PlanError, PlanParams
 from planner.rrt import ALGORITHMS
 
 log = logging.getLogger("rrt_gpmp2")
@@ -35,6 +35,9 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot-radius", type=float, default=None,
                    help="robot radius in metres (default: the maze file's, else 2.5)")
     p.add_argument("--planner", choices=PLANNERS, default="rrt-gpmp2")
+    p.add_argument("--mode", choices=MODES, default=PlanParams().mode,
+                   help="paper: the paper's exact method (straight line, one plain GPMP2 run, "
+                   "RRT for every colliding part, no smoothing); default: as the options say")
     p.add_argument("--init", choices=INITS, default=PlanParams().init,
                    help="GPMP2 initialisation: geodesic (default) or the paper's straight line")
     p.add_argument("--rrt", choices=sorted(ALGORITHMS), default="rrt",
@@ -73,7 +76,8 @@ def problem_from_args(args: argparse.Namespace):
         radius = maze.robot_radius if maze.robot_radius is not None else 2.5
     base = PlanParams()
     params = replace(
-        base, planner=args.planner, init=args.init, robot_radius=radius, seed=args.seed,
+        base, planner=args.planner, mode=args.mode, init=args.init, robot_radius=radius,
+        seed=args.seed,
         time_limit_s=args.time_limit, smooth=not args.no_smooth,
         turning_radius=args.turning_radius, detour_rounds=args.detour_rounds,
         final_pass=not args.no_final_pass,

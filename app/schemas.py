@@ -29,7 +29,7 @@ from pydantic import (
 
 from planner.gpmp2 import GPMP2Settings
 from planner.maze import Maze, MazeError, parse_movingai, parse_rows
-from planner.problem import INITS, PLANNERS, PlanError, PlanParams
+from planner.problem import INITS, MODES, PLANNERS, PlanError, PlanParams
 from planner.rrt import ALGORITHMS, RRTSettings
 
 from .jobs import PlanJob, SimJob
@@ -212,6 +212,11 @@ def to_maze(m: MazeIn, *, cap: int, loc: Loc = ("body",), name: str | None = Non
 class PlanParamsIn(StrictModel):
     """GPMP2 and RRT knobs; every one is optional and defaults to the engine's value."""
 
+    mode: Literal[MODES] = Field(  # type: ignore[valid-type]
+        _PLAN.mode, description="paper: the paper's exact method (straight-line start, one "
+        "plain GPMP2 run, RRT for every colliding part, no smoothing, no curvature factors, "
+        "no further candidates), whatever init and smooth say; default: as the knobs say",
+    )
     init: Literal[INITS] = Field(  # type: ignore[valid-type]
         _PLAN.init, description="GPMP2 initial trajectory: geodesic (grid shortest path) or "
         "the paper's straight line",
@@ -384,6 +389,7 @@ def to_plan_job(
     params = replace(
         _PLAN,
         planner=req.planner,
+        mode=p.mode,
         init=p.init,
         robot_radius=float(radius),
         seed=req.seed,

@@ -744,3 +744,16 @@ def test_no_margin_candidate_where_the_route_keeps_only_the_radius():
     assert m["margin_round"] is False and m["margin_round_ms"] == 0.0
     assert "margin" not in [span.route for span, _, _ in result.trace.spans()]
     assert result.margin_round_text() == ""
+
+
+def test_paper_mode_is_the_papers_method_whatever_the_knobs_say(bundled):
+    maze = bundled["rooms"]
+    base = PlanParams(robot_radius=maze.robot_radius, seed=3)
+    paper = plan(maze, maze.start, maze.goal, replace(base, mode="paper", init="geodesic"))
+    knobs = plan(maze, maze.start, maze.goal, replace(base, init="straight", smooth=False,
+                                                      detour_rounds=0, final_pass=False))
+    assert paper.metrics["init"] == "straight" and paper.metrics["turning_radius_m"] == 0.0
+    assert [span.route for span, _, _ in paper.trace.spans()] == ["straight"]
+    np.testing.assert_array_equal(paper.path, knobs.path)
+    with pytest.raises(PlanError, match="mode"):
+        plan(maze, maze.start, maze.goal, replace(base, mode="fast"))

@@ -44,6 +44,10 @@ class ClearanceChecker:
         # by default its own tables, from its own distance transform: the verifier owes
         # nothing to the World the planner optimises against
         self._tables = tables if tables is not None else _tables(_Keyed(maze), self.k)
+        offs = np.arange(-self.k, self.k + 1)
+        ox, oy = np.meshgrid(offs, offs, indexing="xy")
+        self._ox = ox.ravel()
+        self._oy = oy.ravel()
 
     @property
     def _lower_rows(self) -> list:
@@ -52,10 +56,6 @@ class ClearanceChecker:
     @property
     def _upper_rows(self) -> list:
         return self._tables.upper_rows
-        offs = np.arange(-self.k, self.k + 1)
-        ox, oy = np.meshgrid(offs, offs, indexing="xy")
-        self._ox = ox.ravel()
-        self._oy = oy.ravel()
 
     # ------------------------------------------------------------------ points
     def clearance(self, points: np.ndarray) -> np.ndarray:

@@ -10,7 +10,7 @@ from planner.collision import (
     densify,
     path_mask,
 )
-from planner.maze import Maze
+from planner.maze import Maze, bundled_maze_path, load_maze
 
 
 def random_maze(seed: int = 1, shape=(12, 15), density: float = 0.2) -> Maze:
@@ -241,3 +241,17 @@ def test_path_mask_with_known_collisions():
     assert segment_free.tolist() == [True, False, False, True, True, False, True]
     p1, s1 = path_mask(checker, path[:1])
     assert p1.tolist() == [True] and s1.shape == (0,)
+
+
+def test_the_window_fallback_is_exact(brute):
+    """The full-window computation the KD-tree hands undecided points to."""
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    checker = ClearanceChecker(maze, 0.4)
+    rng = np.random.default_rng(5)
+    p = rng.uniform(0, 1, (500, 2)) * np.array(maze.extent)
+    ix = np.floor(p[:, 0] / maze.resolution).astype(int)
+    iy = np.floor(p[:, 1] / maze.resolution).astype(int)
+    got = checker._window(p, ix, iy)
+    expected = np.minimum(brute.clearance(maze, p), checker.reach)
+    free = expected > 0
+    np.testing.assert_allclose(got[free], expected[free], atol=1e-9)

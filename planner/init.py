@@ -114,9 +114,15 @@ def geodesic(problem: InitProblem) -> np.ndarray:
                     if slack < SLACK * res:
                         raise  # its message says what is known of the narrowest passage
                     continue
-            loose = world.checker_at(radius + slack)
+            # samples h apart miss at most h^2 / (8 r) of a corner's distance: half the slack
+            step = min(0.25 * res, float(np.sqrt(4.0 * max(radius, 1e-9) * slack)))
+            loose = world.checker_at(radius + slack, step=step)
             if loose.path_free(raw):
-                taut = taut_by(raw, loose)
+                # a fast conservative pull on the lattice's bounds first, then the exact one
+                # over the corners it kept: the exact checks see a few hundred vertices, not
+                # every cell of the route
+                rough = taut_by(raw, LatticeVisibility(loose, radius + slack + step, step))
+                taut = taut_by(rough, loose)
                 break
         if taut is None:
             taut = taut_by(raw, world.checker)

@@ -215,7 +215,8 @@ def test_sharp_turns_of_the_papers_path(brute):
     runs = int(np.count_nonzero(np.diff(np.concatenate([[0], over.astype(int)])) == 1))
     assert len(sharp.points) == result.metrics["sharp_turns"] == runs >= 1
     assert np.all(sharp.deg_per_m > limit)
-    assert max(sharp.deg_per_m) == pytest.approx(result.metrics["curvature_max_deg_per_m"])
+    assert max(sharp.deg_per_m) == pytest.approx(result.metrics["curvature_max_deg_per_m"],
+                                                 abs=0.01)  # the points are rounded
     # clearance: exact near walls (within the checker's reach), a lower bound beyond
     exact = brute.clearance(m, sharp.points)
     reach = ClearanceChecker(m, 0.5).reach

@@ -23,7 +23,18 @@ from .dynamics import (
     wrap_angle,
 )
 from .guidance import LOSOutput, LOSState, PolylinePath, cross_track_error, los_step
-from .params import WAMV20, BoatParams, steady_surge_speed, wamv20
+from .params import (
+    DEFAULT_VESSEL,
+    VESSELS,
+    WAMV20,
+    BoatParams,
+    Vessel,
+    full_thrust_speed,
+    steady_surge_speed,
+    vessel,
+    vrx_glf_thrust,
+    wamv20,
+)
 from .simulate import (
     MissionResult,
     SimSettings,
@@ -35,6 +46,12 @@ from .simulate import (
 )
 
 __all__ = [
+    "DEFAULT_VESSEL",
+    "VESSELS",
+    "Vessel",
+    "full_thrust_speed",
+    "vessel",
+    "vrx_glf_thrust",
     "WAMV20",
     "AutopilotGains",
     "AutopilotState",

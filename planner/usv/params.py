@@ -1,13 +1,57 @@
-"""Boat parameters: the WAM-V 20 as the VRX Gazebo plugins model it.
+"""Boat parameters: the WAM-V 20 as the VRX Gazebo plugins model it, as named presets.
 
 Body frame: x forward, y to port (left), z up; yaw ``r`` positive counter-clockwise. Units are SI
 (kg, m, s, N); drag coefficients are the VRX ``usv_gazebo_dynamics_plugin`` values, with the
 linear terms in N/(m/s) (N m/(rad/s) for yaw) and the quadratic ones in N/(m/s)^2.
+
+Presets (:data:`VESSELS`, by name):
+
+- ``vrx-classic``: Gazebo-classic VRX (osrf/vrx branch ``gazebo_classic``).
+  ``wamv_gazebo/urdf/dynamics/wamv_gazebo_dynamics_plugin.xacro``: xDotU = yDotV = nDotR = 0,
+  xU 51.3, xUU 72.4, yV 40, yVV 0, nR 400, nRR 0. ``wamv_gazebo.urdf.xacro``: base_link mass
+  180 kg, izz 446 kg m^2; hull 4.9 m x 2.4 m (the dynamics macro's ``length`` / ``width``).
+  ``thruster_layouts/wamv_aft_thrusters.xacro``: engines at x -2.373776 m, y +-1.027135 m.
+  ``wamv_gazebo_thruster_config.xacro``: ``mappingType`` 1 (the generalised logistic curve of
+  ``usv_gazebo_thrust_plugin.cc``, :func:`vrx_glf_thrust`), maxForceFwd 250 N, maxForceRev
+  -100 N. The curve gives +242.7 N at command +1 and -101.9 N at -1 (clipped to -100 N), so the
+  thrust the plugin can deliver is +242.7 / -100 N per engine: the limits used here.
+- ``vrx-2023``: the current VRX (Gazebo Sim, ``vrx_urdf/wamv_gazebo/urdf/dynamics/
+  wamv_gazebo_dynamics_plugin.xacro`` after osrf/vrx PR #706): xU 100, xUU 150, yV 100,
+  yVV 100, nR 800, nRR 800; added mass still 0. Rigid body, hull and engine positions as in
+  ``vrx-classic``. The thrust limits are kept at the classic plugin's +242.7 / -100 N (the gz-sim
+  Thruster system's own propeller model is not reproduced), so the heavier damping lowers the
+  full-thrust speed from 2.26 to 1.50 m/s and the preset's cruise speed is 1.2 m/s.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
+
+# Generalised logistic curve of the classic VRX thrust plugin (usv_gazebo_thrust_plugin.cc,
+# UsvThrust::GlfThrustCmd): (A, K, B, v, C, M) of A + (K - A) / (C + exp(-B (x - M)))^(1 / v).
+VRX_GLF_FORWARD = (0.01, 59.82, 5.0, 0.38, 0.56, 0.28)
+VRX_GLF_REVERSE = (-199.13, -0.09, 8.84, 5.34, 0.99, -0.57)
+
+
+def glf(x: float, a: float, k: float, b: float, v: float, c: float, m: float) -> float:
+    """Generalised logistic function ``a + (k - a) / (c + exp(-b (x - m)))^(1 / v)``."""
+    return a + (k - a) / (c + math.exp(-b * (x - m))) ** (1.0 / v)
+
+
+def vrx_glf_thrust(command: float, max_forward: float = 250.0, max_reverse: float = 100.0) -> float:
+    """Thrust (N) of one engine of the classic VRX thrust plugin (``mappingType`` 1) for a
+    ``command`` in [-1, 1]: the forward curve above a command of 0.01, the reverse curve below
+    it (as the plugin branches), clipped to ``max_forward`` / ``-max_reverse`` (N)."""
+    x = float(command)
+    if x > 0.01:
+        return min(glf(x, *VRX_GLF_FORWARD), max_forward)
+    if x < 0.01:
+        return max(glf(x, *VRX_GLF_REVERSE), -max_reverse)
+    return 0.0
+
+
+VRX_MAX_FORWARD = vrx_glf_thrust(1.0)  # 242.67 N
 
 
 @dataclass(frozen=True)
@@ -29,8 +73,8 @@ class BoatParams:
     n_rr: float = 0.0  # N m/(rad/s)^2
     thruster_x: float = -2.37  # m, both thrusters (aft of the centre)
     thruster_y: float = 1.03  # m, port thruster at +y, starboard at -y
-    max_forward_thrust: float = 250.0  # N per thruster
-    max_reverse_thrust: float = 100.0  # N per thruster (magnitude)
+    max_forward_thrust: float = VRX_MAX_FORWARD  # N per thruster: the GLF curve at command +1
+    max_reverse_thrust: float = 100.0  # N per thruster (magnitude): maxForceRev
 
     def __post_init__(self) -> None:
         for name in ("mass", "izz", "length", "beam", "thruster_y", "max_forward_thrust"):
@@ -72,9 +116,46 @@ def steady_surge_speed(params: BoatParams, total_thrust: float) -> float:
     return sign * (-b + (b * b + 4.0 * a * t) ** 0.5) / (2.0 * a)
 
 
+def full_thrust_speed(params: BoatParams) -> float:
+    """Steady surge speed (m/s) with both engines at full forward thrust, in calm water."""
+    return steady_surge_speed(params, 2.0 * params.max_forward_thrust)
+
+
+@dataclass(frozen=True)
+class Vessel:
+    """A named boat preset: its parameters and the cruise speed (m/s) missions default to,
+    chosen below its full-thrust speed so the speed loop keeps thrust to spare for steering."""
+
+    name: str
+    params: BoatParams
+    cruise_speed: float
+    source: str
+
+
 WAMV20 = BoatParams()
+VRX_CLASSIC = Vessel(
+    "vrx-classic", WAMV20, 2.0,
+    "osrf/vrx gazebo_classic: wamv_gazebo dynamics, thrust (GLF, mappingType 1) and urdf xacros",
+)
+VRX_2023 = Vessel(
+    "vrx-2023",
+    replace(WAMV20, x_u=100.0, x_uu=150.0, y_v=100.0, y_vv=100.0, n_r=800.0,
+            n_rr=800.0),
+    1.2,
+    "osrf/vrx after PR #706: vrx_urdf wamv_gazebo_dynamics_plugin.xacro (SimpleHydrodynamics)",
+)
+VESSELS: dict[str, Vessel] = {v.name: v for v in (VRX_CLASSIC, VRX_2023)}
+DEFAULT_VESSEL = VRX_CLASSIC.name
+
+
+def vessel(name: str) -> Vessel:
+    """The preset called ``name`` (``vrx-classic`` or ``vrx-2023``); ValueError otherwise."""
+    try:
+        return VESSELS[name]
+    except KeyError:
+        raise ValueError(f"unknown vessel {name!r}; choose one of {', '.join(VESSELS)}") from None
 
 
 def wamv20() -> BoatParams:
-    """The WAM-V 20 of VRX (the defaults of :class:`BoatParams`)."""
+    """The WAM-V 20 of VRX (the defaults of :class:`BoatParams`, the ``vrx-classic`` preset)."""
     return WAMV20

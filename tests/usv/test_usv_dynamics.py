@@ -30,7 +30,8 @@ def test_params_are_the_vrx_wamv():
     assert (p.mass, p.izz, p.length, p.beam) == (180.0, 446.0, 4.9, 2.4)
     assert (p.x_u, p.x_uu, p.y_v, p.y_vv, p.n_r, p.n_rr) == (51.3, 72.4, 40.0, 0.0, 400.0, 0.0)
     assert (p.thruster_x, p.thruster_y) == (-2.37, 1.03)
-    assert (p.max_forward_thrust, p.max_reverse_thrust) == (250.0, 100.0)
+    assert p.max_forward_thrust == pytest.approx(242.7, abs=0.05)  # VRX GLF at command +1
+    assert p.max_reverse_thrust == 100.0
     with pytest.raises(ValueError):
         BoatParams(mass=0.0)
 
@@ -43,7 +44,7 @@ def test_rest_without_thrust_stays_at_rest(pose):
     assert np.array_equal(state_derivative(state0, (0.0, 0.0)), np.zeros(6))
 
 
-@pytest.mark.parametrize("thrust", [250.0, 150.0, 50.0])
+@pytest.mark.parametrize("thrust", [240.0, 150.0, 50.0])
 def test_equal_thrust_settles_at_the_drag_speed(thrust):
     states = simulate_open_loop(np.zeros(6), (thrust, thrust), DT, 2400)  # 120 s
     expected = analytic_surge(2.0 * thrust)
@@ -54,10 +55,10 @@ def test_equal_thrust_settles_at_the_drag_speed(thrust):
     assert states[-1, 0] == pytest.approx(np.sum(states[:-1, 3] + states[1:, 3]) * DT / 2, rel=1e-3)
 
 
-def test_full_thrust_steady_speed_is_about_2_3_m_per_s():
-    assert analytic_surge(500.0) == pytest.approx(2.297, abs=1e-3)
-    states = simulate_open_loop(np.zeros(6), (250.0, 250.0), DT, 2400)
-    assert states[-1, 3] == pytest.approx(2.297, rel=0.01)
+def test_full_thrust_steady_speed_is_about_2_26_m_per_s():
+    assert analytic_surge(2.0 * 242.666) == pytest.approx(2.259, abs=1e-3)
+    states = simulate_open_loop(np.zeros(6), (250.0, 250.0), DT, 2400)  # clipped to 242.7 N
+    assert states[-1, 3] == pytest.approx(2.259, rel=0.01)
 
 
 def test_reverse_thrust_is_saturated_at_100_n():
@@ -67,8 +68,8 @@ def test_reverse_thrust_is_saturated_at_100_n():
 
 def test_thrust_mixing_and_saturation():
     x, y, n = thrust_to_tau(1000.0, -1000.0)
-    assert (x, y) == (150.0, 0.0)
-    assert n == pytest.approx(1.03 * (-100.0 - 250.0))
+    assert (x, y) == pytest.approx((WAMV20.max_forward_thrust - 100.0, 0.0))
+    assert n == pytest.approx(1.03 * (-100.0 - WAMV20.max_forward_thrust))
     # more starboard thrust turns the boat counter-clockwise (positive yaw rate)
     states = simulate_open_loop(np.zeros(6), (50.0, 200.0), DT, 60)  # 3 s
     assert np.all(np.diff(states[:, 2]) > 0)

@@ -96,15 +96,16 @@ def test_pid_saturates_and_does_not_wind_up():
 
 def test_mixer_respects_thruster_limits_and_gives_yaw_priority():
     rng = np.random.default_rng(1)
+    f = WAMV20.max_forward_thrust  # 242.7 N
     for surge, yaw in rng.uniform([-800, -900], [800, 900], size=(500, 2)):
         left, right = mix_thrusters(surge, yaw)
-        assert -100.0 <= left <= 250.0 and -100.0 <= right <= 250.0
+        assert -100.0 - 1e-9 <= left <= f + 1e-9 and -100.0 - 1e-9 <= right <= f + 1e-9
         if abs(yaw) <= WAMV20.max_yaw_moment:
             assert 1.03 * (right - left) == pytest.approx(yaw)  # yaw met first
     assert mix_thrusters(400.0, 0.0) == (200.0, 200.0)
-    assert mix_thrusters(900.0, 0.0) == (250.0, 250.0)
-    left, right = mix_thrusters(500.0, 103.0)  # 50 N of differential: common cut to 200 N
-    assert (left, right) == pytest.approx((150.0, 250.0))
+    assert mix_thrusters(900.0, 0.0) == (f, f)
+    left, right = mix_thrusters(500.0, 103.0)  # 50 N of differential: common cut to f - 50 N
+    assert (left, right) == pytest.approx((f - 100.0, f))
 
 
 def test_autopilot_turns_towards_the_desired_heading():

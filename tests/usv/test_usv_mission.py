@@ -83,7 +83,7 @@ def test_mission_is_deterministic_and_decimated():
     assert len(a.times) == math.ceil(steps / 10) + (1 if (steps - 1) % 10 else 0)
     assert a.times[-1] == pytest.approx(a.mission_time)
     assert a.states.shape == (len(a.times), 6) and a.thrusts.shape == (len(a.times), 2)
-    assert np.all((a.thrusts >= -100.0) & (a.thrusts <= 250.0))
+    assert np.all((a.thrusts >= -100.0) & (a.thrusts <= WAMV20.max_forward_thrust))
 
 
 # ------------------------------------------------------------------ hull vs maze

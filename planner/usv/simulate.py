@@ -8,6 +8,7 @@ integration step.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,6 +19,10 @@ from .control import AutopilotGains, _autopilot
 from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
 from .guidance import PolylinePath, _los
 from .params import WAMV20, BoatParams
+from .profile import guidance_profile
+from .replan import REPLANNED, ObstacleEvent, Replanner, ReplanRecord, paint_rectangle
+
+GUIDANCE_LAWS = ("ilos", "los")
 
 
 @dataclass(frozen=True)
@@ -37,6 +42,16 @@ class SimSettings:
     - ``record_every``: keep every n-th step in the result series.
     - ``score_spacing``: waypoint spacing of the wayfinding score, m.
     - ``initial_speed``: surge at the start, m/s; ``gains``: the autopilot's PID gains.
+    - ``guidance``: ``"ilos"`` (default) or ``"los"``. ``los`` is the law above with a fixed
+      ``lookahead`` and the turn slow-down. ``ilos`` is integral LOS (Borhaug, Pavlov and
+      Pettersen 2008) plus drift compensation for course control (Fossen, *Handbook of Marine
+      Craft Hydrodynamics and Motion Control*, 2nd ed., ch. 12): the LOS law gives the desired
+      *course*, and the heading set-point is that course minus the crab angle ``beta`` measured
+      from the velocity over ground (GNSS), low-passed with ``crab_time_constant`` s and
+      clipped to ``crab_limit`` rad. Its look-ahead shrinks from ``lookahead`` to
+      ``lookahead_min`` where the path bends, and the speed set-point follows a
+      :func:`~planner.usv.profile.guidance_profile`: ``u^2 kappa <= lateral_accel`` in turns,
+      reached with at most ``decel`` m/s^2 before them.
     """
 
     dt: float = 0.05
@@ -53,6 +68,12 @@ class SimSettings:
     approach_distance: float = 0.0
     los_integral_gain: float = 0.1
     gains: AutopilotGains = field(default_factory=AutopilotGains)
+    guidance: str = "ilos"
+    lookahead_min: float = 4.0
+    lateral_accel: float = 0.3
+    decel: float = 0.1
+    crab_time_constant: float = 2.0
+    crab_limit: float = 0.8
 
     def __post_init__(self) -> None:
         for name in ("dt", "max_time", "lookahead", "goal_tolerance", "score_spacing"):
@@ -73,6 +94,14 @@ class SimSettings:
             raise ValueError(f"record_every must be an integer >= 1, got {self.record_every!r}")
         if self.window is not None and not self.window > 0:
             raise ValueError(f"window must be > 0, got {self.window!r}")
+        if self.guidance not in GUIDANCE_LAWS:
+            raise ValueError(f"guidance must be one of {', '.join(GUIDANCE_LAWS)}, "
+                             f"got {self.guidance!r}")
+        for name in ("lookahead_min", "lateral_accel", "decel", "crab_time_constant",
+                     "crab_limit"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,6 +114,8 @@ class MissionResult:
     (T,) unsigned distance (m) to the path near the boat's progress; ``waypoints`` (K, 3)
     ``[x, y, heading]`` of the score and ``waypoint_errors`` (K,) the smallest position error (m)
     + heading error (rad, 1 m per rad) reached for each; ``score`` their mean.
+    ``desired_path`` is the path given; ``replans`` one record per obstacle event (the new
+    paths are in them); ``guidance`` the law used (``los`` or ``ilos``).
     """
 
     desired_path: np.ndarray
@@ -103,6 +134,8 @@ class MissionResult:
     waypoint_errors: np.ndarray
     score: float
     dt: float
+    replans: tuple[ReplanRecord, ...] = ()
+    guidance: str = "ilos"
 
     @property
     def real_path(self) -> np.ndarray:
@@ -133,6 +166,8 @@ class MissionResult:
             "waypoint_errors": self.waypoint_errors.tolist(),
             "score": float(self.score),
             "dt": float(self.dt),
+            "guidance": self.guidance,
+            "replans": [rec.to_dict() for rec in self.replans],
         }
 
 
@@ -143,41 +178,104 @@ def simulate_mission(
     params: BoatParams = WAMV20,
     settings: SimSettings = SimSettings(),
     disturbance: Disturbance | None = None,
+    obstacles: Sequence[ObstacleEvent] = (),
+    replanner: Replanner | None = None,
 ) -> MissionResult:
     """Follow ``path`` (N, 2) (m) from its first point, heading along the first segment, at rest
     (or at ``settings.initial_speed``), until within ``goal_tolerance`` of its last point or
-    ``max_time``. With a ``maze``, the hull footprint is checked against its blocked cells."""
+    ``max_time``. With a ``maze``, the hull footprint is checked against its blocked cells.
+
+    ``obstacles`` (needs a ``maze``) turn cells into walls at their times; after each one the
+    ``replanner`` (default ``Replanner()``) checks the rest of the path and, if it is blocked,
+    re-plans from the boat's position; the boat then follows the new path from where it is,
+    with its speed, heading and controller state unchanged. Simulated time stands still while
+    the planner runs; its wall-clock latency is reported in ``replans``.
+    """
+    events = sorted(obstacles, key=lambda ev: ev.t)
+    if events and maze is None:
+        raise ValueError("obstacle events need a maze")
+    if events and replanner is None:
+        replanner = Replanner()
     poly = PolylinePath(np.asarray(path, dtype=float))
+    first_poly = poly
     st = settings
     k = model_constants(params, disturbance)
     hg, sg = st.gains.heading, st.gains.surge
-    fast = poly._fast
     dt, la = float(st.dt), float(st.lookahead)
     window = 2.0 * la if st.window is None else float(st.window)
     cruise, fmin = float(st.cruise_speed), float(st.min_speed_fraction)
     tol = float(st.goal_tolerance)
     slow = 0.5 * float(st.turn_slowdown)
-    gx, gy = (float(c) for c in poly.points[-1])
-    total = poly.length
-    near_end = total - tol - la
     approach = float(st.approach_distance)
     ty_arm = params.thruster_y
     n_steps = int(math.ceil(st.max_time / dt - 1e-9))
+    ilos = st.guidance == "ilos"
 
+    def follow(p: PolylinePath) -> tuple:
+        """What the loop reads of the path being followed."""
+        if ilos:
+            prof = guidance_profile(
+                p, cruise_speed=cruise, lookahead_max=la,
+                lookahead_min=min(float(st.lookahead_min), la),
+                lateral_accel=float(st.lateral_accel), decel=float(st.decel),
+                min_speed=cruise * fmin,
+            )
+            lat, spd = prof.lookahead.tolist(), prof.speed.tolist()
+        else:
+            lat, spd = [la], [cruise]
+        gx, gy = (float(c) for c in p.points[-1])
+        return p._fast, p.length, p.length - tol - la, gx, gy, 0.5, lat, spd, len(lat) - 1
+
+    fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_last = follow(poly)
     x, y = (float(c) for c in poly.points[0])
     psi = math.atan2(poly.directions[0, 1], poly.directions[0, 0])
     u, v, r = float(st.initial_speed), 0.0, 0.0
     seg, prog, ix, iy, h_int, s_int = 0, 0.0, 0.0, 0.0, 0.0, 0.0
     sigma = float(st.los_integral_gain)
+    beta, crab_gain, crab_max = 0.0, dt / float(st.crab_time_constant), float(st.crab_limit)
+    la_now, i_prof = la, 0
+    m11, m22, yv, yvv = params.m11, params.m22, params.y_v, params.y_vv
+    v_turn = 0.0
+    mazes: list[tuple[int, Maze]] = [(0, maze)] if maze is not None else []
+    records: list[ReplanRecord] = []
+    next_event = 0
+    t_next = events[0].t if events else math.inf
     traj: list[tuple[float, ...]] = []
     thrusts: list[tuple[float, float]] = []
     cross: list[float] = []
     reached = False
     left = right = 0.0
-    for _ in range(n_steps + 1):
+    for step in range(n_steps + 1):
+        while step * dt >= t_next - 1e-9:  # obstacles appear: check, maybe re-plan
+            ev = events[next_event]
+            changed = paint_rectangle(mazes[-1][1], ev.rect)
+            mazes.append((step, changed))
+            rest = np.vstack([poly.point_at(prog), poly.points[seg + 1 :]])
+            rec = replanner(changed, rest, (x, y), (gx, gy), step * dt, ev.rect)
+            records.append(rec)
+            if rec.status == REPLANNED and rec.path is not None:
+                poly = PolylinePath(rec.path)
+                fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_last = follow(poly)
+                seg, prog, ix, iy = 0, 0.0, 0.0, 0.0
+            next_event += 1
+            t_next = events[next_event].t if next_event < len(events) else math.inf
+        if ilos:
+            i_prof = int(prog / p_ds)
+            if i_prof > p_last:
+                i_prof = p_last
+            la_now = p_la[i_prof]
         psi_d, e, seg, prog, ix, iy, turn = _los(
-            fast, seg, prog, ix, iy, x, y, la, window, sigma, dt
+            fast, seg, prog, ix, iy, x, y, la_now, window, sigma, dt
         )
+        if ilos:
+            # the sway the turning itself causes (the calm-water sway equation, run as an
+            # internal model) is part of the manoeuvre, not drift: only the rest is compensated
+            v_turn += dt * (-(yv + yvv * abs(v_turn)) * v_turn - m11 * u * r) / m22
+            if u * u + v * v > 0.25:  # crab angle is only meaningful under way
+                b = math.atan2(v - v_turn, u)
+                b = crab_max if b > crab_max else (-crab_max if b < -crab_max else b)
+                beta += crab_gain * (b - beta)
+            psi_d -= beta
         traj.append((x, y, psi, u, v, r))
         cross.append(abs(e))
         d_goal = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
@@ -187,7 +285,7 @@ def simulate_mission(
         if len(traj) > n_steps:
             break
         c = math.cos(wrap_angle(psi_d - psi))
-        c2 = 1.0 - slow * (1.0 - turn)
+        c2 = p_speed[i_prof] / cruise if ilos else 1.0 - slow * (1.0 - turn)
         if c2 < c:
             c = c2
         if approach > 0.0:
@@ -210,11 +308,11 @@ def simulate_mission(
     n = len(states)
     times = np.arange(n) * dt
     cross_arr = np.array(cross)
-    hits = (
-        hull_collisions(maze, states[:, :3], params)
-        if maze is not None
-        else np.zeros(n, dtype=bool)
-    )
+    hits = np.zeros(n, dtype=bool)
+    for i, (s0, m) in enumerate(mazes):  # each stretch against the maze of its time
+        s1 = mazes[i + 1][0] if i + 1 < len(mazes) else n
+        if s1 > s0:
+            hits[s0:s1] = hull_collisions(m, states[s0:s1, :3], params)
     first_hit = int(np.argmax(hits)) if hits.any() else None
     waypoints = score_waypoints(poly, st.score_spacing)
     errors = wayfinding_errors(waypoints, states[:, :3])
@@ -222,7 +320,7 @@ def simulate_mission(
     if keep[-1] != n - 1:
         keep = np.append(keep, n - 1)
     return MissionResult(
-        desired_path=poly.points,
+        desired_path=first_poly.points,
         times=times[keep],
         states=states[keep],
         thrusts=np.array(thrusts)[keep],
@@ -238,6 +336,8 @@ def simulate_mission(
         waypoint_errors=errors,
         score=float(errors.mean()),
         dt=dt,
+        replans=tuple(records),
+        guidance=st.guidance,
     )
 
 

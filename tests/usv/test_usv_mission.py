@@ -47,14 +47,17 @@ def test_straight_line_in_a_cross_current_settles_within_1_m():
     assert r.cross_track_max < 1.5
 
 
+LOS = SimSettings(guidance="los")
+
+
 def test_ninety_degree_turn_is_followed_within_bounds():
-    r = simulate_mission(L_TURN)
+    r = simulate_mission(L_TURN, settings=LOS)
     assert r.reached_goal
     assert r.cross_track_max < 2.5  # bound: 2.5 m at the corner (measured ~1.6 m)
     assert r.cross_track_mean < 0.3
     assert r.time_to_goal < 180.0  # 297 m at 2 m/s plus start-up and the corner
     # the mirrored path gives the mirrored run
-    mirrored = simulate_mission(L_TURN * [1.0, -1.0])
+    mirrored = simulate_mission(L_TURN * [1.0, -1.0], settings=LOS)
     assert mirrored.time_to_goal == pytest.approx(r.time_to_goal)
     assert mirrored.cross_track == pytest.approx(r.cross_track, abs=1e-6)
     assert mirrored.states[:, 1] == pytest.approx(-r.states[:, 1], abs=1e-6)
@@ -62,7 +65,7 @@ def test_ninety_degree_turn_is_followed_within_bounds():
 
 def test_zig_zag_with_current_reaches_goal():
     path = np.array([[0, 0], [100, 0], [100, 100], [200, 100], [200, 0], [300, 0]], float)
-    r = simulate_mission(path, disturbance=Disturbance(current=(0.2, 0.2)))
+    r = simulate_mission(path, settings=LOS, disturbance=Disturbance(current=(0.2, 0.2)))
     assert r.reached_goal
     assert r.cross_track_max < 5.0  # bound: 5 m with a 0.28 m/s diagonal current
     assert r.cross_track_mean < 1.0
@@ -173,7 +176,7 @@ def test_wayfinding_score_is_zero_for_a_perfect_run():
 
 def test_wayfinding_score_grows_with_drift():
     path = np.array([[0.0, 0.0], [300.0, 0.0]])
-    settings = SimSettings(goal_tolerance=0.5)
+    settings = SimSettings(goal_tolerance=0.5, guidance="los")  # ILOS would cancel the drift
     scores = [
         simulate_mission(path, settings=settings, disturbance=Disturbance(current=(0.0, c))).score
         for c in (0.0, 0.1, 0.2, 0.4)

@@ -1,0 +1,95 @@
+"""Curvature, look-ahead and speed profiles along a path, sampled every ``ds`` metres of arc.
+
+The guidance reads them by arc length: the look-ahead shrinks where the path bends (a long
+look-ahead cuts the corner of a tight turn), and the speed set-point obeys a lateral-acceleration
+limit ``u^2 kappa <= a_lat`` in the turns, reached with a bounded deceleration before them (a
+backward pass, as in minimum-time speed planning), so the boat slows down *ahead of* a tight
+turn rather than in it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import maximum_filter1d
+
+from .guidance import PolylinePath
+
+
+def path_curvature(path: PolylinePath, ds: float, window: float) -> np.ndarray:
+    """Unsigned curvature (1/m) at ``s = 0, ds, 2 ds, ...`` up to the path's length: the
+    change of the path direction over ``window`` metres of arc centred on ``s``, divided by the
+    arc actually spanned (the window is clipped at both ends). ``(K,)``."""
+    s = np.arange(0.0, path.length + 0.5 * ds, ds)
+    # direction of each sample's segment, unwrapped so differences are turn angles
+    heading = np.unwrap(path.heading_at(np.minimum(s, path.length - 1e-9)))
+    half = 0.5 * window
+    lo = np.clip(s - half, 0.0, path.length)
+    hi = np.clip(s + half, 0.0, path.length)
+    h_lo = np.interp(lo, s, heading)
+    h_hi = np.interp(hi, s, heading)
+    span = np.maximum(hi - lo, ds)
+    return np.abs(h_hi - h_lo) / span
+
+
+@dataclass(frozen=True, eq=False)
+class GuidanceProfile:
+    """Per-sample look-ahead (m) and speed limit (m/s) along a path, every ``ds`` m of arc.
+
+    ``lookahead[k] = lo + (hi - lo) / (1 + hi * kappa_ahead[k])`` with ``kappa_ahead`` the largest
+    curvature within ``hi`` metres ahead: the classic constant look-ahead on straights, about half
+    of it in a turn of radius ``hi``. ``speed`` is the lateral-acceleration limit smoothed by the
+    deceleration limit, capped by the cruise speed."""
+
+    ds: float
+    curvature: np.ndarray  # (K,) 1/m
+    lookahead: np.ndarray  # (K,) m
+    speed: np.ndarray  # (K,) m/s
+
+    def index(self, s: float) -> int:
+        """Sample index at arc length ``s`` (m), clipped."""
+        return min(max(int(s / self.ds), 0), len(self.speed) - 1)
+
+
+def guidance_profile(
+    path: PolylinePath,
+    *,
+    cruise_speed: float,
+    lookahead_max: float,
+    lookahead_min: float,
+    lateral_accel: float,
+    decel: float,
+    min_speed: float,
+    ds: float = 0.5,
+    curvature_window: float = 6.0,
+) -> GuidanceProfile:
+    """The profile of ``path`` for a boat cruising at ``cruise_speed`` (m/s).
+
+    ``lateral_accel`` (m/s^2) bounds ``u^2 kappa`` in turns, ``decel`` (m/s^2) how fast the
+    set-point may drop before them; the speed never goes below ``min_speed`` (m/s).
+    """
+    for name, value in (("cruise_speed", cruise_speed), ("lookahead_max", lookahead_max),
+                        ("lookahead_min", lookahead_min), ("lateral_accel", lateral_accel),
+                        ("decel", decel), ("ds", ds), ("curvature_window", curvature_window)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be > 0, got {value!r}")
+    if lookahead_min > lookahead_max:
+        raise ValueError("lookahead_min must be <= lookahead_max")
+    kappa = path_curvature(path, ds, curvature_window)
+    ahead = 2 * max(1, int(math.ceil(0.5 * lookahead_max / ds)))  # even: a centred filter
+    # largest curvature in [s, s + lookahead_max]: a forward-looking sliding maximum
+    padded = np.concatenate([kappa, np.full(ahead, kappa[-1])])
+    k_ahead = maximum_filter1d(padded, size=ahead + 1, origin=-(ahead // 2))[: len(kappa)]
+    lookahead = lookahead_min + (lookahead_max - lookahead_min) / (1.0 + lookahead_max * k_ahead)
+    with np.errstate(divide="ignore"):
+        v = np.minimum(cruise_speed, np.sqrt(lateral_accel / np.maximum(kappa, 1e-12)))
+    for k in range(len(v) - 2, -1, -1):  # backward pass: slow down before the turn
+        reach = math.sqrt(v[k + 1] ** 2 + 2.0 * decel * ds)
+        if v[k] > reach:
+            v[k] = reach
+    v = np.maximum(v, min(min_speed, cruise_speed))
+    for arr in (kappa, lookahead, v):
+        arr.setflags(write=False)
+    return GuidanceProfile(ds, kappa, lookahead, v)

@@ -160,7 +160,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="water current, m/s in the world frame")
     s.add_argument("--wind", nargs=2, type=float, default=(0.0, 0.0), metavar=("VX", "VY"),
                    help="wind velocity, m/s in the world frame")
-    s.add_argument("--speed", type=float, default=None, help="cruise speed, m/s")
+    s.add_argument("--speed", type=float, default=None,
+                   help="cruise speed, m/s (default: the vessel's, 2.0 / 1.2 m/s)")
+    s.add_argument("--vessel", choices=("vrx-classic", "vrx-2023"), default="vrx-classic",
+                   help="boat preset: Gazebo-classic VRX WAM-V, or VRX after PR #706")
+    s.add_argument("--guidance", choices=("ilos", "los"), default="ilos",
+                   help="ilos: integral LOS with drift compensation (default); los: plain LOS")
+    s.add_argument("--obstacle", nargs=5, type=float, action="append", default=[],
+                   metavar=("T", "X0", "Y0", "X1", "Y1"),
+                   help="cells of the rectangle X0 Y0 X1 Y1 (m) become walls at T s; the boat "
+                   "re-plans if the rest of its path is blocked (repeatable)")
     s.add_argument("--json", action="store_true", help="print the run as JSON")
     s.add_argument("--plot", metavar="OUT.png", help="draw desired vs real path")
     s.set_defaults(func=cmd_simulate)

@@ -85,6 +85,8 @@ class SimJob:
     path: tuple[tuple[float, float], ...] | None = None
     plan: PlanJob | None = None
     maze: Maze | None = None  # for the hull collision check when a path is given
+    vessel: str = "vrx-classic"  # a planner.usv.VESSELS preset
+    obstacles: tuple = ()  # planner.usv.replan.ObstacleEvent: walls appearing while sailing
 
 
 @dataclass
@@ -135,7 +137,9 @@ def run_simulation(job: SimJob) -> SimOutcome:
     """Plan if asked, then simulate the mission; a failed plan gives ``mission=None``."""
     import numpy as np
 
-    from planner.usv import simulate_mission
+    from planner.problem import PlanParams
+    from planner.usv import simulate_mission, vessel
+    from planner.usv.replan import Replanner
 
     maze, result = job.maze, None
     if job.plan is not None:
@@ -146,8 +150,17 @@ def run_simulation(job: SimJob) -> SimOutcome:
         path = result.path
     else:
         path = np.asarray(job.path, dtype=float)
+    replanner = None
+    if job.obstacles:
+        if job.plan is not None:
+            replan_params = job.plan.params
+        else:
+            radius = maze.robot_radius if maze is not None and maze.robot_radius else 2.5
+            replan_params = PlanParams(robot_radius=radius)
+        replanner = Replanner(replan_params)
     mission = simulate_mission(
-        path, maze=maze, settings=job.settings, disturbance=job.disturbance
+        path, maze=maze, params=vessel(job.vessel).params, settings=job.settings,
+        disturbance=job.disturbance, obstacles=job.obstacles, replanner=replanner,
     )
     return SimOutcome(result, mission, path)
 

@@ -421,6 +421,12 @@ Wind = Annotated[
 ]
 
 
+OBSTACLES_MAX = 32
+Obstacle = Annotated[
+    list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=5, max_length=5)
+]
+
+
 class SimulateRequest(StrictModel):
     """Sail the simulated WAM-V 20 along a ``path``, or along the path a ``plan`` request finds.
 
@@ -449,6 +455,19 @@ class SimulateRequest(StrictModel):
         1200.0, gt=0, le=SIM_TIME_MAX, allow_inf_nan=False, json_schema_extra=_unit("s"),
         description="mission time limit (simulated seconds)",
     )
+    vessel: Literal["vrx-classic", "vrx-2023"] = Field(
+        "vrx-classic", description="boat preset: vrx-classic (Gazebo-classic VRX WAM-V) or "
+        "vrx-2023 (VRX after PR #706: heavier damping, cruise 1.2 m/s)",
+    )
+    guidance: Literal["ilos", "los"] = Field(
+        "ilos", description="ilos: integral LOS with drift compensation, curvature-adaptive "
+        "look-ahead and slowing before turns; los: the fixed look-ahead LOS law",
+    )
+    obstacles: list[Obstacle] = Field(
+        [], max_length=OBSTACLES_MAX,
+        description="walls appearing while sailing: [t, x0, y0, x1, y1] (s, m); the boat "
+        "re-plans when one blocks the rest of its path (needs a maze)",
+    )
 
     @field_validator("path")
     @classmethod
@@ -465,6 +484,8 @@ class SimulateRequest(StrictModel):
             raise ValueError("'maze'/'maze_id' go inside 'plan' when planning")
         if self.maze is not None and self.maze_id is not None:
             raise ValueError("give at most one of 'maze' or 'maze_id'")
+        if self.obstacles and self.plan is None and self.maze is None and self.maze_id is None:
+            raise ValueError("'obstacles' need a maze: plan, or give 'maze' / 'maze_id'")
         return self
 
 
@@ -490,16 +511,28 @@ def disturbance(current: list[float] | tuple, wind: list[float] | tuple):
     )
 
 
-def sim_settings(speed: float | None, max_time_s: float | None = None):
-    """Engine ``SimSettings`` with a cruise speed and mission time limit (defaults otherwise)."""
-    from planner.usv import SimSettings
+def sim_settings(speed: float | None, max_time_s: float | None = None,
+                 guidance: str | None = None, vessel_name: str | None = None):
+    """Engine ``SimSettings`` with a cruise speed (default: the vessel preset's), mission time
+    limit and guidance law (defaults otherwise)."""
+    from planner.usv import DEFAULT_VESSEL, SimSettings, vessel
 
-    changes: dict[str, float] = {}
-    if speed is not None:
-        changes["cruise_speed"] = float(speed)
+    changes: dict[str, float | str] = {
+        "cruise_speed": float(speed) if speed is not None
+        else vessel(vessel_name or DEFAULT_VESSEL).cruise_speed,
+    }
     if max_time_s is not None:
         changes["max_time"] = float(max_time_s)
+    if guidance is not None:
+        changes["guidance"] = guidance
     return SimSettings(**changes)
+
+
+def obstacle_events(items: list[list[float]] | tuple) -> tuple:
+    """Engine ``ObstacleEvent`` s from ``[t, x0, y0, x1, y1]`` lists (s, m)."""
+    from planner.usv.replan import ObstacleEvent
+
+    return tuple(ObstacleEvent(*(float(v) for v in item)) for item in items)
 
 
 def to_sim_job(
@@ -520,11 +553,16 @@ def to_sim_job(
         except LookupError as exc:
             raise FieldError(("body", "maze_id"), str(exc.args[0] if exc.args else exc)) from None
     try:
-        settings = sim_settings(req.speed, req.max_time_s)
+        settings = sim_settings(req.speed, req.max_time_s, req.guidance, req.vessel)
     except ValueError as exc:
         raise FieldError(("body", "speed"), str(exc)) from None
+    try:
+        obstacles = obstacle_events(req.obstacles)
+    except ValueError as exc:
+        raise FieldError(("body", "obstacles"), str(exc)) from None
     path = None if req.path is None else tuple((float(x), float(y)) for x, y in req.path)
-    return SimJob(settings, disturbance(req.current, req.wind), path, plan, maze)
+    return SimJob(settings, disturbance(req.current, req.wind), path, plan, maze,
+                  vessel=req.vessel, obstacles=obstacles)
 
 
 # ----------------------------------------------------------------------------- health, planners

@@ -33,7 +33,14 @@ def run_simulate(args: argparse.Namespace) -> int:
     """Plan with ``args`` (as ``rrt-gpmp2 plan``), simulate, print a summary or JSON."""
     from app.cli import problem_from_args
     from app.jobs import PlanJob, SimJob, run_simulation
-    from app.schemas import CURRENT_MAX, SPEED_MAX, WIND_MAX, disturbance, sim_settings
+    from app.schemas import (
+        CURRENT_MAX,
+        SPEED_MAX,
+        WIND_MAX,
+        disturbance,
+        obstacle_events,
+        sim_settings,
+    )
 
     current = _check_pair(getattr(args, "current", (0.0, 0.0)), "current", CURRENT_MAX)
     wind = _check_pair(getattr(args, "wind", (0.0, 0.0)), "wind", WIND_MAX)
@@ -41,12 +48,21 @@ def run_simulate(args: argparse.Namespace) -> int:
     if speed is not None and not (math.isfinite(speed) and 0 < speed <= SPEED_MAX):
         raise PlanError("speed", f"must be in (0, {SPEED_MAX:g}] m/s, got {speed!r}")
 
+    vessel = getattr(args, "vessel", None) or "vrx-classic"
+    guidance = getattr(args, "guidance", None) or "ilos"
+    try:
+        obstacles = obstacle_events(getattr(args, "obstacle", None) or [])
+    except ValueError as exc:
+        raise PlanError("obstacle", str(exc)) from None
+
     maze, start, goal, params = problem_from_args(args)
     params = replace(params, trace=False)
     job = SimJob(
-        settings=sim_settings(speed),
+        settings=sim_settings(speed, guidance=guidance, vessel_name=vessel),
         disturbance=disturbance(current, wind),
         plan=PlanJob(maze, start, goal, params),
+        vessel=vessel,
+        obstacles=obstacles,
     )
     outcome = run_simulation(job)
     mission = outcome.mission
@@ -67,7 +83,12 @@ def run_simulate(args: argparse.Namespace) -> int:
             print(f"  cross-track mean {mission.cross_track_mean:.2f} m, max "
                   f"{mission.cross_track_max:.2f} m, wayfinding score {mission.score:.2f}")
             print(f"  current ({current[0]:g}, {current[1]:g}) m/s, wind ({wind[0]:g}, "
-                  f"{wind[1]:g}) m/s, cruise {job.settings.cruise_speed:g} m/s")
+                  f"{wind[1]:g}) m/s, cruise {job.settings.cruise_speed:g} m/s, vessel "
+                  f"{vessel}, guidance {guidance}")
+            for rec in mission.replans:
+                why = f" ({rec.reason})" if rec.reason else ""
+                print(f"  obstacle at {rec.t:g} s: {rec.status}{why}, "
+                      f"{rec.latency_ms:.0f} ms")
 
     plot = getattr(args, "plot", None)
     if plot:

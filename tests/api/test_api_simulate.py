@@ -12,7 +12,7 @@ from app.cli import main as cli_main
 MISSION_KEYS = {"desired_path", "times", "states", "thrusts", "real_path", "cross_track",
                 "cross_track_mean", "cross_track_max", "reached_goal", "time_to_goal",
                 "mission_time", "hull_collision", "collision_time", "waypoints",
-                "waypoint_errors", "score", "dt"}
+                "waypoint_errors", "score", "dt", "guidance", "replans"}
 LANE = [[10.0, 20.0], [60.0, 20.0], [90.0, 30.0]]
 WATER = {"rows": open_rows(100, 40), "resolution": 1.0}
 
@@ -107,3 +107,50 @@ def test_cli_simulate_bad_input_exits_2(capsys):
     code = cli_main(["simulate", "--maze", "small-perfect", "--current", "9", "0"])
     assert code == 2
     assert "current" in capsys.readouterr().err
+
+
+def test_vessel_and_guidance_are_chosen_and_reported(client):
+    body = {"path": LANE, "maze": WATER, "vessel": "vrx-2023", "guidance": "los"}
+    data = client.post("/api/simulate", json=body).json()
+    mission = data["mission"]
+    assert mission["guidance"] == "los" and mission["reached_goal"] is True
+    # vrx-2023 cruises at its own 1.2 m/s (its full-thrust speed is 1.5 m/s)
+    assert max(s[3] for s in mission["states"]) == pytest.approx(1.2, abs=0.1)
+    r = client.post("/api/simulate", json={"path": LANE, "maze": WATER, "vessel": "titanic"})
+    assert r.status_code == 422 and "vessel" in r.text
+
+
+def test_an_obstacle_on_the_lane_is_replanned_around(client):
+    lane = [[10.0, 20.0], [90.0, 20.0]]
+    body = {"path": lane, "maze": WATER, "obstacles": [[5.0, 50.0, 10.0, 54.0, 30.0]]}
+    data = client.post("/api/simulate", json=body).json()
+    assert data["status"] == "success", data["reason"]
+    (rep,) = data["mission"]["replans"]
+    assert rep["status"] == "replanned" and rep["t"] == 5.0 and rep["latency_ms"] > 0
+    assert len(rep["path"]) >= 2
+    assert data["mission"]["reached_goal"] is True
+    assert data["mission"]["hull_collision"] is False
+
+
+@pytest.mark.parametrize("obstacles", [[[1.0, 2.0, 3.0]], [[1.0, 5.0, 5.0, 5.0, 9.0]],
+                                       [[-1.0, 0.0, 0.0, 1.0, 1.0]]])
+def test_bad_obstacles_are_422(client, obstacles):
+    body = {"path": LANE, "maze": WATER, "obstacles": obstacles}
+    r = client.post("/api/simulate", json=body)
+    assert r.status_code == 422 and "obstacles" in r.text
+
+
+def test_obstacles_need_a_maze(client):
+    r = client.post("/api/simulate", json={"path": LANE, "obstacles": [[1, 0, 0, 5, 5]]})
+    assert r.status_code == 422 and "maze" in r.text
+
+
+def test_cli_obstacle_and_vessel(capsys):
+    code = cli_main(["simulate", "--maze", "open-field", "--vessel", "vrx-2023",
+                     "--obstacle", "1", "0", "0", "1", "1", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0
+    # a corner cell far from the route: checked, not re-planned
+    assert [r["status"] for r in data["mission"]["replans"]] == ["path_clear"]
+    assert cli_main(["simulate", "--maze", "open-field", "--obstacle", "1", "0", "0", "0",
+                     "5"]) == 2

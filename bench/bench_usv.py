@@ -1,11 +1,21 @@
-"""Benchmark: wall-clock of a ~10-minute WAM-V mission (target: under 1 s).
+"""Benchmarks of the simulated WAM-V: speed, and path holding under disturbance and re-plans.
 
-Runs a hand-made serpentine route of ~1.3 km inside a corridor maze built around it (the
-10-minute case, needs nothing but this package), then, if ``mazes/usv-demo.json`` exists, its
-start/goal joined by a scipy grid path through cells with room for the hull. The seed sets the
-route jitter and the current/wind directions; every figure printed is a median over the repeats.
+``--speed`` (the original benchmark): wall-clock of a ~10-minute mission (target: under 1 s) on a
+hand-made serpentine route of ~1.3 km inside a corridor maze built around it, then, if
+``mazes/usv-demo.json`` exists, its start/goal joined by a scipy grid path. The seed sets the
+route jitter and the current/wind directions.
 
-    PYTHONPATH=. python bench/bench_usv.py --repeats 5 --seed 0
+``--guidance`` (default): the RRT-GPMP2 plan of ``usv-demo`` (``planner.pipeline.plan``, the
+seed is the planner's) sailed in calm water and in the two disturbed cases of issue 22
+(current 1 m/s + wind 12 m/s abeam, and the mirror case), each with and without obstacle
+events (a wall across the corridor ahead at t = 20 s, and a block off the route at t = 60 s;
+the seed jitters their times by up to 2 s), LOS and ILOS side by side: goal reached, hull
+contact, mean / max cross-track error, mission time, simulator wall-clock and re-plan
+latencies. Every figure is a median over the repeats (the simulation is deterministic; the
+wall-clock and latencies vary).
+
+    PYTHONPATH=. python bench/bench_usv.py --repeats 3 --seed 0            # guidance table
+    PYTHONPATH=. python bench/bench_usv.py --speed --repeats 5 --seed 0    # speed benchmark
 """
 
 from __future__ import annotations
@@ -139,16 +149,83 @@ def run(name: str, path: np.ndarray, maze: Maze, disturbance, repeats: int, crui
     )
 
 
+CASES = {
+    "calm": ((0.0, 0.0), (0.0, 0.0)),
+    "current 1 0, wind 12 0": ((1.0, 0.0), (12.0, 0.0)),
+    "current 0 -1, wind 0 -12": ((0.0, -1.0), (0.0, -12.0)),
+}
+
+
+def guidance_table(repeats: int, seed: int, vessel_name: str) -> None:
+    """The issue-22 table: each case x obstacles x guidance law, medians over ``repeats``."""
+    from app.schemas import disturbance
+    from planner.pipeline import plan
+    from planner.problem import PlanParams
+    from planner.usv import vessel
+    from planner.usv.replan import ObstacleEvent, Replanner
+
+    maze = load_maze(DEMO)
+    rng = np.random.default_rng(seed)
+    params = PlanParams(robot_radius=maze.robot_radius or 2.5, seed=seed)
+    t0 = time.perf_counter()
+    result = plan(maze, np.asarray(maze.start), np.asarray(maze.goal), params)
+    if not result.ok:
+        raise SystemExit(f"usv-demo: no plan ({result.reason})")
+    print(f"usv-demo plan: {len(result.path)} points, {PolylinePath(result.path).length:.0f} m, "
+          f"{time.perf_counter() - t0:.1f} s; vessel {vessel_name}; seed {seed}")
+    events = (
+        ObstacleEvent(20.0 + float(rng.uniform(-2, 2)), 440.0, 120.0, 488.0, 126.0),
+        ObstacleEvent(60.0 + float(rng.uniform(-2, 2)), 300.0, 300.0, 320.0, 310.0),
+    )
+    boat = vessel(vessel_name)
+    header = (f"{'case':26} {'obstacles':9} {'law':4} {'goal':4} {'hull':4} {'xt mean':>7} "
+              f"{'xt max':>7} {'time s':>7} {'sim s':>6}  re-plans (status, latency ms)")
+    print(header)
+    print("-" * len(header))
+    for case, (current, wind) in CASES.items():
+        for with_events in (False, True):
+            for law in ("los", "ilos"):
+                settings = SimSettings(max_time=1200.0, guidance=law,
+                                       cruise_speed=boat.cruise_speed)
+                walls, latencies, runs = [], [], []
+                for _ in range(max(1, repeats)):
+                    t = time.perf_counter()
+                    r = simulate_mission(
+                        result.path, maze=maze, params=boat.params, settings=settings,
+                        disturbance=disturbance(current, wind),
+                        obstacles=events if with_events else (),
+                        replanner=Replanner(params) if with_events else None,
+                    )
+                    walls.append(time.perf_counter() - t)
+                    latencies.append([rec.latency_ms for rec in r.replans])
+                    runs.append(r)
+                r = runs[0]
+                reps = ", ".join(
+                    f"{rec.status} {statistics.median(lat[i] for lat in latencies):.0f}"
+                    for i, rec in enumerate(r.replans)
+                )
+                print(f"{case:26} {'yes' if with_events else 'no':9} {law:4} "
+                      f"{'yes' if r.reached_goal else 'NO':4} "
+                      f"{'HIT' if r.hull_collision else 'no':4} {r.cross_track_mean:7.2f} "
+                      f"{r.cross_track_max:7.2f} {r.mission_time:7.1f} "
+                      f"{statistics.median(walls):6.2f}  {reps}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--speed", action="store_true", help="the wall-clock speed benchmark")
+    ap.add_argument("--vessel", default="vrx-classic", help="vessel preset (guidance table)")
     ap.add_argument("--calm", action="store_true", help="no current and no wind")
     ap.add_argument("--no-demo", action="store_true", help=f"skip {DEMO.name}")
     ap.add_argument("--maze", help=f"maze JSON with start/goal (default {DEMO.name} if present)")
     ap.add_argument("--cruise", type=float, default=2.2, help="cruise speed, m/s")
     ap.add_argument("--clearance", type=float, default=8.0, help="grid path wall clearance, m")
     args = ap.parse_args(argv)
+    if not args.speed:
+        guidance_table(args.repeats, args.seed, args.vessel)
+        return 0
     rng = np.random.default_rng(args.seed)
     disturbance = None
     if not args.calm:

@@ -104,8 +104,12 @@ def autopilot_step(
     desired_heading: float,
     desired_speed: float,
     dt: float,
+    desired_yaw_rate: float = 0.0,
 ) -> tuple[float, float, AutopilotState]:
-    """``(port thrust N, starboard thrust N, new state)`` for one control period ``dt`` (s)."""
+    """``(port thrust N, starboard thrust N, new state)`` for one control period ``dt`` (s).
+
+    ``desired_yaw_rate`` (rad/s) is a reference feed-forward: the derivative term acts on
+    ``r_d - r`` and the yaw drag at ``r_d`` is added to the moment (0: a plain heading PID)."""
     left, right, hi, si = _autopilot(
         gains.heading,
         gains.surge,
@@ -118,6 +122,7 @@ def autopilot_step(
         desired_heading,
         desired_speed,
         dt,
+        desired_yaw_rate,
     )
     return left, right, AutopilotState(hi, si)
 
@@ -134,10 +139,12 @@ def _autopilot(
     psi_d: float,
     u_d: float,
     dt: float,
+    r_d: float = 0.0,
 ) -> tuple[float, float, float, float]:
     """Float core of :func:`autopilot_step`: ``(left, right, heading_int, surge_int)``."""
     n_max = params.max_yaw_moment
-    moment, h_int = pid_step(hg, h_int, wrap_angle(psi_d - psi), -r, dt, -n_max, n_max)
+    ff = (params.n_r + params.n_rr * abs(r_d)) * r_d if r_d else 0.0
+    moment, h_int = pid_step(hg, h_int, wrap_angle(psi_d - psi), r_d - r, dt, -n_max, n_max, ff)
     hi, lo = params.max_forward_thrust, -params.max_reverse_thrust
     d = min(abs(moment) / (2.0 * params.thruster_y), 0.5 * (hi - lo))
     force, s_int = pid_step(

@@ -118,10 +118,13 @@ def _los(
     window: float,
     sigma: float,
     dt: float,
+    off_now: float = 0.0,
+    off_aim: float = 0.0,
 ) -> tuple[float, float, int, float, float, float]:
     """Float core of :func:`los_step`: ``(psi_d, cross_track, segment, progress, ix, iy,
     turn_cos)``, ``turn_cos`` the cosine of the turn between the active segment and the aim
-    point's segment."""
+    point's segment. ``off_now`` / ``off_aim`` (m, + = left) shift the line sailed sideways at
+    the boat and at the aim point; the cross-track error returned is still to the path."""
     px, py, dx, dy, ln, cum = fast
     last = len(ln) - 1
     horizon = progress + window
@@ -154,8 +157,8 @@ def _los(
         tx, ty = px[last + 1], py[last + 1]  # past the end: turn back to the goal
     else:
         t = target - cum[j]  # <= ln[j] except on the last leg, which runs on past the goal
-        tx = px[j] + t * dx[j]
-        ty = py[j] + t * dy[j]
+        tx = px[j] + t * dx[j] - off_aim * dy[j]
+        ty = py[j] + t * dy[j] + off_aim * dx[j]
     if (tx - x) ** 2 + (ty - y) ** 2 > 1e-18:
         heading = math.atan2(ty - y, tx - x)
     else:
@@ -163,10 +166,11 @@ def _los(
     turn = dx[k] * dx[j] + dy[k] * dy[j]
     if sigma > 0.0:
         nx, ny = -dy[k], dx[k]  # left normal of the active segment
-        z = cross + sigma * (ix * nx + iy * ny)
-        heading += math.atan(cross / lookahead) - math.atan(z / lookahead)
+        e = cross - off_now
+        z = e + sigma * (ix * nx + iy * ny)
+        heading += math.atan(e / lookahead) - math.atan(z / lookahead)
         if turn > STRAIGHT_COS:  # integrate on straight stretches only: no wind-up in corners
-            g = dt * lookahead * cross / (lookahead * lookahead + z * z)
+            g = dt * lookahead * e / (lookahead * lookahead + z * z)
             ix += g * nx
             iy += g * ny
             norm = math.sqrt(ix * ix + iy * iy) * sigma

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..collision import ClearanceChecker
 from ..maze import Maze
 from .control import AutopilotGains, _autopilot
 from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
@@ -44,14 +45,24 @@ class SimSettings:
     - ``initial_speed``: surge at the start, m/s; ``gains``: the autopilot's PID gains.
     - ``guidance``: ``"ilos"`` (default) or ``"los"``. ``los`` is the law above with a fixed
       ``lookahead`` and the turn slow-down. ``ilos`` is integral LOS (Borhaug, Pavlov and
-      Pettersen 2008) plus drift compensation for course control (Fossen, *Handbook of Marine
-      Craft Hydrodynamics and Motion Control*, 2nd ed., ch. 12): the LOS law gives the desired
-      *course*, and the heading set-point is that course minus the crab angle ``beta`` measured
-      from the velocity over ground (GNSS), low-passed with ``crab_time_constant`` s and
-      clipped to ``crab_limit`` rad. Its look-ahead shrinks from ``lookahead`` to
-      ``lookahead_min`` where the path bends, and the speed set-point follows a
-      :func:`~planner.usv.profile.guidance_profile`: ``u^2 kappa <= lateral_accel`` in turns,
-      reached with at most ``decel`` m/s^2 before them.
+      Pettersen 2008) for the *course*, turned into a heading by drift compensation (Fossen,
+      *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed., ch. 12, course vs
+      heading and the crab angle): the boat dead-reckons its velocity through the water with its
+      own model and the thrust it applied; what the GNSS velocity over ground adds is the drift
+      (current and wind leeway), low-passed with ``drift_time_constant`` s; the heading is the
+      LOS course plus ``asin(-drift_normal / speed_through_water)``, the crab angle that makes
+      that course good, clipped to ``crab_limit`` rad; the ILOS integral (gain
+      ``ilos_integral_gain``, small: the drift estimate does most of the work) trims what is
+      left. On top of it:
+      the look-ahead shrinks from ``lookahead`` to ``lookahead_min`` where the path bends; the
+      speed set-point follows a :func:`~planner.usv.profile.guidance_profile`, ``u^2 kappa <=
+      lateral_accel`` in turns, reached with at most ``decel`` m/s^2 before them; the autopilot
+      is fed the path's turn rate ``yaw_rate_feedforward * kappa(s + feedforward_preview) *
+      |v_ground|`` (rad/s, 0 = off) so it turns with the path instead of lagging behind it; and
+      with a maze the line sailed moves up to ``max_wall_offset`` m sideways, away from walls
+      the path passes closer to than the hull's circumscribed radius + ``wall_margin`` (the
+      planner keeps a robot *radius* from walls, 2.5 m on usv-demo, less than the 2.73 m the
+      4.9 x 2.4 m hull reaches). The reported cross-track error is still to the path itself.
     """
 
     dt: float = 0.05
@@ -69,11 +80,16 @@ class SimSettings:
     los_integral_gain: float = 0.1
     gains: AutopilotGains = field(default_factory=AutopilotGains)
     guidance: str = "ilos"
-    lookahead_min: float = 4.0
-    lateral_accel: float = 0.3
-    decel: float = 0.1
-    crab_time_constant: float = 2.0
+    ilos_integral_gain: float = 0.05
+    lookahead_min: float = 4.5
+    lateral_accel: float = 0.12
+    decel: float = 0.05
     crab_limit: float = 0.8
+    drift_time_constant: float = 1.0
+    wall_margin: float = 1.75
+    max_wall_offset: float = 1.5
+    yaw_rate_feedforward: float = 1.0
+    feedforward_preview: float = 2.0
 
     def __post_init__(self) -> None:
         for name in ("dt", "max_time", "lookahead", "goal_tolerance", "score_spacing"):
@@ -97,7 +113,11 @@ class SimSettings:
         if self.guidance not in GUIDANCE_LAWS:
             raise ValueError(f"guidance must be one of {', '.join(GUIDANCE_LAWS)}, "
                              f"got {self.guidance!r}")
-        for name in ("lookahead_min", "lateral_accel", "decel", "crab_time_constant",
+        for name in ("yaw_rate_feedforward", "feedforward_preview", "ilos_integral_gain"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a number >= 0, got {value!r}")
+        for name in ("lookahead_min", "lateral_accel", "decel", "drift_time_constant",
                      "crab_limit"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -211,31 +231,46 @@ def simulate_mission(
     n_steps = int(math.ceil(st.max_time / dt - 1e-9))
     ilos = st.guidance == "ilos"
 
-    def follow(p: PolylinePath) -> tuple:
-        """What the loop reads of the path being followed."""
+    reach = math.hypot(0.5 * params.length, 0.5 * params.beam)  # hull's circumscribed radius
+    wanted = reach + float(st.wall_margin)
+
+    def follow(p: PolylinePath, m: Maze | None) -> tuple:
+        """What the loop reads of the path being followed (in maze ``m``)."""
         if ilos:
+            clear = None
+            if m is not None and st.max_wall_offset > 0:
+                clear = ClearanceChecker(m, wanted).clearance
             prof = guidance_profile(
                 p, cruise_speed=cruise, lookahead_max=la,
                 lookahead_min=min(float(st.lookahead_min), la),
                 lateral_accel=float(st.lateral_accel), decel=float(st.decel),
-                min_speed=cruise * fmin,
+                min_speed=cruise * fmin, clearance=clear, wanted_clearance=wanted,
+                max_offset=float(st.max_wall_offset),
             )
-            lat, spd = prof.lookahead.tolist(), prof.speed.tolist()
+            lat, spd, kap = prof.lookahead.tolist(), prof.speed.tolist(), prof.curvature.tolist()
+            off = prof.offset.tolist()
         else:
-            lat, spd = [la], [cruise]
+            lat, spd, kap, off = [la], [cruise], [0.0], [0.0]
         gx, gy = (float(c) for c in p.points[-1])
-        return p._fast, p.length, p.length - tol - la, gx, gy, 0.5, lat, spd, len(lat) - 1
+        return (p._fast, p.length, p.length - tol - la, gx, gy, 0.5, lat, spd, kap, off,
+                len(lat) - 1)
 
-    fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_last = follow(poly)
+    fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_last = follow(
+        poly, maze
+    )
     x, y = (float(c) for c in poly.points[0])
     psi = math.atan2(poly.directions[0, 1], poly.directions[0, 0])
     u, v, r = float(st.initial_speed), 0.0, 0.0
     seg, prog, ix, iy, h_int, s_int = 0, 0.0, 0.0, 0.0, 0.0, 0.0
-    sigma = float(st.los_integral_gain)
-    beta, crab_gain, crab_max = 0.0, dt / float(st.crab_time_constant), float(st.crab_limit)
-    la_now, i_prof = la, 0
+    sigma = float(st.ilos_integral_gain if ilos else st.los_integral_gain)
+    la_now, i_prof, r_d, off_now, off_aim = la, 0, 0.0, 0.0, 0.0
+    ff_gain, ff_ahead = float(st.yaw_rate_feedforward), float(st.feedforward_preview)
     m11, m22, yv, yvv = params.m11, params.m22, params.y_v, params.y_vv
-    v_turn = 0.0
+    xu_, xuu_ = params.x_u, params.x_uu
+    ur_h, vr_h = u, v  # the boat's own model of its velocity through the water (body frame)
+    cx_h = cy_h = 0.0  # drift (current + wind leeway) estimate, world frame, m/s
+    obs_gain = dt / float(st.drift_time_constant)
+    sin_max = math.sin(float(st.crab_limit))
     mazes: list[tuple[int, Maze]] = [(0, maze)] if maze is not None else []
     records: list[ReplanRecord] = []
     next_event = 0
@@ -255,7 +290,9 @@ def simulate_mission(
             records.append(rec)
             if rec.status == REPLANNED and rec.path is not None:
                 poly = PolylinePath(rec.path)
-                fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_last = follow(poly)
+                fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_last = (
+                    follow(poly, changed)
+                )
                 seg, prog, ix, iy = 0, 0.0, 0.0, 0.0
             next_event += 1
             t_next = events[next_event].t if next_event < len(events) else math.inf
@@ -264,18 +301,30 @@ def simulate_mission(
             if i_prof > p_last:
                 i_prof = p_last
             la_now = p_la[i_prof]
+            off_now = p_off[i_prof]
+            i_aim = int((prog + la_now) / p_ds)
+            off_aim = p_off[i_aim if i_aim < p_last else p_last]
         psi_d, e, seg, prog, ix, iy, turn = _los(
-            fast, seg, prog, ix, iy, x, y, la_now, window, sigma, dt
+            fast, seg, prog, ix, iy, x, y, la_now, window, sigma, dt, off_now, off_aim
         )
         if ilos:
-            # the sway the turning itself causes (the calm-water sway equation, run as an
-            # internal model) is part of the manoeuvre, not drift: only the rest is compensated
-            v_turn += dt * (-(yv + yvv * abs(v_turn)) * v_turn - m11 * u * r) / m22
-            if u * u + v * v > 0.25:  # crab angle is only meaningful under way
-                b = math.atan2(v - v_turn, u)
-                b = crab_max if b > crab_max else (-crab_max if b < -crab_max else b)
-                beta += crab_gain * (b - beta)
-            psi_d -= beta
+            # dead reckoning through the water with the boat's own model and the thrust it
+            # applied; what the GNSS velocity adds to it is drift (a current, wind leeway)
+            c, sn = math.cos(psi), math.sin(psi)
+            d_ur = (left + right + m22 * vr_h * r - (xu_ + xuu_ * abs(ur_h)) * ur_h) / m11
+            d_vr = (-m11 * ur_h * r - (yv + yvv * abs(vr_h)) * vr_h) / m22
+            ur_h += dt * d_ur
+            vr_h += dt * d_vr
+            ex = (u * c - v * sn) - (ur_h * c - vr_h * sn)
+            ey = (u * sn + v * c) - (ur_h * sn + vr_h * c)
+            cx_h += obs_gain * (ex - cx_h)
+            cy_h += obs_gain * (ey - cy_h)
+            # heading that makes good the LOS course: water velocity + drift along psi_d
+            c_perp = -cx_h * math.sin(psi_d) + cy_h * math.cos(psi_d)
+            w = ur_h if ur_h > 0.5 else 0.5
+            q = -c_perp / w
+            q = sin_max if q > sin_max else (-sin_max if q < -sin_max else q)
+            psi_d += math.asin(q)
         traj.append((x, y, psi, u, v, r))
         cross.append(abs(e))
         d_goal = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
@@ -293,8 +342,11 @@ def simulate_mission(
             if c2 < c:
                 c = c2
         u_d = cruise * (c if c > fmin else fmin)
+        if ilos and ff_gain > 0.0:  # the path's turn rate at the boat's speed over ground
+            i_ff = int((prog + ff_ahead) / p_ds)
+            r_d = ff_gain * p_kappa[i_ff if i_ff < p_last else p_last] * math.sqrt(u * u + v * v)
         left, right, h_int, s_int = _autopilot(
-            hg, sg, params, h_int, s_int, psi, r, u, psi_d, u_d, dt
+            hg, sg, params, h_int, s_int, psi, r, u, psi_d, u_d, dt, r_d
         )
         thrusts.append((left, right))
         x, y, psi, u, v, r = _rk4(

@@ -121,8 +121,9 @@ def test_vessel_and_guidance_are_chosen_and_reported(client):
 
 
 def test_an_obstacle_on_the_lane_is_replanned_around(client):
-    lane = [[10.0, 20.0], [90.0, 20.0]]
-    body = {"path": lane, "maze": WATER, "obstacles": [[5.0, 50.0, 10.0, 54.0, 30.0]]}
+    lane = [[10.0, 30.0], [90.0, 30.0]]
+    water = {"rows": open_rows(100, 60), "resolution": 1.0}
+    body = {"path": lane, "maze": water, "obstacles": [[5.0, 50.0, 20.0, 54.0, 40.0]]}
     data = client.post("/api/simulate", json=body).json()
     assert data["status"] == "success", data["reason"]
     (rep,) = data["mission"]["replans"]

@@ -20,7 +20,7 @@ from .control import AutopilotGains, _autopilot
 from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
 from .guidance import PolylinePath, _los
 from .params import WAMV20, BoatParams
-from .profile import guidance_profile
+from .profile import guidance_profile, wall_offset
 from .replan import REPLANNED, ObstacleEvent, Replanner, ReplanRecord, paint_rectangle
 
 GUIDANCE_LAWS = ("ilos", "los")
@@ -62,7 +62,9 @@ class SimSettings:
       with a maze the line sailed moves up to ``max_wall_offset`` m sideways, away from walls
       the path passes closer to than the hull's circumscribed radius + ``wall_margin`` (the
       planner keeps a robot *radius* from walls, 2.5 m on usv-demo, less than the 2.73 m the
-      4.9 x 2.4 m hull reaches). The reported cross-track error is still to the path itself.
+      4.9 x 2.4 m hull reaches), and by up to ``drift_wall_margin`` m more as the drift estimate
+      grows to 1 m/s (a drifting boat crabs, and needs the room). The reported cross-track
+      error is still to the path itself.
     """
 
     dt: float = 0.05
@@ -86,7 +88,8 @@ class SimSettings:
     decel: float = 0.05
     crab_limit: float = 0.8
     drift_time_constant: float = 1.0
-    wall_margin: float = 1.75
+    wall_margin: float = 1.5
+    drift_wall_margin: float = 0.75
     max_wall_offset: float = 1.5
     yaw_rate_feedforward: float = 1.0
     feedforward_preview: float = 2.0
@@ -113,7 +116,8 @@ class SimSettings:
         if self.guidance not in GUIDANCE_LAWS:
             raise ValueError(f"guidance must be one of {', '.join(GUIDANCE_LAWS)}, "
                              f"got {self.guidance!r}")
-        for name in ("yaw_rate_feedforward", "feedforward_preview", "ilos_integral_gain"):
+        for name in ("yaw_rate_feedforward", "feedforward_preview", "ilos_integral_gain",
+                     "wall_margin", "drift_wall_margin", "max_wall_offset"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a number >= 0, got {value!r}")
@@ -233,13 +237,14 @@ def simulate_mission(
 
     reach = math.hypot(0.5 * params.length, 0.5 * params.beam)  # hull's circumscribed radius
     wanted = reach + float(st.wall_margin)
+    wanted_drift = wanted + float(st.drift_wall_margin)
 
     def follow(p: PolylinePath, m: Maze | None) -> tuple:
         """What the loop reads of the path being followed (in maze ``m``)."""
         if ilos:
             clear = None
             if m is not None and st.max_wall_offset > 0:
-                clear = ClearanceChecker(m, wanted).clearance
+                clear = ClearanceChecker(m, wanted_drift).clearance
             prof = guidance_profile(
                 p, cruise_speed=cruise, lookahead_max=la,
                 lookahead_min=min(float(st.lookahead_min), la),
@@ -249,15 +254,19 @@ def simulate_mission(
             )
             lat, spd, kap = prof.lookahead.tolist(), prof.speed.tolist(), prof.curvature.tolist()
             off = prof.offset.tolist()
+            off2 = off
+            if clear is not None and st.drift_wall_margin > 0:  # the offset when drifting
+                off2 = wall_offset(p, clear, ds=prof.ds, wanted=wanted_drift,
+                                   max_offset=float(st.max_wall_offset), smooth=la)
+                off2 = off2[: len(off)].tolist()
         else:
-            lat, spd, kap, off = [la], [cruise], [0.0], [0.0]
+            lat, spd, kap, off, off2 = [la], [cruise], [0.0], [0.0], [0.0]
         gx, gy = (float(c) for c in p.points[-1])
         return (p._fast, p.length, p.length - tol - la, gx, gy, 0.5, lat, spd, kap, off,
-                len(lat) - 1)
+                off2, len(lat) - 1)
 
-    fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_last = follow(
-        poly, maze
-    )
+    (fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_off2,
+     p_last) = follow(poly, maze)
     x, y = (float(c) for c in poly.points[0])
     psi = math.atan2(poly.directions[0, 1], poly.directions[0, 0])
     u, v, r = float(st.initial_speed), 0.0, 0.0
@@ -290,9 +299,8 @@ def simulate_mission(
             records.append(rec)
             if rec.status == REPLANNED and rec.path is not None:
                 poly = PolylinePath(rec.path)
-                fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_last = (
-                    follow(poly, changed)
-                )
+                (fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_off2,
+                 p_last) = follow(poly, changed)
                 seg, prog, ix, iy = 0, 0.0, 0.0, 0.0
             next_event += 1
             t_next = events[next_event].t if next_event < len(events) else math.inf
@@ -301,9 +309,14 @@ def simulate_mission(
             if i_prof > p_last:
                 i_prof = p_last
             la_now = p_la[i_prof]
-            off_now = p_off[i_prof]
+            # keep more room from walls the more the boat drifts (up to 1 m/s of drift)
+            w_d = math.sqrt(cx_h * cx_h + cy_h * cy_h)
+            w_d = 1.0 if w_d > 1.0 else w_d
+            off_now = p_off[i_prof] + w_d * (p_off2[i_prof] - p_off[i_prof])
             i_aim = int((prog + la_now) / p_ds)
-            off_aim = p_off[i_aim if i_aim < p_last else p_last]
+            if i_aim > p_last:
+                i_aim = p_last
+            off_aim = p_off[i_aim] + w_d * (p_off2[i_aim] - p_off[i_aim])
         psi_d, e, seg, prog, ix, iy, turn = _los(
             fast, seg, prog, ix, iy, x, y, la_now, window, sigma, dt, off_now, off_aim
         )

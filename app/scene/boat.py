@@ -2,6 +2,9 @@
 speed-up with a wake trail beside the desired path, live cross-track error and mission time.
 
 The mission is simulated in full first (it runs much faster than real time), then replayed.
+Arrows in the map's corner show the current and the wind; a red ring marks where the hull
+touched a wall; when the mission re-planned (an obstacle appeared, or walls were painted
+while sailing), the path given fades and each new path is drawn from the moment it was made.
 """
 
 from __future__ import annotations
@@ -17,13 +20,28 @@ import numpy as np
 import viser
 
 from planner.maze import Maze
-from planner.usv import WAMV20, Disturbance, MissionResult, SimSettings, simulate_mission
+from planner.problem import PlanParams
+from planner.usv import (
+    DEFAULT_VESSEL,
+    WAMV20,
+    Disturbance,
+    MissionResult,
+    SimSettings,
+    simulate_mission,
+    vessel,
+)
+from planner.usv.replan import MazeChange, ObstacleEvent, Replanner
 
 from . import style
 
 log = logging.getLogger(__name__)
 
 FPS = 20.0
+CURRENT_ARROW = (0, 120, 255)
+WIND_ARROW = (120, 120, 120)
+CONTACT = (230, 0, 0)
+REPLANNED = (0, 170, 170)
+FADED = (200, 185, 225)
 
 
 @dataclass(frozen=True)
@@ -31,11 +49,13 @@ class SailOptions:
     """What the Sail panel chooses. Directions are degrees from east, counter-clockwise
     (the way the current flows and the wind blows)."""
 
-    cruise_speed: float = 2.0
+    cruise_speed: float | None = None  # m/s; None: the vessel preset's
     current_speed: float = 0.0
     current_dir_deg: float = 0.0
     wind_speed: float = 0.0
     wind_dir_deg: float = 0.0
+    vessel: str = DEFAULT_VESSEL
+    guidance: str = "ilos"
 
     def disturbance(self) -> Disturbance:
         a = math.radians(self.current_dir_deg)
@@ -46,15 +66,44 @@ class SailOptions:
         )
 
     def settings(self) -> SimSettings:
-        return SimSettings(cruise_speed=self.cruise_speed)
+        cruise = self.cruise_speed or vessel(self.vessel).cruise_speed
+        return SimSettings(cruise_speed=cruise, guidance=self.guidance)
 
 
-def simulate(path: np.ndarray, maze: Maze | None, options: SailOptions) -> MissionResult:
-    """Run the closed-loop mission (LOS guidance + autopilot + 3-DOF dynamics)."""
+def simulate(
+    path: np.ndarray,
+    maze: Maze | None,
+    options: SailOptions,
+    *,
+    changes: tuple[ObstacleEvent | MazeChange, ...] = (),
+    plan_params: PlanParams | None = None,
+) -> MissionResult:
+    """Run the closed-loop mission (guidance + autopilot + 3-DOF dynamics); ``changes`` are
+    walls appearing while sailing, re-planned around with ``plan_params``."""
     return simulate_mission(
-        np.asarray(path, dtype=float), maze=maze, settings=options.settings(),
-        disturbance=options.disturbance(),
+        np.asarray(path, dtype=float), maze=maze, params=vessel(options.vessel).params,
+        settings=options.settings(), disturbance=options.disturbance(), obstacles=changes,
+        replanner=Replanner(plan_params or PlanParams()) if changes else None,
     )
+
+
+def arrow_segments(origin: tuple[float, float], vector: tuple[float, float], length: float,
+                   z: float) -> np.ndarray:
+    """Line segments ``(3, 2, 3)`` of an arrow from ``origin`` along ``vector`` (its direction
+    only), ``length`` m long; ``(0, 2, 3)`` for a zero vector."""
+    vx, vy = vector
+    norm = math.hypot(vx, vy)
+    if norm < 1e-9:
+        return np.zeros((0, 2, 3), dtype=np.float32)
+    dx, dy = vx / norm * length, vy / norm * length
+    ox, oy = origin
+    tip = (ox + dx, oy + dy)
+    head = 0.3 * length
+    segs = [(origin, tip)]
+    for side in (1.0, -1.0):
+        a = math.atan2(dy, dx) + math.pi + side * 0.45
+        segs.append((tip, (tip[0] + head * math.cos(a), tip[1] + head * math.sin(a))))
+    return np.array([[[*p, z], [*q, z]] for p, q in segs], dtype=np.float32)
 
 
 def yaw_wxyz(psi: float) -> tuple[float, float, float, float]:
@@ -101,6 +150,27 @@ class BoatView:
             "/boat_wake", style.EMPTY_SEGMENTS, style.WAKE, thickness=2.0,
             thickness_units="screen", visible=False,
         )
+        self.current_arrow = scene.add_line_segments(
+            "/sail/current", style.EMPTY_SEGMENTS, CURRENT_ARROW, thickness=4.0,
+            thickness_units="screen", visible=False,
+        )
+        self.wind_arrow = scene.add_line_segments(
+            "/sail/wind", style.EMPTY_SEGMENTS, WIND_ARROW, thickness=4.0,
+            thickness_units="screen", visible=False,
+        )
+        self.contact = scene.add_cylinder(
+            "/sail/contact", radius=4.0, height=0.1, color=CONTACT, opacity=0.8,
+            cast_shadow=False, receive_shadow=False, visible=False,
+        )
+        self.given_path = scene.add_line_segments(
+            "/sail/given_path", style.EMPTY_SEGMENTS, FADED, thickness=2.0,
+            thickness_units="screen", visible=False,
+        )
+        self.new_path = scene.add_line_segments(
+            "/sail/new_path", style.EMPTY_SEGMENTS, REPLANNED, thickness=3.0,
+            thickness_units="screen", visible=False,
+        )
+        self.t = 0.0  # replay time, s
 
     @property
     def sailing(self) -> bool:
@@ -115,13 +185,33 @@ class BoatView:
 
     def set_scale(self, span: float) -> None:
         """Make the boat findable on a map ``span`` metres across: a halo, and the model drawn
-        up to 2x its true size (the simulation's hull check uses the true size)."""
+        up to 3x its true size (the simulation's hull check uses the true size)."""
         self.halo.radius = max(4.0, 0.016 * span)
-        self._size_model(float(min(2.0, max(1.0, 0.02 * span / WAMV20.length))))
+        self.contact.radius = max(3.0, 0.012 * span)
+        self.span = span
+        self._size_model(float(min(3.0, max(1.0, 0.02 * span / WAMV20.length))))
+
+    def show_environment(self, options: SailOptions, extent: tuple[float, float]) -> None:
+        """Current (blue) and wind (grey) arrows in the map's north-west corner, each as long as
+        5 % of the map per m/s of current / per 10 m/s of wind (at least 3 %)."""
+        w, h = extent
+        span = max(w, h)
+        d = options.disturbance()
+        cur = d.current
+        wind = d.wind_velocity
+        for handle, vec, k, y in ((self.current_arrow, cur, 1.0, 0.92),
+                                  (self.wind_arrow, wind, 0.1, 0.84)):
+            speed = math.hypot(*vec)
+            length = max(0.03, min(0.12, 0.05 * k * speed)) * span
+            segs = arrow_segments((0.06 * w, y * h), vec, length, style.Z_MARKER)
+            handle.points = style.or_placeholder(segs)
+            handle.visible = len(segs) > 0
 
     def show_pose(self, mission: MissionResult, k: int) -> None:
-        """Put the boat at recorded step ``k`` and draw the wake up to it."""
+        """Put the boat at recorded step ``k`` and draw the wake up to it, the hull contact once
+        it happened and the latest re-planned path made by then (the given path faded)."""
         k = int(min(max(k, 0), len(mission.times) - 1))
+        t = float(mission.times[k])
         x, y, psi = (float(v) for v in mission.states[k, :3])
         self.frame.position = (x, y, style.Z_BOAT)
         self.frame.wxyz = yaw_wxyz(psi)
@@ -129,14 +219,30 @@ class BoatView:
         seg = style.polyline_segments(mission.states[: k + 1, :2], style.Z_WAKE)
         self.wake.points = style.or_placeholder(seg)
         self.wake.visible = len(seg) > 0
+        hit = mission.collision_time
+        if mission.hull_collision and hit is not None and t >= hit:
+            j = min(int(np.searchsorted(mission.times, hit)), len(mission.times) - 1)
+            hx, hy = (float(v) for v in mission.states[j, :2])
+            self.contact.position = (hx, hy, style.Z_MARKER)
+            self.contact.visible = True
+        else:
+            self.contact.visible = False
+        made = [rec for rec in mission.replans if rec.path is not None and rec.t <= t]
+        if made:
+            self.given_path.points = style.or_placeholder(
+                style.polyline_segments(mission.desired_path, style.Z_WAKE))
+            self.new_path.points = style.or_placeholder(
+                style.polyline_segments(made[-1].path, style.Z_WAKE))
+        self.given_path.visible = bool(made)
+        self.new_path.visible = bool(made)
 
-    def start(self, mission: MissionResult) -> None:
-        """Replay ``mission`` from its start in a thread."""
+    def start(self, mission: MissionResult, *, from_t: float = 0.0) -> None:
+        """Replay ``mission`` from time ``from_t`` (s) in a thread."""
         self.stop()
         self.mission = mission
         self._stop.clear()
         self._thread = threading.Thread(
-            target=self._run, args=(mission,), name="boat", daemon=True
+            target=self._run, args=(mission, float(from_t)), name="boat", daemon=True
         )
         self._thread.start()
 
@@ -148,17 +254,19 @@ class BoatView:
 
     def hide(self) -> None:
         self.stop()
-        self.frame.visible = False
-        self.wake.visible = False
+        for handle in (self.frame, self.wake, self.contact, self.given_path, self.new_path,
+                       self.current_arrow, self.wind_arrow):
+            handle.visible = False
 
-    def _run(self, mission: MissionResult) -> None:
-        t_mission, last = 0.0, time.perf_counter()
+    def _run(self, mission: MissionResult, t_mission: float = 0.0) -> None:
+        last = time.perf_counter()
         end = float(mission.times[-1])
         while not self._stop.is_set():
             now = time.perf_counter()
             t_mission = min(end, t_mission + (now - last) * self.speedup)
             last = now
             k = int(np.searchsorted(mission.times, t_mission, side="right")) - 1
+            self.t = t_mission
             self.show_pose(mission, k)
             done = t_mission >= end
             if self.on_progress is not None:

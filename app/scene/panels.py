@@ -15,6 +15,7 @@ import viser
 from planner.generate import KINDS, MAX_SIDE, MIN_SIDE
 from planner.pipeline import safety_margin, turning_radius
 from planner.problem import PlanParams, PlanResult
+from planner.usv import DEFAULT_VESSEL, VESSELS
 
 from . import style
 from .boat import SailOptions
@@ -144,6 +145,8 @@ class Panels:
 
         with tabs.add_tab("Sail", icon=viser.Icon.SAILBOAT):
             self.speedup = gui.add_slider("Speed-up (x)", 1, 200, 1, 20)
+            self.vessel = gui.add_dropdown("Vessel", tuple(VESSELS), initial_value=DEFAULT_VESSEL)
+            self.guidance = gui.add_dropdown("Guidance", ("ilos", "los"), initial_value="ilos")
             self.cruise = gui.add_slider("Cruise speed (m/s)", 0.5, 4.0, 0.1, 2.0)
             self.current = gui.add_slider("Current (m/s)", 0.0, 1.5, 0.05, 0.0)
             self.current_dir = gui.add_slider("Current towards (deg)", 0, 359, 1, 0)
@@ -249,13 +252,18 @@ class Panels:
         def _(_: viser.GuiEvent) -> None:
             s.boat.speedup = float(self.speedup.value)
 
+        @self.vessel.on_update
+        def _(_: viser.GuiEvent) -> None:  # each preset cruises at its own speed
+            self.cruise.value = VESSELS[self.vessel.value].cruise_speed
+
         @self.sail_button.on_click
         def _(_: viser.GuiEvent) -> None:
             s.boat.speedup = float(self.speedup.value)
             s.sail_options = SailOptions(
                 cruise_speed=float(self.cruise.value), current_speed=float(self.current.value),
                 current_dir_deg=float(self.current_dir.value), wind_speed=float(self.wind.value),
-                wind_dir_deg=float(self.wind_dir.value),
+                wind_dir_deg=float(self.wind_dir.value), vessel=str(self.vessel.value),
+                guidance=str(self.guidance.value),
             )
             s.post(s.sail)
 

@@ -25,6 +25,7 @@ from planner.generate import clearance_at, generate, pick_endpoints
 from planner.maze import Maze, MazeError
 from planner.problem import DEFAULT_INIT, PlanError, PlanParams, PlanResult
 from planner.usv import MissionResult
+from planner.usv.replan import MazeChange
 
 from . import style
 from .boat import BoatView, SailOptions, simulate
@@ -114,6 +115,10 @@ class Session:
         self.compared: dict[str, PlanResult | None] = {}
         self.mission: MissionResult | None = None
         self.sail_options = SailOptions()
+        # (path, maze, options, changes) of the mission being sailed: walls painted while it
+        # sails become MazeChange events and the mission is simulated again with them
+        self._sailing: tuple | None = None
+        self._sail_changed = False
         self.edited = False
         self._token = 0
         self._last_stroke: XY | None = None
@@ -305,6 +310,9 @@ class Session:
             self._dirty = None
             self.view.refresh(self.grid, slice(r0, r1), slice(c0, c1))
             self.ui.maze_edited(self)
+            if self._sail_changed:
+                self._sail_changed = False
+                self._resail()
 
     def paint_cells(self, rows: slice, cols: slice, wall: bool) -> int:
         """Set ``grid[rows, cols]``; returns how many cells changed."""
@@ -315,6 +323,8 @@ class Session:
                 self.grid[rows, cols] = wall
                 self.walls += changed if wall else -changed
                 self.edited = True
+                if wall and self._sailing is not None and self.boat.sailing:
+                    self._sail_changed = True
                 self._mark(rows, cols)
                 if not self._deferred:
                     self._flush()
@@ -571,18 +581,52 @@ class Session:
             self.notify("Nothing to sail", "plan a path first", error=True)
             return None
         self.ui.set_sail_text("simulating...")
+        maze = self.maze()
         try:
-            mission = simulate(path, self.maze(), options)
+            mission = simulate(path, maze, options)
         except ValueError as exc:
             self.notify("Cannot sail", str(exc), error=True)
             return None
         self.mission = mission
+        self._sailing = (path, maze, options, ())
+        self.boat.show_environment(options, self.extent)
         if animate:
             self.boat.start(mission)
         else:
             self.boat.show_pose(mission, len(mission.times) - 1)
             self._sail_progress(float(mission.times[-1]), float(mission.cross_track[-1]), True,
                                 mission)  # fmt: skip
+        return mission
+
+    def _resail(self) -> MissionResult | None:
+        """Walls were painted while the boat sails: simulate the mission again with them
+        appearing now (the run is deterministic, so it is the same up to now), re-planning if
+        they block the rest of the path, and go on replaying from now."""
+        if self._sailing is None:
+            return None
+        path, maze, options, changes = self._sailing
+        t = float(self.boat.t)
+        earlier = np.array(maze.blocked, dtype=bool)
+        for ch in changes:
+            earlier |= ch.blocked
+        new = self.grid & ~earlier
+        if not new.any():
+            return None
+        changes = (*changes, MazeChange(t, new, self.resolution))
+        try:
+            mission = simulate(path, maze, options, changes=changes,
+                               plan_params=self.form.params())
+        except ValueError as exc:
+            self.notify("Cannot re-plan", str(exc), error=True)
+            return None
+        self._sailing = (path, maze, options, changes)
+        self.mission = mission
+        rec = mission.replans[-1]
+        self.notify("Walls painted while sailing",
+                    f"{rec.status.replace('_', ' ')}"
+                    + (f" in {rec.latency_ms:.0f} ms" if rec.path is not None else "")
+                    + (f": {rec.reason}" if rec.reason else ""))
+        self.boat.start(mission, from_t=t)
         return mission
 
     def _sail_progress(self, t: float, cte: float, done: bool, mission: MissionResult) -> None:

@@ -56,6 +56,45 @@ class ObstacleEvent:
         return (min(self.x0, self.x1), min(self.y0, self.y1), max(self.x0, self.x1),
                 max(self.y0, self.y1))
 
+    def apply(self, maze: Maze) -> Maze:
+        """``maze`` with the rectangle's cells as walls."""
+        return paint_rectangle(maze, self.rect)
+
+
+@dataclass(frozen=True, eq=False)
+class MazeChange:
+    """At time ``t`` (s) the cells of ``blocked`` (``(H, W)`` bool in the maze's text order;
+    e.g. walls painted in the scene) become walls."""
+
+    t: float
+    blocked: np.ndarray
+    resolution: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.t) and self.t >= 0):
+            raise ValueError(f"change time must be >= 0 s, got {self.t!r}")
+        grid = np.asarray(self.blocked, dtype=bool)
+        if grid.ndim != 2:
+            raise ValueError("blocked must be a 2-D grid")
+        object.__setattr__(self, "blocked", grid)
+
+    @property
+    def rect(self) -> tuple[float, float, float, float]:
+        """Bounding box ``(xmin, ymin, xmax, ymax)`` (m) of the new walls."""
+        rows, cols = np.nonzero(self.blocked)
+        if len(rows) == 0:
+            return (0.0, 0.0, 0.0, 0.0)
+        h, res = self.blocked.shape[0], self.resolution
+        return (float(cols.min() * res), float((h - 1 - rows.max()) * res),
+                float((cols.max() + 1) * res), float((h - rows.min()) * res))
+
+    def apply(self, maze: Maze) -> Maze:
+        """``maze`` with these cells as walls too."""
+        if self.blocked.shape != maze.blocked.shape:
+            raise ValueError(f"change grid {self.blocked.shape} does not match the maze "
+                             f"{maze.blocked.shape}")
+        return maze.with_blocked(np.asarray(maze.blocked) | self.blocked)
+
 
 def paint_rectangle(maze: Maze, rect: tuple[float, float, float, float]) -> Maze:
     """A copy of ``maze`` whose cells overlapping ``rect`` (xmin, ymin, xmax, ymax; m) are

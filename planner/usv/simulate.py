@@ -21,7 +21,7 @@ from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
 from .guidance import PolylinePath, _los
 from .params import WAMV20, BoatParams
 from .profile import guidance_profile, wall_offset
-from .replan import REPLANNED, ObstacleEvent, Replanner, ReplanRecord, paint_rectangle
+from .replan import REPLANNED, MazeChange, ObstacleEvent, Replanner, ReplanRecord
 
 GUIDANCE_LAWS = ("ilos", "los")
 
@@ -202,7 +202,7 @@ def simulate_mission(
     params: BoatParams = WAMV20,
     settings: SimSettings = SimSettings(),
     disturbance: Disturbance | None = None,
-    obstacles: Sequence[ObstacleEvent] = (),
+    obstacles: Sequence[ObstacleEvent | MazeChange] = (),
     replanner: Replanner | None = None,
 ) -> MissionResult:
     """Follow ``path`` (N, 2) (m) from its first point, heading along the first segment, at rest
@@ -292,7 +292,7 @@ def simulate_mission(
     for step in range(n_steps + 1):
         while step * dt >= t_next - 1e-9:  # obstacles appear: check, maybe re-plan
             ev = events[next_event]
-            changed = paint_rectangle(mazes[-1][1], ev.rect)
+            changed = ev.apply(mazes[-1][1])
             mazes.append((step, changed))
             rest = np.vstack([poly.point_at(prog), poly.points[seg + 1 :]])
             rec = replanner(changed, rest, (x, y), (gx, gy), step * dt, ev.rect)

@@ -112,3 +112,20 @@ def test_replan_with_the_real_planner_on_a_small_maze():
     changed = paint_rectangle(maze, wall.rect)
     assert ClearanceChecker(changed, 2.5).path_free(rec.path)  # independent check
     assert r.reached_goal and not r.hull_collision
+
+
+def test_a_painted_change_is_an_event_too():
+    from planner.usv.replan import MazeChange
+
+    maze = water()
+    grid = np.zeros_like(maze.blocked)
+    grid[20:51, 70:75] = True  # text rows 20..50 = y 9..40, x 70..75: across the lane
+    change = MazeChange(10.0, grid)
+    assert change.rect == (70.0, 9.0, 75.0, 40.0)
+    assert change.apply(maze).blocked.sum() == grid.sum()
+    calls: list = []
+    rp = Replanner(PlanParams(robot_radius=2.5), plan=fake_plan(calls))
+    r = simulate_mission(STRAIGHT, maze=maze, obstacles=[change], replanner=rp)
+    assert r.replans[0].status == REPLANNED and r.reached_goal and not r.hull_collision
+    with pytest.raises(ValueError, match="does not match"):
+        MazeChange(1.0, np.zeros((3, 3), dtype=bool)).apply(maze)

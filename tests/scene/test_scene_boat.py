@@ -1,0 +1,66 @@
+"""The Sail tab's scene pieces: current and wind arrows, hull contact, painting while sailing."""
+
+from __future__ import annotations
+
+import numpy as np
+from scene_helpers import wait_for
+
+from app.scene.boat import SailOptions, arrow_segments
+from planner.usv import PolylinePath
+
+
+def test_arrow_points_along_its_vector() -> None:
+    segs = arrow_segments((10.0, 20.0), (0.0, 3.0), 8.0, 1.0)
+    assert segs.shape == (3, 2, 3)
+    np.testing.assert_allclose(segs[0], [[10, 20, 1], [10, 28, 1]])  # the shaft, north
+    assert (segs[1:, 1, 1] < 28.0).all()  # the head's barbs point back
+    assert arrow_segments((0.0, 0.0), (0.0, 0.0), 5.0, 1.0).shape == (0, 2, 3)
+
+
+def _planned(session, name: str = "open-field"):
+    session.load_named(name)
+    future = session.plan()
+    assert future is not None
+    future.result(timeout=30)
+    wait_for(lambda: session.result is not None, what="the result")
+    return session.result.path
+
+
+def test_sail_shows_current_and_wind_and_uses_the_vessel(session) -> None:
+    _planned(session)
+    options = SailOptions(current_speed=0.3, current_dir_deg=90.0, wind_speed=8.0,
+                          wind_dir_deg=0.0, vessel="vrx-2023", guidance="ilos")
+    mission = session.sail(options, animate=False)
+    assert mission is not None and mission.reached_goal and mission.guidance == "ilos"
+    assert np.median(mission.states[:, 3]) < 1.35  # vrx-2023 cruises at 1.2 m/s, not 2
+    cur, wind = session.boat.current_arrow.points, session.boat.wind_arrow.points
+    assert session.boat.current_arrow.visible and session.boat.wind_arrow.visible
+    shaft = cur[0, 1] - cur[0, 0]
+    assert abs(shaft[0]) < 1e-6 and shaft[1] > 0  # the current flows north
+    shaft = wind[0, 1] - wind[0, 0]
+    assert abs(shaft[1]) < 1e-6 and shaft[0] > 0  # the wind blows east
+    assert not session.boat.contact.visible and not session.boat.new_path.visible
+
+
+def test_walls_painted_while_sailing_make_the_boat_replan(session) -> None:
+    path = _planned(session)
+    session.boat.speedup = 2.0
+    mission = session.sail(SailOptions())
+    assert mission is not None and session.boat.sailing
+    poly = PolylinePath(path)
+    ahead = poly.point_at(0.6 * poly.length)
+    d = poly.heading_at(0.6 * poly.length)
+    normal = np.array([-np.sin(d), np.cos(d)])
+    a, b = ahead - 6.0 * normal, ahead + 6.0 * normal  # a wall across the path ahead
+    session.fill_rect((float(min(a[0], b[0]) - 1), float(min(a[1], b[1]) - 1)),
+                      (float(max(a[0], b[0]) + 1), float(max(a[1], b[1]) + 1)), wall=True)
+    wait_for(lambda: session.mission is not mission and session.mission.replans,
+             what="the re-simulated mission")
+    rec = session.mission.replans[-1]
+    assert rec.status == "replanned", rec.reason
+    assert rec.t > 0.0 and rec.path is not None
+    session.boat.stop()
+    final = session.mission
+    session.boat.show_pose(final, len(final.times) - 1)
+    assert session.boat.new_path.visible and session.boat.given_path.visible
+    assert final.reached_goal

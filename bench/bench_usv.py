@@ -220,7 +220,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--calm", action="store_true", help="no current and no wind")
     ap.add_argument("--no-demo", action="store_true", help=f"skip {DEMO.name}")
     ap.add_argument("--maze", help=f"maze JSON with start/goal (default {DEMO.name} if present)")
-    ap.add_argument("--cruise", type=float, default=2.2, help="cruise speed, m/s")
+    ap.add_argument("--cruise", type=float, default=2.0,
+                    help="cruise speed, m/s (speed benchmark; vrx-classic tops out at 2.26)")
     ap.add_argument("--clearance", type=float, default=8.0, help="grid path wall clearance, m")
     args = ap.parse_args(argv)
     if not args.speed:

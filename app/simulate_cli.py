@@ -117,6 +117,13 @@ def save_mission_figure(path: str | Path, maze, outcome, start, goal) -> None:
         if outcome.path is not None and len(outcome.path):
             ax.plot(*outcome.path.T, color=COLOURS["gpmp2"], lw=1.6, label="desired path")
         if outcome.mission is not None:
+            for i, rec in enumerate(outcome.mission.replans):
+                x0, y0, x1, y1 = rec.rect
+                ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.35",
+                                           label="obstacle (appeared)" if i == 0 else None))
+                if rec.path is not None:
+                    ax.plot(*rec.path.T, color="tab:orange", lw=1.4, ls="--",
+                            label=f"re-planned at {rec.t:.0f} s")
             real = outcome.mission.real_path
             ax.plot(*real.T, color=COLOURS["rrt"], lw=1.2, label="real path")
             if outcome.mission.hull_collision and outcome.mission.collision_time is not None:

@@ -12,7 +12,8 @@ events (a wall across the corridor ahead at t = 20 s, and a block off the route 
 the seed jitters their times by up to 2 s), LOS and ILOS side by side: goal reached, hull
 contact, mean / max cross-track error, mission time, simulator wall-clock and re-plan
 latencies. Every figure is a median over the repeats (the simulation is deterministic; the
-wall-clock and latencies vary).
+wall-clock and latencies vary); the first run's latency is printed too, since later repeats
+find the planner's caches for that maze warm.
 
     PYTHONPATH=. python bench/bench_usv.py --repeats 3 --seed 0            # guidance table
     PYTHONPATH=. python bench/bench_usv.py --speed --repeats 5 --seed 0    # speed benchmark
@@ -179,7 +180,8 @@ def guidance_table(repeats: int, seed: int, vessel_name: str) -> None:
     )
     boat = vessel(vessel_name)
     header = (f"{'case':26} {'obstacles':9} {'law':4} {'goal':4} {'hull':4} {'xt mean':>7} "
-              f"{'xt max':>7} {'time s':>7} {'sim s':>6}  re-plans (status, latency ms)")
+              f"{'xt max':>7} {'time s':>7} {'sim s':>6}  re-plans (status, median latency ms, "
+              "first run's)")
     print(header)
     print("-" * len(header))
     for case, (current, wind) in CASES.items():
@@ -202,6 +204,7 @@ def guidance_table(repeats: int, seed: int, vessel_name: str) -> None:
                 r = runs[0]
                 reps = ", ".join(
                     f"{rec.status} {statistics.median(lat[i] for lat in latencies):.0f}"
+                    f" (first {latencies[0][i]:.0f})"
                     for i, rec in enumerate(r.replans)
                 )
                 print(f"{case:26} {'yes' if with_events else 'no':9} {law:4} "

@@ -138,8 +138,8 @@ class MissionResult:
     (T,) unsigned distance (m) to the path near the boat's progress; ``waypoints`` (K, 3)
     ``[x, y, heading]`` of the score and ``waypoint_errors`` (K,) the smallest position error (m)
     + heading error (rad, 1 m per rad) reached for each; ``score`` their mean.
-    ``desired_path`` is the path given; ``replans`` one record per obstacle event (the new
-    paths are in them); ``guidance`` the law used (``los`` or ``ilos``).
+    ``desired_path`` is the path given; ``replans`` one record per obstacle event that fired
+    before the mission ended (the new paths are in them); ``guidance`` the law used (``los`` or ``ilos``).
     """
 
     desired_path: np.ndarray

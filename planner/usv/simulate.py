@@ -64,7 +64,9 @@ class SimSettings:
       planner keeps a robot *radius* from walls, 2.5 m on usv-demo, less than the 2.73 m the
       4.9 x 2.4 m hull reaches), and by up to ``drift_wall_margin`` m more as the drift estimate
       grows to 1 m/s (a drifting boat crabs, and needs the room). The reported cross-track
-      error is still to the path itself.
+      error is still to the path itself. The ``ilos`` defaults were tuned on usv-demo's two
+      disturbed cases of issue 22 and checked on paper-1, paper-2, open-field, comb and spiral
+      and other usv-demo paths (calm, 0.36 m/s + 5.8 m/s and 1 m/s + 12 m/s disturbances).
     """
 
     dt: float = 0.05
@@ -139,7 +141,8 @@ class MissionResult:
     ``[x, y, heading]`` of the score and ``waypoint_errors`` (K,) the smallest position error (m)
     + heading error (rad, 1 m per rad) reached for each; ``score`` their mean.
     ``desired_path`` is the path given; ``replans`` one record per obstacle event that fired
-    before the mission ended (the new paths are in them); ``guidance`` the law used (``los`` or ``ilos``).
+    before the mission ended (the new paths are in them); ``guidance`` the law used (``los``
+    or ``ilos``).
     """
 
     desired_path: np.ndarray

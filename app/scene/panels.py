@@ -152,6 +152,8 @@ class Panels:
             self.current_dir = gui.add_slider("Current towards (deg)", 0, 359, 1, 0)
             self.wind = gui.add_slider("Wind (m/s)", 0.0, 20.0, 0.5, 0.0)
             self.wind_dir = gui.add_slider("Wind towards (deg)", 0, 359, 1, 0)
+            self.follow = gui.add_checkbox("Follow the boat", initial_value=False,
+                                           hint="camera on the boat, 80 m across")
             self.sail_button = gui.add_button("Sail", icon=viser.Icon.SAILBOAT, color="teal")
             self.stop_button = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP)
             self.sail_text = gui.add_markdown("")

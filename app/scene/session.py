@@ -629,7 +629,25 @@ class Session:
         self.boat.start(mission, from_t=t)
         return mission
 
+    def follow_boat(self, span: float = 80.0) -> None:
+        """Centre the camera on the boat, about ``span`` metres across, north up."""
+        x, y, _ = self.boat.frame.position
+        cam = self.client.camera
+        try:
+            fov = float(cam.fov) or math.radians(75)
+        except Exception:  # no camera message yet
+            fov = math.radians(75)
+        dist = 0.5 * span / math.tan(fov / 2)
+        cam.position = (float(x), float(y) - 1e-3 * dist, dist)
+        cam.look_at = (float(x), float(y), 0.0)
+        cam.up_direction = (0.0, 0.0, 1.0)
+
     def _sail_progress(self, t: float, cte: float, done: bool, mission: MissionResult) -> None:
+        if self.ui.follow.value:
+            try:
+                self.follow_boat()
+            except Exception:  # a client gone mid-replay
+                log.debug("follow camera not updated", exc_info=True)
         text = f"**t = {t:.0f} s** · cross-track **{cte:.2f} m**"
         if self.boat.model_scale > 1:
             text += f" · boat drawn {self.boat.model_scale:.1f}x"

@@ -64,3 +64,13 @@ def test_walls_painted_while_sailing_make_the_boat_replan(session) -> None:
     session.boat.show_pose(final, len(final.times) - 1)
     assert session.boat.new_path.visible and session.boat.given_path.visible
     assert final.reached_goal
+
+
+def test_follow_camera_centres_on_the_boat(session) -> None:
+    _planned(session)
+    session.ui.follow.value = True
+    mission = session.sail(SailOptions(), animate=False)
+    assert mission is not None
+    x, y = mission.states[-1, :2]
+    np.testing.assert_allclose(session.client.camera.look_at[:2], (x, y), atol=1e-6)
+    assert session.client.camera.position[2] < 200.0  # close in, not the whole map

@@ -155,3 +155,20 @@ def test_cli_obstacle_and_vessel(capsys):
     assert [r["status"] for r in data["mission"]["replans"]] == ["path_clear"]
     assert cli_main(["simulate", "--maze", "open-field", "--obstacle", "1", "0", "0", "0",
                      "5"]) == 2
+
+
+def test_vessel_and_guidance_choices_match_the_engine():
+    from typing import get_args
+
+    from app.cli import build_parser
+    from app.schemas import SimulateRequest
+    from planner.usv import VESSELS
+    from planner.usv.simulate import GUIDANCE_LAWS
+
+    fields = SimulateRequest.model_fields
+    assert set(get_args(fields["vessel"].annotation)) == set(VESSELS)
+    assert set(get_args(fields["guidance"].annotation)) == set(GUIDANCE_LAWS)
+    sim = build_parser()._subparsers._group_actions[0].choices["simulate"]
+    choices = {a.dest: a.choices for a in sim._actions}
+    assert set(choices["vessel"]) == set(VESSELS)
+    assert set(choices["guidance"]) == set(GUIDANCE_LAWS)

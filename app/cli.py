@@ -165,7 +165,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--vessel", choices=("vrx-classic", "vrx-2023"), default="vrx-classic",
                    help="boat preset: Gazebo-classic VRX WAM-V, or VRX after PR #706")
     s.add_argument("--guidance", choices=("ilos", "los"), default="ilos",
-                   help="ilos: integral LOS with drift compensation (default); los: plain LOS")
+                   help="ilos: integral LOS with drift compensation (default); los: the "
+                   "fixed look-ahead LOS law of before")
     s.add_argument("--obstacle", nargs=5, type=float, action="append", default=[],
                    metavar=("T", "X0", "Y0", "X1", "Y1"),
                    help="cells of the rectangle X0 Y0 X1 Y1 (m) become walls at T s; the boat "

@@ -8,16 +8,22 @@ integration step.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..collision import ClearanceChecker
 from ..maze import Maze
 from .control import AutopilotGains, _autopilot
 from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
 from .guidance import PolylinePath, _los
 from .params import WAMV20, BoatParams
+from .profile import guidance_profile, wall_offset
+from .replan import REPLANNED, MazeChange, ObstacleEvent, Replanner, ReplanRecord
+
+GUIDANCE_LAWS = ("ilos", "los")
 
 
 @dataclass(frozen=True)
@@ -37,6 +43,30 @@ class SimSettings:
     - ``record_every``: keep every n-th step in the result series.
     - ``score_spacing``: waypoint spacing of the wayfinding score, m.
     - ``initial_speed``: surge at the start, m/s; ``gains``: the autopilot's PID gains.
+    - ``guidance``: ``"ilos"`` (default) or ``"los"``. ``los`` is the law above with a fixed
+      ``lookahead`` and the turn slow-down. ``ilos`` is integral LOS (Borhaug, Pavlov and
+      Pettersen 2008) for the *course*, turned into a heading by drift compensation (Fossen,
+      *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed., ch. 12, course vs
+      heading and the crab angle): the boat dead-reckons its velocity through the water with its
+      own model and the thrust it applied; what the GNSS velocity over ground adds is the drift
+      (current and wind leeway), low-passed with ``drift_time_constant`` s; the heading is the
+      LOS course plus ``asin(-drift_normal / speed_through_water)``, the crab angle that makes
+      that course good, clipped to ``crab_limit`` rad; the ILOS integral (gain
+      ``ilos_integral_gain``, small: the drift estimate does most of the work) trims what is
+      left. On top of it:
+      the look-ahead shrinks from ``lookahead`` to ``lookahead_min`` where the path bends; the
+      speed set-point follows a :func:`~planner.usv.profile.guidance_profile`, ``u^2 kappa <=
+      lateral_accel`` in turns, reached with at most ``decel`` m/s^2 before them; the autopilot
+      is fed the path's turn rate ``yaw_rate_feedforward * kappa(s + feedforward_preview) *
+      |v_ground|`` (rad/s, 0 = off) so it turns with the path instead of lagging behind it; and
+      with a maze the line sailed moves up to ``max_wall_offset`` m sideways, away from walls
+      the path passes closer to than the hull's circumscribed radius + ``wall_margin`` (the
+      planner keeps a robot *radius* from walls, 2.5 m on usv-demo, less than the 2.73 m the
+      4.9 x 2.4 m hull reaches), and by up to ``drift_wall_margin`` m more as the drift estimate
+      grows to 1 m/s (a drifting boat crabs, and needs the room). The reported cross-track
+      error is still to the path itself. The ``ilos`` defaults were tuned on usv-demo's two
+      disturbed cases of issue 22 and checked on paper-1, paper-2, open-field, comb and spiral
+      and other usv-demo paths (calm, 0.36 m/s + 5.8 m/s and 1 m/s + 12 m/s disturbances).
     """
 
     dt: float = 0.05
@@ -53,6 +83,18 @@ class SimSettings:
     approach_distance: float = 0.0
     los_integral_gain: float = 0.1
     gains: AutopilotGains = field(default_factory=AutopilotGains)
+    guidance: str = "ilos"
+    ilos_integral_gain: float = 0.05
+    lookahead_min: float = 4.5
+    lateral_accel: float = 0.12
+    decel: float = 0.05
+    crab_limit: float = 0.8
+    drift_time_constant: float = 1.0
+    wall_margin: float = 1.5
+    drift_wall_margin: float = 0.75
+    max_wall_offset: float = 1.5
+    yaw_rate_feedforward: float = 1.0
+    feedforward_preview: float = 2.0
 
     def __post_init__(self) -> None:
         for name in ("dt", "max_time", "lookahead", "goal_tolerance", "score_spacing"):
@@ -73,6 +115,19 @@ class SimSettings:
             raise ValueError(f"record_every must be an integer >= 1, got {self.record_every!r}")
         if self.window is not None and not self.window > 0:
             raise ValueError(f"window must be > 0, got {self.window!r}")
+        if self.guidance not in GUIDANCE_LAWS:
+            raise ValueError(f"guidance must be one of {', '.join(GUIDANCE_LAWS)}, "
+                             f"got {self.guidance!r}")
+        for name in ("yaw_rate_feedforward", "feedforward_preview", "ilos_integral_gain",
+                     "wall_margin", "drift_wall_margin", "max_wall_offset"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a number >= 0, got {value!r}")
+        for name in ("lookahead_min", "lateral_accel", "decel", "drift_time_constant",
+                     "crab_limit"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,6 +140,9 @@ class MissionResult:
     (T,) unsigned distance (m) to the path near the boat's progress; ``waypoints`` (K, 3)
     ``[x, y, heading]`` of the score and ``waypoint_errors`` (K,) the smallest position error (m)
     + heading error (rad, 1 m per rad) reached for each; ``score`` their mean.
+    ``desired_path`` is the path given; ``replans`` one record per obstacle event that fired
+    before the mission ended (the new paths are in them); ``guidance`` the law used (``los``
+    or ``ilos``).
     """
 
     desired_path: np.ndarray
@@ -103,6 +161,8 @@ class MissionResult:
     waypoint_errors: np.ndarray
     score: float
     dt: float
+    replans: tuple[ReplanRecord, ...] = ()
+    guidance: str = "ilos"
 
     @property
     def real_path(self) -> np.ndarray:
@@ -133,6 +193,8 @@ class MissionResult:
             "waypoint_errors": self.waypoint_errors.tolist(),
             "score": float(self.score),
             "dt": float(self.dt),
+            "guidance": self.guidance,
+            "replans": [rec.to_dict() for rec in self.replans],
         }
 
 
@@ -143,41 +205,142 @@ def simulate_mission(
     params: BoatParams = WAMV20,
     settings: SimSettings = SimSettings(),
     disturbance: Disturbance | None = None,
+    obstacles: Sequence[ObstacleEvent | MazeChange] = (),
+    replanner: Replanner | None = None,
 ) -> MissionResult:
     """Follow ``path`` (N, 2) (m) from its first point, heading along the first segment, at rest
     (or at ``settings.initial_speed``), until within ``goal_tolerance`` of its last point or
-    ``max_time``. With a ``maze``, the hull footprint is checked against its blocked cells."""
+    ``max_time``. With a ``maze``, the hull footprint is checked against its blocked cells.
+
+    ``obstacles`` (needs a ``maze``) turn cells into walls at their times; after each one the
+    ``replanner`` (default ``Replanner()``) checks the rest of the path and, if it is blocked,
+    re-plans from the boat's position; the boat then follows the new path from where it is,
+    with its speed, heading and controller state unchanged. Simulated time stands still while
+    the planner runs; its wall-clock latency is reported in ``replans``.
+    """
+    events = sorted(obstacles, key=lambda ev: ev.t)
+    if events and maze is None:
+        raise ValueError("obstacle events need a maze")
+    if events and replanner is None:
+        replanner = Replanner()
     poly = PolylinePath(np.asarray(path, dtype=float))
+    first_poly = poly
     st = settings
     k = model_constants(params, disturbance)
     hg, sg = st.gains.heading, st.gains.surge
-    fast = poly._fast
     dt, la = float(st.dt), float(st.lookahead)
     window = 2.0 * la if st.window is None else float(st.window)
     cruise, fmin = float(st.cruise_speed), float(st.min_speed_fraction)
     tol = float(st.goal_tolerance)
     slow = 0.5 * float(st.turn_slowdown)
-    gx, gy = (float(c) for c in poly.points[-1])
-    total = poly.length
-    near_end = total - tol - la
     approach = float(st.approach_distance)
     ty_arm = params.thruster_y
     n_steps = int(math.ceil(st.max_time / dt - 1e-9))
+    ilos = st.guidance == "ilos"
 
+    reach = math.hypot(0.5 * params.length, 0.5 * params.beam)  # hull's circumscribed radius
+    wanted = reach + float(st.wall_margin)
+    wanted_drift = wanted + float(st.drift_wall_margin)
+
+    def follow(p: PolylinePath, m: Maze | None) -> tuple:
+        """What the loop reads of the path being followed (in maze ``m``)."""
+        if ilos:
+            clear = None
+            if m is not None and st.max_wall_offset > 0:
+                clear = ClearanceChecker(m, wanted_drift).clearance
+            prof = guidance_profile(
+                p, cruise_speed=cruise, lookahead_max=la,
+                lookahead_min=min(float(st.lookahead_min), la),
+                lateral_accel=float(st.lateral_accel), decel=float(st.decel),
+                min_speed=cruise * fmin, clearance=clear, wanted_clearance=wanted,
+                max_offset=float(st.max_wall_offset),
+            )
+            lat, spd, kap = prof.lookahead.tolist(), prof.speed.tolist(), prof.curvature.tolist()
+            off = prof.offset.tolist()
+            off2 = off
+            if clear is not None and st.drift_wall_margin > 0:  # the offset when drifting
+                off2 = wall_offset(p, clear, ds=prof.ds, wanted=wanted_drift,
+                                   max_offset=float(st.max_wall_offset), smooth=la)
+                off2 = off2[: len(off)].tolist()
+        else:
+            lat, spd, kap, off, off2 = [la], [cruise], [0.0], [0.0], [0.0]
+        gx, gy = (float(c) for c in p.points[-1])
+        return (p._fast, p.length, p.length - tol - la, gx, gy, 0.5, lat, spd, kap, off,
+                off2, len(lat) - 1)
+
+    (fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_off2,
+     p_last) = follow(poly, maze)
     x, y = (float(c) for c in poly.points[0])
     psi = math.atan2(poly.directions[0, 1], poly.directions[0, 0])
     u, v, r = float(st.initial_speed), 0.0, 0.0
     seg, prog, ix, iy, h_int, s_int = 0, 0.0, 0.0, 0.0, 0.0, 0.0
-    sigma = float(st.los_integral_gain)
+    sigma = float(st.ilos_integral_gain if ilos else st.los_integral_gain)
+    la_now, i_prof, r_d, off_now, off_aim = la, 0, 0.0, 0.0, 0.0
+    ff_gain, ff_ahead = float(st.yaw_rate_feedforward), float(st.feedforward_preview)
+    m11, m22, yv, yvv = params.m11, params.m22, params.y_v, params.y_vv
+    xu_, xuu_ = params.x_u, params.x_uu
+    ur_h, vr_h = u, v  # the boat's own model of its velocity through the water (body frame)
+    cx_h = cy_h = 0.0  # drift (current + wind leeway) estimate, world frame, m/s
+    obs_gain = dt / float(st.drift_time_constant)
+    sin_max = math.sin(float(st.crab_limit))
+    mazes: list[tuple[int, Maze]] = [(0, maze)] if maze is not None else []
+    records: list[ReplanRecord] = []
+    next_event = 0
+    t_next = events[0].t if events else math.inf
     traj: list[tuple[float, ...]] = []
     thrusts: list[tuple[float, float]] = []
     cross: list[float] = []
     reached = False
     left = right = 0.0
-    for _ in range(n_steps + 1):
+    for step in range(n_steps + 1):
+        while step * dt >= t_next - 1e-9:  # obstacles appear: check, maybe re-plan
+            ev = events[next_event]
+            changed = ev.apply(mazes[-1][1])
+            mazes.append((step, changed))
+            rest = np.vstack([poly.point_at(prog), poly.points[seg + 1 :]])
+            rec = replanner(changed, rest, (x, y), (gx, gy), step * dt, ev.rect)
+            records.append(rec)
+            if rec.status == REPLANNED and rec.path is not None:
+                poly = PolylinePath(rec.path)
+                (fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_off2,
+                 p_last) = follow(poly, changed)
+                seg, prog, ix, iy = 0, 0.0, 0.0, 0.0
+            next_event += 1
+            t_next = events[next_event].t if next_event < len(events) else math.inf
+        if ilos:
+            i_prof = int(prog / p_ds)
+            if i_prof > p_last:
+                i_prof = p_last
+            la_now = p_la[i_prof]
+            # keep more room from walls the more the boat drifts (up to 1 m/s of drift)
+            w_d = math.sqrt(cx_h * cx_h + cy_h * cy_h)
+            w_d = 1.0 if w_d > 1.0 else w_d
+            off_now = p_off[i_prof] + w_d * (p_off2[i_prof] - p_off[i_prof])
+            i_aim = int((prog + la_now) / p_ds)
+            if i_aim > p_last:
+                i_aim = p_last
+            off_aim = p_off[i_aim] + w_d * (p_off2[i_aim] - p_off[i_aim])
         psi_d, e, seg, prog, ix, iy, turn = _los(
-            fast, seg, prog, ix, iy, x, y, la, window, sigma, dt
+            fast, seg, prog, ix, iy, x, y, la_now, window, sigma, dt, off_now, off_aim
         )
+        if ilos:
+            # dead reckoning through the water with the boat's own model and the thrust it
+            # applied; what the GNSS velocity adds to it is drift (a current, wind leeway)
+            c, sn = math.cos(psi), math.sin(psi)
+            d_ur = (left + right + m22 * vr_h * r - (xu_ + xuu_ * abs(ur_h)) * ur_h) / m11
+            d_vr = (-m11 * ur_h * r - (yv + yvv * abs(vr_h)) * vr_h) / m22
+            ur_h += dt * d_ur
+            vr_h += dt * d_vr
+            ex = (u * c - v * sn) - (ur_h * c - vr_h * sn)
+            ey = (u * sn + v * c) - (ur_h * sn + vr_h * c)
+            cx_h += obs_gain * (ex - cx_h)
+            cy_h += obs_gain * (ey - cy_h)
+            # heading that makes good the LOS course: water velocity + drift along psi_d
+            c_perp = -cx_h * math.sin(psi_d) + cy_h * math.cos(psi_d)
+            w = ur_h if ur_h > 0.5 else 0.5
+            q = -c_perp / w
+            q = sin_max if q > sin_max else (-sin_max if q < -sin_max else q)
+            psi_d += math.asin(q)
         traj.append((x, y, psi, u, v, r))
         cross.append(abs(e))
         d_goal = math.sqrt((gx - x) ** 2 + (gy - y) ** 2)
@@ -187,7 +350,7 @@ def simulate_mission(
         if len(traj) > n_steps:
             break
         c = math.cos(wrap_angle(psi_d - psi))
-        c2 = 1.0 - slow * (1.0 - turn)
+        c2 = p_speed[i_prof] / cruise if ilos else 1.0 - slow * (1.0 - turn)
         if c2 < c:
             c = c2
         if approach > 0.0:
@@ -195,8 +358,11 @@ def simulate_mission(
             if c2 < c:
                 c = c2
         u_d = cruise * (c if c > fmin else fmin)
+        if ilos and ff_gain > 0.0:  # the path's turn rate at the boat's speed over ground
+            i_ff = int((prog + ff_ahead) / p_ds)
+            r_d = ff_gain * p_kappa[i_ff if i_ff < p_last else p_last] * math.sqrt(u * u + v * v)
         left, right, h_int, s_int = _autopilot(
-            hg, sg, params, h_int, s_int, psi, r, u, psi_d, u_d, dt
+            hg, sg, params, h_int, s_int, psi, r, u, psi_d, u_d, dt, r_d
         )
         thrusts.append((left, right))
         x, y, psi, u, v, r = _rk4(
@@ -210,11 +376,11 @@ def simulate_mission(
     n = len(states)
     times = np.arange(n) * dt
     cross_arr = np.array(cross)
-    hits = (
-        hull_collisions(maze, states[:, :3], params)
-        if maze is not None
-        else np.zeros(n, dtype=bool)
-    )
+    hits = np.zeros(n, dtype=bool)
+    for i, (s0, m) in enumerate(mazes):  # each stretch against the maze of its time
+        s1 = mazes[i + 1][0] if i + 1 < len(mazes) else n
+        if s1 > s0:
+            hits[s0:s1] = hull_collisions(m, states[s0:s1, :3], params)
     first_hit = int(np.argmax(hits)) if hits.any() else None
     waypoints = score_waypoints(poly, st.score_spacing)
     errors = wayfinding_errors(waypoints, states[:, :3])
@@ -222,7 +388,7 @@ def simulate_mission(
     if keep[-1] != n - 1:
         keep = np.append(keep, n - 1)
     return MissionResult(
-        desired_path=poly.points,
+        desired_path=first_poly.points,
         times=times[keep],
         states=states[keep],
         thrusts=np.array(thrusts)[keep],
@@ -238,6 +404,8 @@ def simulate_mission(
         waypoint_errors=errors,
         score=float(errors.mean()),
         dt=dt,
+        replans=tuple(records),
+        guidance=st.guidance,
     )
 
 

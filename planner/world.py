@@ -481,6 +481,36 @@ def world_for(maze: Maze, robot_radius: float, *,
     return world, True
 
 
+def edits_between(old: Maze, new: Maze) -> tuple[Edit, ...] | None:
+    """The edits that turn ``old`` into ``new`` (same shape and resolution), as rectangles:
+    each row's runs of changed cells, merged down the rows while they repeat (a painted
+    rectangle is one edit). ``None`` when the two cannot be compared."""
+    if old.shape != new.shape or old.resolution != new.resolution:
+        return None
+    a, b = old.occupancy.T, new.occupancy.T  # [iy, ix]
+    changed = a != b
+    open_: dict[tuple[int, int, bool], int] = {}  # run (x0, x1, value) -> first row
+    out: list[Edit] = []
+    for iy in range(changed.shape[0] + 1):
+        runs: set[tuple[int, int, bool]] = set()
+        if iy < changed.shape[0]:
+            row = np.flatnonzero(changed[iy])
+            if len(row):
+                splits = np.flatnonzero(np.diff(row) != 1) + 1
+                for seg in np.split(row, splits):
+                    values = b[iy, seg]
+                    for v in (True, False):
+                        cols = seg[values == v]
+                        if len(cols):
+                            runs.add((int(cols[0]), int(cols[-1]) + 1, v))
+        for run in list(open_):
+            if run not in runs:
+                out.append((run[0], open_.pop(run), run[1], iy, run[2]))
+        for run in runs:
+            open_.setdefault(run, iy)
+    return tuple(out)
+
+
 def remember(world: World) -> None:
     """Keep ``world`` for ``world_for`` (an updated World replaces nothing: its maze is new)."""
     with _CACHE_LOCK:

@@ -8,7 +8,7 @@ import pytest
 from planner.collision import ClearanceChecker
 from planner.geodesic import GeodesicError
 from planner.maze import Maze, bundled_maze_path, load_maze
-from planner.world import World, world_for
+from planner.world import World, edits_between, world_for
 
 
 def test_fields_match_a_world_built_the_plain_way(brute):
@@ -145,3 +145,17 @@ def test_world_for_updates_the_world_of_the_maze_it_was_edited_from():
     other = maze.with_blocked(np.zeros_like(maze.blocked))
     fresh, built = world_for(other, 0.5, since=(base.key, edits))
     assert built and fresh.stats.updates == 0
+
+
+def test_edits_between_two_mazes_rebuild_the_second():
+    maze = load_maze(bundled_maze_path("rooms"))
+    grid = maze.blocked.copy()
+    grid[5:9, 10:20] = True  # a painted rectangle
+    grid[30, 3:6] = ~grid[30, 3:6]  # a stroke that flips cells both ways
+    new = maze.with_blocked(grid)
+    edits = edits_between(maze, new)
+    base, _ = world_for(maze, 0.5)
+    world, built = world_for(new, 0.5, since=(base.key, edits))
+    assert not built and world.key == World(new, 0.5).key
+    assert edits_between(maze, maze) == ()
+    assert edits_between(maze, Maze(blocked=np.zeros((3, 3), bool))) is None

@@ -17,9 +17,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..collision import ClearanceChecker
 from ..maze import Maze
 from ..problem import PlanParams, PlanResult
+from ..sdf import maze_key
+from ..world import edits_between, world_for
 
 # outcomes of an obstacle event
 PATH_CLEAR = "path_clear"  # the rest of the path keeps the robot radius: no re-plan
@@ -114,8 +115,8 @@ def paint_rectangle(maze: Maze, rect: tuple[float, float, float, float]) -> Maze
 
 def plan_from_here(maze: Maze, start: np.ndarray, goal: np.ndarray, params: PlanParams
                    ) -> PlanResult:
-    """The planner call of a re-plan (``planner.pipeline.plan``); the one place to switch to a
-    warm ``World``."""
+    """The planner call of a re-plan (``planner.pipeline.plan``): it finds the World the
+    re-planner warmed for ``maze`` (``world_for``)."""
     from ..pipeline import plan
 
     return plan(maze, np.asarray(start, dtype=float), np.asarray(goal, dtype=float), params)
@@ -163,12 +164,20 @@ class Replanner:
 
     def __call__(self, maze: Maze, rest: np.ndarray, position: tuple[float, float],
                  goal: tuple[float, float], t: float,
-                 rect: tuple[float, float, float, float]) -> ReplanRecord:
+                 rect: tuple[float, float, float, float], *,
+                 previous: Maze | None = None) -> ReplanRecord:
         """React to ``maze`` (already changed) with ``rest`` ``(M, 2)`` of the path still to
-        sail and the boat at ``position`` (m)."""
+        sail and the boat at ``position`` (m). ``previous``: the maze before the change; if
+        its ``World`` is at hand, the change updates it in windows (``world_for``), and the
+        check and the plan run on the warm World."""
         t0 = time.perf_counter()
         radius = float(self.params.robot_radius)
-        checker = ClearanceChecker(maze, radius)
+        since = None
+        if previous is not None:
+            edits = edits_between(previous, maze)
+            since = None if edits is None else (maze_key(previous), edits)
+        world, _ = world_for(maze, radius, since=since)
+        checker = world.checker
         pos = (float(position[0]), float(position[1]))
 
         def record(blocked: bool, status: str, reason: str | None,

@@ -295,10 +295,12 @@ def simulate_mission(
     for step in range(n_steps + 1):
         while step * dt >= t_next - 1e-9:  # obstacles appear: check, maybe re-plan
             ev = events[next_event]
-            changed = ev.apply(mazes[-1][1])
+            before = mazes[-1][1]
+            changed = ev.apply(before)
             mazes.append((step, changed))
             rest = np.vstack([poly.point_at(prog), poly.points[seg + 1 :]])
-            rec = replanner(changed, rest, (x, y), (gx, gy), step * dt, ev.rect)
+            rec = replanner(changed, rest, (x, y), (gx, gy), step * dt, ev.rect,
+                            previous=before)
             records.append(rec)
             if rec.status == REPLANNED and rec.path is not None:
                 poly = PolylinePath(rec.path)

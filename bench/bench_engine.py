@@ -9,7 +9,9 @@ families, 1 m for the generated open and organic ones), every figure measured in
 - ``painted``: a 10 x 10-cell wall painted across the path (``World.update``) and the plan
   on the updated World, the two timed together;
 - ``rrt`` / ``rrtconnect``: OMPL RRT (the paper's baseline, raw path) and RRTConnect with
-  OMPL's simplifier, on the warm World's checker (their own setup is not counted).
+  OMPL's simplifier, on the warm World's checker (their own setup is not counted);
+  ``rrt cold``: RRT on a new maze, its World (the checker it validates motions with) built
+  first, as the CLI runs it.
 
 Medians over the problems of a family, and the ratios to RRT's median; every path is
 re-verified by the independent checker. Reproducible with ``--seed``.
@@ -139,6 +141,10 @@ def run_problem(prob: Problem, seed: int, time_limit: float) -> dict:
         (w2, res), out["painted"] = timed(paint_and_plan)
         out["painted_ok"] = (not res.ok) or ClearanceChecker(w2.maze, prob.radius).path_free(
             res.path)
+    forget_everything()  # RRT on a new maze too: it builds the World its checks use
+    res, out["rrt_cold"] = timed(lambda: plan(prob.maze, prob.start, prob.goal,
+                                              replace(base, planner="rrt")))
+    w, _ = world.world_for(prob.maze, prob.radius)
     for label, params in (("rrt", replace(base, planner="rrt")),
                           ("rrtconnect", replace(base, planner="rrt", rrt=replace(
                               base.rrt, algorithm="rrtconnect", simplify=True)))):
@@ -165,8 +171,9 @@ def main() -> int:
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
     print("| family | problems | solved | cold ms | warm ms | moved start ms | painted ms | "
-          "RRT ms (solved) | RRTConnect+simplify ms | cold / RRT | warm / RRT | LM runs |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "RRT ms (solved) | RRT cold ms | RRTConnect+simplify ms | cold / RRT cold | "
+          "warm / RRT | LM runs |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     every: list[dict] = []
     for family in args.families:
         if family in MOVINGAI_FAMILIES:
@@ -180,7 +187,8 @@ def main() -> int:
         print(f"| {family} | {len(rows)} | {solved} | {med(rows, 'cold'):.0f} | "
               f"{med(rows, 'warm'):.0f} | {med(rows, 'moved'):.0f} | "
               f"{med(rows, 'painted'):.0f} | {rrt:.0f} ({sum(r['rrt_ok'] for r in rows)}) | "
-              f"{med(rows, 'rrtconnect'):.0f} | {med(rows, 'cold') / rrt:.2f} | "
+              f"{med(rows, 'rrt_cold'):.0f} | {med(rows, 'rrtconnect'):.0f} | "
+              f"{med(rows, 'cold') / med(rows, 'rrt_cold'):.2f} | "
               f"{med(rows, 'warm') / rrt:.2f} | {med(rows, 'lm_runs'):.0f} |", flush=True)
     print(f"\nall: cold {med(every, 'cold'):.0f} ms, warm {med(every, 'warm'):.0f} ms, moved "
           f"{med(every, 'moved'):.0f} ms, painted {med(every, 'painted'):.0f} ms, RRT "

@@ -14,17 +14,19 @@ import numpy as np
 DIM = 2  # planar positions
 
 
-_EYE = np.eye(DIM)
+def _blocks(a: float, b: float, c: float, d: float) -> np.ndarray:
+    """The ``(4, 4)`` matrix ``[[a I, b I], [c I, d I]]`` (I the 2 x 2 identity)."""
+    return np.array([[a, 0.0, b, 0.0], [0.0, a, 0.0, b], [c, 0.0, d, 0.0], [0.0, c, 0.0, d]])
 
 
 def transition(dt: float) -> np.ndarray:
     """``Phi(dt)``, the ``(4, 4)`` constant-velocity state transition."""
-    return np.kron(np.array([[1.0, dt], [0.0, 1.0]]), _EYE)
+    return _blocks(1.0, dt, 0.0, 1.0)
 
 
 def process_covariance(dt: float, qc: float) -> np.ndarray:
     """``Q(dt)``, the ``(4, 4)`` covariance gathered over ``dt`` for spectral density ``qc``."""
-    return np.kron(qc * np.array([[dt**3 / 3.0, dt**2 / 2.0], [dt**2 / 2.0, dt]]), _EYE)
+    return qc * _blocks(dt**3 / 3.0, dt**2 / 2.0, dt**2 / 2.0, dt)
 
 
 def whitening(dt: float, qc: float) -> np.ndarray:

@@ -60,23 +60,34 @@ def _pool_min(mask: np.ndarray, factor: int) -> np.ndarray:
     return padded.reshape(hc, factor, wc, factor).all(axis=(1, 3))
 
 
-def distance_to(mask: np.ndarray, cell: float, target: tuple[int, int],
-                order: int = 1) -> np.ndarray:
-    """Fast-marching distance ``[iy, ix]`` (m) from ``target`` through ``mask``; inf elsewhere.
+def march(mask: np.ndarray, cell: float, target: tuple[int, int], reach: float = np.inf,
+          order: int = 1) -> np.ndarray:
+    """Fast-marching distance ``[iy, ix]`` (m) from ``target`` through ``mask`` out to
+    ``reach`` (m; ``inf``: everywhere reachable); ``inf`` beyond it and in closed cells.
     ``order`` 2 marches more accurately along diagonals (skfmm's second order)."""
     phi = np.ones(mask.shape)
     phi[target] = -1.0
-    blocked = ~mask
-    blocked[target] = False
+    closed = ~mask
+    closed[target] = False
+    narrow = 0.0 if not np.isfinite(reach) else float(reach)
     try:
-        dist = skfmm.distance(np.ma.MaskedArray(phi, blocked), dx=cell, order=order)
+        dist = skfmm.distance(np.ma.MaskedArray(phi, closed), dx=cell, order=order,
+                              narrow=narrow)
     except ValueError:  # the target is walled in: no zero contour to march from
         out = np.full(mask.shape, np.inf)
         out[target] = 0.0
         return out
     out = np.ma.filled(dist.astype(float), np.inf)
+    if narrow:
+        out[np.abs(out) >= narrow] = np.inf  # skfmm marks points beyond the band with it
     out[target] = 0.0
     return out
+
+
+def distance_to(mask: np.ndarray, cell: float, target: tuple[int, int],
+                order: int = 1) -> np.ndarray:
+    """``march`` without a band: the distance everywhere reachable."""
+    return march(mask, cell, target, np.inf, order)
 
 
 _NEIGHBOURS = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]

@@ -27,13 +27,12 @@ from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
-import skfmm
 from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
 from . import lattice
 from .collision import SQRT2, ClearanceChecker, Tables, tables_from_clearance
-from .geodesic import GeodesicError, descend
+from .geodesic import GeodesicError, descend, march
 from .maze import Maze
 from .sdf import SignedDistanceField, maze_key
 
@@ -372,27 +371,6 @@ def _touches_band(dist: np.ndarray, level: float) -> bool:
     """Whether the march reached ``level`` anywhere (so it may go on beyond the band)."""
     finite = dist[np.isfinite(dist)]
     return bool(finite.size and finite.max() >= level)
-
-
-def march(mask: np.ndarray, cell: float, target: tuple[int, int], reach: float) -> np.ndarray:
-    """Fast-marching distance (m) from ``target`` through ``mask`` out to ``reach`` (m,
-    ``inf``: everywhere reachable); ``inf`` beyond and in closed cells."""
-    phi = np.ones(mask.shape)
-    phi[target] = -1.0
-    closed = ~mask
-    closed[target] = False
-    narrow = 0.0 if not np.isfinite(reach) else float(reach)
-    try:
-        dist = skfmm.distance(np.ma.MaskedArray(phi, closed), dx=cell, narrow=narrow)
-    except ValueError:  # the target is walled in: no zero contour to march from
-        out = np.full(mask.shape, np.inf)
-        out[target] = 0.0
-        return out
-    out = np.ma.filled(dist.astype(float), np.inf)
-    if narrow:
-        out[np.abs(out) >= narrow] = np.inf  # skfmm marks points beyond the band with it
-    out[target] = 0.0
-    return out
 
 
 def lattice_chain(mask: np.ndarray, source: tuple[int, int],

@@ -151,10 +151,11 @@ def test_geodesic_keeps_away_from_the_places_to_avoid(clearance, brute):
     maze = Maze(blocked=blocked)
     start, goal = np.array([10.0, 5.0]), np.array([30.0, 5.0])
     checker = ClearanceChecker(maze, 0.5)
-    plain = geodesic(InitProblem(World(maze, checker.radius), start, goal, 11, None, clearance=clearance))
+    world = World(maze, checker.radius)
+    plain = geodesic(InitProblem(world, start, goal, 11, None, clearance=clearance))
     assert plain[:, 1].max() < 8.0
     avoid = Avoid(np.array([[20.0, 4.5]]), 2.0)
-    pts = geodesic(InitProblem(World(maze, checker.radius), start, goal, 11, None, clearance=clearance,
+    pts = geodesic(InitProblem(world, start, goal, 11, None, clearance=clearance,
                                avoid=avoid))
     assert pts[:, 1].max() > 13.0
     dense = brute.sample(pts, 0.05)

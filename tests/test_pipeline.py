@@ -12,14 +12,14 @@ import pytest
 
 from planner import hybrid, pipeline, select
 from planner.collision import ClearanceChecker
+from planner.gpmp2 import GPMP2Settings
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
 from planner.pipeline import plan
-from planner.gpmp2 import GPMP2Settings
 from planner.problem import MAX_SUPPORTS, PlanError, PlanParams, PlanResult
+from planner.rrt import RRTSettings
 from planner.trace import Trace
 from planner.world import World
-from planner.rrt import RRTSettings
 
 SAMPLE = 0.05  # m, the brute-force sampling of every returned path
 

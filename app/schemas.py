@@ -28,7 +28,7 @@ from pydantic import (
 )
 
 from planner.gpmp2 import GPMP2Settings
-from planner.maze import Maze, MazeError, parse_movingai, parse_rows
+from planner.maze import MIN_RESOLUTION, Maze, MazeError, parse_movingai, parse_rows
 from planner.problem import INITS, PLANNERS, PlanError, PlanParams
 from planner.rrt import ALGORITHMS, RRTSettings
 
@@ -63,6 +63,13 @@ WIND_MAX = 40.0  # m/s per component
 SPEED_MAX = 5.0  # m/s cruise speed
 SIM_TIME_MAX = 3600.0  # s of simulated mission
 PATH_MAX_POINTS = 100_000
+# floors of the positive knobs: far below any useful value, far above the subnormal floats
+# (5e-324 ...) at which the engine's arithmetic over- or underflows (a support spacing of
+# 5e-324 m asked for infinitely many support states, a qc of 1e-310 gave a singular GP
+# covariance, a resolution of 1e-310 m an OMPL segment length of 0)
+POSITIVE_MIN = 1e-6
+RESOLUTION_MIN = MIN_RESOLUTION  # m per cell (planner.maze)
+TIME_LIMIT_MIN = 0.01  # s: the RRT alone refuses a budget already spent
 
 _RRT = RRTSettings()
 _GP = GPMP2Settings()
@@ -100,7 +107,8 @@ class MazeIn(StrictModel):
 
     name: str | None = Field(None, max_length=200, description="informative only")
     resolution: float = Field(
-        1.0, gt=0, le=RESOLUTION_MAX, allow_inf_nan=False, description="metres per cell",
+        1.0, ge=RESOLUTION_MIN, le=RESOLUTION_MAX, allow_inf_nan=False,
+        description="metres per cell",
         json_schema_extra=_unit("m"),
     )
     rows: list[GridRow] | None = Field(None, min_length=1, description="text rows, north first")
@@ -217,7 +225,7 @@ class PlanParamsIn(StrictModel):
         "the paper's straight line",
     )
     step: float = Field(
-        _RRT.step, gt=0, le=10_000, allow_inf_nan=False, json_schema_extra=_unit("m"),
+        _RRT.step, ge=POSITIVE_MIN, le=10_000, allow_inf_nan=False, json_schema_extra=_unit("m"),
         description="RRT step length (OMPL range)",
     )
     rrt_algorithm: Literal[tuple(sorted(ALGORITHMS))] = Field(  # type: ignore[valid-type]
@@ -261,7 +269,7 @@ class PlanParamsIn(StrictModel):
         "sharpest turn and number of sharp turns and worse on none",
     )
     support_spacing: float | None = Field(
-        _PLAN.support_spacing, gt=0, le=10_000, allow_inf_nan=False,
+        _PLAN.support_spacing, ge=POSITIVE_MIN, le=10_000, allow_inf_nan=False,
         json_schema_extra=_unit("m"),
         description="metres between support states along the geodesic (null: automatic)",
     )
@@ -269,10 +277,12 @@ class PlanParamsIn(StrictModel):
         _GP.check_inter, ge=0, le=50, description="interpolated obstacle checks per interval"
     )
     obstacle_sigma: float = Field(
-        _GP.obstacle_sigma, gt=0, le=100, allow_inf_nan=False, description="obstacle factor sigma"
+        _GP.obstacle_sigma, ge=POSITIVE_MIN, le=100, allow_inf_nan=False,
+        description="obstacle factor sigma",
     )
     qc: float = Field(
-        _GP.qc, gt=0, le=10_000, allow_inf_nan=False, description="GP power spectral density"
+        _GP.qc, ge=POSITIVE_MIN, le=10_000, allow_inf_nan=False,
+        description="GP power spectral density",
     )
     max_iterations: int = Field(
         _GP.max_iterations, ge=0, le=1000, description="Levenberg-Marquardt iterations"
@@ -296,7 +306,7 @@ class PlanRequest(StrictModel):
     planner: Literal[PLANNERS] = Field(_PLAN.planner)  # type: ignore[valid-type]
     seed: int = Field(_PLAN.seed, ge=0, le=SEED_MAX, description="RRT random seed")
     time_limit_s: float = Field(
-        _PLAN.time_limit_s, gt=0, le=TIME_LIMIT_MAX, allow_inf_nan=False,
+        _PLAN.time_limit_s, ge=TIME_LIMIT_MIN, le=TIME_LIMIT_MAX, allow_inf_nan=False,
         json_schema_extra=_unit("s"),
         description="wall-clock budget of the plan (the server caps it): no GPMP2 "
         "iteration, RRT run or optional stage starts after it",
@@ -453,8 +463,13 @@ class SimulateRequest(StrictModel):
     @field_validator("path")
     @classmethod
     def _distinct(cls, path: list[list[float]] | None) -> list[list[float]] | None:
-        if path is not None and all(p == path[0] for p in path):
-            raise ValueError("path needs at least two distinct points")
+        """Some step must be over ``POSITIVE_MIN`` m: the guidance drops steps under 1e-9 m
+        (a path of [0, 0] and [5e-324, 5e-324] raised in the simulator)."""
+        if path is not None and not any(
+            math.hypot(b[0] - a[0], b[1] - a[1]) >= POSITIVE_MIN for a, b in zip(path, path[1:])
+        ):
+            raise ValueError(f"path needs at least two distinct points (a step of "
+                             f"{POSITIVE_MIN:g} m or more)")
         return path
 
     @model_validator(mode="after")

@@ -30,6 +30,9 @@ import numpy as np
 from . import gp
 from .sdf import SignedDistanceField
 
+MIN_QC = 1e-9  # GP power spectral density: the smallest the solver accepts
+MIN_SIGMA = 1e-9  # obstacle factor sigma: likewise
+
 
 @dataclass(frozen=True)
 class GPMP2Settings:
@@ -60,6 +63,11 @@ class GPMP2Settings:
     def validate(self) -> None:
         if self.total_time <= 0 or self.qc <= 0 or self.obstacle_sigma <= 0:
             raise ValueError("total_time, qc and obstacle_sigma must be positive")
+        # below these the GP covariance is singular and the hinge residuals overflow
+        # (qc 1e-310 and obstacle_sigma 5e-324 raised deep inside the solver)
+        if not (MIN_QC <= self.qc < np.inf and MIN_SIGMA <= self.obstacle_sigma < np.inf):
+            raise ValueError(f"qc must be finite and at least {MIN_QC:g}, obstacle_sigma "
+                             f"finite and at least {MIN_SIGMA:g}")
         if self.epsilon < 0:
             raise ValueError("epsilon must be >= 0")
         if self.max_curvature < 0 or self.curvature_sigma <= 0:

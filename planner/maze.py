@@ -20,6 +20,7 @@ import numpy as np
 FREE_CHARS = frozenset(".GS")
 BLOCKED_CHARS = frozenset("@#OTW")
 MAX_CELLS = 4_000_000
+MIN_RESOLUTION = 1e-3  # m per cell; far smaller cells only over- or underflow the geometry
 
 
 class MazeError(ValueError):
@@ -50,6 +51,9 @@ class Maze:
         res = float(self.resolution)
         if not np.isfinite(res) or res <= 0:
             raise MazeError(f"resolution must be a positive number, got {self.resolution!r}")
+        if res < MIN_RESOLUTION:
+            raise MazeError(f"resolution must be at least {MIN_RESOLUTION:g} m per cell, "
+                            f"got {self.resolution!r}")
         grid = np.array(grid, dtype=bool)
         grid.setflags(write=False)
         object.__setattr__(self, "blocked", grid)

@@ -279,6 +279,11 @@ def test_settings_and_input_validation():
         {"total_time": 0.0},
         {"qc": -1.0},
         {"obstacle_sigma": 0.0},
+        {"qc": 1e-310},  # subnormal: a singular GP covariance, not a solver crash
+        {"qc": 2.2e-308},
+        {"obstacle_sigma": 5e-324},
+        {"qc": float("inf")},
+        {"obstacle_sigma": float("nan")},
         {"epsilon": -0.1},
         {"check_inter": -1},
         {"max_iterations": -1},

@@ -344,6 +344,9 @@ def test_load_map_rejects_zero_resolution(tmp_path):
         load_maze(png, resolution=0.0)
     with pytest.raises(MazeError, match="resolution must be a positive number"):
         load_maze(png, resolution=-2.0)
+    for tiny in (5e-324, 1e-310, 1e-4):  # subnormal cells over- or underflowed the geometry
+        with pytest.raises(MazeError, match="resolution must be at least 0.001"):
+            load_maze(png, resolution=tiny)
 
 
 # --------------------------------------------------------------------------- PNG

@@ -96,10 +96,34 @@ def test_malformed_moving_ai_map(client):
     _one(client.post("/api/plan", json=body), ["body", "maze", "map"], "height 2")
 
 
-@pytest.mark.parametrize("value", [0, -1.0])
-def test_non_positive_resolution(client, value):
+@pytest.mark.parametrize("value", [0, -1.0, 5e-324, 1e-310, 2.2e-308, 1e-4])
+def test_non_positive_or_tiny_resolution(client, value):
     body = small_problem(maze={"rows": open_rows(), "resolution": value})
-    _one(client.post("/api/plan", json=body), ["body", "maze", "resolution"], "greater than 0")
+    _one(client.post("/api/plan", json=body), ["body", "maze", "resolution"],
+         "greater than or equal to 0.001")
+
+
+@pytest.mark.parametrize("value", [5e-324, 1e-320, 1e-310, 2.2e-308, 1e-300, 1e-9])
+@pytest.mark.parametrize("field", ["support_spacing", "obstacle_sigma", "qc", "step"])
+def test_tiny_positive_knobs(client, field, value):
+    """Subnormal and tiny numbers raised deep inside the engine (OverflowError, LinAlgError,
+    IndexError) and came back as 200 "planner error: ..."; they are refused at the door."""
+    r = client.post("/api/plan", json=small_problem(params={field: value}))
+    _one(r, ["body", "params", field], "greater than or equal to 0.000001")
+
+
+@pytest.mark.parametrize("value", [5e-324, 1e-310, 1e-6, 0.001])
+def test_tiny_time_limit(client, value):
+    """An RRT given a budget already spent raised ValueError in the engine."""
+    r = client.post("/api/plan", json=small_problem(time_limit_s=value, planner="rrt"))
+    _one(r, ["body", "time_limit_s"], "greater than or equal to 0.01")
+
+
+@pytest.mark.parametrize("text", ["Infinity", "-Infinity", "NaN"])
+@pytest.mark.parametrize("field", ["support_spacing", "obstacle_sigma", "qc", "step"])
+def test_non_finite_knobs(client, field, text):
+    raw = json.dumps(small_problem(params={field: "__V__"})).replace('"__V__"', text)
+    _one(_post_raw(client, raw), ["body", "params", field])
 
 
 # ----------------------------------------------------------------- numbers
@@ -144,7 +168,7 @@ def test_no_type_coercion(client, field, value):
 
 def test_zero_time_limit(client):
     _one(client.post("/api/plan", json=small_problem(time_limit_s=0)),
-         ["body", "time_limit_s"], "greater than 0")
+         ["body", "time_limit_s"], "greater than or equal to 0.01")
 
 
 # ----------------------------------------------------------------- choices and names
@@ -184,10 +208,10 @@ def test_unknown_fields_are_rejected(client):
 
 @pytest.mark.parametrize(
     ("param", "value", "words"),
-    [("goal_bias", 1.5, "less than or equal to 1"), ("step", 0, "greater than 0"),
+    [("goal_bias", 1.5, "less than or equal to 1"), ("step", 0, "greater than or equal to 0.000001"),
      ("n_support", 1, "greater than or equal to 2"), ("init", "spline", "geodesic"),
      ("rrt_algorithm", "prm", "rrtconnect"), ("max_iterations", 10**6, "less than"),
-     ("safety_margin", -1, "greater than or equal to 0"), ("qc", 0, "greater than 0"),
+     ("safety_margin", -1, "greater than or equal to 0"), ("qc", 0, "greater than or equal to 0.000001"),
      ("turning_radius", -0.5, "greater than or equal to 0"),
      ("detour_rounds", -1, "greater than or equal to 0"),
      ("detour_rounds", 11, "less than or equal to 10"), ("detour_rounds", 1.5, "integer"),

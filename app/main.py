@@ -172,6 +172,7 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        app.state.store.remove_stale_temp_files()  # a crash mid-write left them
         own = pool is None
         app.state.pool = pool or JobPool(
             settings.workers, settings.queue_size, max_rss_mb=settings.worker_max_rss_mb

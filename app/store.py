@@ -1,20 +1,32 @@
 """The maze library: bundled mazes (read-only, ``mazes/*.json``) plus user mazes in a data dir.
 
 User mazes are written atomically (temp file in the same folder, fsync, rename) so a crash
-leaves the old file or the new one, never half a file. Names must match ``NAME_PATTERN``: no
+leaves the old file or the new one, never half a file; a temp file a crash left behind is
+removed at start-up (``remove_stale_temp_files``). Names must match ``NAME_PATTERN``: no
 dots, slashes or leading dashes, so a name can never leave the folder.
+
+Safe under concurrency: writes and deletes take one lock (a thread lock plus ``flock`` on
+the data folder itself, so several server processes agree too), which makes the library's
+quota exact; reads never lock, and a file deleted under a read is a 404, never a 500.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
 import re
 import threading
 from collections import OrderedDict
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: the thread lock alone
+    fcntl = None  # type: ignore[assignment]
 
 from planner.maze import BUNDLED_DIR, Maze, MazeError, load_maze, write_atomic
 
@@ -68,6 +80,12 @@ class MazeInfo:
         }
 
 
+def user_info(maze: Maze, name: str) -> MazeInfo:
+    """The listing entry of ``maze`` saved as user maze ``name`` (without reading it back:
+    a DELETE racing the PUT would turn a successful save into a 404)."""
+    return _info(maze, name, "user")
+
+
 def _info(maze: Maze, name: str, source: str) -> MazeInfo:
     return MazeInfo(
         name, source, maze.width, maze.height, maze.resolution, maze.start, maze.goal,
@@ -91,7 +109,42 @@ class MazeStore:
         self.max_user_mazes = max_user_mazes
         self._cache: OrderedDict[Path, tuple[tuple[int, int], Maze]] = OrderedDict()
         self._cache_size = cache_size
-        self._lock = threading.Lock()
+        self._lock = threading.Lock()  # the cache
+        self._write_lock = threading.Lock()  # puts and deletes of this process
+
+    @contextlib.contextmanager
+    def _writing(self) -> Iterator[None]:
+        """One writer at a time: threads of this process, and other processes (``flock``)."""
+        with self._write_lock:
+            try:
+                self.data_dir.mkdir(parents=True, exist_ok=True)
+                fd = os.open(self.data_dir, os.O_RDONLY)  # the folder itself: no lock file
+            except OSError as exc:
+                log.error("cannot open the maze folder %s: %s", self.data_dir, exc)
+                raise StoreError(507, f"the maze folder is not usable: "
+                                      f"{exc.strerror or exc}") from None
+            try:
+                if fcntl is not None:
+                    fcntl.flock(fd, fcntl.LOCK_EX)
+                yield
+            finally:
+                os.close(fd)  # releases the flock
+
+    def remove_stale_temp_files(self) -> int:
+        """Remove temp files a crash left mid-write (``.<name>.json.*.tmp``); how many.
+
+        Takes the write lock, so no write of this or another process is in progress."""
+        if not self.data_dir.is_dir():
+            return 0
+        removed = 0
+        with self._writing():
+            for tmp in self.data_dir.glob(".*.json.*.tmp"):
+                with contextlib.suppress(FileNotFoundError):
+                    tmp.unlink()
+                    removed += 1
+        if removed:
+            log.info("removed %d stale temp file(s) from %s", removed, self.data_dir)
+        return removed
 
     # ------------------------------------------------------------------ lookup
     def _bundled_path(self, name: str) -> Path:
@@ -127,11 +180,16 @@ class MazeStore:
                 return hit[1]
         try:
             maze = load_maze(path)
+        except FileNotFoundError:  # deleted between the stat and the read
+            raise StoreError(404, f"unknown maze {name!r}") from None
         except MazeError as exc:
             if not path.is_file():
                 raise StoreError(404, f"unknown maze {name!r}") from None
             log.warning("maze file %s is invalid: %s", path, exc)
             raise StoreError(422, f"maze {name!r} is stored but invalid: {exc}") from None
+        except OSError as exc:
+            log.error("cannot read maze file %s: %s", path, exc)
+            raise StoreError(422, f"maze {name!r} is stored but unreadable") from None
         maze = Maze(
             blocked=maze.blocked, resolution=maze.resolution, name=name, start=maze.start,
             goal=maze.goal, robot_radius=maze.robot_radius,
@@ -186,18 +244,24 @@ class MazeStore:
         if self._bundled_path(name).is_file():
             raise StoreError(403, f"maze {name!r} is bundled and read-only")
         path = self._user_path(name)
-        created = not path.is_file()
-        if created and len(self._user_names()) >= self.max_user_mazes:
-            raise StoreError(507, f"the maze library is full ({self.max_user_mazes} user mazes)")
         data = maze.to_dict()
         data["name"] = name
-        try:
-            write_atomic(path, json.dumps(data, separators=(",", ":")) + "\n")
-        except OSError as exc:
-            log.error("could not save maze %r: %s", name, exc)
-            raise StoreError(507, f"could not save maze {name!r}: {exc.strerror or exc}") from None
-        with self._lock:
-            self._cache.pop(path, None)
+        text = json.dumps(data, separators=(",", ":")) + "\n"
+        with self._writing():  # the count and the write as one step: an exact quota
+            created = not path.is_file()
+            if created and len(self._user_names()) >= self.max_user_mazes:
+                raise StoreError(
+                    507, f"the maze library is full ({self.max_user_mazes} user mazes)"
+                )
+            try:
+                write_atomic(path, text)
+            except OSError as exc:
+                log.error("could not save maze %r: %s", name, exc)
+                raise StoreError(
+                    507, f"could not save maze {name!r}: {exc.strerror or exc}"
+                ) from None
+            with self._lock:
+                self._cache.pop(path, None)
         return created
 
     def delete(self, name: str) -> None:
@@ -206,11 +270,14 @@ class MazeStore:
         if self._bundled_path(name).is_file():
             raise StoreError(403, f"maze {name!r} is bundled and read-only")
         path = self._user_path(name)
-        try:
-            os.unlink(path)
-        except FileNotFoundError:
-            raise StoreError(404, f"unknown maze {name!r}") from None
-        except OSError as exc:
-            raise StoreError(507, f"could not delete maze {name!r}: {exc.strerror}") from None
-        with self._lock:
-            self._cache.pop(path, None)
+        with self._writing():
+            try:
+                os.unlink(path)
+            except FileNotFoundError:
+                raise StoreError(404, f"unknown maze {name!r}") from None
+            except OSError as exc:
+                raise StoreError(
+                    507, f"could not delete maze {name!r}: {exc.strerror}"
+                ) from None
+            with self._lock:
+                self._cache.pop(path, None)

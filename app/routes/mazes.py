@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Path, Request, Response
+
+from planner.collision import ClearanceChecker
+from planner.maze import Maze
 
 from ..schemas import (
     FieldError,
@@ -17,7 +21,7 @@ from ..schemas import (
     ValidationErrorOut,
     to_maze,
 )
-from ..store import NAME_PATTERN, StoreError
+from ..store import NAME_PATTERN, StoreError, user_info
 from .common import settings_of, store_of
 
 router = APIRouter(tags=["mazes"])
@@ -63,17 +67,37 @@ def put_maze(name: Name, body: MazeIn, request: Request, response: Response) -> 
     if store.is_bundled(name):
         raise StoreError(403, f"maze {name!r} is bundled and read-only")
     maze = to_maze(body, cap=settings.cell_cap, loc=("body",), name=name)
-    width, height = maze.extent
-    for field in ("start", "goal"):
-        point = getattr(maze, field)
-        if point is not None and not (0 <= point[0] <= width and 0 <= point[1] <= height):
-            raise FieldError(
-                ("body", field),
-                f"({point[0]:g}, {point[1]:g}) is outside the map [0, {width:g}] x [0, {height:g}]",
-            )
+    check_defaults(maze)
     created = store.put(name, maze)
     response.status_code = 201 if created else 200
-    return MazeSaved(created=created, maze=MazeInfoOut(**store.info(name).to_dict()))
+    return MazeSaved(created=created, maze=MazeInfoOut(**user_info(maze, name).to_dict()))
+
+
+def check_defaults(maze: Maze) -> None:
+    """A ``FieldError`` if the maze's own start or goal is outside the map, inside a wall,
+    or (when the maze records a robot radius) closer to a wall than that radius: a saved
+    default problem must be one the planner accepts."""
+    points = {f: getattr(maze, f) for f in ("start", "goal") if getattr(maze, f) is not None}
+    if not points:
+        return
+    width, height = maze.extent
+    for field, (x, y) in points.items():
+        if not (0 <= x <= width and 0 <= y <= height):
+            raise FieldError(
+                ("body", field), f"({x:g}, {y:g}) is outside the map [0, {width:g}] x "
+                f"[0, {height:g}]",
+            )
+    radius = maze.robot_radius or 0.0
+    checker = ClearanceChecker(maze, radius)
+    for field, (x, y) in points.items():
+        clearance = float(checker.clearance(np.array([[x, y]]))[0])
+        if clearance <= 0:
+            raise FieldError(("body", field), f"({x:g}, {y:g}) is inside an obstacle")
+        if clearance < radius:
+            raise FieldError(
+                ("body", field), f"({x:g}, {y:g}) is {clearance:.2f} m from an obstacle, "
+                f"closer than the maze's robot_radius {radius:g} m",
+            )
 
 
 @router.delete(

@@ -162,3 +162,144 @@ def test_a_corrupt_user_file_is_skipped_not_fatal(client, data_dir):
         assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "maze_id"]
     finally:
         (data_dir / "corrupt.json").unlink()
+
+
+# ----------------------------------------------------------------- the maze's own problem
+@pytest.mark.parametrize(("change", "field", "words"), [
+    ({"start": [0.75, 0.75]}, "start", "inside an obstacle"),  # the '@' at row 1, column 1
+    ({"goal": [1.25, 0.75]}, "goal", "inside an obstacle"),
+    ({"start": [0.25, 0.25], "robot_radius": 0.3}, "start", "closer than the maze's robot"),
+    ({"goal": [9.0, 1.0]}, "goal", "outside the map"),
+])
+def test_a_maze_whose_own_problem_is_impossible_is_refused(client, change, field, words):
+    r = client.put("/api/mazes/bad-defaults", json={**USER_MAZE, **change})
+    assert r.status_code == 422, r.text
+    (item,) = r.json()["detail"]
+    assert item["loc"] == ["body", field] and words in item["msg"], item
+    assert client.get("/api/mazes/bad-defaults").status_code == 404
+
+
+def test_without_a_radius_only_walls_refuse_a_default(client):
+    body = {k: v for k, v in USER_MAZE.items() if k != "robot_radius"}
+    r = client.put("/api/mazes/edge-start", json={**body, "start": [0.01, 0.01]})
+    assert r.status_code == 201, r.text
+    assert client.delete("/api/mazes/edge-start").status_code == 204
+
+
+# ----------------------------------------------------------------- concurrency
+def test_racing_put_delete_get_never_fail_or_lie(client):
+    """Two PUT loops, two DELETE loops and a GET loop on one name: every answer is one the
+    operation may give (no 5xx; a PUT that wrote never answers 404)."""
+    import threading
+
+    allowed = {"PUT": {200, 201}, "DELETE": {204, 404}, "GET": {200, 404}}
+    seen: dict[tuple[str, int], int] = {}
+    bad: list = []
+    lock = threading.Lock()
+
+    def loop(method: str) -> None:
+        for _ in range(80):
+            kwargs = {"json": USER_MAZE} if method == "PUT" else {}
+            r = client.request(method, "/api/mazes/contested", **kwargs)
+            with lock:
+                seen[(method, r.status_code)] = seen.get((method, r.status_code), 0) + 1
+                if r.status_code not in allowed[method]:
+                    bad.append((method, r.status_code, r.text[:200]))
+                    continue
+                wrong = (method == "PUT" and r.json()["maze"]["name"] != "contested"
+                         or method == "GET" and r.status_code == 200
+                         and r.json()["rows"] != USER_MAZE["rows"])  # never half a file
+                if wrong:
+                    bad.append((method, r.text[:200]))
+
+    def guarded(method: str) -> None:
+        try:
+            loop(method)
+        except Exception as exc:  # noqa: BLE001  (a dead thread must fail the test)
+            bad.append((method, repr(exc)))
+
+    threads = [threading.Thread(target=guarded, args=(m,))
+               for m in ("PUT", "PUT", "DELETE", "DELETE", "GET")]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    client.delete("/api/mazes/contested")
+    assert not bad, (bad[:5], seen)
+    assert seen.get(("PUT", 201), 0) > 0 and seen.get(("DELETE", 204), 0) > 0, seen
+
+
+def test_the_quota_is_exact_under_parallel_creates(client, api_app, data_dir, monkeypatch):
+    import threading
+
+    existing = len(list(data_dir.glob("*.json"))) if data_dir.is_dir() else 0
+    monkeypatch.setattr(api_app.state.store, "max_user_mazes", existing + 5)
+    codes: list[int] = []
+    barrier = threading.Barrier(24)
+
+    def create(i: int) -> None:
+        barrier.wait()
+        codes.append(client.put(f"/api/mazes/quota-{i}", json=USER_MAZE).status_code)
+
+    threads = [threading.Thread(target=create, args=(i,)) for i in range(24)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    try:
+        assert sorted(set(codes)) == [201, 507] and codes.count(201) == 5, codes
+        assert len(list(data_dir.glob("quota-*.json"))) == 5
+    finally:
+        for i in range(24):
+            client.delete(f"/api/mazes/quota-{i}")
+
+
+def test_the_store_races_itself_directly(tmp_path):
+    """The store without HTTP: threads saving, deleting and reading never see an error other
+    than the 404 of a maze that is not there, and the quota holds."""
+    import threading
+
+    from app.store import MazeStore, StoreError
+    from planner.maze import Maze
+
+    store = MazeStore(tmp_path / "mazes", max_user_mazes=3)
+    maze = Maze.from_rows(USER_MAZE["rows"], resolution=0.5)
+    errors: list = []
+
+    def work(k: int) -> None:
+        for i in range(300):
+            name = f"m{(k + i) % 6}"
+            op = (store.put, store.delete, store.get, store.info, store.entries)[(k * 7 + i) % 5]
+            try:
+                op(name, maze) if op == store.put else op() if op == store.entries else op(name)
+            except StoreError as exc:
+                if exc.status not in (404, 507):
+                    errors.append(exc)
+            except Exception as exc:  # noqa: BLE001
+                errors.append(exc)
+            if len(list((tmp_path / "mazes").glob("*.json"))) > 3:
+                errors.append("over the quota")
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(6)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors[:3]
+
+
+def test_stale_temp_files_are_removed_at_startup(tmp_path):
+    from api_helpers import make_settings
+    from fastapi.testclient import TestClient
+
+    from app.main import create_app
+
+    settings = make_settings(tmp_path)
+    settings.data_dir.mkdir(parents=True)
+    stale = settings.data_dir / ".kept.json.x1y2z3.tmp"
+    stale.write_bytes(b"")  # a kill -9 between the temp file's creation and its rename
+    (settings.data_dir / "kept.json").write_text(
+        '{"name": "kept", "resolution": 1.0, "rows": ["..", ".."]}')
+    with TestClient(create_app(settings)) as c:
+        assert not stale.exists()
+        assert c.get("/api/mazes/kept").status_code == 200

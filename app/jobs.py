@@ -122,13 +122,46 @@ class SimOutcome:
 
 
 # ----------------------------------------------------------------------------- job bodies
+ENGINE_FAILURE = "internal planner error (logged on the server)"
+SIM_FAILURE = "internal simulator error (logged on the server)"
+
+
+def _engine_failure(job: PlanJob, t0: float) -> PlanResult:
+    """The ``failure`` answer for an engine exception: logged with its traceback here, and
+    answered with a generic reason (an internal message does not belong in a response)."""
+    import numpy as np
+
+    from planner.problem import PlanResult
+    from planner.trace import Trace
+
+    log.exception(
+        "the engine raised on a plan: %s maze %r (%d x %d, %g m), start %s, goal %s, %r",
+        job.params.planner, job.maze.name, job.maze.width, job.maze.height,
+        job.maze.resolution, job.start, job.goal, job.params,
+    )
+    metrics = {"planner": job.params.planner, "success": False, "engine_error": True,
+               "total_ms": (time.perf_counter() - t0) * 1e3}
+    return PlanResult("failure", ENGINE_FAILURE, np.zeros((0, 2)), metrics, Trace(enabled=False))
+
+
 def run_plan(job: PlanJob) -> PlanResult:
-    """Plan in this process (what a worker runs for ``submit_plan``)."""
+    """Plan in this process (what a worker runs for ``submit_plan``).
+
+    A ``PlanError`` (bad input the engine found) goes back to the caller; any other
+    exception is an engine defect: logged, and a ``failure`` with ``ENGINE_FAILURE``.
+    """
     import numpy as np
 
     from planner.pipeline import plan
+    from planner.problem import PlanError
 
-    return plan(job.maze, np.asarray(job.start), np.asarray(job.goal), job.params)
+    t0 = time.perf_counter()
+    try:
+        return plan(job.maze, np.asarray(job.start), np.asarray(job.goal), job.params)
+    except PlanError:
+        raise
+    except Exception:  # noqa: BLE001  (a defect must not reach the client as a 500)
+        return _engine_failure(job, t0)
 
 
 def run_simulation(job: SimJob) -> SimOutcome:
@@ -153,8 +186,20 @@ def run_simulation(job: SimJob) -> SimOutcome:
 
 
 def simulate_to_dict(job: SimJob) -> dict:
-    """``run_simulation`` as plain JSON data (built in the worker, not in the server)."""
-    return run_simulation(job).to_dict()
+    """``run_simulation`` as plain JSON data (built in the worker, not in the server).
+
+    As in ``run_plan``, an exception other than ``PlanError`` is logged and answered as a
+    ``failure`` with the generic ``SIM_FAILURE``."""
+    from planner.problem import PlanError
+
+    try:
+        return run_simulation(job).to_dict()
+    except PlanError:
+        raise
+    except Exception:  # noqa: BLE001
+        log.exception("the simulator raised: %r", job.settings)
+        return {"status": "failure", "reason": SIM_FAILURE, "path": [], "plan": None,
+                "mission": None}
 
 
 # ----------------------------------------------------------------------------- worker side
@@ -184,6 +229,9 @@ def _encode_error(exc: BaseException) -> tuple:
 def _worker_main(conn: Connection, max_rss_mb: float) -> None:
     """A worker's loop: receive ``(fn, args)``, send back ``("ok", result)`` or an error."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the server's to handle
+    if not logging.getLogger().handlers:  # engine defects are logged here, to the server's stderr
+        logging.basicConfig(level=logging.INFO,
+                            format="%(levelname)s %(name)s [worker %(process)d]: %(message)s")
     import planner.pipeline  # noqa: F401  (the heavy imports; preloaded by the fork server)
 
     with contextlib.suppress(Exception):  # if it fails, simulation jobs will report it

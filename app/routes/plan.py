@@ -11,7 +11,7 @@ from fastapi.responses import Response
 
 from planner.problem import PlanError
 
-from ..jobs import JobTimeoutError, WorkerCrashError
+from ..jobs import ENGINE_FAILURE, JobTimeoutError, WorkerCrashError
 from ..schemas import (
     MessageOut,
     PlanRequest,
@@ -82,9 +82,9 @@ async def post_plan(body: PlanRequest, request: Request) -> Response:
                        _ms(t0), crashed=True)
     except OverloadedError:
         raise
-    except Exception as exc:  # an engine bug must not become a 500
+    except Exception:  # the job runner answers engine defects itself; this is the last net
         log.exception("the engine raised on a plan request")
-        data = failure(body.planner, f"planner error: {type(exc).__name__}: {exc}", _ms(t0))
+        data = failure(body.planner, ENGINE_FAILURE, _ms(t0), engine_error=True)
     else:
         if body.trace:
             payload = await run_in_threadpool(lambda: render(result.to_dict(include_trace=True)))

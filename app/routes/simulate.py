@@ -11,7 +11,7 @@ from fastapi.responses import Response
 
 from planner.problem import PlanError
 
-from ..jobs import JobTimeoutError, WorkerCrashError
+from ..jobs import SIM_FAILURE, JobTimeoutError, WorkerCrashError
 from ..schemas import SimulateRequest, SimulateResponse, plan_error, to_sim_job
 from .common import (
     OverloadedError,
@@ -67,9 +67,9 @@ async def post_simulate(body: SimulateRequest, request: Request) -> Response:
         data = _failure(f"the simulator crashed ({exc}); the worker was restarted")
     except OverloadedError:
         raise
-    except Exception as exc:  # an engine bug must not become a 500
+    except Exception:  # the job runner answers engine defects itself; this is the last net
         log.exception("the engine raised on a simulate request")
-        data = _failure(f"simulation error: {type(exc).__name__}: {exc}")
+        data = _failure(SIM_FAILURE)
     ms = (time.perf_counter() - t0) * 1e3
     payload = await run_in_threadpool(render, data)
     return json_response(payload, headers={"Server-Timing": f"total;dur={ms:.1f}"})

@@ -18,6 +18,7 @@ from api_helpers import make_settings, open_rows
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+from app.jobs import ENGINE_FAILURE, SIM_FAILURE
 from app.main import create_app
 
 FUZZ_SETTINGS = make_settings(
@@ -28,7 +29,7 @@ schema_app = create_app(FUZZ_SETTINGS)  # its lifespan is run by schemathesis
 fuzz_app = create_app(FUZZ_SETTINGS)  # its lifespan is run by a TestClient
 schema = schemathesis.openapi.from_asgi("/openapi.json", schema_app)
 SEEN: Counter = Counter()  # (test, status) of every fuzzed request
-ENGINE_ERRORS: dict[str, str] = {}  # engine exceptions met (answered as failures), for the log
+ENGINE_ERRORS: dict[str, str] = {}  # engine exceptions met (each also fails its test)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -48,6 +49,25 @@ def test_openapi_driven(case):
     response = case.call()
     SEEN[(f"{case.method} {case.path}", response.status_code)] += 1
     assert response.status_code < 500, (case.method, case.path, response.text[:500])
+    _no_engine_error(response.text, case.body)
+
+
+def _no_engine_error(text: str, body: object) -> None:
+    """A planner exception (answered as a generic failure) or a crashed worker is a defect:
+    bad input must be a 422, found before the engine runs."""
+    try:
+        data = json.loads(text)
+    except ValueError:
+        return
+    if not isinstance(data, dict):
+        return
+    reasons = [data.get("reason"), (data.get("plan") or {}).get("reason")]
+    for reason in filter(None, reasons):
+        if reason in (ENGINE_FAILURE, SIM_FAILURE) or "crashed" in reason:
+            ENGINE_ERRORS[reason[:160]] = str(body)[:400]
+            raise AssertionError(f"engine exception on {str(body)[:400]}: {reason}")
+    metrics = data.get("metrics") or {}
+    assert not metrics.get("engine_error"), (body, data)
 
 
 # ----------------------------------------------------------------- hypothesis: arbitrary JSON
@@ -150,10 +170,8 @@ def _post(client, url: str, body) -> int:
     r = client.post(url, content=text, headers={"content-type": "application/json"})
     SEEN[(url, r.status_code)] += 1
     assert r.status_code < 500, (url, text[:300], r.text[:300])
-    data = json.loads(r.text)  # always strict JSON
-    reason = data.get("reason") if isinstance(data, dict) else None
-    if reason and ("error" in reason or "crashed" in reason):
-        ENGINE_ERRORS[reason[:160]] = text[:400]
+    json.loads(r.text)  # always strict JSON
+    _no_engine_error(r.text, text)
     return r.status_code
 
 
@@ -241,6 +259,7 @@ def test_the_fuzzers_reached_the_planner():
         print("ENGINE ERROR:", reason, "<-", body)
     assert SEEN[("/api/plan", 200)] > 20 and SEEN[("/api/simulate", 200)] > 0
     assert SEEN[("POST /api/plan", 503)] == 0 and SEEN[("/api/plan", 503)] == 0
+    assert not ENGINE_ERRORS
 
 
 def test_a_vanishing_radius_or_margin_plans(fuzz_client):

@@ -96,3 +96,44 @@ def test_worker_over_its_memory_cap_is_replaced():
         assert p.stats["restarts"] >= 1
     finally:
         p.shutdown(wait=True)
+
+
+def test_an_engine_defect_is_a_logged_failure_with_a_generic_reason(monkeypatch, caplog):
+    """Not a 500, not the internal message: a ``failure`` whose traceback is in the log."""
+    import planner.pipeline
+    from app.jobs import ENGINE_FAILURE, SIM_FAILURE, SimJob, run_plan, simulate_to_dict
+    from planner.usv import Disturbance, SimSettings
+
+    def broken(*_args, **_kwargs):
+        raise IndexError("index -9223372036854775808 is out of bounds (secret internals)")
+
+    monkeypatch.setattr(planner.pipeline, "plan", broken)
+    job = PlanJob(MAZE, (2.0, 2.0), (17.0, 9.0), PlanParams(robot_radius=0.5))
+    with caplog.at_level("ERROR", logger="app.jobs"):
+        result = run_plan(job)
+    assert result.status == "failure" and result.reason == ENGINE_FAILURE
+    assert result.metrics["engine_error"] is True and len(result.path) == 0
+    assert "secret" not in str(result.to_dict())
+    assert any(r.exc_info and "secret internals" in str(r.exc_info[1]) for r in caplog.records)
+    sim = simulate_to_dict(SimJob(SimSettings(), Disturbance(), plan=job))
+    assert sim["status"] == "failure" and sim["plan"]["reason"] == ENGINE_FAILURE
+
+    def broken_sim(*_args, **_kwargs):
+        raise ValueError("path has fewer than two distinct points (secret)")
+
+    monkeypatch.setattr("planner.usv.simulate_mission", broken_sim)
+    sim = simulate_to_dict(SimJob(SimSettings(), Disturbance(), path=((0.0, 0.0), (5.0, 5.0))))
+    assert sim == {"status": "failure", "reason": SIM_FAILURE, "path": [], "plan": None,
+                   "mission": None}
+
+
+def test_a_plan_error_still_comes_back_as_itself(monkeypatch):
+    import planner.pipeline
+    from app.jobs import run_plan
+
+    def refuses(*_args, **_kwargs):
+        raise PlanError("start", "is inside an obstacle")
+
+    monkeypatch.setattr(planner.pipeline, "plan", refuses)
+    with pytest.raises(PlanError):
+        run_plan(PlanJob(MAZE, (2.0, 2.0), (17.0, 9.0), PlanParams(robot_radius=0.5)))

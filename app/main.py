@@ -6,16 +6,19 @@ nothing is read from or written to disk until a request needs it.
 
 from __future__ import annotations
 
+import asyncio
 import html
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI, Request
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from planner import __version__
@@ -75,6 +78,42 @@ class BodyLimit:
         await self.app(scope, limited, send)
 
 
+class BodyTimeout:
+    """Answer 408 when the next part of a request body does not arrive within
+    ``settings.body_timeout_s``: a slow or stalled client must not hold a connection and a
+    request task forever. Only reads of the body wait with a limit; once it is complete,
+    ``receive`` (which then only reports a disconnect) is passed through as it is."""
+
+    def __init__(self, app: ASGIApp, settings: Settings) -> None:
+        self.app = app
+        self.settings = settings
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        timeout = self.settings.body_timeout_s
+        complete = False
+
+        async def timed() -> Message:
+            nonlocal complete
+            if complete:
+                return await receive()
+            try:
+                message = await asyncio.wait_for(receive(), timeout)
+            except asyncio.TimeoutError:
+                log.info("408: a request body stalled for %g s", timeout)
+                raise HTTPException(408, [{
+                    "loc": ["body"], "type": "timeout",
+                    "msg": f"the request body stalled: nothing arrived for {timeout:g} s",
+                }], headers={"Connection": "close"}) from None
+            if message["type"] != "http.request" or not message.get("more_body", False):
+                complete = True
+            return message
+
+        await self.app(scope, timed, send)
+
+
 def _too_large_detail(size: int, limit: int) -> list[dict]:
     return [{"loc": ["body"], "msg": f"request body of {size} bytes is over the limit of "
              f"{limit} bytes", "type": "too_large"}]
@@ -103,6 +142,20 @@ def _install_handlers(app: FastAPI, settings: Settings) -> None:
     @app.exception_handler(RequestValidationError)
     async def _invalid(_: Request, exc: RequestValidationError) -> Response:
         return SafeJSONResponse({"detail": _validation_items(exc)}, status_code=422)
+
+    @app.exception_handler(HTTPException)
+    async def _http(request: Request, exc: HTTPException) -> Response:
+        """FastAPI answers a body it cannot decode (invalid UTF-8 in a string, nesting too
+        deep for the JSON parser) with a bare 400; it is a 422 of the documented shape."""
+        if exc.status_code == 400 and exc.detail == "There was an error parsing the body":
+            cause = exc.__cause__
+            why = ("it nests too deeply" if isinstance(cause, RecursionError)
+                   else "it is not valid UTF-8" if isinstance(cause, UnicodeDecodeError)
+                   else "it is not valid JSON")
+            return SafeJSONResponse({"detail": [{
+                "loc": ["body"], "msg": f"the body cannot be parsed as JSON: {why}",
+                "type": "json_invalid"}]}, status_code=422)
+        return await http_exception_handler(request, exc)
 
     @app.exception_handler(FieldError)
     async def _field(_: Request, exc: FieldError) -> Response:
@@ -195,7 +248,9 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
     app.state.settings = settings
     app.state.store = MazeStore(settings.data_dir, max_user_mazes=settings.max_user_mazes)
     app.state.pool = None
+    app.add_middleware(BodyTimeout, settings=settings)
     app.add_middleware(BodyLimit, settings=settings)
+    app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_names)  # outermost
     _install_handlers(app, settings)
     for router in ROUTERS:
         app.include_router(router, prefix="/api")

@@ -23,8 +23,10 @@ log = logging.getLogger(__name__)
 DEFAULT_MAZE = "paper-1"
 
 
-def _settings(host: str | None, port: int | None, viser_port: int | None) -> Any:
-    """``app.settings.Settings`` (env ``RRT_GPMP2_*``) with the command line's overrides."""
+def _settings(host: str | None, port: int | None, viser_port: int | None,
+              trusted_hosts: list[str] | None = None) -> Any:
+    """``app.settings.Settings`` (env ``RRT_GPMP2_*``) with the command line's overrides;
+    ``trusted_hosts`` are added to the configured ones."""
     changes = {k: v for k, v in (("host", host), ("port", port), ("viser_port", viser_port))
                if v is not None}  # fmt: skip
     try:
@@ -36,11 +38,14 @@ def _settings(host: str | None, port: int | None, viser_port: int | None) -> Any
         base = SimpleNamespace(
             host=env("RRT_GPMP2_HOST", "127.0.0.1"), port=int(env("RRT_GPMP2_PORT", "8000")),
             viser_port=int(env("RRT_GPMP2_VISER_PORT", "8080")), workers=2, queue_size=8,
-            worker_max_rss_mb=2048,
+            worker_max_rss_mb=2048, trusted_names=["*"], keep_alive_s=5, max_connections=256,
         )
         base.__dict__.update(changes)
         return base
-    return Settings().model_copy(update=changes)
+    settings = Settings()
+    if trusted_hosts:
+        changes["trusted_hosts"] = [*settings.trusted_hosts, *trusted_hosts]
+    return settings.model_copy(update=changes)
 
 
 def _load_first_maze(maze: str | None):
@@ -106,15 +111,19 @@ def serve(
     viser_port: int | None = None,
     maze: str | None = None,
     open_browser: bool = False,
+    trusted_hosts: list[str] | None = None,
 ) -> int:
-    """Run the API on ``host:port`` and the scene on ``host:viser_port`` until stopped."""
+    """Run the API on ``host:port`` and the scene on ``host:viser_port`` until stopped.
+
+    Both answer only the trusted host names (``--trusted-host`` adds to them)."""
     import viser
 
+    from app.hosts import guarded_viser
     from app.jobs import JobPool
     from app.scene import SceneApp
     from app.scene.library import BundledLibrary, StoreLibrary
 
-    settings = _settings(host, port, viser_port)
+    settings = _settings(host, port, viser_port, trusted_hosts)
     first = _load_first_maze(maze)
     try:
         sock = _bind(settings.host, int(settings.port))
@@ -124,8 +133,9 @@ def serve(
         return 2
     api_port = sock.getsockname()[1]
     pool = JobPool(settings.workers, settings.queue_size, max_rss_mb=settings.worker_max_rss_mb)
-    scene_server = viser.ViserServer(host=settings.host, port=int(settings.viser_port),
-                                     label="RRT-GPMP2", verbose=False)  # fmt: skip
+    with guarded_viser(settings.trusted_names):  # its websocket checks Host and Origin
+        scene_server = viser.ViserServer(host=settings.host, port=int(settings.viser_port),
+                                         label="RRT-GPMP2", verbose=False)  # fmt: skip
     scene_port = scene_server.get_port()
     if settings.viser_port and scene_port != settings.viser_port:
         log.warning("viser port %s was taken; the scene is on %s", settings.viser_port, scene_port)
@@ -133,7 +143,10 @@ def serve(
     store = getattr(app.state, "store", None)
     library = StoreLibrary(store) if store is not None else BundledLibrary()
     scene = SceneApp(scene_server, pool, maze=first, library=library)
-    server = _Server(uvicorn.Config(app, log_level="info", lifespan="on"))
+    server = _Server(uvicorn.Config(
+        app, log_level="info", lifespan="on", timeout_keep_alive=settings.keep_alive_s,
+        limit_concurrency=settings.max_connections,
+    ))
 
     page = _url(settings.host, api_port)
     print(f"rrt-gpmp2: page and API  {page}  (docs {_url(settings.host, api_port, '/docs')})",

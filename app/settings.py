@@ -10,6 +10,8 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from planner.maze import MAX_CELLS
 
+from .hosts import LOOPBACK_HOSTS, TEST_HOST, trusted_names
+
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -48,10 +50,28 @@ class Settings(BaseSettings):
     worker_max_rss_mb: int = Field(
         2048, ge=64, description="a worker above this resident memory is replaced"
     )
+    trusted_hosts: list[str] = Field(
+        default_factory=lambda: [*LOOPBACK_HOSTS, TEST_HOST],
+        description="Host names the API and the scene answer, against DNS rebinding "
+        "(plus the bind address when it names one interface); '*': any",
+    )
+    body_timeout_s: float = Field(
+        10.0, gt=0, le=3600, description="longest wait for the next part of a request body "
+        "(a stalled body gets 408)",
+    )
+    keep_alive_s: int = Field(5, ge=1, le=3600, description="idle keep-alive connection timeout")
+    max_connections: int = Field(
+        256, ge=1, description="connections served at once; more are answered 503 at once"
+    )
     static_dir: Path = Field(REPO_ROOT / "static", description="the scene's web page")
     benchmarks_file: Path = Field(
         REPO_ROOT / "docs" / "benchmarks.md", description="served at /benchmarks"
     )
+
+    @property
+    def trusted_names(self) -> list[str]:
+        """``trusted_hosts`` plus the bind address, in the forms a ``Host`` header takes."""
+        return trusted_names(self.trusted_hosts, self.host)
 
     @property
     def cell_cap(self) -> int:

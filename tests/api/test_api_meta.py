@@ -27,7 +27,7 @@ def test_planners_lists_every_planner_and_knob(client):
         assert set(planner["params"]) <= set(knobs)
     assert knobs["init"]["choices"] == ["geodesic", "straight"]
     assert knobs["goal_bias"]["minimum"] == 0 and knobs["goal_bias"]["maximum"] == 1
-    assert knobs["step"]["exclusive_minimum"] == 0 and knobs["step"]["unit"] == "m"
+    assert knobs["step"]["minimum"] == 1e-6 and knobs["step"]["unit"] == "m"
     assert knobs["safety_margin"]["nullable"] is True
     assert knobs["turning_radius"]["nullable"] is True and knobs["turning_radius"]["unit"] == "m"
     assert data["max_time_limit_s"] == 10.0

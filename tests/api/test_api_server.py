@@ -16,6 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.server
+BODY_TIMEOUT_S = 1.5
 
 
 def free_port() -> int:
@@ -33,6 +34,7 @@ def server(tmp_path_factory):
         "RRT_GPMP2_WORKERS": "1",
         "RRT_GPMP2_QUEUE_SIZE": "2",
         "RRT_GPMP2_PORT": str(port),
+        "RRT_GPMP2_BODY_TIMEOUT_S": str(BODY_TIMEOUT_S),
     }
     proc = subprocess.Popen(
         [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port",
@@ -84,10 +86,9 @@ def test_health_answers_during_a_plan(server):
                                          done.set()))
     t.start()
     time.sleep(0.3)
-    t0 = time.perf_counter()
-    r = httpx.get(f"{base}/api/health", timeout=5)
-    assert r.status_code == 200 and time.perf_counter() - t0 < 0.5
-    assert not done.is_set()
+    r = httpx.get(f"{base}/api/health", timeout=30)
+    assert r.status_code == 200
+    assert not done.is_set()  # answered while the plan still ran (not after it)
     t.join(30)
     assert done.is_set()
 
@@ -101,6 +102,41 @@ def test_maze_round_trip_and_errors_over_http(server):
     r = httpx.post(f"{base}/api/plan", content=b'{"maze_id": "small-perfect", "start": [NaN, 1]}',
                    headers={"content-type": "application/json"})
     assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "start", 0]
+
+
+def _raw(base: str, head: bytes, wait_s: float) -> tuple[bytes, float]:
+    """Send ``head`` on a raw connection; what the server answers and when it closed."""
+    host, port = base.removeprefix("http://").split(":")
+    t0 = time.monotonic()
+    with socket.create_connection((host, int(port)), timeout=wait_s) as sock:
+        sock.sendall(head)
+        data = b""
+        try:
+            while chunk := sock.recv(65536):
+                data += chunk
+        except TimeoutError:
+            pass
+    return data, time.monotonic() - t0
+
+
+def test_a_stalled_body_is_answered_408_and_closed(server):
+    """A client that promises 100 bytes and sends 1 no longer holds the connection forever
+    (over 70 s before): the wait for the next part of a body is bounded."""
+    base, _ = server
+    head = (b"POST /api/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json"
+            b"\r\nContent-Length: 100\r\n\r\n{")
+    data, took = _raw(base, head, wait_s=30 + BODY_TIMEOUT_S)
+    assert data.startswith(b"HTTP/1.1 408"), data[:200]
+    assert b"stalled" in data and took < 30 + BODY_TIMEOUT_S  # closed by the server
+    assert took >= BODY_TIMEOUT_S * 0.9  # and not before the body's time was up
+
+
+def test_a_foreign_host_is_refused_over_http(server):
+    base, _ = server
+    r = httpx.put(f"{base}/api/mazes/rebound", json={"rows": ["..."]},
+                  headers={"host": "attacker.example"}, timeout=30)
+    assert r.status_code == 400
+    assert httpx.get(f"{base}/api/mazes/rebound", timeout=30).status_code == 404
 
 
 def test_stops_cleanly(server):

@@ -228,6 +228,21 @@ def test_malformed_bodies(client, text):
     _detail(_post_raw(client, text))
 
 
+@pytest.mark.parametrize(("body", "why"), [
+    (b'{"maze_id": "\xff\xfe"}', "not valid UTF-8"),
+    (b"[" * 100_000, "nests too deeply"),
+    (b'{"maze": ' * 50_000, "nests too deeply"),
+])
+def test_undecodable_bodies_are_422_of_the_documented_shape(client, body, why):
+    """They were a bare ``400 {"detail": "There was an error parsing the body"}``."""
+    for url in ("/api/plan", "/api/simulate"):
+        item = _one(_post_raw(client, body, url), ["body"], why)
+        assert item["type"] == "json_invalid"
+    r = client.put("/api/mazes/undecodable", content=body,
+                   headers={"content-type": "application/json"})
+    _one(r, ["body"], why)
+
+
 def test_maze_over_the_size_cap_is_413(client, api_app, monkeypatch):
     monkeypatch.setattr(api_app.state.settings, "max_cells", 100)
     item = _one(client.post("/api/plan", json=small_problem()), ["body", "maze", "rows"],

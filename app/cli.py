@@ -7,20 +7,44 @@ import json
 import logging
 import sys
 from dataclasses import replace
+from pathlib import Path
 
-from planner.maze import MazeError, bundled_maze_path, load_maze
+from planner.maze import MazeError, bundled_maze_names, bundled_maze_path, load_maze
 from planner.problem import INITS, PLANNERS, PlanError, PlanParams
 from planner.rrt import ALGORITHMS
 
 log = logging.getLogger("rrt_gpmp2")
 
 
-def _maze_arg(value: str):
-    """A maze file, or the name of a bundled maze (``paper-1``)."""
-    path = value
-    if not value.lower().endswith((".json", ".map", ".png")):
-        path = str(bundled_maze_path(value))
-    return load_maze(path)
+def load_maze_arg(value: str):
+    """A maze file (used as given), or the name of a bundled maze (``paper-1``).
+
+    A value that is neither is a ``MazeError`` saying what was tried; a path never gets
+    ``.json`` appended (``--maze /etc/x`` read ``/etc/x.json``)."""
+    path = Path(value)
+    if path.is_file():
+        return load_maze(path)
+    bundled = value in bundled_maze_names()
+    if bundled:
+        return load_maze(bundled_maze_path(value))
+    if path.exists():
+        raise MazeError(f"--maze {value}: not a regular file")
+    names = ", ".join(bundled_maze_names())
+    raise MazeError(f"--maze {value}: no such file, and no bundled maze of that name "
+                    f"(bundled: {names})")
+
+
+def check_output_path(value: str | None, option: str) -> None:
+    """A ``MazeError`` now, before planning, if ``value`` cannot be written: its folder is
+    missing or it is a folder."""
+    if not value:
+        return
+    path = Path(value)
+    if path.is_dir():
+        raise MazeError(f"{option} {value}: is a folder, not a file name")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise MazeError(f"{option} {value}: the folder {folder} does not exist")
 
 
 def add_problem_args(p: argparse.ArgumentParser) -> None:
@@ -60,7 +84,7 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
 
 
 def problem_from_args(args: argparse.Namespace):
-    maze = _maze_arg(args.maze)
+    maze = load_maze_arg(args.maze)
     if args.resolution is not None:
         maze = replace(maze, resolution=args.resolution)
     start = args.start or maze.start
@@ -85,6 +109,7 @@ def problem_from_args(args: argparse.Namespace):
 def cmd_plan(args: argparse.Namespace) -> int:
     from planner.pipeline import plan
 
+    check_output_path(args.plot, "--plot")
     maze, start, goal, params = problem_from_args(args)
     if args.plot:
         params = replace(params, trace=True)
@@ -187,6 +212,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except (MazeError, PlanError) as exc:
         print(f"rrt-gpmp2: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # e.g. the figure could not be written after all
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"rrt-gpmp2: error:{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

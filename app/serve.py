@@ -49,12 +49,9 @@ def _settings(host: str | None, port: int | None, viser_port: int | None,
 
 
 def _load_first_maze(maze: str | None):
-    from planner.maze import bundled_maze_path, load_maze
+    from app.cli import load_maze_arg
 
-    value = maze or DEFAULT_MAZE
-    if value.lower().endswith((".json", ".map", ".png")):
-        return load_maze(value)
-    return load_maze(bundled_maze_path(value))
+    return load_maze_arg(maze or DEFAULT_MAZE)
 
 
 def _bind(host: str, port: int) -> socket.socket:

@@ -31,7 +31,7 @@ def _check_pair(value: object, name: str, bound: float) -> tuple[float, float]:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Plan with ``args`` (as ``rrt-gpmp2 plan``), simulate, print a summary or JSON."""
-    from app.cli import problem_from_args
+    from app.cli import check_output_path, problem_from_args
     from app.jobs import PlanJob, SimJob, run_simulation
     from app.schemas import CURRENT_MAX, SPEED_MAX, WIND_MAX, disturbance, sim_settings
 
@@ -41,6 +41,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     if speed is not None and not (math.isfinite(speed) and 0 < speed <= SPEED_MAX):
         raise PlanError("speed", f"must be in (0, {SPEED_MAX:g}] m/s, got {speed!r}")
 
+    check_output_path(getattr(args, "plot", None), "--plot")
     maze, start, goal, params = problem_from_args(args)
     params = replace(params, trace=False)
     job = SimJob(

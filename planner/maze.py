@@ -12,6 +12,7 @@ import json
 import os
 import stat
 import tempfile
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -249,14 +250,22 @@ def parse_png(data: bytes, *, resolution: float = 1.0, name: str = "image") -> M
     from PIL import Image, UnidentifiedImageError
 
     try:
-        image = Image.open(io.BytesIO(data))
+        with warnings.catch_warnings():  # DecompressionBombWarning: refused just below
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            image = Image.open(io.BytesIO(data))
+        # the header's size, checked before decoding: a 76 KB PNG can hold 20000 x 20000
+        if image.width * image.height > MAX_CELLS:
+            raise MazeError(f"maze has {image.width * image.height} cells, over the limit "
+                            f"of {MAX_CELLS} (an image of {image.width} x {image.height})")
         image.load()
-    except (UnidentifiedImageError, OSError) as exc:
+    except MazeError:
+        raise
+    except Image.DecompressionBombError as exc:  # raised by open() for the largest ones
+        raise MazeError(f"image too large to be a maze: {exc}") from None
+    except UnidentifiedImageError:  # its message shows the in-memory file object
+        raise MazeError("not a readable image: not a PNG (or other known format)") from None
+    except (OSError, ValueError, SyntaxError) as exc:  # truncated or corrupt data
         raise MazeError(f"not a readable image: {exc}") from None
-    if image.width * image.height > MAX_CELLS:
-        raise MazeError(
-            f"maze has {image.width * image.height} cells, over the limit of {MAX_CELLS}"
-        )
     grey = np.asarray(image.convert("L"), dtype=np.uint8)
     return Maze(blocked=grey < 128, resolution=resolution, name=name)
 
@@ -272,31 +281,47 @@ def to_png(maze: Maze) -> bytes:
     return buf.getvalue()
 
 
+def parse_json(text: str | bytes, label: str) -> object:
+    """JSON text or UTF-8 bytes; a ``MazeError`` naming ``label`` for anything unparseable
+    (bad JSON, invalid UTF-8, nesting too deep for the parser)."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise MazeError(f"{label} is not valid JSON: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise MazeError(f"{label} is not valid UTF-8 text (at byte {exc.start})") from None
+    except RecursionError:
+        raise MazeError(f"{label} is not a maze file: its JSON nests too deeply") from None
+
+
 def load_maze(path: str | os.PathLike, *, resolution: float | None = None) -> Maze:
-    """Load a maze file by extension: ``.json``, ``.map`` (Moving AI) or ``.png``."""
+    """Load a maze file by extension: ``.json``, ``.map`` (Moving AI) or ``.png``.
+
+    Every problem with the file is a ``MazeError`` (one line), ``FileNotFoundError`` aside
+    (a file deleted while it is read), so callers need catch nothing else."""
     path = Path(path)
     suffix = path.suffix.lower()
     if not path.is_file():
         raise MazeError(f"no such maze file: {path}")
+    if suffix not in (".json", ".map", ".png"):
+        raise MazeError(f"unknown maze file type {suffix!r} of {path}: use .json, .map or .png")
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise
+    except OSError as exc:
+        raise MazeError(f"cannot read {path}: {exc.strerror or exc}") from None
     if suffix == ".json":
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except json.JSONDecodeError as exc:
-            raise MazeError(f"{path.name} is not valid JSON: {exc}") from None
+        data = parse_json(raw, path.name)
         maze = Maze.from_dict(data, name=data.get("name") if isinstance(data, dict) else None)
         if resolution is not None:
             maze = replace(maze, resolution=resolution)
         return maze
+    res = 1.0 if resolution is None else resolution
     if suffix == ".map":
-        return parse_movingai(
-            path.read_text(encoding="utf-8", errors="replace"),
-            resolution=1.0 if resolution is None else resolution,
-            name=path.stem,
-        )
-    if suffix == ".png":
-        res = 1.0 if resolution is None else resolution
-        return parse_png(path.read_bytes(), resolution=res, name=path.stem)
-    raise MazeError(f"unknown maze file type {suffix!r}: use .json, .map or .png")
+        return parse_movingai(raw.decode("utf-8", errors="replace"), resolution=res,
+                              name=path.stem)
+    return parse_png(raw, resolution=res, name=path.stem)
 
 
 def write_atomic(path: Path, text: str) -> None:

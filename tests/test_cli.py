@@ -120,7 +120,7 @@ def test_bad_start_in_a_subprocess():
 
 def test_unknown_maze_exit_code_2(capsys):
     assert main(["plan", "--maze", "no-such-maze"]) == 2
-    assert "no such maze file" in capsys.readouterr().err
+    assert "no such file, and no bundled maze" in capsys.readouterr().err
 
 
 def test_failure_exit_code_1(tmp_path, capsys):
@@ -185,3 +185,58 @@ def test_final_pass_line(capsys):
     assert main(["plan", "--maze", "random-clutter", "--no-final-pass"]) == 0
     out = capsys.readouterr().out
     assert "final smoothing pass" not in out and "sharper than 30 deg/m" in out
+
+
+def _one_line_error(capsys, argv: list[str], *words: str) -> str:
+    """``main(argv)`` exits 2 with exactly one line on stderr, naming ``words``."""
+    assert main(argv) == 2
+    out = capsys.readouterr()
+    lines = out.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("rrt-gpmp2: error: "), out.err
+    assert "Traceback" not in out.err and "BytesIO" not in out.err
+    for word in words:
+        assert word in lines[0], (word, lines[0])
+    return lines[0]
+
+
+def test_bad_maze_files_are_one_line(tmp_path, capsys):
+    import struct
+    import zlib
+
+    cases = {
+        "utf8.json": (b'{"rows": ["\xff"]}', "not valid UTF-8"),
+        "deep.json": (b"[" * 100_000, "nests too deeply"),
+        "junk.png": (b"not an image", "not a readable image"),
+    }
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+    ihdr = struct.pack(">IIBBBBB", 20_000, 20_000, 1, 0, 0, 0, 0)  # 1-bit, 20000 x 20000
+    cases["bomb.png"] = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(
+        b"IDAT", zlib.compress(b"\x00" * 64)) + chunk(b"IEND", b""), "too large")
+    for name, (content, words) in cases.items():
+        (tmp_path / name).write_bytes(content)
+        _one_line_error(capsys, ["plan", "--maze", str(tmp_path / name)], words)
+
+
+def test_a_maze_path_is_used_as_given(tmp_path, capsys):
+    """``--maze /etc/x`` read ``/etc/x.json``: a path is never given a suffix."""
+    (tmp_path / "x.json").write_text('{"rows": ["...", "..."], "start": [0.5, 0.5], '
+                                     '"goal": [2.5, 1.5], "robot_radius": 0.1}')
+    line = _one_line_error(capsys, ["plan", "--maze", str(tmp_path / "x")], "no such file",
+                           str(tmp_path / "x"), "bundled")
+    assert "x.json" not in line
+    (tmp_path / "x").write_text("{}")  # exists, but is no known type
+    _one_line_error(capsys, ["plan", "--maze", str(tmp_path / "x")], "unknown maze file type")
+    _one_line_error(capsys, ["plan", "--maze", str(tmp_path)], "not a regular file")
+
+
+def test_a_plot_in_a_missing_folder_is_refused_before_planning(tmp_path, capsys):
+    out = tmp_path / "no" / "such" / "dir" / "f.png"
+    _one_line_error(capsys, ["plan", "--maze", "small-perfect", "--plot", str(out)],
+                    "does not exist")
+    _one_line_error(capsys, ["plan", "--maze", "small-perfect", "--plot", str(tmp_path)],
+                    "is a folder")
+    _one_line_error(capsys, ["simulate", "--maze", "small-perfect", "--plot", str(out)],
+                    "does not exist")

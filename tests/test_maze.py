@@ -379,3 +379,69 @@ def test_png_grey_threshold_and_colour():
 def test_png_not_an_image():
     with pytest.raises(MazeError, match="not a readable image"):
         parse_png(b"definitely not a png")
+
+
+def _png_header_only(width: int, height: int) -> bytes:
+    """A 1-bit PNG that declares ``width`` x ``height`` with almost no data: the size of a
+    decompression bomb, without building one."""
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 1, 0, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr)
+            + chunk(b"IDAT", zlib.compress(b"\x00" * 64)) + chunk(b"IEND", b""))
+
+
+@pytest.mark.parametrize("size", [(20_000, 20_000), (3000, 3000), (100_000, 100_000)])
+def test_png_bombs_are_refused_from_the_header(size):
+    with pytest.raises(MazeError, match="over the limit|too large") as info:
+        parse_png(_png_header_only(*size))
+    assert "BytesIO" not in str(info.value) and "\n" not in str(info.value)
+
+
+def test_png_errors_do_not_show_the_memory_file():
+    for data in (b"definitely not a png", b"\x89PNG\r\n\x1a\n", _png_header_only(4, 4)[:40]):
+        with pytest.raises(MazeError, match="not a readable image") as info:
+            parse_png(data)
+        assert "BytesIO" not in str(info.value), info.value
+
+
+@pytest.mark.parametrize(("content", "words"), [
+    (b'{"rows": ["\xff\xfe"]}', "not valid UTF-8"),
+    (b"[" * 100_000, "nests too deeply"),
+    (b'{"rows": ' * 100_000, "nests too deeply"),
+    (b"{", "not valid JSON"),
+])
+def test_unparseable_json_files_are_maze_errors(tmp_path, content, words):
+    from app.scene.library import parse_upload
+
+    path = tmp_path / "bad.json"
+    path.write_bytes(content)
+    with pytest.raises(MazeError, match=words):
+        load_maze(path)
+    with pytest.raises(MazeError, match=words):
+        parse_upload("bad.json", content)
+
+
+def test_upload_png_bomb_is_a_maze_error():
+    from app.scene.library import parse_upload
+
+    with pytest.raises(MazeError, match="over the limit|too large"):
+        parse_upload("bomb.png", _png_header_only(20_000, 20_000))
+
+
+def test_an_unreadable_file_is_a_maze_error(tmp_path):
+    path = tmp_path / "locked.json"
+    path.write_text('{"rows": ["."]}')
+    path.chmod(0)
+    try:
+        if os.access(path, os.R_OK):  # running as root: permissions do not apply
+            pytest.skip("root reads any file")
+        with pytest.raises(MazeError, match="cannot read"):
+            load_maze(path)
+    finally:
+        path.chmod(0o644)

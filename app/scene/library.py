@@ -6,8 +6,6 @@ same store the REST API uses, so a maze saved in the scene is listed by ``GET /a
 
 from __future__ import annotations
 
-import io
-import json
 import logging
 from collections.abc import Callable
 from pathlib import Path
@@ -19,6 +17,7 @@ from planner.maze import (
     bundled_maze_names,
     bundled_maze_path,
     load_maze,
+    parse_json,
     parse_movingai,
     parse_png,
 )
@@ -103,10 +102,7 @@ def parse_upload(filename: str, content: bytes, *, resolution: float = 1.0) -> M
     stem = Path(filename).stem or "upload"
     suffix = Path(filename).suffix.lower()
     if suffix == ".json":
-        try:
-            data = json.load(io.BytesIO(content))
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise MazeError(f"{filename} is not valid JSON: {exc}") from None
+        data = parse_json(content, filename)
         return Maze.from_dict(data, name=data.get("name") if isinstance(data, dict) else stem)
     if suffix == ".map":
         return parse_movingai(content.decode("utf-8", "replace"), resolution=resolution, name=stem)

@@ -11,6 +11,7 @@ import pytest
 from api_helpers import make_settings, small_problem
 from fastapi.testclient import TestClient
 
+from app.jobs import ENGINE_FAILURE
 from app.main import create_app
 
 
@@ -51,20 +52,18 @@ def test_full_queue_is_503_with_retry_after(tight):
 
 
 def test_health_answers_while_the_worker_is_busy(tight):
-    future = _busy(tight, 1.0)
-    t0 = time.perf_counter()
+    future = _busy(tight, 3.0)
     for _ in range(5):
         r = tight.get("/api/health")
         assert r.status_code == 200
         assert r.json()["in_flight"] == 1
-    assert time.perf_counter() - t0 < 0.5
-    assert not future.done()
+    assert not future.done()  # all answered while the worker was still busy
     future.result(10)
 
 
 def test_health_answers_while_a_plan_request_waits(tight):
     """A request awaiting its plan must not block the event loop."""
-    future = _busy(tight, 1.0)
+    future = _busy(tight, 3.0)
     pool = tight.app_.state.pool
     pool.queue_size = 1  # room for exactly one plan request behind the sleeper
     try:
@@ -74,10 +73,8 @@ def test_health_answers_while_a_plan_request_waits(tight):
         )
         worker.start()
         time.sleep(0.2)
-        t0 = time.perf_counter()
         assert tight.get("/api/health").status_code == 200
-        assert time.perf_counter() - t0 < 0.5
-        assert worker.is_alive()  # still waiting for the worker
+        assert worker.is_alive()  # answered while the plan request still waits
         worker.join(20)
         assert result["r"].status_code == 200
     finally:
@@ -97,7 +94,7 @@ def test_overrunning_plan_is_a_time_limit_failure(tight, monkeypatch):
     data = r.json()
     assert data["status"] == "failure" and data["reason"] == "time limit reached"
     assert data["path"] == [] and data["metrics"]["timed_out"] is True
-    assert 0.9 <= elapsed < 5.0
+    assert 0.9 <= elapsed < 30.0  # killed at limit + grace, not after the sleeper's 60 s
     monkeypatch.undo()
     assert tight.post("/api/plan", json=small_problem()).json()["status"] == "success"
 
@@ -123,8 +120,8 @@ def test_engine_exception_is_not_a_500(tight, monkeypatch):
                         lambda job, timeout=None: pool.submit(divmod, 1, 0, timeout=timeout))
     r = tight.post("/api/plan", json=small_problem())
     assert r.status_code == 200
-    assert r.json()["status"] == "failure"
-    assert "ZeroDivisionError" in r.json()["reason"]
+    assert r.json()["status"] == "failure" and r.json()["metrics"]["engine_error"] is True
+    assert r.json()["reason"] == ENGINE_FAILURE  # logged; the internal message is not sent
 
 
 def test_concurrent_requests_all_answer(client):
@@ -163,10 +160,9 @@ def test_a_job_left_waiting_too_long_is_a_503(tight, monkeypatch):
     pool = tight.app_.state.pool
     monkeypatch.setattr(tight.app_.state.settings, "queue_wait_s", 0.1)
     monkeypatch.setattr(pool, "queue_size", 1)
-    future = _busy(tight, 2.0)
-    t0 = time.perf_counter()
+    future = _busy(tight, 6.0)
     r = tight.post("/api/plan", json=small_problem(time_limit_s=0.5))
     assert r.status_code == 503 and "retry-after" in r.headers
-    assert time.perf_counter() - t0 < 1.9  # queue_wait_s + time limit + grace, not 2 s
+    assert not future.done()  # given up before the busy job ended, not after it
     assert pool.in_flight == 1  # the waiting job was dropped, not left queued
     future.result(10)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import asyncio
 import html
 import logging
+import re
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
@@ -136,6 +137,25 @@ def _validation_items(exc: RequestValidationError) -> list[dict]:
     return items
 
 
+def _allowed(request: Request) -> str | None:
+    """The documented methods of this request's path (``None`` if it is undocumented).
+
+    Starlette answers 405 with the methods of the first route whose path matches, but
+    ``/api/mazes/{name}`` has one route per method (GET, PUT, DELETE); the OpenAPI document
+    knows them all."""
+    path = request.url.path
+    for template, operations in request.app.openapi().get("paths", {}).items():
+        parts = re.split(r"(\{[^/}]+\})", template)
+        pattern = "".join("[^/]+" if p.startswith("{") else re.escape(p) for p in parts)
+        if re.fullmatch(pattern, path):
+            methods = sorted(m.upper() for m in operations if m.upper() in _HTTP_METHODS)
+            return ", ".join(methods)
+    return None
+
+
+_HTTP_METHODS = {"GET", "PUT", "POST", "DELETE", "PATCH", "HEAD", "OPTIONS", "TRACE"}
+
+
 def _install_handlers(app: FastAPI, settings: Settings) -> None:
     retry = {"Retry-After": str(settings.retry_after_s)}
 
@@ -155,6 +175,9 @@ def _install_handlers(app: FastAPI, settings: Settings) -> None:
             return SafeJSONResponse({"detail": [{
                 "loc": ["body"], "msg": f"the body cannot be parsed as JSON: {why}",
                 "type": "json_invalid"}]}, status_code=422)
+        allowed = _allowed(request) if exc.status_code == 405 else None
+        if allowed:  # Allow: every method of the path, not only the first route's
+            exc = HTTPException(405, exc.detail, headers={"Allow": allowed})
         return await http_exception_handler(request, exc)
 
     @app.exception_handler(FieldError)

@@ -97,6 +97,13 @@ class StrictModel(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid")
 
 
+def _exactly_one(a: str, a_type: str, b: str, b_type: str) -> dict:
+    """JSON schema of "exactly one of ``a`` and ``b`` is given (not null)", which the models
+    check in a validator: documented, so that clients and fuzzers know it too."""
+    return {"oneOf": [{"required": [a], "properties": {a: {"type": a_type}}},
+                      {"required": [b], "properties": {b: {"type": b_type}}}]}
+
+
 # ----------------------------------------------------------------------------- mazes
 class MazeIn(StrictModel):
     """A maze in the maze-file format: ``rows`` of text, or a Moving AI ``.map`` text.
@@ -104,6 +111,8 @@ class MazeIn(StrictModel):
     Free cells: ``.`` ``G`` ``S``; blocked: ``@`` ``#`` ``O`` ``T`` ``W``. Text row 0 is north;
     the world origin is the south-west corner.
     """
+
+    model_config = ConfigDict(json_schema_extra=_exactly_one("rows", "array", "map", "string"))
 
     name: str | None = Field(None, max_length=200, description="informative only")
     resolution: float = Field(
@@ -294,6 +303,10 @@ class PlanRequest(StrictModel):
 
     ``start``, ``goal`` and ``robot_radius`` default to the maze's own (else radius 2.5 m).
     """
+
+    model_config = ConfigDict(
+        json_schema_extra=_exactly_one("maze", "object", "maze_id", "string")
+    )
 
     maze: MazeIn | None = Field(None, description="inline maze (instead of maze_id)")
     maze_id: MazeName | None = Field(None, description="a maze from the library (GET /api/mazes)")

@@ -123,3 +123,22 @@ def test_settings_from_the_environment(monkeypatch, tmp_path):
     assert (s.port, s.workers, s.data_dir) == (9123, 3, tmp_path / "d")
     assert s.host == "127.0.0.1" and s.viser_port == 8080
     assert Settings.model_fields["data_dir"].default_factory().name == "mazes"
+
+
+@pytest.mark.parametrize(("method", "url", "allow"), [
+    ("OPTIONS", "/api/mazes/comb", "DELETE, GET, PUT"),
+    ("POST", "/api/mazes/x", "DELETE, GET, PUT"),
+    ("PATCH", "/api/plan", "POST"), ("POST", "/api/mazes", "GET"),
+])
+def test_405_lists_every_method_of_the_path(client, method, url, allow):
+    """Starlette listed only the first route's (GET) for /api/mazes/{name} (schemathesis
+    ST205)."""
+    r = client.request(method, url)
+    assert r.status_code == 405 and r.headers["allow"] == allow
+
+
+def test_the_exactly_one_rules_are_in_the_schema(client):
+    schemas = client.get("/openapi.json").json()["components"]["schemas"]
+    for model, (a, b) in {"MazeIn": ("rows", "map"), "PlanRequest": ("maze", "maze_id")}.items():
+        one_of = schemas[model]["oneOf"]
+        assert [branch["required"] for branch in one_of] == [[a], [b]]

@@ -400,6 +400,9 @@ def to_plan_job(
                 (*prefix, name), "field required: the maze has no default " + name,
                 type="missing",
             )
+    if maze.blocked.all():  # every start is in a wall (and the engine's checker fails on it)
+        raise FieldError((*prefix, "start"), f"({start[0]:g}, {start[1]:g}) is inside an "
+                         "obstacle: the maze has no free cell")
     radius = req.robot_radius
     if radius is None:
         radius = maze.robot_radius if maze.robot_radius is not None else 2.5
@@ -547,6 +550,9 @@ def to_sim_job(
             maze = resolve(req.maze_id)
         except LookupError as exc:
             raise FieldError(("body", "maze_id"), str(exc.args[0] if exc.args else exc)) from None
+    if maze is not None and maze.blocked.all():
+        raise FieldError(("body", "maze" if req.maze is not None else "maze_id"),
+                         "the maze has no free cell to sail in")
     try:
         settings = sim_settings(req.speed, req.max_time_s)
     except ValueError as exc:

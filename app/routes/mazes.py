@@ -87,6 +87,10 @@ def check_defaults(maze: Maze) -> None:
                 ("body", field), f"({x:g}, {y:g}) is outside the map [0, {width:g}] x "
                 f"[0, {height:g}]",
             )
+    if maze.blocked.all():  # (the clearance checker cannot be built for it)
+        field, (x, y) = next(iter(points.items()))
+        raise FieldError(("body", field), f"({x:g}, {y:g}) is inside an obstacle: the maze "
+                         "has no free cell")
     radius = maze.robot_radius or 0.0
     checker = ClearanceChecker(maze, radius)
     for field, (x, y) in points.items():

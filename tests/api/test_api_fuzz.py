@@ -8,6 +8,7 @@ included) around the request fields. Time limits are capped at 0.5 s so it stays
 from __future__ import annotations
 
 import json
+import math
 import tempfile
 from collections import Counter
 from pathlib import Path
@@ -203,6 +204,26 @@ def test_plan_random_problems(fuzz_client, body):
 @given(body=mutated(problems()))
 def test_plan_mutated_problems(fuzz_client, body):
     _post(fuzz_client, "/api/plan", body)
+
+
+EXTREMES = [5e-324, 1e-320, 1e-310, 2.2250738585072014e-308, 2.2e-308, 1e-300, 1e-30, 1e-9,
+            1e-6, 0.0, -0.0, -5e-324, 1e300, 1.7976931348623157e308, math.inf, -math.inf,
+            math.nan]
+NUMERIC = {"params": ["step", "goal_bias", "safety_margin", "turning_radius",
+                      "support_spacing", "obstacle_sigma", "qc"],
+           "maze": ["resolution"], "": ["robot_radius", "time_limit_s"]}
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@given(body=problems(), where=st.sampled_from([(k, f) for k, fs in NUMERIC.items() for f in fs]),
+       value=st.sampled_from(EXTREMES))
+def test_plan_extreme_numbers(fuzz_client, body, where, value):
+    """Subnormal, tiny, huge and non-finite values in every number of a valid problem:
+    a plan or a 422 naming the field, never an engine exception."""
+    group, name = where
+    (body.setdefault(group, {}) if group else body)[name] = value
+    code = _post(fuzz_client, "/api/plan", body)
+    assert code in (200, 422)
 
 
 # derandomized, and with one valid request among the examples: which of the 25 draws are

@@ -281,3 +281,15 @@ def test_lone_surrogates_are_a_422(client, text):
     r = _post_raw(client, text)
     assert r.status_code == 422, r.text
     r.json()
+
+
+def test_a_maze_without_a_free_cell(client):
+    """The engine's clearance checker raised on it; every start is inside a wall anyway."""
+    walls = {"rows": ["@@@", "@@@"]}
+    _one(client.post("/api/plan", json=small_problem(maze=walls, start=[0.5, 0.5],
+                                                      goal=[2.5, 1.5])),
+         ["body", "start"], "no free cell")
+    _one(client.post("/api/simulate", json={"path": [[0, 0], [1, 1]], "maze": walls}),
+         ["body", "maze"], "no free cell")
+    r = client.put("/api/mazes/all-walls", json={**walls, "start": [0.5, 0.5]})
+    _one(r, ["body", "start"], "no free cell")

@@ -8,6 +8,8 @@ server, and a crash in native code (gtsam, OMPL) takes down one worker, not the 
   that overruns it is killed and replaced, and the job's future raises ``JobTimeoutError``.
 - A worker that dies mid-job (segfault, ``os._exit``, OOM kill) is replaced and the future
   raises ``WorkerCrashError``; the other workers and queued jobs are not affected.
+- ``abandon(future)`` drops a job nobody waits for any more (its client went away): a queued
+  one is cancelled, a running one's worker is killed and replaced within ``POLL_S``.
 - Exceptions raised by the job come back as themselves when they pickle (``PlanError`` is
   rebuilt by hand, its constructor takes two arguments), else as ``WorkerError``.
 
@@ -42,6 +44,7 @@ log = logging.getLogger(__name__)
 
 _STOP = object()
 STARTUP_TIMEOUT_S = 120.0  # a worker's engine import (gtsam, OMPL) on a busy machine
+POLL_S = 0.25  # how often a slot waiting on its worker looks for an abandoned job
 
 
 class QueueFull(RuntimeError):  # noqa: N818  (public name)
@@ -50,6 +53,10 @@ class QueueFull(RuntimeError):  # noqa: N818  (public name)
 
 class JobTimeoutError(TimeoutError):
     """The job ran past its hard timeout; its worker was killed and replaced."""
+
+
+class JobAbandonedError(RuntimeError):
+    """The job was abandoned while it ran; its worker was killed and replaced."""
 
 
 class WorkerCrashError(RuntimeError):
@@ -342,6 +349,7 @@ class _Item:
     fn: Any
     args: tuple
     timeout: float | None
+    abandoned: threading.Event = field(default_factory=threading.Event)
 
 
 class JobPool:
@@ -358,7 +366,8 @@ class JobPool:
         self._closed = False
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
         self._procs: list[_Worker | None] = [None] * self.workers
-        self.stats = {"done": 0, "timeouts": 0, "crashes": 0, "restarts": 0}
+        self.stats = {"done": 0, "timeouts": 0, "crashes": 0, "restarts": 0, "abandoned": 0}
+        self._items: dict[Future, _Item] = {}
         self._threads = [
             threading.Thread(target=self._slot, args=(i,), daemon=True, name=f"job-slot-{i}")
             for i in range(self.workers)
@@ -394,9 +403,20 @@ class JobPool:
             if self._in_flight >= self.capacity:
                 raise QueueFull(f"{self._in_flight} jobs in flight, capacity {self.capacity}")
             self._in_flight += 1
+            item = _Item(future, fn, args, timeout)
+            self._items[future] = item
         future.add_done_callback(self._done)
-        self._queue.put(_Item(future, fn, args, timeout))
+        self._queue.put(item)
         return future
+
+    def abandon(self, future: Future) -> None:
+        """Nobody waits for ``future`` any more: cancel it if queued, else stop its worker."""
+        if future.cancel():
+            return
+        with self._lock:
+            item = self._items.get(future)
+        if item is not None and not future.done():
+            item.abandoned.set()
 
     def submit_plan(self, job: PlanJob, timeout: float | None = None) -> Future:
         """Plan in a worker; the future's result is a ``PlanResult`` (or raises PlanError)."""
@@ -432,9 +452,10 @@ class JobPool:
                 t.join(timeout=5)
 
     # ------------------------------------------------------------------ internals
-    def _done(self, _future: Future) -> None:
+    def _done(self, future: Future) -> None:
         with self._lock:
             self._in_flight -= 1
+            self._items.pop(future, None)
 
     def _count(self, *keys: str) -> None:
         with self._lock:
@@ -478,6 +499,17 @@ class JobPool:
             worker.stop()
         self._procs[index] = None
 
+    @staticmethod
+    def _wait(worker: _Worker, item: _Item, t0: float) -> bool:
+        """Wait for the worker's reply until the job's timeout or until it is abandoned."""
+        while not item.abandoned.is_set():
+            left = None if item.timeout is None else item.timeout - (time.monotonic() - t0)
+            if left is not None and left <= 0:
+                return False
+            if worker.conn.poll(POLL_S if left is None else min(POLL_S, left)):
+                return True
+        return False
+
     def _run(self, index: int, worker: _Worker | None, item: _Item) -> _Worker | None:
         """Run one job; returns the slot's (possibly new) worker."""
         if self._closed:
@@ -510,7 +542,14 @@ class JobPool:
 
         t0 = time.monotonic()
         try:
-            ready = worker.conn.poll(item.timeout)
+            ready = self._wait(worker, item, t0)
+            if item.abandoned.is_set() and not ready:
+                self._count("abandoned", "restarts")
+                log.info("job abandoned after %.1f s; killing worker %d", time.monotonic() - t0,
+                         index)
+                worker.kill()
+                item.future.set_exception(JobAbandonedError("the job was abandoned"))
+                return None if self._closed else self._spawn(index)
             reply = worker.conn.recv() if ready else None
         except (EOFError, OSError):
             reply = "crash"

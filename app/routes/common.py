@@ -50,24 +50,51 @@ def resolver(store: MazeStore) -> Callable[[str], Maze]:
     return resolve
 
 
-async def await_job(future: Future, settings: Settings, hard_timeout: float) -> Any:
+class ClientGone(Exception):  # noqa: N818  (not an error: nobody to answer)
+    """The client disconnected while its job was queued or running; the job was dropped."""
+
+
+async def _disconnected(request: Request) -> None:
+    """Return when the client disconnects (its body has been read: ``receive`` then only
+    reports the disconnect)."""
+    while (await request.receive())["type"] != "http.disconnect":
+        pass
+
+
+async def await_job(future: Future, settings: Settings, hard_timeout: float,
+                    request: Request | None = None, pool: JobPool | None = None) -> Any:
     """The job's result without blocking the loop.
 
     The pool kills a job ``hard_timeout`` s after a worker takes it; this also gives up (503)
     on a job still queued after ``queue_wait_s``, and never waits longer than both together.
+    With ``request`` and ``pool``: a client that disconnects has its job dropped (queued) or
+    its worker stopped (running), so a client that gives up and retries does not hold a
+    worker per try until the time limit (``ClientGone``).
     """
-    wrapped = asyncio.wrap_future(future)
+    wrapped = asyncio.shield(asyncio.wrap_future(future))
+    wrapped.add_done_callback(lambda f: f.cancelled() or f.exception())  # read if dropped
+    watcher = asyncio.ensure_future(_disconnected(request)) if request is not None else None
     try:
-        return await asyncio.wait_for(
-            asyncio.shield(wrapped), timeout=settings.queue_wait_s + hard_timeout
-        )
-    except asyncio.TimeoutError:
+        waiting = {wrapped} if watcher is None else {wrapped, watcher}
+        done, _ = await asyncio.wait(waiting, timeout=settings.queue_wait_s + hard_timeout,
+                                     return_when=asyncio.FIRST_COMPLETED)
+        if wrapped in done:
+            return wrapped.result()
+        if watcher is not None and watcher in done:
+            if pool is not None:
+                pool.abandon(future)
+            else:
+                future.cancel()
+            raise ClientGone("the client went away")
         if future.cancel():
             raise OverloadedError("no planner worker became free in time") from None
         raise JobTimeoutError("the job did not finish in time") from None
-    except asyncio.CancelledError:  # the client went away: drop the job if it is queued
+    except asyncio.CancelledError:  # the server is stopping: drop the job if it is queued
         future.cancel()
         raise
+    finally:
+        if watcher is not None:
+            watcher.cancel()
 
 
 def _json_safe(value: Any) -> Any:

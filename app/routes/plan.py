@@ -21,6 +21,7 @@ from ..schemas import (
     to_plan_job,
 )
 from .common import (
+    ClientGone,
     OverloadedError,
     await_job,
     json_response,
@@ -71,7 +72,10 @@ async def post_plan(body: PlanRequest, request: Request) -> Response:
     hard = job.params.time_limit_s + settings.plan_grace_s
     future = pool.submit_plan(job, timeout=hard)
     try:
-        result = await await_job(future, settings, hard)
+        result = await await_job(future, settings, hard, request, pool)
+    except ClientGone:
+        log.info("plan dropped: the client went away")
+        return Response(status_code=499)  # nobody reads it
     except PlanError as exc:
         raise plan_error(exc) from None
     except JobTimeoutError:

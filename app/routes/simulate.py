@@ -14,6 +14,7 @@ from planner.problem import PlanError
 from ..jobs import SIM_FAILURE, JobTimeoutError, WorkerCrashError
 from ..schemas import SimulateRequest, SimulateResponse, plan_error, to_sim_job
 from .common import (
+    ClientGone,
     OverloadedError,
     await_job,
     json_response,
@@ -57,7 +58,10 @@ async def post_simulate(body: SimulateRequest, request: Request) -> Response:
         hard += job.plan.params.time_limit_s
     future = pool.submit_simulation(job, timeout=hard)
     try:
-        data = await await_job(future, settings, hard)
+        data = await await_job(future, settings, hard, request, pool)
+    except ClientGone:
+        log.info("simulation dropped: the client went away")
+        return Response(status_code=499)
     except PlanError as exc:
         raise plan_error(exc, ("body", "plan")) from None
     except JobTimeoutError:

@@ -137,3 +137,26 @@ def test_a_plan_error_still_comes_back_as_itself(monkeypatch):
     monkeypatch.setattr(planner.pipeline, "plan", refuses)
     with pytest.raises(PlanError):
         run_plan(PlanJob(MAZE, (2.0, 2.0), (17.0, 9.0), PlanParams(robot_radius=0.5)))
+
+
+def test_an_abandoned_running_job_frees_its_worker(pool):
+    from app.jobs import JobAbandonedError
+
+    future = pool.submit(time.sleep, 60, timeout=120)
+    deadline = time.monotonic() + 30
+    while pool.running == 0 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    before = pool.stats["abandoned"]
+    pool.abandon(future)
+    with pytest.raises(JobAbandonedError):
+        future.result(30)  # not the sleeper's 60 s
+    assert pool.stats["abandoned"] == before + 1
+    assert pool.submit(divmod, 7, 2).result(60) == (3, 1)  # a fresh worker took over
+
+
+def test_an_abandoned_queued_job_is_cancelled(pool):
+    busy = pool.submit(time.sleep, 1.0)
+    queued = pool.submit(divmod, 1, 1)
+    pool.abandon(queued)
+    assert queued.cancelled()
+    busy.result(30)

@@ -139,6 +139,28 @@ def test_a_foreign_host_is_refused_over_http(server):
     assert httpx.get(f"{base}/api/mazes/rebound", timeout=30).status_code == 404
 
 
+def test_a_client_that_goes_away_frees_its_worker(server):
+    """A client that gives up on a long plan no longer holds a worker until its time limit
+    (60 s here): the server sees the disconnect and stops the job."""
+    base, _ = server
+    body = (b'{"maze": {"rows": ["' + b"." * 10 + b"@" + b"." * 9 + b'"]}, "start": [2, 0.5], '
+            b'"goal": [17, 0.5], "robot_radius": 0.2, "planner": "rrt", "time_limit_s": 60}')
+    host, port = base.removeprefix("http://").split(":")
+    with socket.create_connection((host, int(port)), timeout=30) as sock:
+        sock.sendall(b"POST /api/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                     b"application/json\r\nContent-Length: %d\r\n\r\n%s" % (len(body), body))
+        deadline = time.monotonic() + 30
+        while httpx.get(f"{base}/api/health", timeout=30).json()["in_flight"] == 0:
+            assert time.monotonic() < deadline, "the plan never started"
+            time.sleep(0.05)
+    deadline = time.monotonic() + 40  # well before the plan's own 60 s
+    while httpx.get(f"{base}/api/health", timeout=30).json()["in_flight"] != 0:
+        assert time.monotonic() < deadline, "the abandoned plan still holds the worker"
+        time.sleep(0.1)
+    r = httpx.post(f"{base}/api/plan", json={"maze_id": "small-perfect"}, timeout=60)
+    assert r.status_code == 200 and r.json()["status"] == "success"
+
+
 def test_stops_cleanly(server):
     base, proc = server
     proc.send_signal(signal.SIGINT)

@@ -208,10 +208,12 @@ def test_unknown_fields_are_rejected(client):
 
 @pytest.mark.parametrize(
     ("param", "value", "words"),
-    [("goal_bias", 1.5, "less than or equal to 1"), ("step", 0, "greater than or equal to 0.000001"),
+    [("goal_bias", 1.5, "less than or equal to 1"),
+     ("step", 0, "greater than or equal to 0.000001"),
      ("n_support", 1, "greater than or equal to 2"), ("init", "spline", "geodesic"),
      ("rrt_algorithm", "prm", "rrtconnect"), ("max_iterations", 10**6, "less than"),
-     ("safety_margin", -1, "greater than or equal to 0"), ("qc", 0, "greater than or equal to 0.000001"),
+     ("safety_margin", -1, "greater than or equal to 0"),
+     ("qc", 0, "greater than or equal to 0.000001"),
      ("turning_radius", -0.5, "greater than or equal to 0"),
      ("detour_rounds", -1, "greater than or equal to 0"),
      ("detour_rounds", 11, "less than or equal to 10"), ("detour_rounds", 1.5, "integer"),

@@ -7,6 +7,7 @@ SIGTERM, then shuts everything down.
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import os
 import signal
@@ -39,6 +40,7 @@ def _settings(host: str | None, port: int | None, viser_port: int | None,
             host=env("RRT_GPMP2_HOST", "127.0.0.1"), port=int(env("RRT_GPMP2_PORT", "8000")),
             viser_port=int(env("RRT_GPMP2_VISER_PORT", "8080")), workers=2, queue_size=8,
             worker_max_rss_mb=2048, trusted_names=["*"], keep_alive_s=5, max_connections=256,
+            body_timeout_s=10.0,
         )
         base.__dict__.update(changes)
         return base
@@ -80,6 +82,50 @@ class _Server(uvicorn.Server):
             self.force_exit = True  # a second Ctrl-C
         else:
             self.should_exit = True
+
+
+def header_timeout_protocol(seconds: float) -> type:
+    """uvicorn's h11 protocol, closing a connection whose request headers do not arrive
+    within ``seconds`` of their first byte (or of the connection): uvicorn has no such limit,
+    so a client could hold a connection forever by sending half a header line. The body
+    has its own limit (``app.main.BodyTimeout``), idle keep-alive connections uvicorn's."""
+    import h11
+    from uvicorn.protocols.http.h11_impl import H11Protocol
+
+    class HeaderTimeoutProtocol(H11Protocol):
+        _header_timer: asyncio.TimerHandle | None = None
+
+        def connection_made(self, transport: Any) -> None:  # type: ignore[override]
+            super().connection_made(transport)
+            self._arm()
+
+        def _arm(self) -> None:
+            if self._header_timer is None:
+                self._header_timer = self.loop.call_later(seconds, self._stalled)
+
+        def _disarm(self) -> None:
+            if self._header_timer is not None:
+                self._header_timer.cancel()
+                self._header_timer = None
+
+        def _stalled(self) -> None:
+            self._header_timer = None
+            if self.conn.their_state is h11.IDLE and not self.transport.is_closing():
+                log.info("closing a connection whose request headers stalled for %g s", seconds)
+                self.transport.close()
+
+        def data_received(self, data: bytes) -> None:
+            if self.conn.their_state is h11.IDLE:  # a request is starting
+                self._arm()
+            super().data_received(data)
+            if self.conn.their_state is not h11.IDLE:  # its headers are complete
+                self._disarm()
+
+        def connection_lost(self, exc: Exception | None) -> None:
+            self._disarm()
+            super().connection_lost(exc)
+
+    return HeaderTimeoutProtocol
 
 
 def build_app(settings: Any, pool: Any, viser_port: int):
@@ -143,6 +189,7 @@ def serve(
     server = _Server(uvicorn.Config(
         app, log_level="info", lifespan="on", timeout_keep_alive=settings.keep_alive_s,
         limit_concurrency=settings.max_connections,
+        http=header_timeout_protocol(settings.body_timeout_s),
     ))
 
     page = _url(settings.host, api_port)

@@ -167,3 +167,37 @@ def test_stops_cleanly(server):
     assert proc.wait(20) == 0
     with pytest.raises(httpx.HTTPError):
         httpx.get(f"{base}/api/health", timeout=1)
+
+
+def test_stalled_request_headers_are_closed():
+    """``serve``'s uvicorn protocol closes a connection whose headers stall (uvicorn alone
+    keeps one that sent half a header line, or nothing, open forever)."""
+    import asyncio
+
+    import uvicorn
+
+    from app.serve import header_timeout_protocol
+
+    async def app(scope, receive, send):
+        await send({"type": "http.response.start", "status": 200, "headers": []})
+        await send({"type": "http.response.body", "body": b"ok"})
+
+    port = free_port()
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning",
+                                           lifespan="off", http=header_timeout_protocol(1.0)))
+    thread = threading.Thread(target=lambda: asyncio.run(server.serve()), daemon=True)
+    thread.start()
+    try:
+        deadline = time.monotonic() + 30
+        while not server.started:
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        base = f"http://127.0.0.1:{port}"
+        for head in (b"GET / HTTP/1.1\r\nHo", b""):  # half a header; nothing at all
+            data, took = _raw(base, head, wait_s=30)
+            assert data == b"" and 0.9 <= took < 30, (data, took)  # closed, by the server
+        data, _ = _raw(base, b"GET / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n", 30)
+        assert data.startswith(b"HTTP/1.1 200") and b"\r\nok\r\n" in data
+    finally:
+        server.should_exit = True
+        thread.join(10)

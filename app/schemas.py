@@ -543,6 +543,9 @@ def to_sim_job(
             req.plan, resolve, cap=cap, max_time_limit_s=max_time_limit_s,
             prefix=("body", "plan"),
         )
+        if math.dist(plan.start, plan.goal) < POSITIVE_MIN:  # a path of one point: no mission
+            raise FieldError(("body", "plan", "goal"), f"({plan.goal[0]:g}, {plan.goal[1]:g}) "
+                             "is the start: there is nothing to sail")
     elif req.maze is not None:
         maze = to_maze(req.maze, cap=cap, loc=("body", "maze"), name="inline")
     elif req.maze_id is not None:

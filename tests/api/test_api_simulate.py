@@ -107,3 +107,14 @@ def test_cli_simulate_bad_input_exits_2(capsys):
     code = cli_main(["simulate", "--maze", "small-perfect", "--current", "9", "0"])
     assert code == 2
     assert "current" in capsys.readouterr().err
+
+
+def test_a_plan_whose_goal_is_its_start_is_a_422(client):
+    """Its one-point path made the simulator raise (the fuzzer found it)."""
+    rows = ["." * 13] * 14
+    body = {"plan": {"maze": {"rows": rows, "resolution": 0.5}, "start": [0.25, 6.75],
+                     "goal": [0.25, 6.75], "robot_radius": 0.0, "time_limit_s": 0.5}}
+    r = client.post("/api/simulate", json=body)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"] == ["body", "plan", "goal"]
+    assert "nothing to sail" in r.json()["detail"][0]["msg"]

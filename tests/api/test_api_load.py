@@ -3,6 +3,7 @@ and a health check that answers while every worker is busy."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 import time
@@ -26,6 +27,13 @@ def tight(tmp_path_factory):
     with TestClient(app) as client:
         client.app_ = app
         yield client
+
+
+def _release(client, future) -> None:
+    """End a ``_busy`` job now (its worker is replaced) rather than sleeping it out."""
+    client.app_.state.pool.abandon(future)
+    with contextlib.suppress(Exception):
+        future.result(60)
 
 
 def _busy(client, seconds: float):
@@ -52,18 +60,18 @@ def test_full_queue_is_503_with_retry_after(tight):
 
 
 def test_health_answers_while_the_worker_is_busy(tight):
-    future = _busy(tight, 3.0)
+    future = _busy(tight, 60.0)
     for _ in range(5):
         r = tight.get("/api/health")
         assert r.status_code == 200
         assert r.json()["in_flight"] == 1
     assert not future.done()  # all answered while the worker was still busy
-    future.result(10)
+    _release(tight, future)
 
 
 def test_health_answers_while_a_plan_request_waits(tight):
     """A request awaiting its plan must not block the event loop."""
-    future = _busy(tight, 3.0)
+    future = _busy(tight, 60.0)
     pool = tight.app_.state.pool
     pool.queue_size = 1  # room for exactly one plan request behind the sleeper
     try:
@@ -75,11 +83,12 @@ def test_health_answers_while_a_plan_request_waits(tight):
         time.sleep(0.2)
         assert tight.get("/api/health").status_code == 200
         assert worker.is_alive()  # answered while the plan request still waits
-        worker.join(20)
+        _release(tight, future)  # the plan request then gets the worker
+        worker.join(60)
         assert result["r"].status_code == 200
     finally:
         pool.queue_size = 0
-        future.result(10)
+        _release(tight, future)
 
 
 def test_overrunning_plan_is_a_time_limit_failure(tight, monkeypatch):
@@ -160,9 +169,9 @@ def test_a_job_left_waiting_too_long_is_a_503(tight, monkeypatch):
     pool = tight.app_.state.pool
     monkeypatch.setattr(tight.app_.state.settings, "queue_wait_s", 0.1)
     monkeypatch.setattr(pool, "queue_size", 1)
-    future = _busy(tight, 6.0)
+    future = _busy(tight, 60.0)
     r = tight.post("/api/plan", json=small_problem(time_limit_s=0.5))
     assert r.status_code == 503 and "retry-after" in r.headers
     assert not future.done()  # given up before the busy job ended, not after it
     assert pool.in_flight == 1  # the waiting job was dropped, not left queued
-    future.result(10)
+    _release(tight, future)

@@ -52,8 +52,8 @@ class Settings(BaseSettings):
     )
     trusted_hosts: list[str] = Field(
         default_factory=lambda: [*LOOPBACK_HOSTS, TEST_HOST],
-        description="Host names the API and the scene answer, against DNS rebinding "
-        "(plus the bind address when it names one interface); '*': any",
+        description="Host names the API and the scene answer besides the loopback names "
+        "(and the bind address when it names one interface), against DNS rebinding; '*': any",
     )
     body_timeout_s: float = Field(
         10.0, gt=0, le=3600, description="longest wait for the next part of a request body "
@@ -70,8 +70,10 @@ class Settings(BaseSettings):
 
     @property
     def trusted_names(self) -> list[str]:
-        """``trusted_hosts`` plus the bind address, in the forms a ``Host`` header takes."""
-        return trusted_names(self.trusted_hosts, self.host)
+        """The loopback names, ``trusted_hosts`` and the bind address, in the forms a ``Host``
+        header takes (the loopback names are always trusted: a page on the machine itself
+        needs no rebinding)."""
+        return trusted_names([*LOOPBACK_HOSTS, *self.trusted_hosts], self.host)
 
     @property
     def cell_cap(self) -> int:

@@ -34,7 +34,8 @@ def test_trusted_hosts_are_configurable(tmp_path):
     with TestClient(create_app(settings), base_url="http://planner.lan") as c:
         assert c.get("/api/mazes").status_code == 200
         assert c.get("/api/mazes", headers={"host": "192.168.7.2:8000"}).status_code == 200
-        assert c.get("/api/mazes", headers={"host": "localhost"}).status_code == 400
+        assert c.get("/api/mazes", headers={"host": "localhost"}).status_code == 200  # always
+        assert c.get("/api/mazes", headers={"host": "testserver"}).status_code == 400
     any_host = make_settings(tmp_path, trusted_hosts=["*"])
     with TestClient(create_app(any_host), base_url="http://attacker.example") as c:
         assert c.get("/api/mazes").status_code == 200
@@ -60,3 +61,12 @@ def test_host_and_origin_parsing():
     for bad in ("http://attacker.example", "null", "http://127.0.0.1.attacker.example:8080",
                 "file://", "http://[::1", "javascript:alert(1)", ""):
         assert not origin_allowed(bad, trusted), bad
+
+
+def test_configured_hosts_add_to_the_loopback_names(tmp_path, monkeypatch):
+    from app.settings import Settings
+
+    monkeypatch.setenv("RRT_GPMP2_TRUSTED_HOSTS", '["planner.lan"]')
+    names = Settings(data_dir=tmp_path).trusted_names
+    assert {"planner.lan", "127.0.0.1", "localhost", "::1", "[::1]"} <= set(names)
+    assert "testserver" not in names  # replaced: only the defaults have it

@@ -80,6 +80,36 @@ class MazeInfo:
         }
 
 
+def defaults_problem(maze: Maze) -> tuple[str, str] | None:
+    """``(field, message)`` if the maze's own start or goal is outside the map, inside a
+    wall, or (when the maze records a robot radius) closer to a wall than that radius: a
+    saved default problem must be one the planner accepts. ``None`` if they are fine."""
+    import numpy as np
+
+    from planner.collision import ClearanceChecker
+
+    points = {f: getattr(maze, f) for f in ("start", "goal") if getattr(maze, f) is not None}
+    if not points:
+        return None
+    width, height = maze.extent
+    for field, (x, y) in points.items():
+        if not (0 <= x <= width and 0 <= y <= height):
+            return field, f"({x:g}, {y:g}) is outside the map [0, {width:g}] x [0, {height:g}]"
+    if maze.blocked.all():  # (the clearance checker cannot be built for it)
+        field, (x, y) = next(iter(points.items()))
+        return field, f"({x:g}, {y:g}) is inside an obstacle: the maze has no free cell"
+    radius = maze.robot_radius or 0.0
+    checker = ClearanceChecker(maze, radius)
+    for field, (x, y) in points.items():
+        clearance = float(checker.clearance(np.array([[x, y]]))[0])
+        if clearance <= 0:
+            return field, f"({x:g}, {y:g}) is inside an obstacle"
+        if clearance < radius:
+            return field, (f"({x:g}, {y:g}) is {clearance:.2f} m from an obstacle, closer "
+                           f"than the maze's robot_radius {radius:g} m")
+    return None
+
+
 def user_info(maze: Maze, name: str) -> MazeInfo:
     """The listing entry of ``maze`` saved as user maze ``name`` (without reading it back:
     a DELETE racing the PUT would turn a successful save into a 404)."""

@@ -4,11 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated
 
-import numpy as np
 from fastapi import APIRouter, Path, Request, Response
-
-from planner.collision import ClearanceChecker
-from planner.maze import Maze
 
 from ..schemas import (
     FieldError,
@@ -21,7 +17,7 @@ from ..schemas import (
     ValidationErrorOut,
     to_maze,
 )
-from ..store import NAME_PATTERN, StoreError, user_info
+from ..store import NAME_PATTERN, StoreError, defaults_problem, user_info
 from .common import settings_of, store_of
 
 router = APIRouter(tags=["mazes"])
@@ -67,41 +63,12 @@ def put_maze(name: Name, body: MazeIn, request: Request, response: Response) -> 
     if store.is_bundled(name):
         raise StoreError(403, f"maze {name!r} is bundled and read-only")
     maze = to_maze(body, cap=settings.cell_cap, loc=("body",), name=name)
-    check_defaults(maze)
+    problem = defaults_problem(maze)
+    if problem is not None:
+        raise FieldError(("body", problem[0]), problem[1])
     created = store.put(name, maze)
     response.status_code = 201 if created else 200
     return MazeSaved(created=created, maze=MazeInfoOut(**user_info(maze, name).to_dict()))
-
-
-def check_defaults(maze: Maze) -> None:
-    """A ``FieldError`` if the maze's own start or goal is outside the map, inside a wall,
-    or (when the maze records a robot radius) closer to a wall than that radius: a saved
-    default problem must be one the planner accepts."""
-    points = {f: getattr(maze, f) for f in ("start", "goal") if getattr(maze, f) is not None}
-    if not points:
-        return
-    width, height = maze.extent
-    for field, (x, y) in points.items():
-        if not (0 <= x <= width and 0 <= y <= height):
-            raise FieldError(
-                ("body", field), f"({x:g}, {y:g}) is outside the map [0, {width:g}] x "
-                f"[0, {height:g}]",
-            )
-    if maze.blocked.all():  # (the clearance checker cannot be built for it)
-        field, (x, y) = next(iter(points.items()))
-        raise FieldError(("body", field), f"({x:g}, {y:g}) is inside an obstacle: the maze "
-                         "has no free cell")
-    radius = maze.robot_radius or 0.0
-    checker = ClearanceChecker(maze, radius)
-    for field, (x, y) in points.items():
-        clearance = float(checker.clearance(np.array([[x, y]]))[0])
-        if clearance <= 0:
-            raise FieldError(("body", field), f"({x:g}, {y:g}) is inside an obstacle")
-        if clearance < radius:
-            raise FieldError(
-                ("body", field), f"({x:g}, {y:g}) is {clearance:.2f} m from an obstacle, "
-                f"closer than the maze's robot_radius {radius:g} m",
-            )
 
 
 @router.delete(

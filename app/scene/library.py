@@ -87,8 +87,11 @@ class StoreLibrary:
             raise MazeError(exc.message) from None
 
     def save(self, maze: Maze, name: str) -> str:
-        from app.store import StoreError
+        from app.store import StoreError, defaults_problem
 
+        problem = defaults_problem(maze)  # as PUT /api/mazes/{name} refuses it
+        if problem is not None:
+            raise MazeError(f"cannot save {name!r}: its {problem[0]} {problem[1]}")
         try:
             created = self.store.put(name, maze)
         except StoreError as exc:

@@ -12,7 +12,7 @@ from viser import _messages
 from app.scene import style
 from app.scene.maze_view import TILE, texture_factor, tiles_for
 from app.scene.trace_player import build_steps, frame_at
-from planner.maze import Maze, to_png
+from planner.maze import Maze, MazeError, to_png
 from planner.problem import PlanParams
 
 
@@ -369,6 +369,22 @@ def test_saving_goes_to_the_api_store(session, tmp_path) -> None:
     assert "door-edit" in session.library.names()
     assert not session.save("narrow-door")  # bundled names are read-only
     assert not session.save("../escape")
+
+
+def test_the_store_library_refuses_a_start_in_a_wall(tmp_path) -> None:
+    """As ``PUT /api/mazes/{name}`` does: a saved default problem must be plannable."""
+    from app.scene.library import StoreLibrary
+    from app.store import MazeStore
+
+    library = StoreLibrary(MazeStore(tmp_path / "mazes"))
+    walled = Maze.from_rows(["....", ".@@.", "...."], resolution=1.0, start=(1.5, 1.5),
+                            goal=(3.5, 0.5), robot_radius=0.2)
+    with pytest.raises(MazeError, match="start .* is inside an obstacle"):
+        library.save(walled, "walled")
+    assert "walled" not in library.names()
+    fine = Maze.from_rows(["....", ".@@.", "...."], start=(0.5, 0.5), goal=(3.5, 0.5),
+                          robot_radius=0.2)
+    assert library.save(fine, "fine").startswith("saved")
 
 
 def test_a_part_repaired_from_the_initial_path_is_drawn_as_its_local_path() -> None:

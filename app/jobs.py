@@ -237,7 +237,7 @@ def _worker_main(conn: Connection, max_rss_mb: float) -> None:
     """A worker's loop: receive ``(fn, args)``, send back ``("ok", result)`` or an error."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the server's to handle
     if not logging.getLogger().handlers:  # engine defects are logged here, to the server's stderr
-        logging.basicConfig(level=logging.INFO,
+        logging.basicConfig(level=logging.WARNING,
                             format="%(levelname)s %(name)s [worker %(process)d]: %(message)s")
     import planner.pipeline  # noqa: F401  (the heavy imports; preloaded by the fork server)
 

@@ -6,16 +6,20 @@ nothing is read from or written to disk until a request needs it.
 
 from __future__ import annotations
 
+import asyncio
 import html
 import logging
+import re
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI, Request
+from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from planner import __version__
@@ -75,6 +79,42 @@ class BodyLimit:
         await self.app(scope, limited, send)
 
 
+class BodyTimeout:
+    """Answer 408 when the next part of a request body does not arrive within
+    ``settings.body_timeout_s``: a slow or stalled client must not hold a connection and a
+    request task forever. Only reads of the body wait with a limit; once it is complete,
+    ``receive`` (which then only reports a disconnect) is passed through as it is."""
+
+    def __init__(self, app: ASGIApp, settings: Settings) -> None:
+        self.app = app
+        self.settings = settings
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        timeout = self.settings.body_timeout_s
+        complete = False
+
+        async def timed() -> Message:
+            nonlocal complete
+            if complete:
+                return await receive()
+            try:
+                message = await asyncio.wait_for(receive(), timeout)
+            except asyncio.TimeoutError:
+                log.info("408: a request body stalled for %g s", timeout)
+                raise HTTPException(408, [{
+                    "loc": ["body"], "type": "timeout",
+                    "msg": f"the request body stalled: nothing arrived for {timeout:g} s",
+                }], headers={"Connection": "close"}) from None
+            if message["type"] != "http.request" or not message.get("more_body", False):
+                complete = True
+            return message
+
+        await self.app(scope, timed, send)
+
+
 def _too_large_detail(size: int, limit: int) -> list[dict]:
     return [{"loc": ["body"], "msg": f"request body of {size} bytes is over the limit of "
              f"{limit} bytes", "type": "too_large"}]
@@ -97,12 +137,48 @@ def _validation_items(exc: RequestValidationError) -> list[dict]:
     return items
 
 
+def _allowed(request: Request) -> str | None:
+    """The documented methods of this request's path (``None`` if it is undocumented).
+
+    Starlette answers 405 with the methods of the first route whose path matches, but
+    ``/api/mazes/{name}`` has one route per method (GET, PUT, DELETE); the OpenAPI document
+    knows them all."""
+    path = request.url.path
+    for template, operations in request.app.openapi().get("paths", {}).items():
+        parts = re.split(r"(\{[^/}]+\})", template)
+        pattern = "".join("[^/]+" if p.startswith("{") else re.escape(p) for p in parts)
+        if re.fullmatch(pattern, path):
+            methods = sorted(m.upper() for m in operations if m.upper() in _HTTP_METHODS)
+            return ", ".join(methods)
+    return None
+
+
+_HTTP_METHODS = {"GET", "PUT", "POST", "DELETE", "PATCH", "HEAD", "OPTIONS", "TRACE"}
+
+
 def _install_handlers(app: FastAPI, settings: Settings) -> None:
     retry = {"Retry-After": str(settings.retry_after_s)}
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(_: Request, exc: RequestValidationError) -> Response:
         return SafeJSONResponse({"detail": _validation_items(exc)}, status_code=422)
+
+    @app.exception_handler(HTTPException)
+    async def _http(request: Request, exc: HTTPException) -> Response:
+        """FastAPI answers a body it cannot decode (invalid UTF-8 in a string, nesting too
+        deep for the JSON parser) with a bare 400; it is a 422 of the documented shape."""
+        if exc.status_code == 400 and exc.detail == "There was an error parsing the body":
+            cause = exc.__cause__
+            why = ("it nests too deeply" if isinstance(cause, RecursionError)
+                   else "it is not valid UTF-8" if isinstance(cause, UnicodeDecodeError)
+                   else "it is not valid JSON")
+            return SafeJSONResponse({"detail": [{
+                "loc": ["body"], "msg": f"the body cannot be parsed as JSON: {why}",
+                "type": "json_invalid"}]}, status_code=422)
+        allowed = _allowed(request) if exc.status_code == 405 else None
+        if allowed:  # Allow: every method of the path, not only the first route's
+            exc = HTTPException(405, exc.detail, headers={"Allow": allowed})
+        return await http_exception_handler(request, exc)
 
     @app.exception_handler(FieldError)
     async def _field(_: Request, exc: FieldError) -> Response:
@@ -172,6 +248,7 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        app.state.store.remove_stale_temp_files()  # a crash mid-write left them
         own = pool is None
         app.state.pool = pool or JobPool(
             settings.workers, settings.queue_size, max_rss_mb=settings.worker_max_rss_mb
@@ -194,7 +271,9 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
     app.state.settings = settings
     app.state.store = MazeStore(settings.data_dir, max_user_mazes=settings.max_user_mazes)
     app.state.pool = None
+    app.add_middleware(BodyTimeout, settings=settings)
     app.add_middleware(BodyLimit, settings=settings)
+    app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.trusted_names)  # outermost
     _install_handlers(app, settings)
     for router in ROUTERS:
         app.include_router(router, prefix="/api")

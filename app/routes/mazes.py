@@ -17,7 +17,7 @@ from ..schemas import (
     ValidationErrorOut,
     to_maze,
 )
-from ..store import NAME_PATTERN, StoreError
+from ..store import NAME_PATTERN, StoreError, defaults_problem, user_info
 from .common import settings_of, store_of
 
 router = APIRouter(tags=["mazes"])
@@ -63,17 +63,12 @@ def put_maze(name: Name, body: MazeIn, request: Request, response: Response) -> 
     if store.is_bundled(name):
         raise StoreError(403, f"maze {name!r} is bundled and read-only")
     maze = to_maze(body, cap=settings.cell_cap, loc=("body",), name=name)
-    width, height = maze.extent
-    for field in ("start", "goal"):
-        point = getattr(maze, field)
-        if point is not None and not (0 <= point[0] <= width and 0 <= point[1] <= height):
-            raise FieldError(
-                ("body", field),
-                f"({point[0]:g}, {point[1]:g}) is outside the map [0, {width:g}] x [0, {height:g}]",
-            )
+    problem = defaults_problem(maze)
+    if problem is not None:
+        raise FieldError(("body", problem[0]), problem[1])
     created = store.put(name, maze)
     response.status_code = 201 if created else 200
-    return MazeSaved(created=created, maze=MazeInfoOut(**store.info(name).to_dict()))
+    return MazeSaved(created=created, maze=MazeInfoOut(**user_info(maze, name).to_dict()))
 
 
 @router.delete(

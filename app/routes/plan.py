@@ -11,7 +11,7 @@ from fastapi.responses import Response
 
 from planner.problem import PlanError
 
-from ..jobs import JobTimeoutError, WorkerCrashError
+from ..jobs import ENGINE_FAILURE, JobTimeoutError, WorkerCrashError
 from ..schemas import (
     MessageOut,
     PlanRequest,
@@ -21,6 +21,7 @@ from ..schemas import (
     to_plan_job,
 )
 from .common import (
+    ClientGone,
     OverloadedError,
     await_job,
     json_response,
@@ -71,7 +72,10 @@ async def post_plan(body: PlanRequest, request: Request) -> Response:
     hard = job.params.time_limit_s + settings.plan_grace_s
     future = pool.submit_plan(job, timeout=hard)
     try:
-        result = await await_job(future, settings, hard)
+        result = await await_job(future, settings, hard, request, pool)
+    except ClientGone:
+        log.info("plan dropped: the client went away")
+        return Response(status_code=499)  # nobody reads it
     except PlanError as exc:
         raise plan_error(exc) from None
     except JobTimeoutError:
@@ -82,9 +86,9 @@ async def post_plan(body: PlanRequest, request: Request) -> Response:
                        _ms(t0), crashed=True)
     except OverloadedError:
         raise
-    except Exception as exc:  # an engine bug must not become a 500
+    except Exception:  # the job runner answers engine defects itself; this is the last net
         log.exception("the engine raised on a plan request")
-        data = failure(body.planner, f"planner error: {type(exc).__name__}: {exc}", _ms(t0))
+        data = failure(body.planner, ENGINE_FAILURE, _ms(t0), engine_error=True)
     else:
         if body.trace:
             payload = await run_in_threadpool(lambda: render(result.to_dict(include_trace=True)))

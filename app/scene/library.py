@@ -6,8 +6,6 @@ same store the REST API uses, so a maze saved in the scene is listed by ``GET /a
 
 from __future__ import annotations
 
-import io
-import json
 import logging
 from collections.abc import Callable
 from pathlib import Path
@@ -19,6 +17,7 @@ from planner.maze import (
     bundled_maze_names,
     bundled_maze_path,
     load_maze,
+    parse_json,
     parse_movingai,
     parse_png,
 )
@@ -88,8 +87,11 @@ class StoreLibrary:
             raise MazeError(exc.message) from None
 
     def save(self, maze: Maze, name: str) -> str:
-        from app.store import StoreError
+        from app.store import StoreError, defaults_problem
 
+        problem = defaults_problem(maze)  # as PUT /api/mazes/{name} refuses it
+        if problem is not None:
+            raise MazeError(f"cannot save {name!r}: its {problem[0]} {problem[1]}")
         try:
             created = self.store.put(name, maze)
         except StoreError as exc:
@@ -103,10 +105,7 @@ def parse_upload(filename: str, content: bytes, *, resolution: float = 1.0) -> M
     stem = Path(filename).stem or "upload"
     suffix = Path(filename).suffix.lower()
     if suffix == ".json":
-        try:
-            data = json.load(io.BytesIO(content))
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise MazeError(f"{filename} is not valid JSON: {exc}") from None
+        data = parse_json(content, filename)
         return Maze.from_dict(data, name=data.get("name") if isinstance(data, dict) else stem)
     if suffix == ".map":
         return parse_movingai(content.decode("utf-8", "replace"), resolution=resolution, name=stem)

@@ -8,6 +8,7 @@ included) around the request fields. Time limits are capped at 0.5 s so it stays
 from __future__ import annotations
 
 import json
+import math
 import tempfile
 from collections import Counter
 from pathlib import Path
@@ -18,6 +19,7 @@ from api_helpers import make_settings, open_rows
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+from app.jobs import ENGINE_FAILURE, SIM_FAILURE
 from app.main import create_app
 
 FUZZ_SETTINGS = make_settings(
@@ -28,7 +30,7 @@ schema_app = create_app(FUZZ_SETTINGS)  # its lifespan is run by schemathesis
 fuzz_app = create_app(FUZZ_SETTINGS)  # its lifespan is run by a TestClient
 schema = schemathesis.openapi.from_asgi("/openapi.json", schema_app)
 SEEN: Counter = Counter()  # (test, status) of every fuzzed request
-ENGINE_ERRORS: dict[str, str] = {}  # engine exceptions met (answered as failures), for the log
+ENGINE_ERRORS: dict[str, str] = {}  # engine exceptions met (each also fails its test)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -48,6 +50,25 @@ def test_openapi_driven(case):
     response = case.call()
     SEEN[(f"{case.method} {case.path}", response.status_code)] += 1
     assert response.status_code < 500, (case.method, case.path, response.text[:500])
+    _no_engine_error(response.text, case.body)
+
+
+def _no_engine_error(text: str, body: object) -> None:
+    """A planner exception (answered as a generic failure) or a crashed worker is a defect:
+    bad input must be a 422, found before the engine runs."""
+    try:
+        data = json.loads(text)
+    except ValueError:
+        return
+    if not isinstance(data, dict):
+        return
+    reasons = [data.get("reason"), (data.get("plan") or {}).get("reason")]
+    for reason in filter(None, reasons):
+        if reason in (ENGINE_FAILURE, SIM_FAILURE) or "crashed" in reason:
+            ENGINE_ERRORS[reason[:160]] = str(body)[:400]
+            raise AssertionError(f"engine exception on {str(body)[:400]}: {reason}")
+    metrics = data.get("metrics") or {}
+    assert not metrics.get("engine_error"), (body, data)
 
 
 # ----------------------------------------------------------------- hypothesis: arbitrary JSON
@@ -150,10 +171,8 @@ def _post(client, url: str, body) -> int:
     r = client.post(url, content=text, headers={"content-type": "application/json"})
     SEEN[(url, r.status_code)] += 1
     assert r.status_code < 500, (url, text[:300], r.text[:300])
-    data = json.loads(r.text)  # always strict JSON
-    reason = data.get("reason") if isinstance(data, dict) else None
-    if reason and ("error" in reason or "crashed" in reason):
-        ENGINE_ERRORS[reason[:160]] = text[:400]
+    json.loads(r.text)  # always strict JSON
+    _no_engine_error(r.text, text)
     return r.status_code
 
 
@@ -185,6 +204,26 @@ def test_plan_random_problems(fuzz_client, body):
 @given(body=mutated(problems()))
 def test_plan_mutated_problems(fuzz_client, body):
     _post(fuzz_client, "/api/plan", body)
+
+
+EXTREMES = [5e-324, 1e-320, 1e-310, 2.2250738585072014e-308, 2.2e-308, 1e-300, 1e-30, 1e-9,
+            1e-6, 0.0, -0.0, -5e-324, 1e300, 1.7976931348623157e308, math.inf, -math.inf,
+            math.nan]
+NUMERIC = {"params": ["step", "goal_bias", "safety_margin", "turning_radius",
+                      "support_spacing", "obstacle_sigma", "qc"],
+           "maze": ["resolution"], "": ["robot_radius", "time_limit_s"]}
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@given(body=problems(), where=st.sampled_from([(k, f) for k, fs in NUMERIC.items() for f in fs]),
+       value=st.sampled_from(EXTREMES))
+def test_plan_extreme_numbers(fuzz_client, body, where, value):
+    """Subnormal, tiny, huge and non-finite values in every number of a valid problem:
+    a plan or a 422 naming the field, never an engine exception."""
+    group, name = where
+    (body.setdefault(group, {}) if group else body)[name] = value
+    code = _post(fuzz_client, "/api/plan", body)
+    assert code in (200, 422)
 
 
 # derandomized, and with one valid request among the examples: which of the 25 draws are
@@ -241,6 +280,7 @@ def test_the_fuzzers_reached_the_planner():
         print("ENGINE ERROR:", reason, "<-", body)
     assert SEEN[("/api/plan", 200)] > 20 and SEEN[("/api/simulate", 200)] > 0
     assert SEEN[("POST /api/plan", 503)] == 0 and SEEN[("/api/plan", 503)] == 0
+    assert not ENGINE_ERRORS
 
 
 def test_a_vanishing_radius_or_margin_plans(fuzz_client):

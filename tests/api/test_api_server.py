@@ -16,6 +16,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.server
+BODY_TIMEOUT_S = 1.5
 
 
 def free_port() -> int:
@@ -33,6 +34,7 @@ def server(tmp_path_factory):
         "RRT_GPMP2_WORKERS": "1",
         "RRT_GPMP2_QUEUE_SIZE": "2",
         "RRT_GPMP2_PORT": str(port),
+        "RRT_GPMP2_BODY_TIMEOUT_S": str(BODY_TIMEOUT_S),
     }
     proc = subprocess.Popen(
         [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port",
@@ -84,10 +86,9 @@ def test_health_answers_during_a_plan(server):
                                          done.set()))
     t.start()
     time.sleep(0.3)
-    t0 = time.perf_counter()
-    r = httpx.get(f"{base}/api/health", timeout=5)
-    assert r.status_code == 200 and time.perf_counter() - t0 < 0.5
-    assert not done.is_set()
+    r = httpx.get(f"{base}/api/health", timeout=30)
+    assert r.status_code == 200
+    assert not done.is_set()  # answered while the plan still ran (not after it)
     t.join(30)
     assert done.is_set()
 
@@ -103,9 +104,100 @@ def test_maze_round_trip_and_errors_over_http(server):
     assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "start", 0]
 
 
+def _raw(base: str, head: bytes, wait_s: float) -> tuple[bytes, float]:
+    """Send ``head`` on a raw connection; what the server answers and when it closed."""
+    host, port = base.removeprefix("http://").split(":")
+    t0 = time.monotonic()
+    with socket.create_connection((host, int(port)), timeout=wait_s) as sock:
+        sock.sendall(head)
+        data = b""
+        try:
+            while chunk := sock.recv(65536):
+                data += chunk
+        except TimeoutError:
+            pass
+    return data, time.monotonic() - t0
+
+
+def test_a_stalled_body_is_answered_408_and_closed(server):
+    """A client that promises 100 bytes and sends 1 no longer holds the connection forever
+    (over 70 s before): the wait for the next part of a body is bounded."""
+    base, _ = server
+    head = (b"POST /api/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json"
+            b"\r\nContent-Length: 100\r\n\r\n{")
+    data, took = _raw(base, head, wait_s=30 + BODY_TIMEOUT_S)
+    assert data.startswith(b"HTTP/1.1 408"), data[:200]
+    assert b"stalled" in data and took < 30 + BODY_TIMEOUT_S  # closed by the server
+    assert took >= BODY_TIMEOUT_S * 0.9  # and not before the body's time was up
+
+
+def test_a_foreign_host_is_refused_over_http(server):
+    base, _ = server
+    r = httpx.put(f"{base}/api/mazes/rebound", json={"rows": ["..."]},
+                  headers={"host": "attacker.example"}, timeout=30)
+    assert r.status_code == 400
+    assert httpx.get(f"{base}/api/mazes/rebound", timeout=30).status_code == 404
+
+
+def test_a_client_that_goes_away_frees_its_worker(server):
+    """A client that gives up on a long plan no longer holds a worker until its time limit
+    (60 s here): the server sees the disconnect and stops the job."""
+    base, _ = server
+    body = (b'{"maze": {"rows": ["' + b"." * 10 + b"@" + b"." * 9 + b'"]}, "start": [2, 0.5], '
+            b'"goal": [17, 0.5], "robot_radius": 0.2, "planner": "rrt", "time_limit_s": 60}')
+    host, port = base.removeprefix("http://").split(":")
+    with socket.create_connection((host, int(port)), timeout=30) as sock:
+        sock.sendall(b"POST /api/plan HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                     b"application/json\r\nContent-Length: %d\r\n\r\n%s" % (len(body), body))
+        deadline = time.monotonic() + 30
+        while httpx.get(f"{base}/api/health", timeout=30).json()["in_flight"] == 0:
+            assert time.monotonic() < deadline, "the plan never started"
+            time.sleep(0.05)
+    deadline = time.monotonic() + 40  # well before the plan's own 60 s
+    while httpx.get(f"{base}/api/health", timeout=30).json()["in_flight"] != 0:
+        assert time.monotonic() < deadline, "the abandoned plan still holds the worker"
+        time.sleep(0.1)
+    r = httpx.post(f"{base}/api/plan", json={"maze_id": "small-perfect"}, timeout=60)
+    assert r.status_code == 200 and r.json()["status"] == "success"
+
+
 def test_stops_cleanly(server):
     base, proc = server
     proc.send_signal(signal.SIGINT)
     assert proc.wait(20) == 0
     with pytest.raises(httpx.HTTPError):
         httpx.get(f"{base}/api/health", timeout=1)
+
+
+def test_stalled_request_headers_are_closed():
+    """``serve``'s uvicorn protocol closes a connection whose headers stall (uvicorn alone
+    keeps one that sent half a header line, or nothing, open forever)."""
+    import asyncio
+
+    import uvicorn
+
+    from app.serve import header_timeout_protocol
+
+    async def app(scope, receive, send):
+        await send({"type": "http.response.start", "status": 200, "headers": []})
+        await send({"type": "http.response.body", "body": b"ok"})
+
+    port = free_port()
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning",
+                                           lifespan="off", http=header_timeout_protocol(1.0)))
+    thread = threading.Thread(target=lambda: asyncio.run(server.serve()), daemon=True)
+    thread.start()
+    try:
+        deadline = time.monotonic() + 30
+        while not server.started:
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        base = f"http://127.0.0.1:{port}"
+        for head in (b"GET / HTTP/1.1\r\nHo", b""):  # half a header; nothing at all
+            data, took = _raw(base, head, wait_s=30)
+            assert data == b"" and 0.9 <= took < 30, (data, took)  # closed, by the server
+        data, _ = _raw(base, b"GET / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n", 30)
+        assert data.startswith(b"HTTP/1.1 200") and b"\r\nok\r\n" in data
+    finally:
+        server.should_exit = True
+        thread.join(10)

@@ -412,6 +412,10 @@ def path_metrics(path: np.ndarray, checker: ClearanceChecker, limit: float | Non
 
 
 def _plan_rrt_global(world, s, g, params, deadline, trace, metrics) -> PlanResult:
+    if deadline.remaining() <= 1e-3:  # the World took the whole budget (a huge map)
+        metrics.update(gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, paper_total_ms=0.0,
+                       replanned_parts=0, rrt_vertices=0)
+        return _failure("time limit reached before RRT could start", trace, metrics)
     settings = replace(params.rrt, seed=params.seed, time_limit=deadline.remaining())
     result = plan_rrt(world.checker, s, g, settings)
     trace.add(RRTTree(-1, 0, result.bounds, result.vertices, result.parents, result.solved))

@@ -763,3 +763,10 @@ def test_paper_mode_is_the_papers_method_whatever_the_knobs_say(bundled):
     np.testing.assert_array_equal(paper.path, knobs.path)
     with pytest.raises(PlanError, match="mode"):
         plan(maze, maze.start, maze.goal, replace(base, mode="fast"))
+
+
+def test_rrt_with_its_budget_spent_is_a_failure_not_an_exception(bundled):
+    maze = bundled["rooms"]
+    result = plan(maze, maze.start, maze.goal, PlanParams(
+        robot_radius=maze.robot_radius, planner="rrt", time_limit_s=1e-9))
+    assert not result.ok and "time limit" in result.reason

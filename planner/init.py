@@ -60,6 +60,16 @@ def straight_line(problem: InitProblem) -> np.ndarray:
 
 
 def geodesic(problem: InitProblem) -> np.ndarray:
+    """``geodesic_route``, remembered by the World for the same ends and clearances (a
+    repeated request, or a candidate that asks again), unless it avoids places."""
+    if problem.avoid is not None:
+        return geodesic_route(problem)
+    key = ("geodesic", tuple(np.round(problem.start, 9)), tuple(np.round(problem.goal, 9)),
+           problem.clearance, problem.spacing)
+    return problem.world.memo(key, lambda: geodesic_route(problem)).copy()
+
+
+def geodesic_route(problem: InitProblem) -> np.ndarray:
     """Fast-marching grid route (``World.route``), pulled taut, resampled along its legs.
 
     The route is sought for the preferred clearance first (GPMP2's safety distance, so the

@@ -89,6 +89,7 @@ class World:
         self._masks: dict[float, np.ndarray] = {}
         self._fields: OrderedDict[tuple, _Field] = OrderedDict()
         self._verifier: ClearanceChecker | None = None
+        self._memo: OrderedDict[tuple, object] = OrderedDict()
         self._lock = threading.Lock()
         self.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3)
 
@@ -138,6 +139,20 @@ class World:
             mask.setflags(write=False)
             self._masks[c] = mask
         return self._masks[c]
+
+    def memo(self, key: tuple, make):
+        """``make()``, remembered under ``key`` for this World (the last 16): a pure
+        function of the World and the key, such as a taut route between two points."""
+        with self._lock:
+            if key in self._memo:
+                self._memo.move_to_end(key)
+                return self._memo[key]
+        value = make()
+        with self._lock:
+            self._memo[key] = value
+            while len(self._memo) > 16:
+                self._memo.popitem(last=False)
+        return value
 
     # ------------------------------------------------------------------ routes
     def goal_field(self, goal: np.ndarray, clearance: float, *, reach_start: np.ndarray | None
@@ -364,6 +379,7 @@ class World:
             self._checkers.clear()
             self._masks.clear()
             self._fields.clear()
+            self._memo.clear()
             self._verifier = None
 
 

@@ -81,6 +81,10 @@ def _label(event: Event) -> str:
         n = event.sharp_turns  # type: ignore[attr-defined]
         return (f"final pass: one more smoothing pass from the kept path, which turns sharply "
                 f"in {n} place{'s' if n > 1 else ''}")
+    if kind == "candidate":
+        return f"candidate {event.index + 1}: {event.label}"  # type: ignore[attr-defined]
+    if kind == "candidate_verdict":
+        return f"candidate {event.index + 1}: {event.message}"  # type: ignore[attr-defined]
     if kind == "note":
         return f"note: {event.message}"  # type: ignore[attr-defined]
     return kind
@@ -131,7 +135,11 @@ def frame_at(events: Sequence[Event], step: Step) -> Frame:
     for i, e in enumerate(events[: step.event + 1]):
         kind = e.kind
         stage = getattr(e, "stage", None)
-        if kind == "detour":  # the whole plan again: what earlier rounds drew is done with
+        if kind == "candidate" and e.index > 0:  # type: ignore[attr-defined]
+            # another candidate route: what the earlier ones drew is done with
+            f = Frame(parts=[], trees={}, rrt_paths=[], solved_parts=set())
+            latest_tree.clear()
+        elif kind == "detour":  # the whole plan again: what earlier rounds drew is done with
             f = Frame(parts=[], trees={}, rrt_paths=[], solved_parts=set(),
                       avoided=e.points, avoided_radius=e.radius)  # type: ignore[attr-defined]
             latest_tree.clear()

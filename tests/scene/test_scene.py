@@ -512,3 +512,17 @@ def test_final_pass_from_the_plan_panel(session, browser: FakeBrowser, pool) -> 
     browser.send(_messages.GuiUpdateMessage(ui.plan_button._impl.uuid, {"value": True}))
     wait_for(lambda: session.result is not None, timeout=30, what="a plan")
     assert pool.jobs[-1].params.final_pass is False
+
+
+def test_a_later_candidate_starts_the_drawing_afresh() -> None:
+    from planner.trace import CandidateSpan, CandidateVerdict, InitialPath
+
+    route = np.array([[0.0, 0.0], [1.0, 1.0]])
+    events = [CandidateSpan(0, "geodesic", "the geodesic route"),
+              InitialPath("global", "geodesic", route),
+              CandidateVerdict(0, True, "10.0 m", 1.0),
+              CandidateSpan(1, "margin", "a smaller margin")]
+    steps = build_steps(events)
+    assert "candidate 2: a smaller margin" in steps[-1].label
+    assert frame_at(events, steps[2]).initial is not None
+    assert frame_at(events, steps[-1]).initial is None  # the second candidate's own layers

@@ -27,6 +27,7 @@ from .trace import (
     RRTTree,
     Trace,
 )
+from .tuning import TUNING
 
 
 @dataclass(frozen=True)
@@ -328,8 +329,6 @@ def out_of_time(deadline: Deadline | None, what: str, trace: Trace) -> bool:
     return True
 
 
-SETTLE_ROUNDS = 2  # continuations with stiffer obstacle factors where a run's path collides
-SETTLE_STIFFER = 0.25  # obstacle sigma factor, per round, around each collision
 
 
 @dataclass(frozen=True)
@@ -360,8 +359,8 @@ def settle_collisions(
 ) -> Settled:
     """Where a run's dense ``path`` comes closer to a wall than the robot radius, continue
     the run from its states with the obstacle factors of the support intervals around each
-    collision ``SETTLE_STIFFER`` x stiffer, for up to ``SETTLE_ROUNDS`` rounds while each
-    collides in fewer intervals than the last; a round that does not is not kept.
+    collision ``TUNING.settle_stiffer`` x stiffer, for up to ``TUNING.settle_rounds`` rounds
+    while each collides in fewer intervals than the last; a round that does not is not kept.
 
     GPMP2's obstacle likelihood is a soft hinge: pulled taut, or bent by the curvature
     factors, a converged path can sit a centimetre inside the robot radius in a tight gap.
@@ -378,9 +377,9 @@ def settle_collisions(
     first = len(result.iterates) if first is None else first
     sigmas, spent, recorded, iterations = hinge.sigmas.copy(), 0.0, 0, 0
     best = Settled(result, path, False, 0, 0.0, 0)
-    for round_ in range(1, SETTLE_ROUNDS + 1):
+    for round_ in range(1, TUNING.settle_rounds + 1):
         near = np.unique(np.clip((intervals[:, None] + np.arange(-1, 3)).ravel(), 0, n - 1))
-        sigmas[near] *= SETTLE_STIFFER
+        sigmas[near] *= TUNING.settle_stiffer
         run = _optimise(sdf, best.result.states, settings, replace(hinge, sigmas=sigmas.copy()),
                         deadline)
         spent += run.time_ms
@@ -393,7 +392,8 @@ def settle_collisions(
         outcome = "free" if not len(now) else (
             f"{len(now)} still colliding" + ("" if better else ", not kept"))
         trace.add(Note(f"{stage} path inside the robot radius in {len(intervals)} interval(s):"
-                       f" obstacle factors {1 / SETTLE_STIFFER ** round_:g} x stiffer there, "
+                       f" obstacle factors {1 / TUNING.settle_stiffer ** round_:g} x stiffer "
+                       "there, "
                        + outcome))
         if not better:
             break
@@ -413,10 +413,6 @@ def colliding_intervals(
     return np.unique(np.clip(bad // stride, 0, n - 2))
 
 
-POLISH_SLACK = 1.25  # polish a path that turns more sharply than this times the bound
-POLISH_SIGMAS = (0.1, 0.25, 0.5)  # the polish runs' curvature sigmas, relative to the first's
-POLISH_TOL = 5e-3  # their relative stopping tolerance
-POLISH_LENGTH = 1.005  # the longest it may make the path, relative
 
 
 @dataclass(frozen=True)
@@ -453,22 +449,22 @@ def polish_turns(
     find its corridor; pulled taut round a door or a corner, a converged path can still turn
     at 1.5 x the bound. Warm-started from that path, stiffer factors widen the turns where
     there is room. The polished path is kept only if it verifies free, turns less sharply and
-    is at most ``POLISH_LENGTH`` times as long; where the stiffest factors press the path
-    into a wall or cost too much length, softer ones (``POLISH_SIGMAS``) try again; where the
+    is at most ``TUNING.polish_length`` times as long; where the stiffest factors press the path
+    into a wall or cost too much length, softer ones (``TUNING.polish_sigmas``) try again; where the
     stiffest turn no gentler, none is tried.
 
     ``settings`` may bound the curvature where ``result``'s run did not (a run that dropped
     its curvature factors): the polish then starts from that run's path.
     """
     before = sharpest_turn(path)
-    if settings.max_curvature <= 0 or before <= POLISH_SLACK * settings.max_curvature:
+    if settings.max_curvature <= 0 or before <= TUNING.polish_slack * settings.max_curvature:
         return Polish(path, False, False, 0.0)
     spent, first = 0.0, len(result.iterates)
-    for scale in POLISH_SIGMAS:
+    for scale in TUNING.polish_sigmas:
         if out_of_time(deadline, "the turn polish", trace):
             break
         polish = replace(settings, curvature_sigma=scale * settings.curvature_sigma,
-                         relative_tol=POLISH_TOL)
+                         relative_tol=TUNING.polish_tol)
         polished = _optimise(sdf, result.states, polish, hinge, deadline)
         spent += polished.time_ms
         first += record_iterates(trace, stage, polished, first, warm=True)
@@ -483,7 +479,7 @@ def polish_turns(
         longer = path_length(new) / max(path_length(path), 1e-12)
         if after >= before:
             outcome = "no gentler, not kept"
-        elif longer > POLISH_LENGTH:
+        elif longer > TUNING.polish_length:
             outcome = f"{100 * (longer - 1):.1f} % longer, not kept"
         elif not settled.free:
             outcome = "collides"
@@ -598,7 +594,6 @@ def smoothing_pass(
     return (None if repaired is None else repaired[1]), total_ms, False
 
 
-MERGE_ROUNDS = 3  # how often parts that cannot be put back merge with their neighbours
 
 
 def merge_unrepaired(parts: list[Part], unrepaired: set[int]) -> list[Part]:
@@ -617,9 +612,9 @@ def merge_unrepaired(parts: list[Part], unrepaired: set[int]) -> list[Part]:
 def repair_merging(checker: ClearanceChecker, dense: np.ndarray, parts: list[Part],
                    points: np.ndarray, stride: int) -> list[tuple[Part, np.ndarray | None]]:
     """``repair_from_initial``, with each part that cannot be put back merged into its
-    neighbours (``merge_unrepaired``) for up to ``MERGE_ROUNDS`` rounds."""
+    neighbours (``merge_unrepaired``) for up to ``TUNING.merge_rounds`` rounds."""
     repairs = repair_from_initial(checker, dense, parts, points, stride)
-    for _ in range(MERGE_ROUNDS):
+    for _ in range(TUNING.merge_rounds):
         unrepaired = {i for i, (_, local) in enumerate(repairs) if local is None}
         if not unrepaired:
             break

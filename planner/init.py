@@ -27,6 +27,7 @@ from .maze import Maze
 from .metrics import path_length
 from .problem import MAX_SUPPORTS, PlanError
 from .sdf import SignedDistanceField
+from .tuning import TUNING
 from .world import World
 
 
@@ -92,7 +93,7 @@ def geodesic_route(problem: InitProblem) -> np.ndarray:
     taut = None
     # no route keeps more room than the maze has anywhere
     room = world.max_clearance
-    if radius + MIN_MARGIN * res < wish <= room:
+    if radius + TUNING.min_margin_cells * res < wish <= room:
         # initialisation only, with a margin beyond the radius: coarser checks that keep
         # wish - step/2 are enough, and the exact check at the radius confirms the result
         step = min(0.25 * res, wish - radius)
@@ -103,7 +104,7 @@ def geodesic_route(problem: InitProblem) -> np.ndarray:
         if raw is not None:
             # as close as the cell-centre mask lets the route come: a cell's points are
             # within res/sqrt2 of its centre (never closer than the radius plus slack)
-            near = max(wish - res / np.sqrt(2.0), radius + SLACK * res + step)
+            near = max(wish - res / np.sqrt(2.0), radius + TUNING.route_slack_cells * res + step)
             taut = taut_by(raw, LatticeVisibility(world.checker, near, step))
             if not world.checker.path_free(taut):
                 taut = None
@@ -115,13 +116,13 @@ def geodesic_route(problem: InitProblem) -> np.ndarray:
             raw = world.route(problem.start, problem.goal, radius, blocked=closed)
         except GeodesicError:
             raw = None
-        for slack in (SLACK * res, 1e-3 * res):
+        for slack in (TUNING.route_slack_cells * res, 1e-3 * res):
             if raw is None:  # a passage whose free line runs between cell centres
                 try:
                     raw = world.lattice_route(problem.start, problem.goal, radius, slack,
                                               blocked=closed)
                 except GeodesicError:
-                    if slack < SLACK * res:
+                    if slack < TUNING.route_slack_cells * res:
                         raise  # its message says what is known of the narrowest passage
                     continue
             # samples h apart miss at most h^2 / (8 r) of a corner's distance: half the slack
@@ -152,11 +153,6 @@ def check_spacing(path: np.ndarray, spacing: float) -> None:
                         f"over {MAX_SUPPORTS}; use {length / MAX_SUPPORTS:.3g} m or more")
 
 
-SLACK = 0.05  # cells beyond the robot radius that a taut path through narrow doors keeps
-# cells: a margin under this gets no route of its own, whose checks would need steps as fine
-# (a robot radius of 1e-6 m took 30 s on a 3 x 9 maze; 2e-206 m asked for more samples than
-# numpy can count)
-MIN_MARGIN = 0.01
 
 
 def place_supports(

@@ -83,26 +83,17 @@ def _check_fits(maze: Maze, params: PlanParams) -> None:
                         "that far from its edges")
 
 
-# the World's SDF is exact at half-cell spacing; the cell-centre field before it read up to a
-# fifth of a cell too far near convex corners, so the same margin acted smaller there. This
-# scale keeps the paths of the pinned regression set (bench/regression.py) as short.
-MARGIN_SCALE = 0.75
-
-
 def safety_margin(params: PlanParams, resolution: float) -> float:
     """Metres beyond the robot radius where GPMP2's hinge starts to push.
 
-    By default ``MARGIN_SCALE`` x a cell, or half the robot radius if that is more, but at
+    By default ``TUNING.margin_scale`` x a cell, or half the robot radius if that is more, but at
     most 1.25 robot radii: a full cell kept a robot of 0.4 cells 6 % longer than the optimum
     round the many corners of an 8-wide maze (Moving AI maze512-8-0, docs/benchmarks.md).
     """
     if params.safety_margin is not None:
         return params.safety_margin
     r = params.robot_radius
-    return MARGIN_SCALE * max(0.5 * r, min(resolution, 1.25 * r))
-
-
-TURNING_RADIUS_MAX = 2.4  # m: 24 deg/m, a fifth inside the 30 deg/m that counts as no kink
+    return TUNING.margin_scale * max(0.5 * r, min(resolution, 1.25 * r))
 
 
 def turning_radius(params: PlanParams) -> float:
@@ -113,7 +104,7 @@ def turning_radius(params: PlanParams) -> float:
     """
     if params.turning_radius is not None:
         return params.turning_radius
-    return min(6.0 * params.robot_radius, TURNING_RADIUS_MAX)
+    return min(6.0 * params.robot_radius, TUNING.turning_radius_max)
 
 
 SHARP_TURN_DEFAULT = float(np.radians(30.0))  # rad/m, the limit without a turning radius
@@ -121,10 +112,10 @@ SHARP_TURN_DEFAULT = float(np.radians(30.0))  # rad/m, the limit without a turni
 
 def sharp_turn_limit(params: PlanParams) -> float:
     """Turns sharper than this (rad/m) are reported as sharp turns: the slack the turn polish
-    allows (``hybrid.POLISH_SLACK``) over the turning radius's bound, so 30 deg/m for the
+    allows (``TUNING.polish_slack``) over the turning radius's bound, so 30 deg/m for the
     default 2.4 m; 30 deg/m when no turning radius is set. The same for every planner."""
     radius = turning_radius(params)
-    return hybrid.POLISH_SLACK / radius if radius > 0 else SHARP_TURN_DEFAULT
+    return TUNING.polish_slack / radius if radius > 0 else SHARP_TURN_DEFAULT
 
 
 def curvature_settings(settings: GPMP2Settings, radius: float) -> GPMP2Settings:

@@ -13,32 +13,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .problem import PlanResult
+from .tuning import TUNING, Tuning
+
+__all__ = ["TUNING", "Score", "Tuning", "length_cap", "places_to_avoid", "squeezed",
+           "turns_to_avoid"]
 
 
-@dataclass(frozen=True)
-class Tuning:
-    """Every tunable of the plan's candidates, with why it has its value."""
-
-    #: a route at the margin this much longer than the path squeezes it: try a smaller one
-    margin_squeeze: float = 1.05
-    #: the smaller margin, x the automatic one (small-perfect: 129.1 -> 121.1 m)
-    margin_factor: float = 0.5
-    #: a candidate may be at most this much longer than the first path to replace a path
-    length_slack: float = 1.02
-    #: ... and at most this much longer than the first route (the shortest, pulled taut,
-    #: within about 1 % of the optimum: the length target of 1.05 x holds)
-    route_slack: float = 1.045
-    #: cells: the radius of the disk a detour keeps away from, per sharp turn
-    detour_avoid: float = 1.0
-    #: a path with more sharp turns gets no detours: in the benchmark no detour from 30 to
-    #: 218 sharp turns was ever kept, and five cost 3-10 s
-    detour_max_sharp: int = 12
-    #: turns over this times the limit are avoided first (a mild one often lies on the
-    #: route a detour should find)
-    detour_severe: float = 1.25
-
-
-TUNING = Tuning()
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,6 @@ import pytest
 from planner.collision import ClearanceChecker, path_mask
 from planner.gpmp2 import GPMP2Settings
 from planner.hybrid import (
-    POLISH_SIGMAS,
     Part,
     adapted_hinge,
     corridor_hinge,
@@ -37,6 +36,7 @@ from planner.problem import Deadline
 from planner.rrt import RRTSettings, plan_rrt
 from planner.sdf import build_sdf
 from planner.trace import GPMP2Iterate, Note, Trace
+from planner.tuning import TUNING
 
 RADIUS = 0.5
 
@@ -318,7 +318,7 @@ def test_polish_keeps_nothing_that_collides(monkeypatch):
     assert polish.tried and not polish.kept
     notes = [e.message for e in trace.of_kind("note")]
     # stiffest first, then each softer one
-    assert len(notes) == len(POLISH_SIGMAS) and all("collides" in n for n in notes)
+    assert len(notes) == len(TUNING.polish_sigmas) and all("collides" in n for n in notes)
 
 
 def test_polish_stops_where_the_stiffest_factors_turn_no_gentler(monkeypatch):
@@ -334,7 +334,7 @@ def test_polish_stops_where_the_stiffest_factors_turn_no_gentler(monkeypatch):
     dense = dense_path(result, settings, 1.0)
     polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result, dense, bound, "global", trace)
     assert polish.tried and not polish.kept
-    assert calls == [POLISH_SIGMAS[0] * bound.curvature_sigma]  # no softer sigma is tried
+    assert calls == [TUNING.polish_sigmas[0] * bound.curvature_sigma]  # no softer sigma is tried
     assert [e.message.endswith("no gentler, not kept") for e in trace.of_kind("note")] == [True]
 
 

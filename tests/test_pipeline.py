@@ -458,7 +458,7 @@ def test_repair_events_name_the_collision_parts_found(brute, monkeypatch):
     start, goal = (465.5, 60.5), (22.5, 498.5)
     # with a soft hinge (obstacle sigma 0.5) close to the radius, no curvature factors and
     # no settling continuation, GPMP2's path here collides in parts that merge
-    monkeypatch.setattr(hybrid, "SETTLE_ROUNDS", 0)
+    monkeypatch.setattr(hybrid, "TUNING", replace(hybrid.TUNING, settle_rounds=0))
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, turning_radius=0.0,
                         safety_margin=0.3, detour_rounds=0,  # one plan in the trace
                         gpmp2=GPMP2Settings(obstacle_sigma=0.5))
@@ -554,7 +554,8 @@ def test_no_retry_when_every_part_is_repaired(bundled):
 def test_default_safety_margin(radius, margin):
     """A cell, or half the radius if more, but at most 1.25 radii (cells of 1 m), scaled."""
     params = PlanParams(robot_radius=radius)
-    assert pipeline.safety_margin(params, 1.0) == pytest.approx(pipeline.MARGIN_SCALE * margin)
+    scale = pipeline.TUNING.margin_scale
+    assert pipeline.safety_margin(params, 1.0) == pytest.approx(scale * margin)
     assert pipeline.safety_margin(params.with_(safety_margin=0.3), 1.0) == 0.3
 
 

@@ -37,21 +37,23 @@ class PlanParams:
 
     ``safety_margin``: metres beyond the robot radius at which GPMP2's hinge starts pushing
     (``epsilon = robot_radius + safety_margin``); ``None`` picks it from the resolution,
-    and for the geodesic ``rrt-gpmp2`` with ``smooth`` plans once more at half of it where
-    it squeezes the route (``pipeline._margin_round``; a margin given is kept as given).
+    and for the geodesic ``rrt-gpmp2`` with ``smooth`` a candidate at half of it follows
+    where it squeezes the route (``select.squeezed``; a margin given is kept as given).
     ``turning_radius``: the smallest turning radius (m) GPMP2's curvature factors aim for,
     beyond the paper (the geodesic pipeline, the smoothing pass and the turn polish; never
     the paper's straight-line run itself); ``0`` turns them off, ``None`` picks it from the
     robot radius.
     ``time_limit_s``: the plan's wall-clock budget. No GPMP2 iteration, RRT run or optional
-    stage (settling, the polish, the smoothing pass, a detour round) starts after it; the
-    distance fields and the fast march of the initialisation always finish.
-    ``detour_rounds``: beyond the paper, for the geodesic ``rrt-gpmp2``: how many times at
-    most the whole plan is made again on a route that keeps away from the places where the
-    path so far turns most sharply (``rounds.turns_to_avoid``; only for paths with 1 to
-    ``rounds.DETOUR_MAX_SHARP`` sharp turns; ``0``: never).
-    ``final_pass``: beyond the paper, for the geodesic ``rrt-gpmp2`` with ``smooth``: one more
-    smoothing pass from the kept path where it still turns sharply.
+    stage (settling, the polish, the smoothing pass, a further candidate) starts after it;
+    the World and the fast march of the initialisation always finish.
+    ``detour_rounds``: beyond the paper, for the geodesic ``rrt-gpmp2``: how many candidate
+    routes at most keep away from the places where the path so far turns most sharply
+    (``select.turns_to_avoid``; only for paths with 1 to ``TUNING.detour_max_sharp`` sharp
+    turns; ``0``: never).
+    ``final_pass``: beyond the paper, for the geodesic ``rrt-gpmp2`` with ``smooth``: a last
+    candidate, one more smoothing pass from the best path where it still turns sharply.
+    ``mode``: ``paper`` is the paper's exact method whatever the other knobs say
+    (``resolved``).
     """
 
     planner: str = "rrt-gpmp2"

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .georef import GeoError, GeoOrigin
+
 FREE_CHARS = frozenset(".GS")
 BLOCKED_CHARS = frozenset("@#OTW")
 MAX_CELLS = 4_000_000
@@ -40,6 +42,7 @@ class Maze:
     goal: tuple[float, float] | None = None
     robot_radius: float | None = None
     meta: dict = field(default_factory=dict)
+    origin: GeoOrigin | None = None  # where (0, 0) is on the Earth (planner.georef)
 
     def __post_init__(self) -> None:
         grid = np.asarray(self.blocked)
@@ -63,6 +66,11 @@ class Maze:
             if not np.isfinite(radius) or radius < 0:
                 raise MazeError(f"robot_radius must be >= 0, got {self.robot_radius!r}")
             object.__setattr__(self, "robot_radius", radius)
+        if self.origin is not None:
+            try:
+                object.__setattr__(self, "origin", GeoOrigin.from_value(self.origin))
+            except GeoError as exc:
+                raise MazeError(str(exc)) from None
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -127,6 +135,8 @@ class Maze:
             data["goal"] = list(self.goal)
         if self.robot_radius is not None:
             data["robot_radius"] = self.robot_radius
+        if self.origin is not None:
+            data["origin"] = self.origin.to_dict()
         return data
 
     @classmethod
@@ -147,6 +157,7 @@ class Maze:
             start=data.get("start"),
             goal=data.get("goal"),
             robot_radius=data.get("robot_radius"),
+            origin=data.get("origin"),
         )
 
     def save(self, path: str | os.PathLike) -> None:

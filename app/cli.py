@@ -8,6 +8,8 @@ import logging
 import sys
 from dataclasses import replace
 
+from planner.export import ExportError
+from planner.georef import GeoError, GeoOrigin
 from planner.maze import MazeError, bundled_maze_path, load_maze
 from planner.problem import INITS, PLANNERS, PlanError, PlanParams
 from planner.rrt import ALGORITHMS
@@ -57,12 +59,24 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-final-pass", action="store_true",
                    help="skip the final pass: one more smoothing pass from the kept path "
                    "where it still turns sharply (geodesic rrt-gpmp2)")
+    p.add_argument("--origin", nargs="+", type=float, metavar="DEG",
+                   help="LAT LON [HEADING]: WGS84 position of the maze's (0, 0) corner and "
+                   "the compass bearing of its +y axis (default 0 = north); overrides the "
+                   "maze file's origin")
+    p.add_argument("--export", action="append", default=[], metavar="FILE",
+                   help="write the path to FILE, format by suffix: .plan (QGroundControl), "
+                   ".waypoints (QGC WPL 110), .geojson, .gpx, .mcap (ROS 2 nav_msgs/Path); "
+                   "repeatable; all but .mcap need an origin; needs the 'export' extra")
 
 
 def problem_from_args(args: argparse.Namespace):
     maze = _maze_arg(args.maze)
     if args.resolution is not None:
         maze = replace(maze, resolution=args.resolution)
+    if getattr(args, "origin", None):
+        if len(args.origin) not in (2, 3):
+            raise GeoError(f"--origin takes LAT LON [HEADING], got {len(args.origin)} numbers")
+        maze = replace(maze, origin=GeoOrigin(*args.origin))
     start = args.start or maze.start
     goal = args.goal or maze.goal
     if start is None or goal is None:
@@ -82,13 +96,47 @@ def problem_from_args(args: argparse.Namespace):
     return maze, tuple(start), tuple(goal), params
 
 
+def check_exports(args: argparse.Namespace, maze) -> list:
+    """The ``--export`` targets, checked before planning (format, origin, libraries)."""
+    targets = list(getattr(args, "export", None) or [])
+    if targets:
+        from planner import export
+
+        for target in targets:
+            export.check_format(export.format_of(target), has_origin=maze.origin is not None)
+    return targets
+
+
+def write_exports(targets: list, maze, path, radius: float, *, sailed=None,
+                  sailed_times=None, cruise_speed: float | None = None) -> list[str]:
+    """Write ``path`` (and a sailed track) to every target; returns the lines to print."""
+    if not targets:
+        return []
+    from planner import export
+
+    data = export.mission_data(maze, path, radius, sailed=sailed, sailed_times=sailed_times,
+                               cruise_speed=cruise_speed)
+    lines = []
+    for target in targets:
+        fmt = export.format_of(target)
+        export.write(target, data)
+        what = (f"{len(data.waypoints)} waypoints" if fmt.name in ("plan", "waypoints", "gpx")
+                else f"{len(data.path)} poses" if fmt.name == "mcap" else "the path")
+        lines.append(f"  {fmt.title} written to {target} ({what})")
+    return lines
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     from planner.pipeline import plan
 
     maze, start, goal, params = problem_from_args(args)
+    targets = check_exports(args, maze)
     if args.plot:
         params = replace(params, trace=True)
     result = plan(maze, start, goal, params)
+    if result.ok:
+        for line in write_exports(targets, maze, result.path, params.robot_radius):
+            print(line, file=sys.stderr if args.json else sys.stdout)
     if args.json:
         print(json.dumps(result.to_dict(include_trace=args.trace)))
     else:
@@ -181,7 +229,7 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         return int(args.func(args) or 0)
-    except (MazeError, PlanError) as exc:
+    except (MazeError, PlanError, GeoError, ExportError) as exc:
         print(f"rrt-gpmp2: error: {exc}", file=sys.stderr)
         return 2
 

@@ -10,6 +10,7 @@ import argparse
 import json
 import logging
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -31,7 +32,7 @@ def _check_pair(value: object, name: str, bound: float) -> tuple[float, float]:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Plan with ``args`` (as ``rrt-gpmp2 plan``), simulate, print a summary or JSON."""
-    from app.cli import problem_from_args
+    from app.cli import check_exports, problem_from_args, write_exports
     from app.jobs import PlanJob, SimJob, run_simulation
     from app.schemas import CURRENT_MAX, SPEED_MAX, WIND_MAX, disturbance, sim_settings
 
@@ -42,6 +43,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         raise PlanError("speed", f"must be in (0, {SPEED_MAX:g}] m/s, got {speed!r}")
 
     maze, start, goal, params = problem_from_args(args)
+    targets = check_exports(args, maze)
     params = replace(params, trace=False)
     job = SimJob(
         settings=sim_settings(speed),
@@ -68,6 +70,13 @@ def run_simulate(args: argparse.Namespace) -> int:
                   f"{mission.cross_track_max:.2f} m, wayfinding score {mission.score:.2f}")
             print(f"  current ({current[0]:g}, {current[1]:g}) m/s, wind ({wind[0]:g}, "
                   f"{wind[1]:g}) m/s, cruise {job.settings.cruise_speed:g} m/s")
+
+    if mission is not None and outcome.path is not None and len(outcome.path):
+        lines = write_exports(targets, maze, outcome.path, params.robot_radius,
+                              sailed=mission.real_path, sailed_times=mission.times,
+                              cruise_speed=job.settings.cruise_speed)
+        for line in lines:
+            print(line, file=sys.stderr if getattr(args, "json", False) else sys.stdout)
 
     plot = getattr(args, "plot", None)
     if plot:

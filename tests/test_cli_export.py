@@ -1,0 +1,66 @@
+"""``rrt-gpmp2 plan|simulate --origin ... --export FILE``: files written, bad input exit 2."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from app.cli import main
+from planner.georef import GeoOrigin, to_local
+
+for _lib in ("pyproj", "gpxpy", "rosbags", "pymavlink", "geojson"):
+    pytest.importorskip(_lib, reason="needs the export extra: pip install -e '.[export]'")
+
+
+def test_plan_exports_every_format(tmp_path, capsys):
+    files = [tmp_path / f"m{s}" for s in (".plan", ".waypoints", ".geojson", ".gpx", ".mcap")]
+    args = ["plan", "--maze", "small-perfect", "--planner", "rrt", "--json",
+            "--origin", "47.5", "8.5", "45"]
+    for f in files:
+        args += ["--export", str(f)]
+    assert main(args) == 0
+    out = capsys.readouterr()
+    result = json.loads(out.out)  # stdout stays pure JSON; the export lines go to stderr
+    assert "written to" in out.err
+    assert all(f.is_file() and f.stat().st_size > 0 for f in files)
+    plan = json.loads(files[0].read_text())
+    home = to_local(GeoOrigin(47.5, 8.5, 45), [plan["mission"]["plannedHomePosition"][:2]])[0]
+    np.testing.assert_allclose(home, result["path"][0], atol=1e-3)
+
+
+def test_simulate_gpx_has_the_sailed_track(tmp_path, capsys):
+    import gpxpy
+
+    target = tmp_path / "run.gpx"
+    code = main(["simulate", "--maze", "small-perfect", "--origin", "-12.0", "130.8",
+                 "--export", str(target)])
+    assert code in (0, 1)  # reached or not, the sailed track is written
+    gpx = gpxpy.parse(target.read_text())
+    assert len(gpx.routes) == 1 and len(gpx.tracks) == 1
+    points = gpx.tracks[0].segments[0].points
+    assert len(points) > 10 and points[-1].time > points[0].time
+    assert "GPX 1.1 route and track written to" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--export", "x.gpx"], "no origin"),
+    (["--export", "x.kml", "--origin", "1", "2"], "unknown export format"),
+    (["--origin", "1"], "LAT LON"),
+    (["--origin", "95", "2", "--export", "x.plan"], "origin.lat"),
+])
+def test_bad_export_input_exit_code_2(tmp_path, monkeypatch, capsys, args, message):
+    monkeypatch.chdir(tmp_path)
+    assert main(["plan", "--maze", "small-perfect", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("rrt-gpmp2: error:") and message in err
+    assert len(err.strip().splitlines()) == 1
+    assert not list(tmp_path.iterdir())  # checked before planning: nothing written
+
+
+def test_mcap_needs_no_origin(tmp_path, capsys):
+    target = tmp_path / "p.mcap"
+    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt",
+                 "--export", str(target)]) == 0
+    assert target.stat().st_size > 0

@@ -24,6 +24,7 @@ from planner.problem import PlanError
 
 from .jobs import JobPool, QueueFull
 from .routes import ROUTERS
+from .routes import export as export_routes
 from .routes.common import OverloadedError, SafeJSONResponse
 from .schemas import FieldError, plan_error
 from .settings import Settings
@@ -198,6 +199,7 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
     _install_handlers(app, settings)
     for router in ROUTERS:
         app.include_router(router, prefix="/api")
+    app.include_router(export_routes.router, prefix="/api")
     _install_pages(app, settings)
     return app
 

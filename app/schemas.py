@@ -91,6 +91,17 @@ class StrictModel(BaseModel):
 
 
 # ----------------------------------------------------------------------------- mazes
+class OriginIn(StrictModel):
+    """Where the maze's (0, 0) corner lies on the Earth (WGS84) and where its +y axis points."""
+
+    lat: float = Field(ge=-90, le=90, allow_inf_nan=False, description="latitude, degrees")
+    lon: float = Field(ge=-180, le=180, allow_inf_nan=False, description="longitude, degrees")
+    heading_deg: float = Field(
+        0.0, ge=-360, le=360, allow_inf_nan=False,
+        description="compass bearing of the maze's +y axis, degrees clockwise from north",
+    )
+
+
 class MazeIn(StrictModel):
     """A maze in the maze-file format: ``rows`` of text, or a Moving AI ``.map`` text.
 
@@ -108,6 +119,7 @@ class MazeIn(StrictModel):
     start: Point | None = Field(None, description="default start, m")
     goal: Point | None = Field(None, description="default goal, m")
     robot_radius: Radius | None = Field(None, description="default robot radius, m")
+    origin: OriginIn | None = Field(None, description="geo-reference, for geographic exports")
 
     @model_validator(mode="after")
     def _one_grid(self) -> MazeIn:
@@ -125,6 +137,7 @@ class MazeOut(BaseModel):
     start: list[float] | None = None
     goal: list[float] | None = None
     robot_radius: float | None = None
+    origin: dict[str, float] | None = None
 
 
 class MazeInfoOut(BaseModel):
@@ -203,6 +216,7 @@ def to_maze(m: MazeIn, *, cap: int, loc: Loc = ("body",), name: str | None = Non
             start=None if m.start is None else tuple(m.start),
             goal=None if m.goal is None else tuple(m.goal),
             robot_radius=m.robot_radius,
+            origin=None if m.origin is None else m.origin.model_dump(),
         )
     except MazeError as exc:  # the model's ranges make this unreachable; kept for safety
         raise FieldError(loc, str(exc)) from None

@@ -134,7 +134,7 @@ class MazeStore:
             raise StoreError(422, f"maze {name!r} is stored but invalid: {exc}") from None
         maze = Maze(
             blocked=maze.blocked, resolution=maze.resolution, name=name, start=maze.start,
-            goal=maze.goal, robot_radius=maze.robot_radius,
+            goal=maze.goal, robot_radius=maze.robot_radius, origin=maze.origin,
         )
         with self._lock:
             self._cache[path] = (sig, maze)

@@ -57,7 +57,7 @@ def test_put_get_list_delete_round_trip(client, data_dir):
     assert saved["maze"]["source"] == "user" and saved["maze"]["width"] == 4
 
     got = client.get("/api/mazes/my-room_1").json()
-    assert got == {"name": "my-room_1", **USER_MAZE}
+    assert got == {"name": "my-room_1", **USER_MAZE, "origin": None}
     names = [m["name"] for m in client.get("/api/mazes").json()["mazes"]]
     assert "my-room_1" in names
 

@@ -1,0 +1,131 @@
+"""``POST /api/export``: a path as a file an autopilot, a map or ROS loads.
+
+The request and response models live here rather than in ``schemas.py`` as this resource is
+the only one that uses them (and so the route merges without touching the shared models).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Request
+from fastapi.responses import Response
+from pydantic import Field, model_validator
+
+from planner.georef import GeoOrigin
+
+from ..schemas import (
+    PATH_MAX_POINTS,
+    FieldError,
+    MazeIn,
+    MazeName,
+    MessageOut,
+    OriginIn,
+    Point,
+    Radius,
+    StrictModel,
+    ValidationErrorOut,
+    to_maze,
+)
+from .common import resolver, settings_of, store_of
+
+router = APIRouter(tags=["export"])
+
+FORMAT_NAMES = ("plan", "waypoints", "geojson", "gpx", "mcap")
+Seconds = Annotated[float, Field(ge=0, le=1e7, allow_inf_nan=False)]
+
+
+class ExportRequest(StrictModel):
+    """A path (e.g. ``path`` of a ``POST /api/plan`` answer) and the maze it was planned in.
+
+    The path must keep ``robot_radius`` from every wall (checked); the maze also gives the
+    default ``origin`` and radius. ``sailed`` with ``sailed_times_s`` (``mission.real_path``
+    and ``mission.times`` of ``POST /api/simulate``) adds the boat's track to ``.gpx``,
+    ``.geojson`` and ``.mcap``.
+    """
+
+    format: Literal[FORMAT_NAMES] = Field(  # type: ignore[valid-type]
+        description="plan: QGroundControl; waypoints: QGC WPL 110; geojson: RFC 7946; gpx: "
+        "GPX 1.1; mcap: ROS 2 nav_msgs/Path (all but mcap need an origin)",
+    )
+    path: list[Point] = Field(min_length=2, max_length=PATH_MAX_POINTS,
+                              description="[[x, y], ...] in metres")
+    maze: MazeIn | None = Field(None, description="inline maze (instead of maze_id)")
+    maze_id: MazeName | None = Field(None, description="a maze from the library")
+    origin: OriginIn | None = Field(None, description="geo-reference (default: the maze's)")
+    robot_radius: Radius | None = Field(None, description="m (default: the maze's, else 2.5)")
+    sailed: list[Point] | None = Field(None, min_length=2, max_length=PATH_MAX_POINTS,
+                                       description="the sailed track, m")
+    sailed_times_s: list[Seconds] | None = Field(
+        None, max_length=PATH_MAX_POINTS, description="seconds of each sailed point")
+    name: str | None = Field(None, max_length=100, description="mission name (default: maze's)")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> ExportRequest:
+        if (self.maze is None) == (self.maze_id is None):
+            raise ValueError("give exactly one of 'maze' (inline) or 'maze_id' (library)")
+        if (self.sailed is None) != (self.sailed_times_s is None):
+            raise ValueError("give 'sailed' and 'sailed_times_s' together")
+        if self.sailed is not None and len(self.sailed) != len(self.sailed_times_s or []):
+            raise ValueError("'sailed_times_s' needs one time per point of 'sailed'")
+        return self
+
+
+_SAFE_NAME = re.compile(r"[^A-Za-z0-9_.-]+")
+
+
+@router.post(
+    "/export",
+    summary="Export a path as a mission, map or ROS file",
+    response_class=Response,
+    responses={
+        200: {"description": "the file, as an attachment",
+              "content": {"application/json": {}, "text/plain": {}, "application/geo+json": {},
+                          "application/gpx+xml": {}, "application/octet-stream": {}}},
+        413: {"model": ValidationErrorOut, "description": "maze or request body too large"},
+        422: {"model": ValidationErrorOut, "description": "a field is invalid (loc names it)"},
+        501: {"model": MessageOut, "description": "this server lacks the format's library"},
+    },
+)
+def post_export(body: ExportRequest, request: Request) -> Response:
+    """The file for ``format``; waypoint formats carry the path thinned (Douglas-Peucker,
+    every chord checked free) to what its curvature needs."""
+    from planner import export
+
+    settings = settings_of(request)
+    if body.maze is not None:
+        maze = to_maze(body.maze, cap=settings.cell_cap, loc=("body", "maze"), name="inline")
+    else:
+        try:
+            maze = resolver(store_of(request))(body.maze_id or "")
+        except LookupError as exc:
+            raise FieldError(("body", "maze_id"), str(exc.args[0] if exc.args else exc)) from None
+        if maze.blocked.size > settings.cell_cap:
+            raise FieldError(("body", "maze_id"), f"maze has {maze.blocked.size} cells, over "
+                             f"the limit of {settings.cell_cap}", status=413, type="too_large")
+    origin = maze.origin if body.origin is None else GeoOrigin(**body.origin.model_dump())
+    fmt = export.FORMATS[body.format]
+    missing = export.missing_modules(fmt)
+    if missing:
+        return Response(
+            f'{{"detail": "this server cannot write {fmt.suffix}: it needs '
+            f"{', '.join(missing)} (the 'export' extra: pip install 'rrt-gpmp2[export]')\"}}",
+            status_code=501, media_type="application/json")
+    if fmt.geographic and origin is None:
+        raise FieldError(("body", "origin"), f"{fmt.suffix} is geographic: give an origin "
+                         "{lat, lon, heading_deg} here or in the maze", type="missing")
+    radius = body.robot_radius
+    if radius is None:
+        radius = maze.robot_radius if maze.robot_radius is not None else 2.5
+    try:
+        data = export.mission_data(
+            maze, body.path, float(radius), origin=origin, sailed=body.sailed,
+            sailed_times=body.sailed_times_s, name=body.name,
+        )
+    except ValueError as exc:
+        raise FieldError(("body", "path"), str(exc)) from None
+    content = export.render(fmt, data)
+    filename = (_SAFE_NAME.sub("_", data.name).strip("._") or "path") + fmt.suffix
+    return Response(content, media_type=fmt.media_type,
+                    headers={"Content-Disposition": f'attachment; filename="{filename}"'})

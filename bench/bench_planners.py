@@ -25,16 +25,27 @@ planner in the run. The "reference optimum" table says which it was.
     python bench/bench_planners.py --movingai --seeds 5       # + Moving AI maps
     python bench/bench_planners.py --bundled --no-paper       # the other bundled mazes
     python bench/bench_planners.py --write docs/benchmarks.md
+    python bench/bench_planners.py --seeds 5 --ompl-log out/paper.log   # Planner Arena
+    python bench/bench_planners.py --no-paper --movingai --benchmr out/movingai.json
+    python bench/bench_planners.py --executor ray --workers 2          # or --ray-address
+
+Results others can read: ``--ompl-log`` writes OMPL's benchmark log (one experiment per
+problem), which ``ompl_benchmark_statistics`` (the ``ompl`` wheel's own reader) loads into the
+SQLite database Planner Arena opens; ``--benchmr`` writes Bench-MR's JSON results (one run per
+problem and seed, paths in Bench-MR's grid frame). Each plan is a task of plain data (maze id,
+planner, params, seed) run by ``--executor``: ``serial`` here, or ``ray`` (``executors.py``).
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import json
 import statistics
 import sys
 import time
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -58,12 +69,81 @@ MOVINGAI = ROOT.parent / "shared" / "benchmarks" / "movingai"
 
 @dataclass(frozen=True)
 class Problem:
+    """One start-goal problem. ``maze_id`` names the maze so another process can load it
+    (``maze_from_id``); ``scenario`` is the Moving AI ``.scen`` line it came from, if any."""
+
     name: str
     maze: Maze
     start: tuple[float, float]
     goal: tuple[float, float]
     radius: float
     step: float
+    maze_id: str = ""
+    scenario: tuple | None = None  # (bucket, map, width, height, sx, sy, gx, gy, optimal)
+
+
+@lru_cache(maxsize=16)
+def maze_from_id(maze_id: str) -> Maze:
+    """``bundled:NAME``, ``file:PATH`` or ``generate:{json kwargs of planner.generate}``."""
+    kind, _, rest = maze_id.partition(":")
+    if kind == "bundled":
+        return load_maze(bundled_maze_path(rest))
+    if kind == "file":
+        return load_maze(rest)
+    if kind == "generate":
+        from planner.generate import generate
+
+        kwargs = json.loads(rest)
+        return generate(kwargs.pop("kind"), **kwargs)
+    raise ValueError(f"unknown maze id {maze_id!r}")
+
+
+@lru_cache(maxsize=16)
+def _checker(maze_id: str, radius: float) -> ClearanceChecker:
+    return ClearanceChecker(maze_from_id(maze_id), radius)
+
+
+_WARMED: set = set()
+
+
+def task_params(task: dict) -> PlanParams:
+    """The planner ``task["label"]`` with the task's radius, RRT step and seed."""
+    maze = maze_from_id(task["maze"])
+    params = planners(task["time_limit"], task.get("margin"))[task["label"]]
+    params = replace(params, robot_radius=task["radius"], seed=task["seed"],
+                     rrt=replace(params.rrt, step=task["step"]))
+    return with_margin(task["label"], params, maze)
+
+
+def run_task(task: dict) -> dict:
+    """One timed plan from plain data: ``{"maze", "start", "goal", "radius", "step",
+    "label", "seed", "time_limit", "margin"?}`` -> ``{"ok", "wall_ms", "metrics", "path"}``.
+
+    The first task of a (maze, planner) in a process warms the per-maze caches with a short
+    untimed run, as every process has its own; ``ok`` is re-verified by the checker here."""
+    maze = maze_from_id(task["maze"])
+    params = task_params(task)
+    key = (task["maze"], task["label"], task["radius"])
+    if key not in _WARMED:
+        plan(maze, task["start"], task["goal"],
+             replace(params, seed=10_000, time_limit_s=min(params.time_limit_s, 1.0)))
+        _WARMED.add(key)
+    gc.collect()  # the previous planner's garbage is not this one's to collect
+    t = time.perf_counter()
+    res = plan(maze, task["start"], task["goal"], params)
+    wall = (time.perf_counter() - t) * 1e3
+    ok = res.ok and _checker(task["maze"], task["radius"]).path_free(res.path)
+    out = res.to_dict(include_trace=False)
+    return {"ok": bool(ok), "wall_ms": wall, "metrics": out["metrics"], "path": out["path"]}
+
+
+def tasks_for(prob: Problem, labels: list[str], seeds: int, time_limit: float,
+              margin: float | None) -> list[dict]:
+    """The problem's tasks, planners interleaved seed by seed."""
+    return [{"maze": prob.maze_id, "start": list(prob.start), "goal": list(prob.goal),
+             "radius": prob.radius, "step": prob.step, "label": label, "seed": seed,
+             "time_limit": time_limit, "margin": margin, "problem": prob.name}
+            for seed in range(seeds) for label in labels]
 
 
 NO_MARGIN_ROUND = "rrt-gpmp2 (no margin round)"
@@ -103,7 +183,8 @@ def bundled_problem(name: str) -> Problem:
     default range is a fifth of the space's extent)."""
     maze = load_maze(bundled_maze_path(name))
     step = 10.0 if name in PAPER else min(10.0, max(maze.extent) / 20)
-    return Problem(name, maze, maze.start, maze.goal, maze.robot_radius, step)
+    return Problem(name, maze, maze.start, maze.goal, maze.robot_radius, step,
+                   maze_id=f"bundled:{name}")
 
 
 def paper_problems() -> list[Problem]:
@@ -115,11 +196,12 @@ def bundled_problems() -> list[Problem]:
     return [bundled_problem(name) for name in bundled_maze_names() if name not in PAPER]
 
 
-def movingai_problems(per_map: int, seed: int) -> list[Problem]:
-    """Long problems (top buckets) from each Moving AI map, radius 0.4 cells."""
+def movingai_problems(per_map: int, seed: int, root: Path = MOVINGAI) -> list[Problem]:
+    """Long problems (top buckets) from each Moving AI map (``root/*.map`` with its
+    ``.map.scen``), radius 0.4 cells."""
     rng = np.random.default_rng(seed)
     out = []
-    for path in sorted(MOVINGAI.glob("*.map")):
+    for path in sorted(Path(root).glob("*.map")):
         maze = load_maze(path)
         scen = path.with_suffix(".map.scen")
         rows = [ln.split("\t") for ln in scen.read_text().splitlines()[1:] if ln.strip()]
@@ -131,16 +213,24 @@ def movingai_problems(per_map: int, seed: int) -> list[Problem]:
             h = maze.height
             start = (sx + 0.5, h - sy - 0.5)
             goal = (gx + 0.5, h - gy - 0.5)
-            out.append(Problem(f"{path.stem}#{int(k)}", maze, start, goal, 0.4, 10.0))
+            scenario = (int(r[0]), r[1], int(r[2]), int(r[3]), sx, sy, gx, gy, float(r[8]))
+            out.append(Problem(f"{path.stem}#{int(k)}", maze, start, goal, 0.4, 10.0,
+                               maze_id=f"file:{path}", scenario=scenario))
     return out
 
 
 def run(problems: list[Problem], seeds: int, time_limit: float,
         only: list[str] | None = None, refine: int = 5,
-        margin: float | None = None) -> tuple[dict, dict]:
-    """Every planner on every problem and seed; planners interleaved seed by seed, so a
-    slower spell of the machine weighs on all of them alike. Also returns, per problem, the
-    reference optimum's candidates (``optimum_row``)."""
+        margin: float | None = None, executor=None,
+        records: list | None = None) -> tuple[dict, dict]:
+    """Every planner on every problem and seed, as tasks of ``executor`` (default: serial,
+    planners interleaved seed by seed, so a slower spell of the machine weighs on all of them
+    alike). Also returns, per problem, the reference optimum's candidates (``optimum_row``).
+    ``records``, if given, receives one dict per plan (task, result and the problem's
+    optimum), for ``--ompl-log`` and ``--benchmr``."""
+    from executors import SerialExecutor
+
+    executor = executor or SerialExecutor()
     table: dict = {}
     optima: dict = {}
     for prob in problems:
@@ -148,23 +238,12 @@ def run(problems: list[Problem], seeds: int, time_limit: float,
                               prob.radius, refine=refine)
         checker = ClearanceChecker(prob.maze, prob.radius)
         reference = reference_row(prob, checker)
-        chosen = {label: with_margin(label, replace(params, robot_radius=prob.radius,
-                                                    rrt=replace(params.rrt, step=prob.step)),
-                                     prob.maze)
-                  for label, params in planners(time_limit, margin).items()
-                  if not only or label in only}
-        rows: dict[str, list] = {label: [] for label in chosen}
-        for params in chosen.values():  # warm the per-maze caches (a short run is enough)
-            plan(prob.maze, prob.start, prob.goal,
-                 replace(params, seed=10_000, time_limit_s=min(time_limit, 1.0)))
-        for seed in range(seeds):
-            for label, params in chosen.items():
-                gc.collect()  # the previous planner's garbage is not this one's to collect
-                t = time.perf_counter()
-                res = plan(prob.maze, prob.start, prob.goal, replace(params, seed=seed))
-                wall = (time.perf_counter() - t) * 1e3
-                ok = res.ok and checker.path_free(res.path)
-                rows[label].append((ok, wall, res.metrics))
+        labels = [label for label in planners(time_limit, margin) if not only or label in only]
+        rows: dict[str, list] = {label: [] for label in labels}
+        tasks = tasks_for(prob, labels, seeds, time_limit, margin)
+        results = executor.map(run_task, tasks)
+        for task, out in zip(tasks, results):
+            rows[task["label"]].append((out["ok"], out["wall_ms"], out["metrics"]))
         found = [(m["path_length_m"], label) for label, rs in rows.items()
                  for ok, _, m in rs if ok]
         if reference[0]:
@@ -172,9 +251,12 @@ def run(problems: list[Problem], seeds: int, time_limit: float,
         best, by = min(found, default=(float("inf"), "-"))
         optimum = min(fmm, best)
         optima[prob.name] = (fmm, best, by, optimum)
+        if records is not None:
+            records += [{"problem": prob, "task": task, "optimum": optimum, **out}
+                        for task, out in zip(tasks, results)]
         table[(prob.name, REFERENCE)] = ([reference], optimum)
         print(summary_line(prob.name, REFERENCE, [reference], optimum), flush=True)
-        for label in chosen:
+        for label in labels:
             table[(prob.name, label)] = (rows[label], optimum)
             print(summary_line(prob.name, label, rows[label], optimum), flush=True)
     return table, optima
@@ -307,6 +389,27 @@ def overall(table: dict) -> str:
     return "".join(out)
 
 
+def write_ompl_logs(target: Path, records: list, time_limit: float,
+                    extra: dict | None = None) -> list[Path]:
+    """One OMPL log per problem: ``target`` itself for one, ``<stem>-<problem>.log`` for
+    several (an OMPL log holds one experiment)."""
+    import re
+
+    from result_formats import ompl_log
+
+    names = list(dict.fromkeys(r["problem"].name for r in records))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in names:
+        recs = [r for r in records if r["problem"].name == name]
+        path = target if len(names) == 1 else target.with_name(
+            f"{target.stem}-{re.sub(r'[^A-Za-z0-9_.-]+', '_', name)}{target.suffix or '.log'}")
+        path.write_text(ompl_log(recs, time_limit=time_limit,
+                                 extra=(extra or {}).get(name)))
+        written.append(path)
+    return written
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=50, help="seeds per planner and problem")
@@ -326,6 +429,18 @@ def main() -> int:
                     "planner's own, max(radius / 2, min(resolution, 1.25 radius)))")
     ap.add_argument("--optimum-refine", type=int, default=5, metavar="K",
                     help="odd grid refinement of the fast-marching reference optimum")
+    ap.add_argument("--ompl-log", type=Path, metavar="FILE",
+                    help="write OMPL's benchmark log (Planner Arena: ompl_benchmark_statistics "
+                    "FILE -d benchmark.db); with several problems, one FILE-<problem>.log each")
+    ap.add_argument("--benchmr", type=Path, metavar="FILE",
+                    help="write Bench-MR's JSON results (one run per problem and seed)")
+    ap.add_argument("--executor", choices=("serial", "ray"), default="serial",
+                    help="run the plans here one by one (default) or as Ray tasks")
+    ap.add_argument("--workers", type=int, default=None,
+                    help="Ray CPUs on this machine (default: all cores)")
+    ap.add_argument("--ray-address", default=None, metavar="ADDR",
+                    help="join this Ray cluster (e.g. auto or ray://head:10001) instead of "
+                    "starting Ray here")
     args = ap.parse_args()
     problems = [] if args.no_paper else paper_problems()
     if args.bundled:
@@ -334,8 +449,28 @@ def main() -> int:
         problems += movingai_problems(args.per_map, args.seed)
     if args.optimum_refine < 1 or args.optimum_refine % 2 == 0:
         ap.error("--optimum-refine must be odd and >= 1 (a sub-cell centre on every cell's)")
-    table, optima = run(problems, args.seeds, args.time_limit, args.planners,
-                        args.optimum_refine, args.safety_margin)
+    from executors import make_executor
+
+    try:
+        executor = make_executor(args.executor, workers=args.workers, address=args.ray_address)
+    except ValueError as exc:
+        ap.error(str(exc))
+    records: list = []
+    try:
+        table, optima = run(problems, args.seeds, args.time_limit, args.planners,
+                            args.optimum_refine, args.safety_margin, executor, records)
+    finally:
+        executor.close()
+    if args.ompl_log:
+        for path in write_ompl_logs(args.ompl_log, records, args.time_limit):
+            print(f"OMPL benchmark log written to {path}")
+    if args.benchmr:
+        from result_formats import benchmr_json
+
+        args.benchmr.parent.mkdir(parents=True, exist_ok=True)
+        args.benchmr.write_text(json.dumps(benchmr_json(records, time_limit=args.time_limit),
+                                           allow_nan=False) + "\n")
+        print(f"Bench-MR results written to {args.benchmr}")
     text = (markdown(table) + "\n" + ratios(table) + "\n" + overall(table) + "\n"
             + "Reference optimum:\n\n" + optimum_table(optima, args.optimum_refine))
     print("\n" + text)

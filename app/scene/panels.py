@@ -18,6 +18,7 @@ from planner.problem import PlanParams, PlanResult
 
 from . import style
 from .boat import SailOptions
+from .download import FORMAT_CHOICES, download_path
 
 if TYPE_CHECKING:
     from .session import Session
@@ -104,6 +105,12 @@ class Panels:
             self.time_limit = gui.add_number("Time limit (s)", 10.0, min=0.5, max=60.0, step=0.5)
             self.plan_button = gui.add_button("Plan", icon=viser.Icon.PLAYER_PLAY, color="violet")
             self.result = gui.add_markdown("")
+            self.export_format = gui.add_dropdown(
+                "Export as", FORMAT_CHOICES, initial_value="mcap",
+                hint="mcap: ROS 2 nav_msgs/Path; plan, waypoints, geojson, gpx need the maze's "
+                "origin (lat, lon, heading)",
+            )
+            self.download = gui.add_button("Download path", icon=viser.Icon.DOWNLOAD)
 
         with tabs.add_tab("Watch", icon=viser.Icon.EYE):
             self.play = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
@@ -239,6 +246,10 @@ class Panels:
         @self.save_button.on_click
         def _(_: viser.GuiEvent) -> None:
             s.post(s.save, self.save_name.value)
+
+        @self.download.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.post(download_path, s, str(self.export_format.value))
 
         @self.compare_button.on_click
         def _(_: viser.GuiEvent) -> None:

@@ -104,6 +104,7 @@ class Session:
         self.grid = np.array(maze.blocked, dtype=bool)
         self.resolution = maze.resolution
         self.maze_name = maze.name
+        self.origin = maze.origin  # geo-reference for the download button's exports
         self.walls = int(self.grid.sum())
         self.start: XY = (0.0, 0.0)
         self.goal: XY = (0.0, 0.0)
@@ -234,6 +235,7 @@ class Session:
             self.grid = np.array(maze.blocked, dtype=bool)
             self.resolution = maze.resolution
             self.maze_name = maze.name
+            self.origin = maze.origin
             self.walls = int(self.grid.sum())
             self.brush = int(min(max(round(max(self.grid.shape) / 125), 1), 25))
             self._dirty = None

@@ -41,3 +41,17 @@ def test_ratios_are_medians_of_successful_plans_over_rrts():
     assert paper["time_ratio"] == pytest.approx(0.6) and paper["length_ratio"] == 1.05
     assert paper["success"] == 0.75 and paper["rrt_success"] == 1.0
     assert sw.holds(paper) and not sw.holds(default)
+
+
+def test_verdict_names_where_the_claim_holds():
+    rows = [{"family": "random", "axis": "wall density", "level": 0.05, "method": sw.PAPER,
+             "time_ratio": 0.5, "length_ratio": 1.05},
+            {"family": "random", "axis": "wall density", "level": 0.4, "method": sw.PAPER,
+             "time_ratio": 0.9, "length_ratio": 1.0},
+            {"family": "braid", "axis": "corridor width m", "level": 15, "method": sw.DEFAULT,
+             "time_ratio": 3.0, "length_ratio": 0.8}]
+    text = sw.verdict(rows)
+    assert "**rrt-gpmp2 (paper)**: the claim holds on 1 of 2 settings (random wall density " \
+           "0.05)" in text
+    assert "on 1 more (random wall density 0.4)" in text
+    assert "**rrt-gpmp2 (geodesic)**: the claim holds on 0 of 1 settings;" in text

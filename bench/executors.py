@@ -64,15 +64,27 @@ class RayExecutor:
         ray = self._ray
         remote = self._remote.get(fn)
         if remote is None:
-            module = sys.modules.get(fn.__module__)
-            if module is not None and fn.__module__ != "__main__":
-                # ship the bench code itself; workers only need planner/ importable
-                ray.cloudpickle.register_pickle_by_value(module)
-            remote = self._remote[fn] = ray.remote(num_cpus=1)(fn)
+            remote = self._remote[fn] = ray.remote(num_cpus=1)(_shippable(fn))
         return ray.get([remote.remote(task) for task in tasks])
 
     def close(self) -> None:
         self._ray.shutdown()
+
+
+def _shippable(fn: Fn) -> Fn:
+    """``fn`` from a module that Ray pickles by value (the bench code itself travels; workers
+    only need ``planner`` importable). A script's ``__main__`` is imported again under its
+    file's name first, as ``__main__`` means the worker's own entry point over there."""
+    import importlib
+
+    import ray
+
+    name = fn.__module__
+    if name == "__main__":
+        name = Path(sys.modules["__main__"].__file__ or "").stem
+        fn = getattr(importlib.import_module(name), fn.__name__)
+    ray.cloudpickle.register_pickle_by_value(sys.modules[name])
+    return fn
 
 
 def make_executor(name: str, *, workers: int | None = None,

@@ -137,6 +137,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if result.ok:
         for line in write_exports(targets, maze, result.path, params.robot_radius):
             print(line, file=sys.stderr if args.json else sys.stdout)
+    elif targets:
+        print(f"  no path, so nothing exported ({', '.join(targets)})", file=sys.stderr)
     if args.json:
         print(json.dumps(result.to_dict(include_trace=args.trace)))
     else:

@@ -64,3 +64,15 @@ def test_mcap_needs_no_origin(tmp_path, capsys):
     assert main(["plan", "--maze", "small-perfect", "--planner", "rrt",
                  "--export", str(target)]) == 0
     assert target.stat().st_size > 0
+
+
+def test_no_path_no_file(tmp_path, capsys):
+    maze = tmp_path / "split.json"
+    rows = ["." * 15 + "@" + "." * 14] * 30
+    maze.write_text(json.dumps({"resolution": 1.0, "rows": rows}))
+    target = tmp_path / "p.mcap"
+    code = main(["plan", "--maze", str(maze), "--start", "5", "15", "--goal", "25", "15",
+                 "--robot-radius", "0.5", "--planner", "rrt", "--time-limit", "1",
+                 "--export", str(target)])
+    assert code == 1 and not target.exists()
+    assert "nothing exported" in capsys.readouterr().err

@@ -113,13 +113,16 @@ def test_qgc_wpl_through_pymavlink(tmp_path, data):
 def test_geojson_is_lon_lat(tmp_path, data):
     import geojson
 
-    doc = geojson.loads(export.write(tmp_path / "m.geojson", data).read_text())
+    text = export.write(tmp_path / "m.geojson", data).read_text()
+    doc = geojson.loads(text)
     assert doc.is_valid
+    doc = json.loads(text)  # geojson's loader rounds to 6 decimals again: read the digits
     line = doc["features"][0]["geometry"]
     assert line["type"] == "LineString"
     coords = np.array(line["coordinates"])
     assert len(coords) == len(data.path)
-    np.testing.assert_allclose(coords[:, ::-1], to_lat_lon(ORIGIN, data.path), atol=1e-8)
+    np.testing.assert_allclose(coords[:, ::-1], to_lat_lon(ORIGIN, data.path), rtol=0,
+                               atol=0.6e-7)  # 7 decimals
     assert abs(coords[0, 0] - ORIGIN.lon) < 0.01 and abs(coords[0, 1] - ORIGIN.lat) < 0.01
     assert doc["features"][2]["properties"]["role"] == "track"
 

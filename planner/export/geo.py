@@ -11,7 +11,7 @@ from ..georef import to_lat_lon
 from ..metrics import path_length
 from .data import MissionData
 
-COORD_DIGITS = 8  # degrees: about 1 mm
+COORD_DIGITS = 7  # decimals of a degree: about 1 cm (RFC 7946 11.2 suggests 6, 10 cm)
 
 
 def geojson_feature(data: MissionData):
@@ -24,19 +24,22 @@ def geojson_feature(data: MissionData):
     marks = to_lat_lon(origin, data.waypoints)[:, ::-1].round(COORD_DIGITS)
     features = [
         geojson.Feature(
-            geometry=geojson.LineString([tuple(map(float, p)) for p in line]),
+            geometry=geojson.LineString([tuple(map(float, p)) for p in line],
+                                        precision=COORD_DIGITS),
             properties={"name": data.name, "role": "path", "length_m": path_length(data.path),
                         "robot_radius_m": data.robot_radius},
         ),
         geojson.Feature(
-            geometry=geojson.MultiPoint([tuple(map(float, p)) for p in marks]),
+            geometry=geojson.MultiPoint([tuple(map(float, p)) for p in marks],
+                                        precision=COORD_DIGITS),
             properties={"name": f"{data.name} waypoints", "role": "waypoints"},
         ),
     ]
     if data.sailed is not None:
         sailed = to_lat_lon(origin, data.sailed)[:, ::-1].round(COORD_DIGITS)
         features.append(geojson.Feature(
-            geometry=geojson.LineString([tuple(map(float, p)) for p in sailed]),
+            geometry=geojson.LineString([tuple(map(float, p)) for p in sailed],
+                                        precision=COORD_DIGITS),
             properties={"name": f"{data.name} sailed", "role": "track"},
         ))
     collection = geojson.FeatureCollection(features)

@@ -2,8 +2,9 @@
 
 Frame ``map`` is the maze's world frame (x east, y north of the maze, metres; no origin
 needed). Each pose's orientation is the path's yaw as a quaternion about +z. The file is the
-single ``.mcap`` of a rosbag2 (ROS 2 Humble types), which Foxglove opens and ``ros2 bag play``
-plays; ``/plan`` holds the path and, after a simulation, ``/sailed`` the boat's track.
+single ``.mcap`` of a rosbag2 (ROS 2 Humble types, schemas embedded), which Foxglove opens and
+``ros2 bag play -s mcap FILE`` plays; ``/plan`` holds the path and, after a simulation,
+``/sailed`` the boat's track.
 """
 
 from __future__ import annotations

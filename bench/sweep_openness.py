@@ -152,10 +152,13 @@ def markdown(rows: list[dict], command: str, seeds: int, mazes: int, elapsed: fl
            f"{CLAIM_TIME:.0%} and length ratio <= {CLAIM_LENGTH:.0%}.\n\n",
            "| maze | setting | openness | method | success (RRT) | time ratio | length ratio "
            "| paper's claim |\n|---|---|---|---|---|---|---|---|\n"]
+    def pct(value: float) -> str:
+        return f"{value:.0%}" if value == value else "no success"
+
     for r in rows:
         out.append(f"| {r['family']} | {r['axis']} {r['level']:g} | {r['openness']:.2f} | "
                    f"{r['method']} | {r['success']:.0%} ({r['rrt_success']:.0%}) | "
-                   f"{r['time_ratio']:.0%} | {r['length_ratio']:.0%} | "
+                   f"{pct(r['time_ratio'])} | {pct(r['length_ratio'])} | "
                    f"{'holds' if holds(r) else '-'} |\n")
     out.append("\n" + verdict(rows))
     return "".join(out)

@@ -28,7 +28,7 @@ from ..schemas import (
     ValidationErrorOut,
     to_maze,
 )
-from .common import resolver, settings_of, store_of
+from .common import SafeJSONResponse, resolver, settings_of, store_of
 
 router = APIRouter(tags=["export"])
 
@@ -108,10 +108,10 @@ def post_export(body: ExportRequest, request: Request) -> Response:
     fmt = export.FORMATS[body.format]
     missing = export.missing_modules(fmt)
     if missing:
-        return Response(
-            f'{{"detail": "this server cannot write {fmt.suffix}: it needs '
-            f"{', '.join(missing)} (the 'export' extra: pip install 'rrt-gpmp2[export]')\"}}",
-            status_code=501, media_type="application/json")
+        return SafeJSONResponse(
+            {"detail": f"this server cannot write {fmt.suffix}: it needs {', '.join(missing)} "
+                       "(the 'export' extra: pip install 'rrt-gpmp2[export]')"},
+            status_code=501)
     if fmt.geographic and origin is None:
         raise FieldError(("body", "origin"), f"{fmt.suffix} is geographic: give an origin "
                          "{lat, lon, heading_deg} here or in the maze", type="missing")

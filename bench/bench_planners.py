@@ -242,8 +242,9 @@ def run(problems: list[Problem], seeds: int, time_limit: float,
         rows: dict[str, list] = {label: [] for label in labels}
         tasks = tasks_for(prob, labels, seeds, time_limit, margin)
         results = executor.map(run_task, tasks)
-        for task, out in zip(tasks, results):
-            rows[task["label"]].append((out["ok"], out["wall_ms"], out["metrics"]))
+        for task, out in zip(tasks, results):  # JSON's None back to the tables' NaN
+            metrics = {k: float("nan") if v is None else v for k, v in out["metrics"].items()}
+            rows[task["label"]].append((out["ok"], out["wall_ms"], metrics))
         found = [(m["path_length_m"], label) for label, rs in rows.items()
                  for ok, _, m in rs if ok]
         if reference[0]:

@@ -56,11 +56,12 @@ def settings() -> list[tuple[str, str, float, dict]]:
     return out
 
 
-def problems(mazes: int) -> tuple[list[bp.Problem], dict]:
-    """The sweep's problems and, per problem name, its setting and openness."""
+def problems(mazes: int, offset: int = 0) -> tuple[list[bp.Problem], dict]:
+    """The sweep's problems (maze instances ``offset`` to ``offset + mazes - 1`` of every
+    setting) and, per problem name, its setting and openness."""
     out, meta = [], {}
     for family, axis, level, kwargs in settings():
-        for k in range(mazes):
+        for k in range(offset, offset + mazes):
             args = {**kwargs, "seed": 1000 + k}
             maze_id = "generate:" + json.dumps(args, sort_keys=True)
             try:
@@ -80,17 +81,25 @@ def _median(values: list[float]) -> float:
     return statistics.median(values) if values else float("nan")
 
 
-def per_maze(records: list[dict]) -> dict:
+def plan_rows(records: list[dict], meta: dict) -> list[dict]:
+    """The benchmark's records as flat plain rows (what ``--json`` keeps)."""
+    return [{"problem": r["problem"].name, **meta[r["problem"].name],
+             "planner": r["task"]["label"], "seed": r["task"]["seed"], "ok": r["ok"],
+             "time_s": r["wall_ms"] / 1e3, "length_m": r["metrics"].get("path_length_m")}
+            for r in records]
+
+
+def per_maze(plans: list[dict]) -> dict:
     """Per problem and planner: success rate, median time (s) and length (m) of the ok."""
     groups: dict = {}
-    for rec in records:
-        groups.setdefault((rec["problem"].name, rec["task"]["label"]), []).append(rec)
+    for p in plans:
+        groups.setdefault((p["problem"], p["planner"]), []).append(p)
     out = {}
-    for key, recs in groups.items():
-        ok = [r for r in recs if r["ok"]]
-        out[key] = {"success": len(ok) / len(recs),
-                    "time": _median([r["wall_ms"] / 1e3 for r in ok]),
-                    "length": _median([r["metrics"]["path_length_m"] for r in ok])}
+    for key, group in groups.items():
+        ok = [p for p in group if p["ok"]]
+        out[key] = {"success": len(ok) / len(group),
+                    "time": _median([p["time_s"] for p in ok]),
+                    "length": _median([p["length_m"] for p in ok])}
     return out
 
 
@@ -215,26 +224,35 @@ def main() -> int:
     ap.add_argument("--write", type=Path, help="write the markdown table here")
     ap.add_argument("--figure", type=Path, help="write the figure (PNG) here")
     ap.add_argument("--json", type=Path, help="write every plan's numbers here")
-    ap.add_argument("--replot", type=Path, metavar="JSON",
-                    help="re-render the table and figure from a --json file, without planning")
+    ap.add_argument("--maze-offset", type=int, default=0, metavar="K",
+                    help="use maze instances K, K+1, ... of every setting (to add mazes to an "
+                    "earlier run, merged by --replot)")
+    ap.add_argument("--replot", type=Path, nargs="+", metavar="JSON",
+                    help="re-render the table and figure from --json files (merged), without "
+                    "planning")
     ap.add_argument("--ompl-log", type=Path, metavar="FILE",
                     help="OMPL benchmark logs, one per maze, with the maze's setting as "
                     "experiment properties")
     args = ap.parse_args()
     if args.replot:
-        saved = json.loads(args.replot.read_text())
-        text = markdown(saved["rows"], saved.get("command", "python bench/sweep_openness.py"),
-                        saved.get("seeds", 0), saved.get("mazes", 0),
-                        saved.get("elapsed_s", float("nan")), len(saved["plans"]))
+        runs = [json.loads(path.read_text()) for path in args.replot]
+        plans = [p for run in runs for p in run["plans"]]
+        meta = {p["problem"]: {k: p[k] for k in ("family", "axis", "level", "openness")}
+                for p in plans}
+        rows = ratios(per_maze(plans), meta)
+        mazes = max(r["mazes"] for r in rows)
+        command = " + ".join(run.get("command", "?") for run in runs)
+        text = markdown(rows, command, runs[0].get("seeds", 0), mazes,
+                        sum(run.get("elapsed_s", float("nan")) for run in runs), len(plans))
         print(text)
         if args.write:
             args.write.write_text(text)
         if args.figure:
-            figure(saved["rows"], args.figure)
+            figure(rows, args.figure)
         return 0
     from executors import make_executor
 
-    probs, meta = problems(args.mazes)
+    probs, meta = problems(args.mazes, args.maze_offset)
     try:
         executor = make_executor(args.executor, workers=args.workers, address=args.ray_address)
     except ValueError as exc:
@@ -247,7 +265,8 @@ def main() -> int:
     finally:
         executor.close()
     elapsed = time.perf_counter() - t0
-    rows = ratios(per_maze(records), meta)
+    plans = plan_rows(records, meta)
+    rows = ratios(per_maze(plans), meta)
     command = "python bench/sweep_openness.py " + " ".join(sys.argv[1:])
     text = markdown(rows, command, args.seeds, args.mazes, elapsed, len(records))
     print("\n" + text)
@@ -261,11 +280,7 @@ def main() -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({
             "command": command, "seeds": args.seeds, "mazes": args.mazes,
-            "elapsed_s": elapsed, "rows": rows, "plans": [
-            {"problem": r["problem"].name, **meta[r["problem"].name], "planner":
-             r["task"]["label"], "seed": r["task"]["seed"], "ok": r["ok"],
-             "time_s": r["wall_ms"] / 1e3, "length_m": r["metrics"].get("path_length_m")}
-            for r in records]}, indent=0))
+            "elapsed_s": elapsed, "rows": rows, "plans": plans}, indent=0))
     if args.ompl_log:
         extra = {name: {"openness": m["openness"], "level": float(m["level"])}
                  for name, m in meta.items()}

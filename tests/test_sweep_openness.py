@@ -24,8 +24,8 @@ def test_every_setting_makes_a_solvable_maze():
 
 
 def rec(name: str, label: str, seconds: float, length: float, ok: bool = True) -> dict:
-    return {"problem": SimpleNamespace(name=name), "task": {"label": label}, "ok": ok,
-            "wall_ms": seconds * 1e3, "metrics": {"path_length_m": length}}
+    return {"problem": SimpleNamespace(name=name), "task": {"label": label, "seed": 0},
+            "ok": ok, "wall_ms": seconds * 1e3, "metrics": {"path_length_m": length}}
 
 
 def test_ratios_are_medians_of_successful_plans_over_rrts():
@@ -35,7 +35,10 @@ def test_ratios_are_medians_of_successful_plans_over_rrts():
     records += [rec("m", sw.RRT, t, 100.0) for t in (1.0, 1.0, 1.0, 1.0)]
     meta = {"m": {"family": "random", "axis": "wall density", "level": 0.05,
                   "openness": 0.9}}
-    rows = [r for r in sw.ratios(sw.per_maze(records), meta) if r["level"] == 0.05
+    plans = sw.plan_rows(records, meta)
+    assert plans[0] == {"problem": "m", **meta["m"], "planner": sw.PAPER, "seed": 0,
+                        "ok": True, "time_s": 0.5, "length_m": 105.0}
+    rows = [r for r in sw.ratios(sw.per_maze(plans), meta) if r["level"] == 0.05
             and r["family"] == "random"]
     paper, default = rows
     assert paper["time_ratio"] == pytest.approx(0.6) and paper["length_ratio"] == 1.05

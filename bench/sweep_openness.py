@@ -123,7 +123,9 @@ def ratios(stats: dict, meta: dict) -> list[dict]:
                          "openness": _median([meta[n]["openness"] for n in names]),
                          "time_ratio": _median(t), "length_ratio": _median(ln),
                          "success": _median(ok), "rrt_success": _median(rrt_ok),
-                         "mazes": len(names)})
+                         "mazes": len(names),
+                         "holds_on": sum(a <= CLAIM_TIME and b <= CLAIM_LENGTH
+                                         for a, b in zip(t, ln))})
     return rows
 
 
@@ -160,7 +162,7 @@ def markdown(rows: list[dict], command: str, seeds: int, mazes: int, elapsed: fl
            f"time at about 105-110 % of its length; read here as time ratio <= "
            f"{CLAIM_TIME:.0%} and length ratio <= {CLAIM_LENGTH:.0%}.\n\n",
            "| maze | setting | openness | method | success (RRT) | time ratio | length ratio "
-           "| paper's claim |\n|---|---|---|---|---|---|---|---|\n"]
+           "| paper's claim (mazes where it holds) |\n|---|---|---|---|---|---|---|---|\n"]
     def pct(value: float) -> str:
         return f"{value:.0%}" if value == value else "no success"
 
@@ -168,7 +170,8 @@ def markdown(rows: list[dict], command: str, seeds: int, mazes: int, elapsed: fl
         out.append(f"| {r['family']} | {r['axis']} {r['level']:g} | {r['openness']:.2f} | "
                    f"{r['method']} | {r['success']:.0%} ({r['rrt_success']:.0%}) | "
                    f"{pct(r['time_ratio'])} | {pct(r['length_ratio'])} | "
-                   f"{'holds' if holds(r) else '-'} |\n")
+                   f"{'holds' if holds(r) else '-'} ({r.get('holds_on', '?')} of "
+                   f"{r['mazes']}) |\n")
     out.append("\n" + verdict(rows))
     return "".join(out)
 

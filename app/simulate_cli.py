@@ -10,6 +10,7 @@ import argparse
 import json
 import logging
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -31,7 +32,7 @@ def _check_pair(value: object, name: str, bound: float) -> tuple[float, float]:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Plan with ``args`` (as ``rrt-gpmp2 plan``), simulate, print a summary or JSON."""
-    from app.cli import check_output_path, problem_from_args
+    from app.cli import check_exports, check_output_path, problem_from_args, write_exports
     from app.jobs import PlanJob, SimJob, run_simulation
     from app.schemas import (
         CURRENT_MAX,
@@ -57,6 +58,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         raise PlanError("obstacle", str(exc)) from None
 
     maze, start, goal, params = problem_from_args(args)
+    targets = check_exports(args, maze)
     params = replace(params, trace=False)
     job = SimJob(
         settings=sim_settings(speed, guidance=guidance, vessel_name=vessel),
@@ -90,6 +92,13 @@ def run_simulate(args: argparse.Namespace) -> int:
                 why = f" ({rec.reason})" if rec.reason else ""
                 print(f"  obstacle at {rec.t:g} s: {rec.status}{why}, "
                       f"{rec.latency_ms:.0f} ms")
+
+    if mission is not None and outcome.path is not None and len(outcome.path):
+        lines = write_exports(targets, maze, outcome.path, params.robot_radius,
+                              sailed=mission.real_path, sailed_times=mission.times,
+                              cruise_speed=job.settings.cruise_speed)
+        for line in lines:
+            print(line, file=sys.stderr if getattr(args, "json", False) else sys.stdout)
 
     plot = getattr(args, "plot", None)
     if plot:

@@ -222,7 +222,7 @@ class MazeStore:
             raise StoreError(422, f"maze {name!r} is stored but unreadable") from None
         maze = Maze(
             blocked=maze.blocked, resolution=maze.resolution, name=name, start=maze.start,
-            goal=maze.goal, robot_radius=maze.robot_radius,
+            goal=maze.goal, robot_radius=maze.robot_radius, origin=maze.origin,
         )
         with self._lock:
             self._cache[path] = (sig, maze)

@@ -15,6 +15,7 @@ import math
 import os
 import sys
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +31,7 @@ from planner.generate import (  # noqa: E402
     segment_hits_wall,
     shortest_path_length,
 )
+from planner.georef import GeoOrigin  # noqa: E402
 from planner.maze import Maze, load_maze  # noqa: E402
 
 TRIES = 2000
@@ -112,7 +114,10 @@ def usv_demo() -> Maze:
             name="usv-demo",
         )
 
-    return _search("usv-demo", 4900, make, _paper_like(10.0, 450.0, 750.0))
+    maze = _search("usv-demo", 4900, make, _paper_like(10.0, 450.0, 750.0))
+    # an illustrative place on the Earth (the outer harbour of Gothenburg), so that the
+    # geographic exports (QGroundControl, GPX, GeoJSON) work on it out of the box
+    return replace(maze, origin=GeoOrigin(57.6900, 11.8500, 0.0))
 
 
 def open_field() -> Maze:

@@ -123,6 +123,45 @@ def descend(dist: np.ndarray, source: tuple[int, int]) -> list[tuple[int, int]]:
     raise GeodesicError("fast-marching descent did not reach the goal")
 
 
+def descent_steps(dist: np.ndarray) -> np.ndarray:
+    """For every cell, the flat index of the cell ``descend`` steps to from it (``-1``: none,
+    at the field's zero or where it stalls): the same rule, for all cells at once, so a
+    field that many starts descend (a cached goal field) pays for it once."""
+    h, w = dist.shape
+    pad = np.pad(dist, 1, constant_values=np.inf)
+    best = dist.copy()
+    step = np.full(dist.shape, -1, dtype=np.intp)
+    iy, ix = np.mgrid[0:h, 0:w]
+    for dy, dx in _NEIGHBOURS:
+        cand = pad[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
+        ok = cand < best
+        if dy and dx:
+            ok &= (np.isfinite(pad[1 + dy : 1 + dy + h, 1 : 1 + w])
+                   & np.isfinite(pad[1 : 1 + h, 1 + dx : 1 + dx + w]))
+        best = np.where(ok, cand, best)
+        step = np.where(ok, (iy + dy) * w + (ix + dx), step)
+    step[dist == 0.0] = -1
+    return step
+
+
+def follow_steps(steps: np.ndarray, dist: np.ndarray,
+                 source: tuple[int, int]) -> list[tuple[int, int]]:
+    """``descend`` from ``source`` along precomputed ``descent_steps``."""
+    h, w = dist.shape
+    flat = dist.ravel()
+    nxt = steps.ravel()
+    cur = source[0] * w + source[1]
+    cells = [source]
+    for _ in range(h * w):
+        if flat[cur] == 0.0:
+            return cells
+        cur = int(nxt[cur])
+        if cur < 0:
+            raise GeodesicError("fast-marching descent stalled")
+        cells.append(divmod(cur, w))
+    raise GeodesicError("fast-marching descent did not reach the goal")
+
+
 @dataclass(frozen=True)
 class Avoid:
     """Places a route must keep away from: disks of ``radius`` (m) round ``points`` ``(K, 2)``.

@@ -32,7 +32,7 @@ from skimage.graph import MCP_Geometric
 
 from . import lattice
 from .collision import SQRT2, ClearanceChecker, Tables, tables_from_clearance
-from .geodesic import GeodesicError, descend, march
+from .geodesic import GeodesicError, descend, descent_steps, follow_steps, march
 from .maze import Maze
 from .sdf import SignedDistanceField, maze_key
 
@@ -90,6 +90,7 @@ class World:
         self._fields: OrderedDict[tuple, _Field] = OrderedDict()
         self._verifier: ClearanceChecker | None = None
         self._memo: OrderedDict[tuple, object] = OrderedDict()
+        self._descents: OrderedDict[int, list] = OrderedDict()  # id(field) -> [field, steps, uses]
         self._lock = threading.Lock()
         self.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3)
 
@@ -256,13 +257,29 @@ class World:
         if not np.isfinite(dist[s]):
             raise GeodesicError(f"no path between start and goal for a clearance of "
                                 f"{clearance:g} m")
-        cells = descend(dist, s)
+        cells = self._descend(dist, s)
         if len(cells) == 1:
             return np.array([start, goal])
         idx = np.asarray(cells, dtype=float)
         pts = np.stack([(idx[:, 1] + 0.5) * self.res, (idx[:, 0] + 0.5) * self.res], axis=1)
         pts[0], pts[-1] = start, goal
         return pts
+
+    def _descend(self, dist: np.ndarray, s: tuple[int, int]) -> list[tuple[int, int]]:
+        """``descend``; from the second start on a (cached) field, along its descent steps
+        computed once for all cells (a dragged start re-plans in a millisecond here)."""
+        entry = self._descents.get(id(dist))
+        if entry is None or entry[0] is not dist:
+            entry = [dist, None, 0]
+            self._descents[id(dist)] = entry
+            while len(self._descents) > 8:
+                self._descents.popitem(last=False)
+        entry[2] += 1
+        if entry[2] == 1:
+            return descend(dist, s)
+        if entry[1] is None:
+            entry[1] = descent_steps(dist)
+        return follow_steps(entry[1], dist, s)
 
     def lattice_route(self, start: np.ndarray, goal: np.ndarray, radius: float,
                       slack: float = 0.0, *, blocked: np.ndarray | None = None) -> np.ndarray:
@@ -380,6 +397,7 @@ class World:
             self._masks.clear()
             self._fields.clear()
             self._memo.clear()
+            self._descents.clear()
             self._verifier = None
 
 

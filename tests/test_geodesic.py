@@ -262,3 +262,20 @@ def test_avoiding_visibility():
     assert seen.segment_free([2, 2], [18, 2])
     around = np.array([[2.0, 10.0], [10.0, 13.0], [18.0, 10.0]])
     np.testing.assert_array_equal(pull_taut(around, seen), around)  # no shortcut through it
+
+
+@pytest.mark.parametrize("name", ["rooms", "random-clutter", "narrow-door"])
+def test_descent_steps_follow_the_same_cells_as_descend(name):
+    from planner.geodesic import descend, descent_steps, follow_steps
+    from planner.world import World
+
+    m = load_maze(bundled_maze_path(name))
+    w = World(m, m.robot_radius)
+    dist = w.goal_field(np.array(m.goal), m.robot_radius)
+    steps = descent_steps(dist)
+    iy, ix = np.nonzero(np.isfinite(dist))
+    rng = np.random.default_rng(0)
+    for k in rng.choice(len(iy), size=min(20, len(iy)), replace=False):
+        source = (int(iy[k]), int(ix[k]))
+        assert follow_steps(steps, dist, source) == [tuple(map(int, c)) for c in
+                                                     descend(dist, source)]

@@ -366,27 +366,38 @@ class World:
         there. An erased rectangle can raise distances beyond the old largest: the window
         grows until the new values inside it are all within reach.
         """
+        return self.updated([(x0, y0, x1, y1, value)])
+
+    def updated(self, edits, *, maze: Maze | None = None) -> World:
+        """The World after ``edits`` (``(x0, y0, x1, y1, value)`` each, in order; see
+        ``update``), the arrays copied once for all of them. ``maze``: the maze they make,
+        when the caller has it (it must be exactly that grid)."""
         t = time.perf_counter()
         h, w = self.blocked.shape
-        x0, x1 = max(int(x0), 0), min(int(x1), w)
-        y0, y1 = max(int(y0), 0), min(int(y1), h)
         blocked = self.blocked.copy()
-        if x0 >= x1 or y0 >= y1:
-            return self
-        blocked[y0:y1, x0:x1] = bool(value)
-        maze = self.maze.with_blocked(blocked[::-1].copy())
         outside = self._outside.copy()
         signed = self._signed.copy()
-        # cells: no distance of either sign changes farther from the rectangle than this
-        reach = int(np.ceil(np.abs(self._signed).max() / self.res)) + 2
-        while True:
-            ok = _patch(blocked, self.res, (x0, y0, x1, y1), reach, outside, signed)
-            if ok:
-                break
-            reach *= 2
+        done = 0
+        for x0, y0, x1, y1, value in edits:
+            x0, x1 = max(int(x0), 0), min(int(x1), w)
+            y0, y1 = max(int(y0), 0), min(int(y1), h)
+            if x0 >= x1 or y0 >= y1:
+                continue
+            blocked[y0:y1, x0:x1] = bool(value)
+            # cells: no distance of either sign changes farther from the rectangle than this
+            reach = int(np.ceil(np.abs(signed).max() / self.res)) + 2
+            while not _patch(blocked, self.res, (x0, y0, x1, y1), reach, outside, signed):
+                reach *= 2
+            done += 1
+        if not done:
+            return self
+        if maze is None:
+            maze = self.maze.with_blocked(blocked[::-1].copy())
+        elif not np.array_equal(maze.occupancy.T, blocked):
+            raise ValueError("the edits do not make the maze given")
         new = World(maze, self.radius, _fields=(outside, signed))
         new.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3,
-                               updates=self.stats.updates + 1)
+                               updates=self.stats.updates + done)
         return new
 
     def clear(self) -> None:
@@ -480,12 +491,11 @@ def world_for(maze: Maze, robot_radius: float, *,
             return _CACHE[key], False
         base = _CACHE.get((since[0], float(robot_radius))) if since else None
     if base is not None and since[1]:
-        world = base
-        for x0, y0, x1, y1, value in since[1]:
-            world = world.update(x0, y0, x1, y1, value)
-        if world.key == key[0]:  # the edits made exactly this maze
-            world = World(maze, robot_radius, _fields=(world._outside, world._signed))
-            world.stats.updates = len(since[1])
+        try:
+            world = base.updated(since[1], maze=maze)
+        except ValueError:  # the edits do not make this maze: build it anew
+            world = None
+        if world is not None and world is not base:
             remember(world)
             return world, False
     world = World(maze, robot_radius)

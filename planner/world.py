@@ -378,17 +378,20 @@ class World:
         outside = self._outside.copy()
         signed = self._signed.copy()
         done = 0
+        box = [w, h, 0, 0]  # the changed cells' bounding box: one window round all of them
         for x0, y0, x1, y1, value in edits:
             x0, x1 = max(int(x0), 0), min(int(x1), w)
             y0, y1 = max(int(y0), 0), min(int(y1), h)
             if x0 >= x1 or y0 >= y1:
                 continue
             blocked[y0:y1, x0:x1] = bool(value)
-            # cells: no distance of either sign changes farther from the rectangle than this
-            reach = int(np.ceil(np.abs(signed).max() / self.res)) + 2
-            while not _patch(blocked, self.res, (x0, y0, x1, y1), reach, outside, signed):
-                reach *= 2
+            box = [min(box[0], x0), min(box[1], y0), max(box[2], x1), max(box[3], y1)]
             done += 1
+        if done:
+            # cells: no distance of either sign changes farther from the changes than this
+            reach = int(np.ceil(np.abs(signed).max() / self.res)) + 2
+            while not _patch(blocked, self.res, tuple(box), reach, outside, signed):
+                reach *= 2
         if not done:
             return self
         if maze is None:

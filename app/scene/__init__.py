@@ -33,12 +33,14 @@ class SceneApp:
         maze: Maze | None = None,
         library: MazeLibrary | None = None,
         plan_on_connect: bool = True,
+        live: bool = True,
     ) -> None:
         self.server = server
         self.pool = pool
         self.maze = maze or load_maze(bundled_maze_path("paper-1"))
         self.library = library or BundledLibrary()
         self.plan_on_connect = plan_on_connect
+        self.live = live  # new tabs re-plan by themselves after every change
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
         self._ready = threading.Condition(self._lock)
@@ -49,7 +51,7 @@ class SceneApp:
     def _connect(self, client: viser.ClientHandle) -> None:
         log.info("scene: client %s connected", client.client_id)
         session = Session(client, self.pool, self.maze, library=self.library,
-                          plan_on_connect=self.plan_on_connect)  # fmt: skip
+                          plan_on_connect=self.plan_on_connect, live=self.live)  # fmt: skip
         with self._ready:
             self.sessions[client.client_id] = session
             self._ready.notify_all()

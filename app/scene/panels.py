@@ -27,7 +27,8 @@ log = logging.getLogger(__name__)
 
 PLANNER_LABELS = {"RRT-GPMP2": "rrt-gpmp2", "RRT global": "rrt", "GPMP2 alone": "gpmp2"}
 INIT_LABELS = {"geodesic": "geodesic", "straight (paper)": "straight"}
-STATUS_COLOURS = {"ok": "#1b7f3b", "error": "#c62828", "info": "#37474f", "busy": "#1565c0"}
+STATUS_COLOURS = {"ok": "#1b7f3b", "error": "#c62828", "info": "#37474f", "busy": "#1565c0",
+                  "stale": "#8a4b00"}
 
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -49,8 +50,21 @@ def _status_html(text: str, kind: str, seq: int = 0) -> str:
     """The status line; ``data-seq`` counts updates so a watcher can tell a new one."""
     colour = STATUS_COLOURS.get(kind, STATUS_COLOURS["info"])
     safe = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    banner = ("background:#fff3d6;border-left:4px solid #e0a000;border-radius:3px;"
+              if kind == "stale" else "")  # a stale result: a banner, not just a line
     return (f'<div id="plan-status" data-kind="{kind}" data-seq="{seq}" style="color:{colour};'
-            f'font-size:13px;font-weight:600;padding:2px 4px">{safe}</div>')  # fmt: skip
+            f'font-size:13px;font-weight:600;padding:2px 4px;{banner}">{safe}</div>')  # fmt: skip
+
+
+def _mode_html(wall: bool) -> str:
+    """The Draw tab's paint mode, as a swatch of what a stroke leaves."""
+    swatch = (f"background:{style.hex_colour(style.WALL)}" if wall
+              else f"background:{style.hex_colour(style.FREE)};border:2px dashed #888")
+    word = "Painting <b>walls</b>" if wall else "<b>Erasing</b> walls"
+    return (f'<div id="paint-mode" data-mode="{"wall" if wall else "erase"}" style="display:flex;'
+            f'align-items:center;gap:8px;font-size:13px;padding:2px 4px">'
+            f'<span style="display:inline-block;width:22px;height:16px;border-radius:3px;'
+            f'{swatch}"></span><span>{word}</span></div>')  # fmt: skip
 
 
 class Panels:
@@ -63,6 +77,7 @@ class Panels:
                             brand_color=(140, 40, 200))  # fmt: skip
         gui.set_panel_label("RRT-GPMP2")
         self._seq = 0
+        self._stale_why = ""
         self.status = gui.add_html(_status_html("starting...", "info"))
         self.maze_info = gui.add_markdown("")
         self.step_label = gui.add_markdown("")
@@ -70,6 +85,17 @@ class Panels:
         tabs = gui.add_tab_group()
 
         with tabs.add_tab("Plan", icon=viser.Icon.ROUTE):
+            self.live = gui.add_checkbox(
+                "Live re-planning", True,
+                hint="plan again by itself after every change (a drag, a stroke, a new maze)",
+            )
+            self.plan_button = gui.add_button("Plan", icon=viser.Icon.PLAYER_PLAY, color="violet")
+            self.cancel_button = gui.add_button("Cancel", icon=viser.Icon.PLAYER_STOP,
+                                                disabled=True)  # fmt: skip
+            self.result = gui.add_markdown("")
+            names = s.library.names() or ["paper-1"]
+            self.plan_maze = gui.add_dropdown("Maze", tuple(names), initial_value=names[0],
+                                              hint="load a bundled or saved maze")  # fmt: skip
             self.planner = gui.add_dropdown("Planner", tuple(PLANNER_LABELS),
                                             initial_value="RRT-GPMP2")  # fmt: skip
             self.init = gui.add_dropdown(
@@ -103,8 +129,6 @@ class Panels:
                 "sharply, kept only if better (geodesic RRT-GPMP2)",
             )
             self.time_limit = gui.add_number("Time limit (s)", 10.0, min=0.5, max=60.0, step=0.5)
-            self.plan_button = gui.add_button("Plan", icon=viser.Icon.PLAYER_PLAY, color="violet")
-            self.result = gui.add_markdown("")
 
         with tabs.add_tab("Watch", icon=viser.Icon.EYE):
             self.play = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
@@ -114,7 +138,11 @@ class Panels:
 
         with tabs.add_tab("Draw", icon=viser.Icon.PENCIL):
             self.mode = gui.add_button_group("Paint", ("Wall", "Erase"))
-            self.mode_text = gui.add_markdown("painting **walls**")
+            self.mode_text = gui.add_html(_mode_html(True))
+            self.undo_button = gui.add_button("Undo", icon=viser.Icon.ARROW_BACK_UP,
+                                              disabled=True, hint="Ctrl+Z")  # fmt: skip
+            self.redo_button = gui.add_button("Redo", icon=viser.Icon.ARROW_FORWARD_UP,
+                                              disabled=True, hint="Ctrl+Shift+Z")  # fmt: skip
             self.brush = gui.add_slider("Brush (cells)", 1, 25, 1, 1)
             gui.add_markdown("Click or drag on the maze to paint; **shift-drag** fills (or "
                              "clears) a rectangle. Right-drag pans, the wheel zooms.")
@@ -160,6 +188,11 @@ class Panels:
 
         with gui.add_folder("Legend", expand_by_default=True):
             gui.add_html(style.legend_html())
+        self.undo_command = gui.add_command("Undo maze edit", hotkey="Z", modifier="cmd/ctrl",
+                                            icon=viser.Icon.ARROW_BACK_UP)  # fmt: skip
+        self.redo_command = gui.add_command("Redo maze edit", hotkey="Z",
+                                            modifier="cmd/ctrl+shift",
+                                            icon=viser.Icon.ARROW_FORWARD_UP)  # fmt: skip
         self._bind()
 
     # ---------------------------------------------------------------- callbacks
@@ -168,8 +201,32 @@ class Panels:
 
         @self.plan_button.on_click
         def _(_: viser.GuiEvent) -> None:
-            self._read_form()
+            self.read_form()
             s.post(s.plan)
+
+        @self.cancel_button.on_click
+        def _(_: viser.GuiEvent) -> None:
+            s.cancel()  # at once, not behind queued gestures
+
+        @self.live.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is not None:
+                s.post(s.set_live, bool(self.live.value))
+
+        @self.plan_maze.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is not None and self.plan_maze.value != s.maze_name:
+                s.post(s.load_named, self.plan_maze.value)
+
+        for handle in (self.planner, self.init, self.step, self.seed, self.auto_margin,
+                       self.margin, self.auto_turn, self.turn, self.n_support, self.detours,
+                       self.final_pass, self.time_limit):  # fmt: skip
+            handle.on_update(self._setting_changed)
+
+        self.undo_button.on_click(lambda _: s.post(s.undo))
+        self.undo_command.on_trigger(lambda _: s.post(s.undo))
+        self.redo_button.on_click(lambda _: s.post(s.redo))
+        self.redo_command.on_trigger(lambda _: s.post(s.redo))
 
         @self.auto_margin.on_update
         def _(_: viser.GuiEvent) -> None:
@@ -217,15 +274,16 @@ class Panels:
         @self.mode.on_click
         def _(_: viser.GuiEvent) -> None:
             s.wall_mode = self.mode.value == "Wall"
-            self.mode_text.content = "painting **walls**" if s.wall_mode else "**erasing** walls"
+            self.mode_text.content = _mode_html(s.wall_mode)
 
         @self.brush.on_update
         def _(_: viser.GuiEvent) -> None:
             s.brush = int(self.brush.value)
 
         @self.clear.on_click
-        def _(_: viser.GuiEvent) -> None:
-            s.post(s.clear_all)
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is not None:
+                self.confirm_clear(event.client.gui)
 
         @self.gen_button.on_click
         def _(_: viser.GuiEvent) -> None:
@@ -247,7 +305,7 @@ class Panels:
 
         @self.compare_button.on_click
         def _(_: viser.GuiEvent) -> None:
-            self._read_form()
+            self.read_form()
             s.post(s.compare)
 
         @self.speedup.on_update
@@ -273,7 +331,30 @@ class Panels:
         def _(_: viser.GuiEvent) -> None:
             s.boat.stop()
 
-    def _read_form(self) -> None:
+    def _setting_changed(self, event: viser.GuiEvent) -> None:
+        """A Plan setting changed in the browser: a live session plans again with it."""
+        if event.client is not None and self.session.live:
+            self.session.post(self.session.changed, "settings changed")
+
+    def confirm_clear(self, gui: viser.GuiApi) -> None:
+        """Ask before Clear all erases every wall (Undo can still bring them back)."""
+        s = self.session
+        with gui.add_modal("Erase every wall?") as modal:
+            gui.add_markdown(f"All {s.walls} wall cells of **{s.maze_name}** go; Undo brings "
+                             "them back.")  # fmt: skip
+            yes = gui.add_button("Erase all walls", color="red", icon=viser.Icon.ERASER)
+            no = gui.add_button("Keep them")
+
+        @yes.on_click
+        def _(_: viser.GuiEvent) -> None:
+            modal.close()
+            s.post(s.clear_all)
+
+        @no.on_click
+        def _(_: viser.GuiEvent) -> None:
+            modal.close()
+
+    def read_form(self) -> None:
         self.session.set_form(
             planner=PLANNER_LABELS[self.planner.value], init=INIT_LABELS[self.init.value],
             step=float(self.step.value), seed=int(self.seed.value),
@@ -304,16 +385,38 @@ class Panels:
 
     @_live
     def set_busy(self, text: str) -> None:
-        self.set_status(text, "busy")
+        if self.session.stale:  # the banner stays: the path shown is still the old one
+            self.set_stale(self._stale_why, pending=True)
+        else:
+            self.set_status(text, "busy")
         self.progress.visible = True
         self.plan_button.disabled = True
         self.compare_button.disabled = True
+        self.cancel_button.disabled = False
 
     @_live
     def set_idle(self) -> None:
+        if not self.progress.visible and self.cancel_button.disabled:
+            return  # idle already: no messages for nothing
         self.progress.visible = False
         self.plan_button.disabled = False
         self.compare_button.disabled = False
+        self.cancel_button.disabled = True
+
+    @_live
+    def set_stale(self, why: str, *, pending: bool) -> None:
+        """The banner over a stale result: what changed, and whether a new plan is coming."""
+        self._stale_why = why
+        then = "re-planning..." if pending else "press Plan"
+        self.set_status(f"STALE: the path shown is from before this change ({why}); {then}",
+                        "stale")  # fmt: skip
+        if self.step_label.content and not self.step_label.content.startswith("~~"):
+            self.step_label.content = f"~~{self.step_label.content}~~ (stale)"
+
+    @_live
+    def history_changed(self, s: Session) -> None:
+        self.undo_button.disabled = not s.history.undo
+        self.redo_button.disabled = not s.history.redo
 
     @_live
     def maze_loaded(self, s: Session) -> None:
@@ -323,10 +426,12 @@ class Panels:
             self.margin.value = round(self._auto_margin(s.form.robot_radius), 3)
         self._auto_turn(s.form.robot_radius)
         names = s.library.names()
-        if names and tuple(names) != tuple(self.library.options):
-            self.library.options = tuple(names)
-        if s.maze_name in self.library.options:
-            self.library.value = s.maze_name
+        for picker in (self.library, self.plan_maze):
+            if names and tuple(names) != tuple(picker.options):
+                picker.options = tuple(names)
+            if s.maze_name in picker.options:
+                picker.value = s.maze_name
+        self.history_changed(s)
         self.maze_edited(s)
         self.result.content = ""
         self.chart.visible = False

@@ -12,6 +12,7 @@ import logging
 import math
 import queue
 import threading
+import time
 from collections.abc import Callable
 from concurrent.futures import Future
 from dataclasses import dataclass, replace
@@ -32,6 +33,7 @@ from . import style
 from .boat import BoatView, SailOptions, simulate
 from .compare import PLANNERS as COMPARED
 from .compare import CompareView, chart_png, metrics_markdown
+from .history import History, change_between, runs
 from .library import BundledLibrary, MazeLibrary, parse_upload
 from .markers import Endpoint
 from .maze_view import MazeView
@@ -41,6 +43,7 @@ log = logging.getLogger(__name__)
 
 XY = tuple[float, float]
 PLAN_GRACE_S = 10.0  # a worker's hard timeout beyond the plan's own time limit
+LIVE_DEBOUNCE_S = 0.1  # live re-planning waits this long after the last change
 
 
 class PlanPool(Protocol):
@@ -95,6 +98,7 @@ class Session:
         *,
         library: MazeLibrary | None = None,
         plan_on_connect: bool = True,
+        live: bool = True,
     ) -> None:
         from .panels import Panels
 
@@ -121,6 +125,20 @@ class Session:
         self._sailing: tuple | None = None
         self._sail_changed = False
         self.edited = False
+        # live re-planning: a change marks the result stale and, after LIVE_DEBOUNCE_S
+        # without another, plans again; a newer change supersedes (drops) an older plan
+        self.live = live
+        self.debounce_s = LIVE_DEBOUNCE_S
+        self.stale = False
+        self.live_latency_ms: float | None = None  # last change -> its plan's result shown
+        self._changed_at: float | None = None
+        self._timer: threading.Timer | None = None
+        self._live_gen = 0
+        self._future: Future | None = None  # the newest plan's, while it may still be queued
+        self._future_since: tuple | None = None  # its job's base for the worker's World
+        self.history = History()
+        self._before: np.ndarray | None = None  # the grid when the open edit began
+        self._replaying = False  # undo / redo paint without recording a new edit
         self._token = 0
         self._last_stroke: XY | None = None
         self._dirty: list[int] | None = None  # [r0, r1, c0, c1] awaiting a texture refresh
@@ -129,6 +147,7 @@ class Session:
         self._planned_key: str | None = None
         self._edits: list[tuple[int, int, int, int, bool]] = []
         self._deferred = False
+        self._connected = False  # the first maze (on connect) changes no radius the user set
         self._queue: queue.Queue[tuple[Callable[..., Any], tuple, dict] | None] = queue.Queue()
         self._pending = 0  # posted calls not yet run (and their texture refresh not done)
         self._idle = threading.Condition()
@@ -139,7 +158,7 @@ class Session:
         scene = client.scene
         self.ui = Panels(client.gui, self)
         self.view = MazeView(
-            scene, camera=self._camera_position, on_click=lambda xy: self.post(self.paint_at, xy),
+            scene, camera=self._camera_position, on_click=lambda xy: self.post(self.click, xy),
             on_stroke=lambda phase, xy: self.post(self.stroke, phase, xy),
             on_rect=lambda phase, a, b: self.post(self.rect_gesture, phase, a, b),
         )
@@ -203,6 +222,8 @@ class Session:
         with self.lock:
             self.closed = True
             self._token += 1
+            if self._timer is not None:
+                self._timer.cancel()
         self._queue.put(None)
         self.player.close()
         self.boat.stop()
@@ -237,10 +258,13 @@ class Session:
     def extent(self) -> tuple[float, float]:
         return self.grid.shape[1] * self.resolution, self.grid.shape[0] * self.resolution
 
-    def load_maze(self, maze: Maze, *, plan: bool = False) -> None:
-        """Show ``maze`` (its start, goal and robot radius when it has them) and fit the view."""
+    def load_maze(self, maze: Maze, *, plan: bool | None = None) -> None:
+        """Show ``maze`` (its start, goal and robot radius when it has them) and fit the view;
+        ``plan`` (default: when live re-planning is on) plans it at once."""
+        plan = self.live if plan is None else plan
         with self.lock:
-            self._token += 1
+            self._invalidate()
+            radius_before = self.form.robot_radius
             self.grid = np.array(maze.blocked, dtype=bool)
             self.resolution = maze.resolution
             self.maze_name = maze.name
@@ -248,9 +272,13 @@ class Session:
             self.brush = int(min(max(round(max(self.grid.shape) / 125), 1), 25))
             self._dirty = None
             self._planned_key, self._edits = None, []
+            self.history.clear()
+            self._before = None
             if maze.robot_radius is not None:
                 self.form = replace(self.form, robot_radius=maze.robot_radius)
             self.result, self.compared, self.mission, self.edited = None, {}, None, False
+            self.stale = False
+            self.player.set_stale(False)
             self.player.load([])
             self.compare_view.hide()
             self.boat.hide()
@@ -269,9 +297,16 @@ class Session:
                 self.boat.set_scale(max(self.extent))
             self.fit_camera()
             self.ui.maze_loaded(self)
-            self.ui.set_status(f"{maze.name}: press Plan", "info")
-        if plan:
-            self.plan()
+            self.ui.set_status(f"{maze.name}: " + ("planning..." if plan else "press Plan"),
+                               "info")  # fmt: skip
+            if self.form.robot_radius != radius_before and self._connected:
+                self.notify("Robot radius changed",
+                            f"{maze.name} sets the robot radius to {self.form.robot_radius:g} m "
+                            f"(was {radius_before:g} m)")  # fmt: skip
+        first, self._connected = not self._connected, True
+        if plan:  # the tab's first plan replays its trace; a later load draws the path at once
+            self._changed_at = time.monotonic()
+            self.plan(live=not first)
 
     def _place_markers(self) -> None:
         size = max(self.form.robot_radius, 0.018 * max(self.extent))
@@ -326,6 +361,11 @@ class Session:
             block = self.grid[rows, cols]
             changed = int(np.count_nonzero(block != wall))
             if changed:
+                begins = self._before is None and not self._replaying
+                if begins:
+                    self._before = self.grid.copy()  # a new edit (one gesture) begins
+                if begins or self._timer is not None or self._future is not None:
+                    self._invalidate("the maze changed")  # the shown path is for the old maze
                 self.grid[rows, cols] = wall
                 self.walls += changed if wall else -changed
                 self.edited = True
@@ -370,8 +410,22 @@ class Session:
             return 0
         return self.paint_cells(*box, self.wall_mode if wall is None else wall)
 
+    def click(self, xy: XY) -> int:
+        """A click on the maze: paint (or erase) the brush there, one edit."""
+        changed = self.paint_at(xy)
+        self.edit_done("painted" if self.wall_mode else "erased")
+        return changed
+
     def stroke(self, phase: str, xy: XY) -> int:
-        """A drag: paint along the pointer's track, every half cell."""
+        """A drag: paint along the pointer's track, every half cell (one edit, done at the
+        end of the drag)."""
+        try:
+            return self._stroke(phase, xy)
+        finally:
+            if phase == "end":
+                self.edit_done("painted" if self.wall_mode else "erased")
+
+    def _stroke(self, phase: str, xy: XY) -> int:
         with self.lock:
             last = self._last_stroke if phase != "start" else None
             self._last_stroke = None if phase == "end" else xy
@@ -404,11 +458,61 @@ class Session:
         if phase == "end":
             n = self.fill_rect(a, b)
             verb = "filled" if self.wall_mode else "cleared"
-            self.ui.set_status(f"{verb} {n} cells", "info")
+            if not self.edit_done(f"{verb} {n} cells"):
+                self.ui.set_status(f"{verb} {n} cells", "info")
 
     def clear_all(self) -> int:
-        """Erase every wall."""
-        return self.paint_cells(slice(None), slice(None), False)
+        """Erase every wall (one edit)."""
+        changed = self.paint_cells(slice(None), slice(None), False)
+        self.edit_done("cleared all walls")
+        return changed
+
+    # ---------------------------------------------------------------- undo and redo
+    def edit_done(self, why: str) -> bool:
+        """Close the open edit (a gesture's cells) as one undo step and re-plan if live;
+        ``False`` if it changed nothing."""
+        with self.lock:
+            before, self._before = self._before, None
+            change = None if before is None else change_between(before, self.grid)
+            if change is None:
+                return False
+            self.history.record(change)
+            self.changed(why)
+            self.ui.history_changed(self)
+            return True
+
+    def undo(self) -> bool:
+        """Put back the cells of the last edit; ``False`` if there is none."""
+        return self._step_history(redo=False)
+
+    def redo(self) -> bool:
+        """Apply again the last edit undone; ``False`` if there is none."""
+        return self._step_history(redo=True)
+
+    def _step_history(self, *, redo: bool) -> bool:
+        with self.lock:
+            if self._before is not None:  # a gesture still open (no end event): close it
+                self.edit_done("painted")
+            change = self.history.pop_redo() if redo else self.history.pop_undo()
+            word = "redo" if redo else "undo"
+            if change is None:
+                self.ui.set_status(f"nothing to {word}", "info")
+                return False
+            target = change.after if redo else change.before
+            rows, cols = change.box
+            deferred, self._deferred, self._replaying = self._deferred, True, True
+            try:
+                for r, c0, c1, value in runs(self.grid[rows, cols], target):
+                    row = change.r0 + r
+                    self.paint_cells(slice(row, row + 1),
+                                     slice(change.c0 + c0, change.c0 + c1), value)  # fmt: skip
+            finally:
+                self._deferred, self._replaying = deferred, False
+            if not deferred:
+                self._flush()
+            self.changed(f"{word} of {change.r1 - change.r0} x {change.c1 - change.c0} cells")
+            self.ui.history_changed(self)
+            return True
 
     def generate(self, kind: str, seed: int, size: int) -> Maze | None:
         """Show a new seeded maze from :func:`planner.generate.generate`."""
@@ -420,7 +524,7 @@ class Session:
         self.load_maze(maze)
         return maze
 
-    def load_named(self, name: str, *, plan: bool = False) -> Maze | None:
+    def load_named(self, name: str, *, plan: bool | None = None) -> Maze | None:
         try:
             maze = self.library.load(name)
         except (MazeError, OSError) as exc:
@@ -475,7 +579,7 @@ class Session:
     def _endpoint_moved(self, which: str, xy: XY) -> None:
         with self.lock:
             setattr(self, which, xy)
-        self.ui.set_status(f"{which} moved to ({xy[0]:.1f}, {xy[1]:.1f}): press Plan", "info")
+            self.changed(f"{which} moved to ({xy[0]:.1f}, {xy[1]:.1f})")
 
     def _endpoint_refused(self, which: str, xy: XY, reason: str) -> None:
         self.ui.set_status(f"{which} refused at ({xy[0]:.1f}, {xy[1]:.1f}): {reason}", "error")
@@ -484,9 +588,12 @@ class Session:
 
     def set_form(self, **changes: Any) -> None:
         with self.lock:
+            before = self.form
             self.form = replace(self.form, **changes)
             if "robot_radius" in changes:
                 self._place_markers()
+            if self.form.robot_radius != before.robot_radius:
+                self.changed(f"robot radius {self.form.robot_radius:g} m")
 
     # ---------------------------------------------------------------- planning
     def _problem_error(self) -> str | None:
@@ -502,34 +609,117 @@ class Session:
         job = PlanJob(maze, self.start, self.goal, self.form.params(planner), edits=since)
         self._planned_key, self._edits = maze_key(maze), []
         try:
-            return self.pool.submit_plan(job, timeout=self.form.time_limit_s + PLAN_GRACE_S)
+            future = self.pool.submit_plan(job, timeout=self.form.time_limit_s + PLAN_GRACE_S)
+            self._future, self._future_since = future, since
+            return future
         except QueueFull:
             self.notify("Planner busy", "every worker is busy; try again in a moment", error=True)
             self.ui.set_status("planner busy: try again", "error")
             return None
 
-    def plan(self, planner: str | None = None) -> Future | None:
-        """Plan with the form's settings; the result replays in the trace player."""
+    # ---------------------------------------------------------------- live re-planning
+    def _cancel_queued(self) -> None:
+        """Drop the newest plan job if no worker took it yet (a running one runs on, its
+        result dropped by token). A job that never ran moved no worker's World on, so the
+        next job's edits start from its base."""
+        future, self._future = self._future, None
+        if future is not None and future.cancel():
+            key, edits = self._future_since or (None, ())
+            self._planned_key, self._edits = key, [*edits, *self._edits]
+
+    def _invalidate(self, why: str | None = None) -> None:
+        """Drop what is pending (a debounce timer, a plan's result); with ``why``, the result
+        shown is stale: dimmed, and the status says so."""
+        with self.lock:
+            self._token += 1
+            if self._timer is not None:
+                self._timer.cancel()
+                self._timer = None
+            self._cancel_queued()
+            self.ui.set_idle()
+            if why is not None and self.player.n_steps:
+                self.stale = True
+                self.player.set_stale(True)
+                self.compare_view.hide()
+                self.ui.set_stale(why, pending=self.live)
+
+    def changed(self, why: str) -> None:
+        """The problem changed (``why``, for the status): the shown result is stale and,
+        when live, a plan follows once nothing else changed for ``LIVE_DEBOUNCE_S``."""
+        with self.lock:
+            self._invalidate(why)
+            if self.closed:
+                return
+            if not self.live:
+                if not self.stale:
+                    self.ui.set_status(f"{why}: press Plan", "info")
+                return
+            self._changed_at = time.monotonic()
+            self._live_gen += 1
+            self._timer = threading.Timer(self.debounce_s, self.post,
+                                          args=(self._live_plan, self._live_gen))  # fmt: skip
+            self._timer.daemon = True
+            self._timer.start()
+            if not self.stale:
+                self.ui.set_status(f"{why}: planning...", "busy")
+
+    def _live_plan(self, gen: int) -> None:
+        with self.lock:
+            if gen != self._live_gen or self.closed or not self.live:
+                return  # a newer change is on its way, or live re-planning was turned off
+            self._timer = None
+            self.ui.read_form()
+            self.plan(live=True)
+
+    def set_live(self, on: bool) -> None:
+        """Turn live re-planning on (re-planning a stale result at once) or off."""
+        with self.lock:
+            self.live = bool(on)
+            if not self.live:
+                self._invalidate()
+                if self.stale:
+                    self.ui.set_stale("the problem changed", pending=False)
+            elif self.stale:
+                self.changed("live re-planning on")
+
+    def cancel(self) -> None:
+        """Stop waiting for the running plan or comparison: its result is dropped (a worker
+        may still finish it), what is shown stays as it is, stale if it was."""
+        with self.lock:
+            self._invalidate()
+            if self.stale:
+                self.ui.set_stale("cancelled", pending=False)
+            else:
+                self.ui.set_status("cancelled", "info")
+
+    # ---------------------------------------------------------------- planning
+    def plan(self, planner: str | None = None, *, live: bool = False) -> Future | None:
+        """Plan with the form's settings; a newer plan drops this one's result. The result
+        replays in the trace player (``live``: drawn at once, as a re-plan after a change)."""
         with self.lock:
             problem = self._problem_error()
             if problem:
                 self.ui.set_status(f"cannot plan: {problem}", "error")
-                self.notify("Cannot plan", problem, error=True)
+                if not live:  # a live re-plan says it in the status only, not at every drag
+                    self.notify("Cannot plan", problem, error=True)
                 return None
-            self._token += 1
+            self._invalidate()
             token = self._token
             planner = planner or self.form.planner
             future = self._submit(planner)
             if future is None:
                 return None
-            self.ui.set_busy(f"planning with {planner}...")
-        future.add_done_callback(lambda f: self._planned(f, token))
+            self.ui.set_busy("re-planning..." if live and self.stale
+                             else f"planning with {planner}...")  # fmt: skip
+            changed_at = self._changed_at if live else None
+        future.add_done_callback(lambda f: self._planned(f, token, changed_at))
         return future
 
-    def _planned(self, future: Future, token: int) -> None:
+    def _planned(self, future: Future, token: int, changed_at: float | None = None) -> None:
         with self.lock:
-            if token != self._token or self.closed:
+            if token != self._token or self.closed or future.cancelled():
                 return
+            self._future = None
             self.ui.set_idle()
             try:
                 result: PlanResult = future.result()
@@ -543,8 +733,15 @@ class Session:
                 return
             self.compare_view.hide()
             self.boat.hide()
-            self.player.load(result.trace.events, scale=max(self.extent))
-            self.ui.set_status(summary(result), "ok" if result.ok else "error")
+            self.stale = False
+            self.player.set_stale(False, redraw=False)
+            self.player.load(result.trace.events, scale=max(self.extent),
+                             autoplay=changed_at is None)  # fmt: skip
+            text = summary(result)
+            if changed_at is not None:
+                self.live_latency_ms = 1000.0 * (time.monotonic() - changed_at)
+                text += f" (re-planned {self.live_latency_ms:.0f} ms after the change)"
+            self.ui.set_status(text, "ok" if result.ok else "error")
             self.ui.show_result(result)
             self.result = result  # last: whoever sees it sees the panels already updated
 
@@ -555,9 +752,10 @@ class Session:
             if problem:
                 self.notify("Cannot compare", problem, error=True)
                 return None
-            self._token += 1
+            self._invalidate()
             token = self._token
             futures = {name: self._submit(name) for name in COMPARED}
+            self._future = None  # Cancel drops a comparison's results, never its jobs
             if any(f is None for f in futures.values()):
                 return None
             self.compared = {}
@@ -581,6 +779,8 @@ class Session:
                 return
             results = {n: self.compared[n] for n in COMPARED}
             self.ui.set_idle()
+            self.stale = False
+            self.player.set_stale(False)
             self.player.clear()
             self.boat.hide()
             self.compare_view.show(results)

@@ -62,6 +62,11 @@ LEGEND: tuple[tuple[str, Rgb], ...] = (
 )
 
 
+def faded(rgb: Rgb, keep: float = 0.3) -> Rgb:
+    """``rgb`` mixed into the floor colour, ``keep`` of it left: a stale path's colour."""
+    return tuple(int(round(keep * c + (1 - keep) * f)) for c, f in zip(rgb, FREE, strict=True))  # type: ignore[return-value]
+
+
 def hex_colour(rgb: Rgb) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 

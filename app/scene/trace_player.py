@@ -10,6 +10,7 @@ created once and updated (``handle.points = ...``), never re-added.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import threading
@@ -203,6 +204,12 @@ class TracePlayer:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.scale = 1.0
+        self.stale = False  # the trace is of a problem since changed: drawn faded
+        self.layer_colours = {
+            "initial": style.INITIAL, "gpmp2": style.GPMP2, "parts": style.PART,
+            "rrt": style.RRT, "spliced": style.SPLICED, "smoothing": style.SMOOTHING,
+            "final": style.FINAL,
+        }  # fmt: skip
         self.layers = {
             "initial": self._lines("/trace/initial", style.INITIAL, 1.5),
             "gpmp2": self._lines("/trace/gpmp2", style.GPMP2, 6.0),
@@ -266,6 +273,32 @@ class TracePlayer:
             self.play()
         else:
             self.show(self.n_steps - 1)
+
+    def set_stale(self, stale: bool, *, redraw: bool = True) -> None:
+        """Fade (or restore) every layer: what is drawn is of a problem that has changed.
+        A stale trace stops playing; its points (support states, sharp turns) are hidden
+        (``redraw=False``: not shown again, a new trace is about to load)."""
+        with self._lock:
+            if stale == self.stale:
+                return
+            self.stale = stale
+            if stale:
+                self.pause()
+            with self.atomic() if self.atomic is not None else contextlib.nullcontext():  # type: ignore[attr-defined]
+                for name, handle in self.layers.items():
+                    handle.colors = np.array(self._colour(self.layer_colours[name]), np.uint8)
+                for i, handle in self.trees.items():
+                    self._tree_colours.pop(i, None)  # restored by the next draw
+                    if stale:
+                        handle.colors = np.array(style.faded(style.TREE_DONE), np.uint8)
+                if stale:
+                    for handle in (self.support, self.sharp, self.avoided):
+                        handle.visible = False
+                elif redraw and self.steps and self.step >= 0:
+                    self.show(self.step)
+
+    def _colour(self, rgb: style.Rgb) -> style.Rgb:
+        return style.faded(rgb) if self.stale else rgb
 
     def clear(self) -> None:
         """Hide every layer (the trace stays loaded)."""
@@ -334,6 +367,7 @@ class TracePlayer:
             e = self.events[i]
             seg = style.tree_segments(e.vertices, e.parents, count, style.Z_TREE)  # type: ignore[attr-defined]
             if handle is None:
+                colour = self._colour(colour)
                 handle = self.scene.add_line_segments(
                     f"/trace/tree/{i}", style.or_placeholder(seg), colour, thickness=1.0,
                     thickness_units="screen",
@@ -347,6 +381,7 @@ class TracePlayer:
             handle.visible = True
 
     def _tree_colour(self, i: int, handle: viser.LineSegmentsHandle, colour: style.Rgb) -> None:
+        colour = self._colour(colour)
         if self._tree_colours.get(i) != colour:
             handle.colors = np.array(colour, np.uint8)
             self._tree_colours[i] = colour

@@ -34,7 +34,9 @@ def server() -> Iterator[viser.ViserServer]:
 
 @pytest.fixture
 def scene_app(server: viser.ViserServer, pool: ThreadPlanPool, narrow_door: Maze):
-    app = SceneApp(server, pool, maze=narrow_door, plan_on_connect=False)
+    # live re-planning off: these tests plan when they say so (tests/scene/test_scene_live.py
+    # covers the live default)
+    app = SceneApp(server, pool, maze=narrow_door, plan_on_connect=False, live=False)
     yield app
     app.close()
 

@@ -1,0 +1,86 @@
+"""Undo and redo of maze edits: each gesture (a click, a stroke, a rectangle, Clear all) is
+one :class:`Change`, the bounding box of the cells it changed with their values before and
+after, so a 500 x 500 maze keeps a long history in little memory."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+MAX_CHANGES = 200  # undo steps kept per maze
+
+
+@dataclass(frozen=True)
+class Change:
+    """Cells ``[r0:r1, c0:c1]`` (text rows, row 0 north) went from ``before`` to ``after``."""
+
+    r0: int
+    r1: int
+    c0: int
+    c1: int
+    before: np.ndarray  # (r1 - r0, c1 - c0) bool
+    after: np.ndarray
+
+    @property
+    def box(self) -> tuple[slice, slice]:
+        return slice(self.r0, self.r1), slice(self.c0, self.c1)
+
+
+def change_between(before: np.ndarray, after: np.ndarray) -> Change | None:
+    """The :class:`Change` from grid ``before`` to grid ``after`` (``None``: no cell differs)."""
+    diff = before != after
+    if not diff.any():
+        return None
+    rows, cols = np.flatnonzero(diff.any(axis=1)), np.flatnonzero(diff.any(axis=0))
+    r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+    return Change(r0, r1, c0, c1, before[r0:r1, c0:c1].copy(), after[r0:r1, c0:c1].copy())
+
+
+def runs(current: np.ndarray, target: np.ndarray) -> list[tuple[int, int, int, bool]]:
+    """The row runs ``(row, c0, c1, value)`` that turn block ``current`` into ``target``:
+    each run is cells of one row in a row, all set to one value (rows relative to the block)."""
+    out: list[tuple[int, int, int, bool]] = []
+    for r in np.flatnonzero((current != target).any(axis=1)):
+        change = current[r] != target[r]
+        for value in (True, False):
+            cols = np.flatnonzero(change & (target[r] == value))
+            if not len(cols):
+                continue
+            splits = np.flatnonzero(np.diff(cols) != 1) + 1
+            out.extend((int(r), int(seg[0]), int(seg[-1]) + 1, value)
+                       for seg in np.split(cols, splits))  # fmt: skip
+    return out
+
+
+class History:
+    """The undo and redo stacks of one maze."""
+
+    def __init__(self, limit: int = MAX_CHANGES) -> None:
+        self.limit = limit
+        self.undo: list[Change] = []
+        self.redo: list[Change] = []
+
+    def clear(self) -> None:
+        self.undo.clear()
+        self.redo.clear()
+
+    def record(self, change: Change) -> None:
+        """A new edit: it can be undone, and what was undone before can no longer be redone."""
+        self.undo.append(change)
+        del self.undo[: -self.limit]
+        self.redo.clear()
+
+    def pop_undo(self) -> Change | None:
+        if not self.undo:
+            return None
+        change = self.undo.pop()
+        self.redo.append(change)
+        return change
+
+    def pop_redo(self) -> Change | None:
+        if not self.redo:
+            return None
+        change = self.redo.pop()
+        self.undo.append(change)
+        return change

@@ -1,0 +1,194 @@
+"""Live re-planning in the scene (the default): a change marks the shown result stale (faded,
+a banner) and plans again by itself after a debounce; a newer change drops an older plan's
+result; undo / redo of maze edits; Cancel; a loaded maze's radius change announced."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+from scene_helpers import FakeBrowser, ThreadPlanPool, session_of, wait_for
+
+from app.scene import SceneApp, Session, style
+from planner.maze import Maze
+
+
+@pytest.fixture
+def live_app(server, pool: ThreadPlanPool, narrow_door: Maze) -> Iterator[SceneApp]:
+    app = SceneApp(server, pool, maze=narrow_door, plan_on_connect=False)  # live by default
+    yield app
+    app.close()
+
+
+@pytest.fixture
+def live(live_app: SceneApp, browser: FakeBrowser) -> Iterator[Session]:
+    s = session_of(live_app)
+    assert s.live and s.ui.live.value
+    yield s
+    s.wait_idle()
+
+
+def _planned(session: Session):
+    future = session.plan()
+    assert future is not None
+    result = future.result(timeout=60)
+    wait_for(lambda: session.result is result, timeout=30, what="the first result")
+    session.player.pause()
+    assert result.ok, result.reason
+    return result
+
+
+def _new_result(session: Session, old, timeout: float = 60.0):
+    wait_for(lambda: session.result is not old and session.result is not None
+             and not session.stale, timeout=timeout, what="a new result")  # fmt: skip
+    return session.result
+
+
+def test_moving_the_goal_re_plans_without_pressing_plan(live: Session, pool) -> None:
+    old = _planned(live)
+    jobs = len(pool.jobs)
+    goal = (45.5, 30.5)
+    assert live.endpoint_problem(goal) is None
+    assert live.move_endpoint("goal", goal)
+    # at once, before any plan: the old path is faded and the banner says it is stale
+    assert live.stale
+    status = live.ui.status.content
+    assert 'data-kind="stale"' in status and "STALE" in status
+    final = np.asarray(live.player.layers["final"].colors)
+    assert tuple(final.reshape(-1, 3)[0]) == style.faded(style.FINAL)
+    new = _new_result(live, old)
+    assert len(pool.jobs) > jobs and pool.jobs[-1].goal == goal
+    np.testing.assert_allclose(new.path[-1], goal, atol=1e-6)
+    assert 'data-kind="ok"' in live.ui.status.content and "re-planned" in live.ui.status.content
+    final = np.asarray(live.player.layers["final"].colors)
+    assert tuple(final.reshape(-1, 3)[0]) == style.FINAL
+    assert live.player.step == live.player.n_steps - 1  # drawn at once, not replayed
+    assert live.live_latency_ms is not None and live.live_latency_ms > 0
+
+
+def test_a_newer_change_drops_an_older_plans_result(live: Session) -> None:
+    old = _planned(live)
+    first = live.plan()  # a plan for the current goal ...
+    assert first is not None
+    goal = (45.5, 12.5)
+    assert live.move_endpoint("goal", goal)  # ... superseded before its result arrives
+    if not first.cancelled():
+        dropped = first.result(timeout=60)
+        new = _new_result(live, old)
+        assert new is not dropped
+    else:
+        new = _new_result(live, old)
+    np.testing.assert_allclose(new.path[-1], goal, atol=1e-6)
+
+
+def test_a_burst_of_moves_plans_once_for_the_last(live: Session, pool) -> None:
+    old = _planned(live)
+    live.debounce_s = 2.0  # the moves below come far closer together than this
+    jobs = len(pool.jobs)
+    for y in (12.5, 14.5, 16.5):
+        assert live.move_endpoint("goal", (45.5, y))
+    new = _new_result(live, old)
+    assert len(pool.jobs) == jobs + 1 and pool.jobs[-1].goal == (45.5, 16.5)
+    np.testing.assert_allclose(new.path[-1], (45.5, 16.5), atol=1e-6)
+
+
+def test_a_stroke_across_the_path_re_plans_at_its_end(live: Session, pool) -> None:
+    old = _planned(live)
+    jobs = len(pool.jobs)
+    live.brush = 1
+    # a wall across the east room, from its north wall down to 15 m: the path from the door
+    # to the goal must go round its south end
+    live.stroke("start", (40.5, 39.5))
+    live.stroke("update", (40.5, 15.5))
+    assert live.stale and len(pool.jobs) == jobs  # no plan while the stroke goes on
+    live.stroke("end", (40.5, 15.5))
+    new = _new_result(live, old)
+    assert len(pool.jobs) == jobs + 1
+    assert pool.jobs[-1].edits is not None  # the worker's World is updated, not rebuilt
+    assert new.ok, new.reason
+    assert np.min(new.path[:, 1][np.abs(new.path[:, 0] - 40.5) < 1.0]) < 15.0  # round the end
+    from planner.collision import ClearanceChecker
+
+    checker = ClearanceChecker(live.maze(), live.form.robot_radius)
+    assert checker.path_free(new.path)
+
+
+def test_undo_and_redo_of_a_stroke(live: Session) -> None:
+    live.set_live(False)
+    before = live.grid.copy()
+    assert live.ui.undo_button.disabled
+    live.brush = 1
+    live.stroke("start", (20.5, 5.5))
+    live.stroke("update", (20.5, 15.5))
+    live.stroke("end", (20.5, 15.5))
+    painted = live.grid.copy()
+    assert int((painted & ~before).sum()) == 11
+    live.click((40.5, 5.5))
+    assert len(live.history.undo) == 2 and not live.ui.undo_button.disabled
+    assert live.undo() and live.undo()
+    np.testing.assert_array_equal(live.grid, before)
+    assert live.walls == int(before.sum()) and live.ui.undo_button.disabled
+    assert not live.undo()
+    assert live.redo()
+    np.testing.assert_array_equal(live.grid, painted)
+    assert not live.ui.redo_button.disabled
+    live.click((40.5, 7.5))  # a new edit: what was undone can no longer be redone
+    assert not live.history.redo and live.ui.redo_button.disabled
+    # the texture follows
+    f, h = live.view.factor, live.grid.shape[0]
+    (row,), (col,) = live.maze_cell((20.5, 10.5))
+    assert tuple(live.view.tiles["r0c0"].image[(h - 1 - row) * f, col * f]) == style.WALL
+
+
+def test_undo_of_clear_all_puts_the_walls_back_and_re_plans(live: Session, pool) -> None:
+    old = _planned(live)
+    before = live.grid.copy()
+    live.clear_all()
+    assert live.walls == 0
+    cleared = _new_result(live, old)
+    assert live.undo()
+    np.testing.assert_array_equal(live.grid, before)
+    _new_result(live, cleared)
+    np.testing.assert_array_equal(pool.jobs[-1].maze.blocked, before)
+
+
+def test_with_live_off_a_change_only_marks_the_result_stale(live: Session, pool) -> None:
+    _planned(live)
+    live.set_live(False)
+    jobs = len(pool.jobs)
+    assert live.move_endpoint("goal", (45.5, 30.5))
+    assert live.stale and "press Plan" in live.ui.status.content
+    time.sleep(3 * live.debounce_s)
+    assert len(pool.jobs) == jobs
+    old = live.result
+    live.set_live(True)  # turned back on: the stale result is re-planned
+    new = _new_result(live, old)
+    np.testing.assert_allclose(new.path[-1], (45.5, 30.5), atol=1e-6)
+
+
+def test_cancel_drops_the_running_plans_result(live: Session) -> None:
+    future = live.plan()
+    assert future is not None and not live.ui.cancel_button.disabled
+    live.cancel()
+    assert live.ui.cancel_button.disabled and not live.ui.plan_button.disabled
+    if not future.cancelled():
+        future.result(timeout=60)
+    live.wait_idle()
+    time.sleep(0.1)  # the done callback runs on the pool's thread
+    assert live.result is None and "cancelled" in live.ui.status.content
+
+
+def test_loading_a_maze_with_another_radius_says_so(live: Session, browser: FakeBrowser) -> None:
+    live.set_live(False)
+    assert live.form.robot_radius == pytest.approx(0.4)
+    live.load_named("open-field")
+    assert live.form.robot_radius == pytest.approx(1.0)
+
+    def announced() -> bool:
+        return any(m.get("type") == "NotificationShowMessage"
+                   and "Robot radius changed" in str(m) for m in browser.messages)  # fmt: skip
+
+    wait_for(announced, what="the radius notification")
+    assert live.ui.plan_maze.value == "open-field"

@@ -181,3 +181,112 @@ def test_browser_plan_and_paint(app_server, budget: Budget) -> None:
             assert not errors, errors
         finally:
             browser.close()
+
+
+LATENCY_JS = """() => {
+  // pointer up -> the status of the re-plan's result, one animation frame later (drawn)
+  window.__lat = []; window.__upAt = null;
+  window.addEventListener('pointerup', () => { window.__upAt = performance.now(); }, true);
+  new MutationObserver(() => {
+    const s = document.querySelector('#plan-status');
+    if (!s || window.__upAt === null) return;
+    if (s.dataset.kind === 'ok' && s.textContent.includes('re-planned')) {
+      const up = window.__upAt; window.__upAt = null;
+      requestAnimationFrame(() => window.__lat.push(performance.now() - up));
+    }
+  }).observe(document.body, {subtree: true, childList: true, characterData: true,
+                             attributes: true});
+}"""
+
+
+def _path_spot(png: bytes, box: dict) -> tuple[float, float]:
+    """A page point on the drawn (orange) final path inside ``box``, as far as can be from
+    the start and goal markers (and their gizmos)."""
+    from PIL import Image
+    from scipy import ndimage
+
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    path = np.abs(img - (255, 140, 0)).sum(axis=2) < 90  # drawn about (238, 163, 38)
+    markers = (np.abs(img - (0, 170, 60)).sum(axis=2) < 150) | \
+        (np.abs(img - (220, 30, 30)).sum(axis=2) < 150)
+    inside = np.zeros_like(path)
+    x0, y0 = int(box["x"]), int(box["y"])
+    # not the panel (right), the axes widget (bottom left) or a notification (top left)
+    inside[y0 + 60:int(y0 + box["height"]) - 90, x0 + 90:int(x0 + 0.62 * box["width"])] = True
+    path &= inside
+    assert path.any(), "no path drawn"
+    far = ndimage.distance_transform_edt(~markers) if markers.any() else np.ones(path.shape)
+    ys, xs = np.nonzero(path)
+    k = int(np.argmax(far[ys, xs]))
+    return float(xs[k]), float(ys[k])
+
+
+def test_browser_live_replan_after_a_stroke(app_server, budget: Budget) -> None:
+    """Paint a wall across the drawn path: a new path appears without pressing Plan. Prints
+    the latency from the pointer going up to the new path drawn (no assertion on it)."""
+    from playwright.sync_api import sync_playwright
+
+    url, _ = app_server
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1400, "height": 860})
+            errors: list[str] = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(url)
+            frame = page.frame_locator("#scene")
+            frame.locator("canvas").first.wait_for(timeout=budget.ms(45))
+            status = frame.locator("#plan-status")
+            status.filter(has_text="success:").wait_for(timeout=budget.ms(60))
+            frame.get_by_text(re.compile(r"step \d+ / \d+: final path")).wait_for(
+                timeout=budget.ms(60)
+            )
+            close = frame.locator("#webgl-software-rendering .mantine-Notification-closeButton")
+            if close.count():
+                close.first.click()
+            scene = next(f for f in page.frames if f is not page.main_frame)
+            scene.evaluate(LATENCY_JS)
+            canvas = frame.locator("canvas").first
+            box = canvas.bounding_box()
+            assert box is not None
+            latencies = []
+            for attempt in range(3):
+                time.sleep(0.5)
+                x, y = _path_spot(page.screenshot(), box)
+                walls = _walls(frame)
+                seq = int(status.get_attribute("data-seq") or 0)
+                page.mouse.move(x - 45, y - 4)
+                page.mouse.down()
+                for k in range(1, 10):
+                    page.mouse.move(x - 45 + 10 * k, y - 4 + k, steps=2)
+                # mid-stroke: the old path is stale (faded, a banner), never shown as current
+                status.and_(frame.locator('[data-kind="stale"]')).wait_for(timeout=budget.ms(20))
+                if attempt == 0:
+                    page.screenshot(path=str(ARTIFACTS / "browser-live-stale.png"))
+                page.mouse.up()
+                scene.wait_for_function(
+                    "seq => { const s = document.querySelector('#plan-status');"
+                    " return s && +s.dataset.seq > seq && s.dataset.kind === 'ok'"
+                    " && s.textContent.includes('re-planned'); }",
+                    arg=seq, timeout=budget.ms(60),
+                )
+                assert _walls(frame) > walls  # the stroke painted, and nobody pressed Plan
+                scene.wait_for_function("n => window.__lat.length >= n", arg=attempt + 1,
+                                        timeout=budget.ms(5))  # fmt: skip
+                latencies = scene.evaluate("window.__lat")
+                if attempt == 0:
+                    time.sleep(0.5)
+                    page.screenshot(path=str(ARTIFACTS / "browser-live-replanned.png"))
+            print(f"\nlive re-plan latency, pointer up -> new path drawn (ms): "
+                  f"{', '.join(f'{v:.0f}' for v in latencies)}")
+            # Ctrl+Z takes the last stroke back (and plans again)
+            walls = _walls(frame)
+            canvas.click(position={"x": 5, "y": 5}, button="right")  # focus, without painting
+            page.keyboard.press("Control+z")
+            frame.get_by_text(re.compile(r"walls: \d+ cells")).filter(
+                has_not_text=f"walls: {walls} cells").wait_for(timeout=budget.ms(15))
+            assert _walls(frame) < walls
+            assert not errors, errors
+        finally:
+            browser.close()

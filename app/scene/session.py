@@ -28,6 +28,7 @@ from planner.problem import DEFAULT_INIT, PlanError, PlanParams, PlanResult
 from planner.sdf import maze_key
 from planner.usv import MissionResult
 from planner.usv.replan import MazeChange
+from planner.world import edits_between
 
 from . import style
 from .boat import BoatView, SailOptions, simulate
@@ -135,17 +136,17 @@ class Session:
         self._timer: threading.Timer | None = None
         self._live_gen = 0
         self._future: Future | None = None  # the newest plan's, while it may still be queued
-        self._future_since: tuple | None = None  # its job's base for the worker's World
+        self._future_base: tuple | None = None  # the World base its job was sent with
         self.history = History()
         self._before: np.ndarray | None = None  # the grid when the open edit began
         self._replaying = False  # undo / redo paint without recording a new edit
         self._token = 0
         self._last_stroke: XY | None = None
         self._dirty: list[int] | None = None  # [r0, r1, c0, c1] awaiting a texture refresh
-        # the content key of the maze last sent to the planner, and the rectangles painted
-        # since: a worker that still has that maze's World updates it instead of a rebuild
+        # the content key and grid of the maze last sent to the planner: the next job carries
+        # the rectangles changed since, so a worker holding that World updates it
         self._planned_key: str | None = None
-        self._edits: list[tuple[int, int, int, int, bool]] = []
+        self._planned_grid: np.ndarray | None = None
         self._deferred = False
         self._connected = False  # the first maze (on connect) changes no radius the user set
         self._queue: queue.Queue[tuple[Callable[..., Any], tuple, dict] | None] = queue.Queue()
@@ -271,7 +272,7 @@ class Session:
             self.walls = int(self.grid.sum())
             self.brush = int(min(max(round(max(self.grid.shape) / 125), 1), 25))
             self._dirty = None
-            self._planned_key, self._edits = None, []
+            self._planned_key, self._planned_grid = None, None
             self.history.clear()
             self._before = None
             if maze.robot_radius is not None:
@@ -372,19 +373,9 @@ class Session:
                 if wall and self._sailing is not None and self.boat.sailing:
                     self._sail_changed = True
                 self._mark(rows, cols)
-                self._note_edit(rows, cols, wall)
                 if not self._deferred:
                     self._flush()
             return changed
-
-    def _note_edit(self, rows: slice, cols: slice, wall: bool) -> None:
-        """Keep a painted rectangle for the planner's World (``[iy, ix]``, iy = 0 south)."""
-        h = self.grid.shape[0]
-        r0, r1, _ = rows.indices(h)
-        c0, c1, _ = cols.indices(self.grid.shape[1])
-        self._edits.append((c0, h - r1, c1, h - r0, bool(wall)))
-        if len(self._edits) > 512:  # a long session of strokes: a rebuild is as cheap
-            self._planned_key, self._edits = None, []
 
     def _brush_box(self, xy: XY, brush: int) -> tuple[slice, slice] | None:
         w, h = self.extent
@@ -603,14 +594,25 @@ class Session:
                 return f"{name} is {reason}"
         return None
 
+    def _edits_since(self, maze: Maze) -> tuple | None:
+        """The maze the last job was sent with, and the rectangles that turn it into
+        ``maze`` (a stroke's brush squares merged into a few runs: each rectangle costs the
+        worker one windowed World update), for ``planner.world.world_for``."""
+        if self._planned_key is None or self._planned_grid is None:
+            return None
+        old = Maze(blocked=self._planned_grid, resolution=maze.resolution)
+        edits = edits_between(old, maze)
+        return None if edits is None else (self._planned_key, edits)
+
     def _submit(self, planner: str) -> Future | None:
         maze = self.maze()
-        since = (self._planned_key, tuple(self._edits)) if self._planned_key else None
-        job = PlanJob(maze, self.start, self.goal, self.form.params(planner), edits=since)
-        self._planned_key, self._edits = maze_key(maze), []
+        job = PlanJob(maze, self.start, self.goal, self.form.params(planner),
+                      edits=self._edits_since(maze))  # fmt: skip
+        base = (self._planned_key, self._planned_grid)
+        self._planned_key, self._planned_grid = maze_key(maze), maze.blocked
         try:
             future = self.pool.submit_plan(job, timeout=self.form.time_limit_s + PLAN_GRACE_S)
-            self._future, self._future_since = future, since
+            self._future, self._future_base = future, base
             return future
         except QueueFull:
             self.notify("Planner busy", "every worker is busy; try again in a moment", error=True)
@@ -624,8 +626,7 @@ class Session:
         next job's edits start from its base."""
         future, self._future = self._future, None
         if future is not None and future.cancel():
-            key, edits = self._future_since or (None, ())
-            self._planned_key, self._edits = key, [*edits, *self._edits]
+            self._planned_key, self._planned_grid = self._future_base or (None, None)
 
     def _invalidate(self, why: str | None = None) -> None:
         """Drop what is pending (a debounce timer, a plan's result); with ``why``, the result

@@ -106,7 +106,9 @@ def test_a_stroke_across_the_path_re_plans_at_its_end(live: Session, pool) -> No
     live.stroke("end", (40.5, 15.5))
     new = _new_result(live, old)
     assert len(pool.jobs) == jobs + 1
-    assert pool.jobs[-1].edits is not None  # the worker's World is updated, not rebuilt
+    # the worker's World is updated, not rebuilt, by the stroke as one rectangle (not one
+    # per brush square: each rectangle is a windowed update)
+    assert pool.jobs[-1].edits is not None and len(pool.jobs[-1].edits[1]) == 1
     assert new.ok, new.reason
     assert np.min(new.path[:, 1][np.abs(new.path[:, 0] - 40.5) < 1.0]) < 15.0  # round the end
     from planner.collision import ClearanceChecker

@@ -72,7 +72,10 @@ def app_server(tmp_path, budget: Budget) -> Iterator[tuple[str, subprocess.Popen
     port, viser_port = _free_port(), _free_port()
     exe = shutil.which("rrt-gpmp2") or sys.executable
     cmd = [exe] if exe != sys.executable else [exe, "-m", "app.cli"]
-    env = dict(os.environ, RRT_GPMP2_WORKERS="1", RRT_GPMP2_DATA_DIR=str(tmp_path / "mazes"))
+    # this checkout's code, whichever checkout the installed entry point was made from
+    root = str(Path(__file__).resolve().parent.parent)
+    env = dict(os.environ, RRT_GPMP2_WORKERS="1", RRT_GPMP2_DATA_DIR=str(tmp_path / "mazes"),
+               PYTHONPATH=os.pathsep.join(filter(None, (root, os.environ.get("PYTHONPATH")))))
     proc = subprocess.Popen(
         [*cmd, "serve", "--port", str(port), "--viser-port", str(viser_port)],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env,
@@ -256,12 +259,22 @@ def test_browser_live_replan_after_a_stroke(app_server, budget: Budget) -> None:
                 x, y = _path_spot(page.screenshot(), box)
                 walls = _walls(frame)
                 seq = int(status.get_attribute("data-seq") or 0)
-                page.mouse.move(x - 45, y - 4)
+                # a short stroke (about 25 m on paper-1's 50 m corridors): the path must move,
+                # the maze stays connected
+                page.mouse.move(x - 16, y - 2)
                 page.mouse.down()
-                for k in range(1, 10):
-                    page.mouse.move(x - 45 + 10 * k, y - 4 + k, steps=2)
+                for k in range(1, 9):
+                    page.mouse.move(x - 16 + 4 * k, y - 2 + 0.5 * k, steps=2)
                 # mid-stroke: the old path is stale (faded, a banner), never shown as current
-                status.and_(frame.locator('[data-kind="stale"]')).wait_for(timeout=budget.ms(20))
+                try:
+                    scene.wait_for_function(
+                        "() => document.querySelector('#plan-status')?.dataset.kind === 'stale'",
+                        timeout=budget.ms(20),
+                    )
+                except Exception:
+                    page.screenshot(path=str(ARTIFACTS / "browser-live-failed.png"))
+                    raise AssertionError(f"stroke {attempt} at ({x:.0f}, {y:.0f}): no stale "
+                                         f"banner; status {status.inner_text()!r}") from None
                 if attempt == 0:
                     page.screenshot(path=str(ARTIFACTS / "browser-live-stale.png"))
                 page.mouse.up()
@@ -282,8 +295,7 @@ def test_browser_live_replan_after_a_stroke(app_server, budget: Budget) -> None:
                   f"{', '.join(f'{v:.0f}' for v in latencies)}")
             # Ctrl+Z takes the last stroke back (and plans again)
             walls = _walls(frame)
-            canvas.click(position={"x": 5, "y": 5}, button="right")  # focus, without painting
-            page.keyboard.press("Control+z")
+            frame.locator("body").press("Control+z")  # viser's command hotkey
             frame.get_by_text(re.compile(r"walls: \d+ cells")).filter(
                 has_not_text=f"walls: {walls} cells").wait_for(timeout=budget.ms(15))
             assert _walls(frame) < walls

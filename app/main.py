@@ -7,7 +7,6 @@ nothing is read from or written to disk until a request needs it.
 from __future__ import annotations
 
 import asyncio
-import html
 import logging
 import re
 from collections.abc import AsyncIterator
@@ -18,6 +17,8 @@ from fastapi.exception_handlers import http_exception_handler
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
+from fastapi_offline import FastAPIOffline
+from markdown_it import MarkdownIt
 from starlette.exceptions import HTTPException
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -235,11 +236,25 @@ def _install_pages(app: FastAPI, settings: Settings) -> None:
             return SafeJSONResponse({"detail": "no benchmarks have been written yet"}, 404)
         text = path.read_text(encoding="utf-8", errors="replace")
         if "text/html" in request.headers.get("accept", ""):
-            return HTMLResponse(
-                "<!doctype html><meta charset=utf-8><title>RRT-GPMP2 benchmarks</title>"
-                f"<pre style='white-space:pre-wrap'>{html.escape(text)}</pre>"
-            )
+            return HTMLResponse(_benchmarks_html(text))
         return Response(text, media_type="text/markdown; charset=utf-8")
+
+
+BENCHMARKS_CSS = (
+    "body{font:15px/1.5 system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;"
+    "color:#222}table{border-collapse:collapse;margin:1em 0;font-size:14px}"
+    "th,td{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f3f0f7}"
+    "td:first-child,th:first-child{text-align:left}code{background:#f4f4f4;padding:0 3px}"
+    "pre{background:#f4f4f4;padding:8px;overflow:auto}"
+)
+
+
+def _benchmarks_html(markdown: str) -> str:
+    """``docs/benchmarks.md`` as a page (markdown-it, CommonMark with tables; raw HTML in
+    the file is escaped, not passed through)."""
+    body = MarkdownIt("commonmark", {"html": False}).enable("table").render(markdown)
+    return ("<!doctype html><meta charset=utf-8><title>RRT-GPMP2 benchmarks</title>"
+            f"<style>{BENCHMARKS_CSS}</style>{body}")  # fmt: skip
 
 
 def create_app(settings: Settings | None = None, *, pool: JobPool | None = None) -> FastAPI:
@@ -261,7 +276,7 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
                 app.state.pool.shutdown()
             app.state.pool = None
 
-    app = FastAPI(
+    app = FastAPIOffline(  # /docs with Swagger UI's assets served from here, not a CDN
         title="RRT-GPMP2",
         version=__version__,
         description=DESCRIPTION,

@@ -412,6 +412,9 @@ class Panels:
                         "stale")  # fmt: skip
         if self.step_label.content and not self.step_label.content.startswith("~~"):
             self.step_label.content = f"~~{self.step_label.content}~~ (stale)"
+        if self.result.content and not self.result.content.startswith("**stale**"):
+            self.result.content = ("**stale**: for the problem before the change\n\n"
+                                   + self.result.content)  # fmt: skip
 
     @_live
     def history_changed(self, s: Session) -> None:

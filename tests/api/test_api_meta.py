@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 from api_helpers import make_settings, small_problem
 from fastapi.testclient import TestClient
@@ -83,7 +85,12 @@ def test_openapi_documents_the_api(client):
     assert set(paths["/api/mazes/{name}"]) == {"get", "put", "delete"}
     plan = paths["/api/plan"]["post"]["responses"]
     assert {"200", "413", "422", "503"} <= set(plan)
-    assert client.get("/docs").status_code == 200
+    docs = client.get("/docs")
+    assert docs.status_code == 200
+    # Swagger UI's assets come from this server (the docs work offline), not a CDN
+    assets = re.findall(r'(?:src|href)="([^"]+\.(?:js|css))"', docs.text)
+    assert assets and all(a.startswith("/") for a in assets), assets
+    assert all(client.get(a).status_code == 200 for a in assets)
 
 
 def test_static_hooks(tmp_path):
@@ -95,12 +102,13 @@ def test_static_hooks(tmp_path):
     settings = make_settings(tmp_path, static_dir=static, benchmarks_file=bench)
     client = TestClient(create_app(settings))  # no lifespan needed
     assert client.get("/benchmarks").status_code == 404
-    bench.write_text("# Benchmarks\n\n| a | b |\n")
+    bench.write_text("# Benchmarks\n\n| a | b |\n|---|---|\n| 1 | 2 |\n")
     r = client.get("/benchmarks")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/markdown")
     assert r.text.startswith("# Benchmarks")
     r = client.get("/benchmarks", headers={"accept": "text/html"})
-    assert r.headers["content-type"].startswith("text/html") and "<pre" in r.text
+    assert r.headers["content-type"].startswith("text/html")
+    assert "<h1>Benchmarks</h1>" in r.text and "<table>" in r.text and "<th>a</th>" in r.text
     r = client.get("/")
     assert r.status_code == 200 and "scene" in r.text
     assert client.get("/static/app.js").text == "console.log(1)"

@@ -123,6 +123,22 @@ def test_unknown_maze_exit_code_2(capsys):
     assert "no such file, and no bundled maze" in capsys.readouterr().err
 
 
+def test_unknown_maze_lists_the_bundled_names_on_one_line(capsys):
+    assert main(["plan", "--maze", "paper-x"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "paper-1" in err and "narrow-door" in err
+
+
+def test_the_readme_moving_ai_example_runs_on_the_shipped_map(capsys, monkeypatch):
+    """README example 3, as written, from the repository root (a fresh clone has the map)."""
+    root = Path(__file__).resolve().parent.parent
+    line = next(ln for ln in (root / "README.md").read_text().splitlines()
+                if ln.startswith("rrt-gpmp2 plan --maze mazes/") and ".map" in ln)
+    monkeypatch.chdir(root)
+    assert main(line.split("#")[0].split()[1:] + ["--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "success"
+
+
 def test_failure_exit_code_1(tmp_path, capsys):
     maze = tmp_path / "split.json"
     rows = ["." * 15 + "@" + "." * 14] * 30

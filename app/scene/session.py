@@ -133,6 +133,7 @@ class Session:
         self.stale = False
         self.live_latency_ms: float | None = None  # last change -> its plan's result shown
         self._changed_at: float | None = None
+        self._submitted_at = 0.0
         self._timer: threading.Timer | None = None
         self._live_gen = 0
         self._future: Future | None = None  # the newest plan's, while it may still be queued
@@ -365,7 +366,8 @@ class Session:
                 begins = self._before is None and not self._replaying
                 if begins:
                     self._before = self.grid.copy()  # a new edit (one gesture) begins
-                if begins or self._timer is not None or self._future is not None:
+                if (begins or self._timer is not None or self._future is not None) \
+                        and not self._boat_sailing:
                     self._invalidate("the maze changed")  # the shown path is for the old maze
                 self.grid[rows, cols] = wall
                 self.walls += changed if wall else -changed
@@ -648,6 +650,8 @@ class Session:
         """The problem changed (``why``, for the status): the shown result is stale and,
         when live, a plan follows once nothing else changed for ``LIVE_DEBOUNCE_S``."""
         with self.lock:
+            if self._boat_sailing:  # the sailing boat re-plans round new walls itself
+                return
             self._invalidate(why)
             if self.closed:
                 return
@@ -663,6 +667,10 @@ class Session:
             self._timer.start()
             if not self.stale:
                 self.ui.set_status(f"{why}: planning...", "busy")
+
+    @property
+    def _boat_sailing(self) -> bool:
+        return self._sailing is not None and self.boat.sailing
 
     def _live_plan(self, gen: int) -> None:
         with self.lock:
@@ -713,10 +721,12 @@ class Session:
             self.ui.set_busy("re-planning..." if live and self.stale
                              else f"planning with {planner}...")  # fmt: skip
             changed_at = self._changed_at if live else None
+            self._submitted_at = time.monotonic()
         future.add_done_callback(lambda f: self._planned(f, token, changed_at))
         return future
 
     def _planned(self, future: Future, token: int, changed_at: float | None = None) -> None:
+        done_at = time.monotonic()
         with self.lock:
             if token != self._token or self.closed or future.cancelled():
                 return
@@ -740,8 +750,14 @@ class Session:
                              autoplay=changed_at is None)  # fmt: skip
             text = summary(result)
             if changed_at is not None:
-                self.live_latency_ms = 1000.0 * (time.monotonic() - changed_at)
+                now = time.monotonic()
+                self.live_latency_ms = 1000.0 * (now - changed_at)
                 text += f" (re-planned {self.live_latency_ms:.0f} ms after the change)"
+                log.info("live re-plan: %.0f ms after the change: %.0f to submit, %.0f in the "
+                         "pool (plan %.0f), %.0f to draw", self.live_latency_ms,
+                         1000 * (self._submitted_at - changed_at),
+                         1000 * (done_at - self._submitted_at),
+                         result.metrics.get("total_ms", float("nan")), 1000 * (now - done_at))
             self.ui.set_status(text, "ok" if result.ok else "error")
             self.ui.show_result(result)
             self.result = result  # last: whoever sees it sees the panels already updated

@@ -194,3 +194,24 @@ def test_loading_a_maze_with_another_radius_says_so(live: Session, browser: Fake
 
     wait_for(announced, what="the radius notification")
     assert live.ui.plan_maze.value == "open-field"
+
+
+def test_walls_painted_while_sailing_leave_the_re_plan_to_the_boat(live: Session, pool) -> None:
+    from app.scene.boat import SailOptions
+    from planner.usv import PolylinePath
+
+    live.load_named("open-field")  # live: the load plans by itself
+    wait_for(lambda: live.result is not None, timeout=60, what="the loaded maze's plan")
+    live.boat.speedup = 2.0
+    mission = live.sail(SailOptions())
+    assert mission is not None and live.boat.sailing
+    jobs = len(pool.jobs)
+    poly = PolylinePath(live.result.path)
+    ahead = poly.point_at(0.6 * poly.length)
+    live.rect_gesture("end", (float(ahead[0] - 6), float(ahead[1] - 6)),
+                      (float(ahead[0] + 6), float(ahead[1] + 6)))  # fmt: skip
+    live.wait_idle()
+    wait_for(lambda: live.mission is not mission, what="the re-simulated mission")
+    assert live.boat.sailing or live.mission.replans
+    assert len(pool.jobs) == jobs and not live.stale  # no scene re-plan under the boat
+    live.boat.stop()

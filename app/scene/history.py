@@ -37,22 +37,6 @@ def change_between(before: np.ndarray, after: np.ndarray) -> Change | None:
     return Change(r0, r1, c0, c1, before[r0:r1, c0:c1].copy(), after[r0:r1, c0:c1].copy())
 
 
-def runs(current: np.ndarray, target: np.ndarray) -> list[tuple[int, int, int, bool]]:
-    """The row runs ``(row, c0, c1, value)`` that turn block ``current`` into ``target``:
-    each run is cells of one row in a row, all set to one value (rows relative to the block)."""
-    out: list[tuple[int, int, int, bool]] = []
-    for r in np.flatnonzero((current != target).any(axis=1)):
-        change = current[r] != target[r]
-        for value in (True, False):
-            cols = np.flatnonzero(change & (target[r] == value))
-            if not len(cols):
-                continue
-            splits = np.flatnonzero(np.diff(cols) != 1) + 1
-            out.extend((int(r), int(seg[0]), int(seg[-1]) + 1, value)
-                       for seg in np.split(cols, splits))  # fmt: skip
-    return out
-
-
 class History:
     """The undo and redo stacks of one maze."""
 

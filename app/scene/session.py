@@ -34,7 +34,7 @@ from . import style
 from .boat import BoatView, SailOptions, simulate
 from .compare import PLANNERS as COMPARED
 from .compare import CompareView, chart_png, metrics_markdown
-from .history import History, change_between, runs
+from .history import History, change_between
 from .library import BundledLibrary, MazeLibrary, parse_upload
 from .markers import Endpoint
 from .maze_view import MazeView
@@ -45,6 +45,9 @@ log = logging.getLogger(__name__)
 XY = tuple[float, float]
 PLAN_GRACE_S = 10.0  # a worker's hard timeout beyond the plan's own time limit
 LIVE_DEBOUNCE_S = 0.1  # live re-planning waits this long after the last change
+# a windowed World update costs about a sixth of a build (500 x 500: ~8 ms vs ~50 ms), so
+# a change of more rectangles than this is sent as a new maze
+MAX_WORLD_EDITS = 6
 
 
 class PlanPool(Protocol):
@@ -140,7 +143,6 @@ class Session:
         self._future_base: tuple | None = None  # the World base its job was sent with
         self.history = History()
         self._before: np.ndarray | None = None  # the grid when the open edit began
-        self._replaying = False  # undo / redo paint without recording a new edit
         self._token = 0
         self._last_stroke: XY | None = None
         self._dirty: list[int] | None = None  # [r0, r1, c0, c1] awaiting a texture refresh
@@ -363,7 +365,7 @@ class Session:
             block = self.grid[rows, cols]
             changed = int(np.count_nonzero(block != wall))
             if changed:
-                begins = self._before is None and not self._replaying
+                begins = self._before is None
                 if begins:
                     self._before = self.grid.copy()  # a new edit (one gesture) begins
                 if (begins or self._timer is not None or self._future is not None) \
@@ -493,15 +495,15 @@ class Session:
                 return False
             target = change.after if redo else change.before
             rows, cols = change.box
-            deferred, self._deferred, self._replaying = self._deferred, True, True
-            try:
-                for r, c0, c1, value in runs(self.grid[rows, cols], target):
-                    row = change.r0 + r
-                    self.paint_cells(slice(row, row + 1),
-                                     slice(change.c0 + c0, change.c0 + c1), value)  # fmt: skip
-            finally:
-                self._deferred, self._replaying = deferred, False
-            if not deferred:
+            block = self.grid[rows, cols]
+            added = int(np.count_nonzero(target & ~block))
+            self.walls += added - int(np.count_nonzero(block & ~target))
+            self.grid[rows, cols] = target
+            self.edited = True
+            if added and self._sailing is not None and self.boat.sailing:
+                self._sail_changed = True
+            self._mark(rows, cols)
+            if not self._deferred:
                 self._flush()
             self.changed(f"{word} of {change.r1 - change.r0} x {change.c1 - change.c0} cells")
             self.ui.history_changed(self)
@@ -602,9 +604,17 @@ class Session:
         worker one windowed World update), for ``planner.world.world_for``."""
         if self._planned_key is None or self._planned_grid is None:
             return None
+        if self._planned_grid.shape != maze.shape:
+            return None
+        changed = self._planned_grid != maze.blocked
+        runs_ = np.count_nonzero(changed & ~np.pad(changed, ((0, 0), (1, 0)))[:, :-1])
+        if runs_ > 40 * MAX_WORLD_EDITS:  # row runs bound the rectangles: not worth merging
+            return None
         old = Maze(blocked=self._planned_grid, resolution=maze.resolution)
         edits = edits_between(old, maze)
-        return None if edits is None else (self._planned_key, edits)
+        if edits is None or len(edits) > MAX_WORLD_EDITS:
+            return None  # Clear all, a big undo: a fresh World is cheaper than the updates
+        return self._planned_key, edits
 
     def _submit(self, planner: str) -> Future | None:
         maze = self.maze()

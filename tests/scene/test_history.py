@@ -1,10 +1,10 @@
-"""Undo / redo bookkeeping (app/scene/history.py): changes as bounding boxes, row runs."""
+"""Undo / redo bookkeeping (app/scene/history.py): changes as bounding boxes, two stacks."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from app.scene.history import History, change_between, runs
+from app.scene.history import History, change_between
 
 
 def test_a_change_is_the_bounding_box_of_the_cells_that_differ() -> None:
@@ -15,16 +15,6 @@ def test_a_change_is_the_bounding_box_of_the_cells_that_differ() -> None:
     assert ch is not None and (ch.r0, ch.r1, ch.c0, ch.c1) == (1, 4, 2, 6)
     np.testing.assert_array_equal(ch.after, b[1:4, 2:6])
     assert change_between(a, a.copy()) is None
-
-
-def test_runs_turn_one_block_into_another() -> None:
-    rng = np.random.default_rng(3)
-    cur, target = rng.random((5, 9)) < 0.5, rng.random((5, 9)) < 0.5
-    out = cur.copy()
-    for r, c0, c1, value in runs(cur, target):
-        assert (out[r, c0:c1] != value).all()  # each run only touches cells that change
-        out[r, c0:c1] = value
-    np.testing.assert_array_equal(out, target)
 
 
 def test_a_new_edit_clears_redo_and_the_history_is_bounded() -> None:

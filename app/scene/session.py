@@ -499,7 +499,7 @@ class Session:
             added = int(np.count_nonzero(target & ~block))
             self.walls += added - int(np.count_nonzero(block & ~target))
             self.grid[rows, cols] = target
-            self.edited = True
+            self.edited = bool(self.history.undo)  # all undone: the maze as it was loaded
             if added and self._sailing is not None and self.boat.sailing:
                 self._sail_changed = True
             self._mark(rows, cols)

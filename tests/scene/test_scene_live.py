@@ -132,6 +132,7 @@ def test_undo_and_redo_of_a_stroke(live: Session) -> None:
     assert live.undo() and live.undo()
     np.testing.assert_array_equal(live.grid, before)
     assert live.walls == int(before.sum()) and live.ui.undo_button.disabled
+    assert not live.edited and "(edited)" not in live.ui.maze_info.content
     assert not live.undo()
     assert live.redo()
     np.testing.assert_array_equal(live.grid, painted)

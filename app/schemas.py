@@ -269,8 +269,8 @@ class PlanParamsIn(StrictModel):
         _PLAN.safety_margin, ge=0, le=RADIUS_MAX, allow_inf_nan=False,
         json_schema_extra=_unit("m"),
         description="metres beyond the robot radius where GPMP2's hinge starts "
-        "(null: max(radius / 2, min(resolution, 1.25 radius)), and for the geodesic rrt-gpmp2 "
-        "a margin round at half of it where that margin squeezes the route)",
+        "(null: 0.75 x max(radius / 2, min(resolution, 1.25 radius)), and for the geodesic "
+        "rrt-gpmp2 a candidate at half of it where that margin squeezes the route)",
     )
     turning_radius: float | None = Field(
         _PLAN.turning_radius, ge=0, le=10_000, allow_inf_nan=False,

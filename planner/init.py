@@ -125,8 +125,9 @@ def geodesic_route(problem: InitProblem) -> np.ndarray:
                     if slack < TUNING.route_slack_cells * res:
                         raise  # its message says what is known of the narrowest passage
                     continue
-            # samples h apart miss at most h^2 / (8 r) of a corner's distance: half the slack
-            step = min(0.25 * res, float(np.sqrt(4.0 * max(radius, 1e-9) * slack)))
+            # samples h apart miss at most min(h / 2, h^2 / (8 r)) of the distance to a
+            # corner: no more than half the slack
+            step = min(0.25 * res, max(float(np.sqrt(4.0 * radius * slack)), slack))
             loose = world.checker_at(radius + slack, step=step)
             if loose.path_free(raw):
                 # a fast conservative pull on the lattice's bounds first, then the exact one

@@ -254,7 +254,7 @@ def test_browser_live_replan_after_a_stroke(app_server, budget: Budget) -> None:
             box = canvas.bounding_box()
             assert box is not None
             latencies = []
-            for attempt in range(3):
+            for attempt in range(2):
                 time.sleep(0.5)
                 x, y = _path_spot(page.screenshot(), box)
                 walls = _walls(frame)

@@ -754,7 +754,7 @@ def test_no_margin_candidate_where_the_route_keeps_only_the_radius():
 
 
 def test_paper_mode_is_the_papers_method_whatever_the_knobs_say(bundled):
-    maze = bundled["rooms"]
+    maze = bundled["narrow-door"]
     base = PlanParams(robot_radius=maze.robot_radius, seed=3)
     paper = plan(maze, maze.start, maze.goal, replace(base, mode="paper", init="geodesic"))
     knobs = plan(maze, maze.start, maze.goal, replace(base, init="straight", smooth=False,

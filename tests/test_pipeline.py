@@ -125,9 +125,9 @@ def test_bad_parameters(params, field):
 def test_no_path_fails_cleanly_within_the_time_limit(planner, init):
     t0 = time.perf_counter()
     result = plan(split_maze(), (5.0, 15.0), (25.0, 15.0),
-                  PlanParams(planner=planner, init=init, robot_radius=0.5, time_limit_s=2.0))
+                  PlanParams(planner=planner, init=init, robot_radius=0.5, time_limit_s=1.0))
     elapsed = time.perf_counter() - t0
-    assert elapsed < 60.0  # it stops (the limit is 2 s; slack for a loaded machine)
+    assert elapsed < 60.0  # it stops (the limit is 1 s; slack for a loaded machine)
     assert_clean_failure(result)
     if init == "geodesic" and planner != "rrt":
         assert "no path" in result.reason
@@ -153,10 +153,10 @@ def test_rrt_gpmp2_geodesic_on_every_bundled_maze(name, bundled, brute):
 def test_rrt_gpmp2_straight_on_every_bundled_maze(name, bundled, brute):
     """The paper's straight start may not finish in a short limit; it must never collide."""
     m = bundled[name]
-    params = PlanParams(robot_radius=m.robot_radius, init="straight", time_limit_s=1.5)
+    params = PlanParams(robot_radius=m.robot_radius, init="straight", time_limit_s=0.5)
     t0 = time.perf_counter()
     result = plan(m, m.start, m.goal, params)
-    assert time.perf_counter() - t0 < 60.0  # it stops (1.5 s limit; slack for load)
+    assert time.perf_counter() - t0 < 60.0  # it stops (0.5 s limit; slack for load)
     if result.ok:
         assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
     else:

@@ -19,6 +19,7 @@ from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from planner.lattice import cover
 from planner.maze import Maze
 
 MAX_SIDE = 1024
@@ -480,13 +481,12 @@ def lattice_clearance(blocked: np.ndarray, resolution: float) -> np.ndarray:
     point ``(a, b)`` is at ``x = b * res / 2``, ``y = (2H - a) * res / 2``, so odd ``(a, b)``
     are cell centres and even ones cell corners."""
     grid = np.pad(np.asarray(blocked, dtype=bool), 1, constant_values=True)
-    h, w = grid.shape
-    # a lattice point is walled if it lies in the closed square of a wall cell; the nearest
-    # wall point seen from a lattice point is itself a lattice point, so the EDT is exact.
-    lattice = np.zeros((2 * h + 1, 2 * w + 1), dtype=bool)
-    lattice[1::2, 1::2] = grid
-    lattice = ndimage.binary_dilation(lattice, structure=np.ones((3, 3), dtype=bool))
-    dist = ndimage.distance_transform_edt(~lattice) * (0.5 * float(resolution))
+    # a lattice point is walled if it lies in the closed square of a wall cell
+    # (``planner.lattice.cover``); the nearest wall point seen from a lattice point is
+    # itself a lattice point, so the EDT is exact. scipy's, in float64: the generator's
+    # width checks compare against it exactly (the World's transform is float32)
+    walls = cover(grid)
+    dist = ndimage.distance_transform_edt(~walls) * (0.5 * float(resolution))
     return dist[2:-2, 2:-2]
 
 

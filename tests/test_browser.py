@@ -134,6 +134,15 @@ def _free_spot(png: bytes, box: dict) -> tuple[float, float]:
     return float(xs[k]), float(ys[k])
 
 
+def _open(browser, url: str):
+    """A page on ``url`` in Debian's Chromium, and the list its page errors go to."""
+    page = browser.new_page(viewport={"width": 1400, "height": 860})
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(url)
+    return page, errors
+
+
 def test_browser_plan_and_paint(app_server, budget: Budget) -> None:
     from playwright.sync_api import sync_playwright
 
@@ -142,10 +151,7 @@ def test_browser_plan_and_paint(app_server, budget: Budget) -> None:
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         try:
-            page = browser.new_page(viewport={"width": 1400, "height": 860})
-            errors: list[str] = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(url)
+            page, errors = _open(browser, url)
             assert page.get_by_role("link", name="API docs").get_attribute("href") == "/docs"
             assert page.get_by_role("link", name="Benchmarks").count() == 1
             frame = page.frame_locator("#scene")
@@ -234,10 +240,7 @@ def test_browser_live_replan_after_a_stroke(app_server, budget: Budget) -> None:
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         try:
-            page = browser.new_page(viewport={"width": 1400, "height": 860})
-            errors: list[str] = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(url)
+            page, errors = _open(browser, url)
             frame = page.frame_locator("#scene")
             frame.locator("canvas").first.wait_for(timeout=budget.ms(45))
             status = frame.locator("#plan-status")

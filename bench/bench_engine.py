@@ -18,12 +18,14 @@ re-verified by the independent checker. Reproducible with ``--seed``.
 
     python bench/bench_engine.py                    # every family, 3 problems each
     python bench/bench_engine.py --families islands maze512 --problems 5
+    python bench/bench_engine.py --families organic --size 2000 --problems 1   # scaling
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import resource
 import statistics
 import sys
 import time
@@ -194,7 +196,8 @@ def main() -> int:
           f"{med(every, 'moved'):.0f} ms, painted {med(every, 'painted'):.0f} ms, RRT "
           f"{med(every, 'rrt'):.0f} ms; failures: "
           f"{sum(not r['cold_ok'] for r in every)} cold, "
-          f"{sum(not r.get('painted_ok', True) for r in every)} painted unverified")
+          f"{sum(not r.get('painted_ok', True) for r in every)} painted unverified; peak RSS "
+          f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
     return 0
 
 

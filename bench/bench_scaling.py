@@ -1,0 +1,54 @@
+"""Cold plan cost against map size: one new generated map per run, in a fresh process, so
+the peak resident memory printed is the plan's own.
+
+    python bench/bench_scaling.py --size 2000          # organic obstacles, radius 1 m
+    for n in 500 1000 2000; do python bench/bench_scaling.py --size $n; done
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from map_families import FAMILIES, far_endpoints  # noqa: E402
+
+from planner.collision import ClearanceChecker  # noqa: E402
+from planner.maze import Maze  # noqa: E402
+from planner.pipeline import plan  # noqa: E402
+from planner.problem import PlanParams  # noqa: E402
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--size", type=int, default=2000, help="map side, cells of 1 m")
+    ap.add_argument("--family", choices=sorted(FAMILIES), default="organic")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    rng = np.random.default_rng(args.seed)
+    grid = FAMILIES[args.family](args.size, rng)
+    start, goal = far_endpoints(grid, 1.0, rng)
+    maze = Maze(blocked=grid)
+    t, c = time.perf_counter(), time.process_time()
+    res = plan(maze, start, goal, PlanParams(robot_radius=1.0, trace=False, time_limit_s=60))
+    wall, cpu = (time.perf_counter() - t) * 1e3, (time.process_time() - c) * 1e3
+    ok = res.ok and ClearanceChecker(maze, 1.0).path_free(res.path)
+    m = res.metrics
+    print(f"{args.family} {args.size} x {args.size}: {'verified' if ok else res.status}, "
+          f"wall {wall:.0f} ms, cpu {cpu:.0f} ms (World {m.get('world_ms', 0):.0f}, route "
+          f"{m.get('init_ms', 0):.0f}, GPMP2 {m.get('gpmp2_ms', 0):.0f}, verify "
+          f"{m.get('verify_ms', 0):.0f} ms), peak RSS "
+          f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

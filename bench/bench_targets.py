@@ -3,7 +3,8 @@
 - paper-1 / paper-2: warm plan (World built), a moved start on the same World, and a
   painted 10 x 10-cell wall (``World.update`` plus the plan);
 - Moving AI maze512-8-0 at robot radius 1 m: the longest problem of its ``.scen``, its ends
-  moved to the nearest cells with room for the radius, cold (new maze) and warm.
+  moved to the nearest cells with room for the radius, cold (new maze) and warm;
+- random512-10-0 at radius 1 m: the two problems once answered "no path exists".
 
 Both wall-clock and CPU time (``time.process_time``) are printed: on a shared machine the
 CPU figure is the steadier one. Reproducible: the same problems every run.
@@ -28,6 +29,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from bench_engine import forget_everything  # noqa: E402
 
 from planner import world  # noqa: E402
+from planner.collision import ClearanceChecker  # noqa: E402
 from planner.maze import bundled_maze_path, load_maze  # noqa: E402
 from planner.pipeline import plan  # noqa: E402
 from planner.problem import PlanParams  # noqa: E402
@@ -104,6 +106,22 @@ def maze512(repeats: int) -> None:
           f"{cold[-1][0].metrics.get('sharp_turns')} sharp turns)")
 
 
+def narrow_passages() -> None:
+    """The engine issue's false "no path exists": random512-10-0 at a robot radius of 1 m,
+    whose passages leave under 5 cm to spare."""
+    path = MOVINGAI / "random512-10-0.map"
+    if not path.exists():
+        return
+    maze = load_maze(path)
+    params = PlanParams(robot_radius=1.0, trace=False, time_limit_s=30.0)
+    verify = ClearanceChecker(maze, 1.0)
+    for start, goal in (((55.5, 52.5), (445.5, 486.5)), ((456.5, 496.5), (137.5, 14.5))):
+        res, wall, cpu = timed(lambda s=start, g=goal: plan(maze, s, g, params))
+        ok = res.ok and verify.path_free(res.path)
+        what = f"{res.metrics['path_length_m']:.1f} m, verified" if ok else res.reason
+        print(f"random512-10-0 r=1 {start} -> {goal}: {what} ({wall:.0f} ms)", flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -111,6 +129,7 @@ def main() -> int:
     for name in ("paper-1", "paper-2"):
         bundled(name, args.repeats)
     maze512(args.repeats)
+    narrow_passages()
     return 0
 
 

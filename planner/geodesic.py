@@ -269,43 +269,6 @@ def grid_path(
     raise GeodesicError(f"no path between start and goal for a robot radius of {radius:g} m")
 
 
-class GridVisibility:
-    """A fast ``segment_free`` from the traversable table, without exact distances.
-
-    A sample counts as clear if its cell's centre is at least ``clearance`` from every wall;
-    every point of the cell is then at least ``clearance - res / sqrt2`` away, and with
-    samples ``step`` apart the whole segment keeps ``bound = clearance - res / sqrt2 -
-    step / 2``. It sees what the fast-marching mask for ``clearance`` sees, which is what a
-    path pulled taut for initialisation needs; the caller checks the result exactly.
-    """
-
-    def __init__(self, maze: Maze, clearance: float, step: float, *,
-                 clear: np.ndarray | None = None) -> None:
-        self.res = maze.resolution
-        self.step = float(step)
-        self.bound = clearance - self.res / np.sqrt(2.0) - 0.5 * self.step
-        # ``clear``: the traversable mask for ``clearance`` when the caller has it (a World)
-        self.clear = traversable(maze, clearance) if clear is None else clear
-        self.h, self.w = self.clear.shape
-
-    def segment_free(self, a, b) -> bool:
-        a = np.asarray(a, dtype=float)
-        b = np.asarray(b, dtype=float)
-        n = max(int(np.ceil(np.hypot(*(b - a)) / self.step)), 1)
-        t = np.linspace(0.0, 1.0, n + 1)
-        # every 8th sample first: a blocked motion usually fails there
-        for sel in (slice(None, None, 8), slice(None)):
-            ts = t[sel]
-            x = a[0] + (b[0] - a[0]) * ts
-            y = a[1] + (b[1] - a[1]) * ts
-            ix = np.floor(x / self.res).astype(np.intp)
-            iy = np.floor(y / self.res).astype(np.intp)
-            inside = (ix >= 0) & (ix < self.w) & (iy >= 0) & (iy < self.h)
-            if not inside.all() or not self.clear[iy, ix].all():
-                return False
-        return True
-
-
 class LatticeVisibility:
     """A fast, conservative ``segment_free`` from a checker's exact lattice clearance: a
     segment is visible when samples ``step`` apart have lattice lower bounds of at least
@@ -346,7 +309,7 @@ def pull_taut(path: np.ndarray, checker: ClearanceChecker) -> np.ndarray:
     """Shortcut a free polyline: from each anchor jump to the farthest visible vertex.
 
     Visibility is the checker's ``segment_free`` (a ``ClearanceChecker`` or a
-    ``GridVisibility``); a neighbour is always accepted, so the result
+    ``LatticeVisibility``); a neighbour is always accepted, so the result
     is never less free than the input. The search doubles then bisects (few segment checks).
     """
     path = np.asarray(path, dtype=float)

@@ -10,7 +10,7 @@ from planner.geodesic import (
     Avoid,
     Avoiding,
     GeodesicError,
-    GridVisibility,
+    LatticeVisibility,
     geodesic_length,
     grid_path,
     pull_taut,
@@ -184,13 +184,15 @@ def test_start_and_goal_in_one_cell():
     np.testing.assert_array_equal(path[-1], goal)
 
 
-def test_grid_visibility_keeps_its_bound(brute):
+def test_lattice_visibility_keeps_its_bound(brute):
     """Every segment it calls free keeps ``bound`` from the walls, by brute force; and it
     sees through the open rooms it should."""
+    from planner.world import World
+
     m = load_maze(bundled_maze_path("rooms"))
     clearance = 2.0
-    vis = GridVisibility(m, clearance, step=0.25)
-    assert vis.bound == pytest.approx(clearance - 1.0 / np.sqrt(2) - 0.125)
+    vis = LatticeVisibility(World(m, 0.5).checker, clearance, step=0.25)
+    assert vis.bound == pytest.approx(clearance - 0.25)
     rng = np.random.default_rng(4)
     w, h = m.extent
     free = 0

@@ -163,7 +163,25 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     result.metrics["lm_runs"] = gpmp2_runs() - lm_runs
     result.metrics["fast_marches"] = world.stats.marches - marches
     result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
+    result.metrics["time_breakdown_ms"] = time_breakdown(result.metrics)
     return result
+
+
+BREAKDOWN = (("world", "world_ms"), ("route", "init_ms"), ("gpmp2", "gpmp2_ms"),
+             ("rrt", "rrt_ms"), ("smoothing", "smoothing_ms"), ("verify", "verify_ms"))
+
+
+def time_breakdown(metrics: dict) -> dict[str, float]:
+    """Where a plan's ``total_ms`` went, as parts that add up to it: the World (built for
+    this plan, else 0), the initial routes, GPMP2, RRT, the smoothing passes and the
+    independent checks, summed over every candidate tried (``spent_ms``), and ``other``
+    (endpoint checks, the waypoint finder, splicing, the metrics) as the rest."""
+    spent = metrics.get("spent_ms", {})
+    parts = {name: float(spent.get(key, metrics.get(key, 0.0)) or 0.0)
+             for name, key in BREAKDOWN}
+    parts["world"] = float(metrics.get("world_ms", 0.0))
+    parts["other"] = max(0.0, float(metrics["total_ms"]) - sum(parts.values()))
+    return {k: round(v, 3) for k, v in parts.items()}
 
 
 # ----------------------------------------------------------------------------- candidates
@@ -236,6 +254,7 @@ def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
     places = np.zeros((0, 2))
     cap = float("inf")
     kept = 0
+    spent_ms: dict[str, float] = {}  # stage times summed over the candidates
     route: Route | None = Route(params.init, f"the {params.init} route", params)
     while route is not None:
         if tried and deadline.expired():
@@ -244,6 +263,8 @@ def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
         t = time.perf_counter()
         result = _solve(world, s, g, route, deadline, dict(metrics))
         ms = (time.perf_counter() - t) * 1e3
+        for _, key in BREAKDOWN[1:]:
+            spent_ms[key] = spent_ms.get(key, 0.0) + float(result.metrics.get(key, 0.0) or 0.0)
         tried.append(route)
         spent.append(ms)
         index = len(tried) - 1
@@ -278,7 +299,7 @@ def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
     def ms_of(kind: str) -> float:
         return float(sum(ms for r, ms in zip(tried, spent) if r.kind == kind))
 
-    out.update(candidates=len(tried), candidate_kept=tried[kept].kind,
+    out.update(candidates=len(tried), candidate_kept=tried[kept].kind, spent_ms=spent_ms,
                candidates_ms=(time.perf_counter() - t0) * 1e3,
                margin_round=tried[kept].kind == "margin", margin_round_ms=ms_of("margin"),
                detour_rounds=kinds.count("detour"), detour_ms=ms_of("detour"),
@@ -341,11 +362,11 @@ def _gpmp2_settings(params: PlanParams, resolution: float) -> tuple[GPMP2Setting
 def _verified(path: np.ndarray, world: World, params: PlanParams,
               metrics: dict) -> dict | None:
     """The independent check of a path (``World.verifier``, its time in
-    ``metrics["verify_ms"]``), then its ``path_metrics`` with the plan's sharp-turn limit;
+    added to ``metrics["verify_ms"]``), then its ``path_metrics`` with the plan's sharp-turn limit;
     ``None`` if it collides."""
     t = time.perf_counter()
     free = world.verifier.path_free(path)
-    metrics["verify_ms"] = (time.perf_counter() - t) * 1e3
+    metrics["verify_ms"] = metrics.get("verify_ms", 0.0) + (time.perf_counter() - t) * 1e3
     return path_metrics(path, world.checker, sharp_turn_limit(params)) if free else None
 
 
@@ -578,7 +599,9 @@ def _plan_gpmp2_family(world, s, g, params, deadline, trace, metrics, *,
 
     # 5. trimmer + integrator
     spliced = hybrid.splice(waypoints, parts, locals_)
+    t = time.perf_counter()
     spliced_free = world.verifier.path_free(spliced)
+    metrics["verify_ms"] = (time.perf_counter() - t) * 1e3
     trace.add(SplicedPath(spliced, spliced_free))
     if not spliced_free:
         return _failure("the spliced path failed the independent collision check", trace, metrics)

@@ -60,6 +60,9 @@ class GPMP2Settings:
     max_curvature: float = 0.0  # rad/m bound of the curvature factors; 0 = none (the paper)
     curvature_sigma: float = 0.02  # rad, curvature factor sigma
     solver: str = "linear-graph"  # or "gtsam-lm"
+    # rad, counter-clockwise from +x: the start state's velocity points this way (a boat
+    # under way cannot turn on the spot); None = along the initial trajectory
+    start_heading: float | None = None
 
     def validate(self) -> None:
         if self.total_time <= 0 or self.qc <= 0 or self.obstacle_sigma <= 0:
@@ -77,6 +80,8 @@ class GPMP2Settings:
             raise ValueError("relative_tol and follow_relative_tol must be in [0, 1)")
         if self.check_inter < 0 or self.max_iterations < 0:
             raise ValueError("check_inter and max_iterations must be >= 0")
+        if self.start_heading is not None and not np.isfinite(self.start_heading):
+            raise ValueError("start_heading must be a finite angle in radians")
         if self.solver not in ("linear-graph", "gtsam-lm"):
             raise ValueError(f"unknown GPMP2 solver {self.solver!r}")
 
@@ -523,6 +528,7 @@ def optimise(
         raise ValueError("initial states must be an (N, 4) array with N >= 2")
     if not np.all(np.isfinite(x0)):
         raise ValueError("initial states must be finite")
+    x0 = with_heading(x0, settings.start_heading)
     t0 = time.perf_counter()
     if anchors is not None:
         anchors = np.asarray(anchors, dtype=float)
@@ -552,6 +558,18 @@ def optimise(
         time_ms=elapsed,
         timed_out=timed_out,
     )
+
+
+def with_heading(states: np.ndarray, heading: float | None) -> np.ndarray:
+    """``states`` with the start velocity turned to ``heading`` (rad), at the trajectory's
+    mean speed: the start prior then holds the robot's heading, and the GP prior bends the
+    path out of it as gently as its acceleration cost allows. ``None``: unchanged."""
+    if heading is None:
+        return states
+    out = states.copy()
+    speed = float(np.mean(np.hypot(states[:, 2], states[:, 3])))
+    out[0, 2:] = speed * np.cos(heading), speed * np.sin(heading)
+    return out
 
 
 def cost(sdf: SignedDistanceField, states: np.ndarray, settings: GPMP2Settings) -> float:

@@ -129,14 +129,18 @@ def sdf_refine(radius: float, resolution: float) -> int:
 
 
 def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParams(), *,
-         world: World | None = None) -> PlanResult:
+         world: World | None = None, warm_path: object | None = None) -> PlanResult:
     """Plan a collision-free path from ``start`` to ``goal`` (world metres) in ``maze``.
 
     ``world``: the maze's ``World`` for the robot radius, if the caller keeps one (the scene
     after an edit); by default a recent one for the same maze content and radius is reused
-    (``world_for``), else one is built. Raises ``PlanError`` for a malformed problem (bad
-    parameters, start or goal outside the map or too close to a wall); returns a ``failure``
-    result when no path is found in time.
+    (``world_for``), else one is built. ``warm_path``: an earlier path towards ``goal`` to
+    start from (a re-plan while under way, the rest of the path still to sail, ``rrt-gpmp2``
+    only): its first candidate is that path with its colliding parts re-planned by RRT and
+    the whole smoothed by GPMP2, and the usual routes follow only if that fails
+    (``_from_warm``). Raises ``PlanError`` for a malformed problem (bad parameters, start or
+    goal outside the map or too close to a wall); returns a ``failure`` result when no path
+    is found in time.
     """
     params.validate()
     params = params.resolved()
@@ -150,6 +154,7 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     checker = world.checker
     s = check_endpoint(checker, start, "start")
     g = check_endpoint(checker, goal, "goal")
+    warm = None if warm_path is None else check_warm_path(warm_path, params, s, g)
     deadline = Deadline(params.time_limit_s)
     trace = Trace(enabled=params.trace)
     metrics: dict = {"planner": params.planner, "init": params.init,
@@ -159,12 +164,47 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     if params.planner == "rrt":
         result = _plan_rrt_global(world, s, g, params, deadline, trace, metrics)
     else:
-        result = _candidates(world, s, g, params, deadline, metrics)
+        result = _candidates(world, s, g, params, deadline, metrics, warm)
     result.metrics["lm_runs"] = gpmp2_runs() - lm_runs
     result.metrics["fast_marches"] = world.stats.marches - marches
     result.metrics["total_ms"] = (time.perf_counter() - t0) * 1e3
     result.metrics["time_breakdown_ms"] = time_breakdown(result.metrics)
+    if params.start_heading is not None and result.ok:
+        result.metrics["start_heading_error_deg"] = heading_error(result.path,
+                                                                  params.start_heading)
     return result
+
+
+def check_warm_path(path: object, params: PlanParams, s: np.ndarray,
+                    g: np.ndarray) -> np.ndarray:
+    """A ``warm_path`` as an ``(M, 2)`` array from ``s`` to ``g`` (each end joined on if it
+    is elsewhere), or a ``PlanError`` naming what is wrong with it."""
+    if params.planner != "rrt-gpmp2":
+        raise PlanError("warm_path", f"only the rrt-gpmp2 planner starts from one, not "
+                        f"{params.planner}")
+    try:
+        p = np.asarray(path, dtype=float)
+    except (TypeError, ValueError):
+        raise PlanError("warm_path", "must be a list of [x, y] points") from None
+    if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2:
+        raise PlanError("warm_path", "must be at least two [x, y] points")
+    if not np.all(np.isfinite(p)):
+        raise PlanError("warm_path", "must be finite numbers")
+    if np.hypot(*(p[0] - s)) > 1e-9:
+        p = np.vstack([s, p])
+    if np.hypot(*(p[-1] - g)) > 1e-9:
+        p = np.vstack([p, g])
+    return p
+
+
+def heading_error(path: np.ndarray, heading: float, reach: float = 1.0) -> float:
+    """Degrees between ``heading`` and the path's direction over its first ``reach`` m."""
+    legs = np.hypot(*np.diff(path, axis=0).T)
+    along = np.cumsum(legs)
+    k = min(int(np.searchsorted(along, reach)), len(path) - 2)
+    d = path[k + 1] - path[0]
+    diff = np.arctan2(d[1], d[0]) - heading
+    return float(abs(np.degrees(np.arctan2(np.sin(diff), np.cos(diff)))))
 
 
 BREAKDOWN = (("world", "world_ms"), ("route", "init_ms"), ("gpmp2", "gpmp2_ms"),
@@ -209,6 +249,9 @@ def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest
     (no sharp turn, and no margin variation pending).
     """
     tuning = tuning or TUNING
+    if tried[0].kind == "warm":  # a re-plan under way: the usual route only if it failed
+        return None if best.ok or len(tried) > 1 else Route(
+            params.init, f"the {params.init} route (the earlier path gave none)", params)
     if not params.follows_route or params.planner != "rrt-gpmp2" or not best.ok:
         return None
     kinds = [r.kind for r in tried]
@@ -240,7 +283,8 @@ def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest
 
 
 def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
-                deadline: Deadline, metrics: dict) -> PlanResult:
+                deadline: Deadline, metrics: dict, warm: np.ndarray | None = None
+                ) -> PlanResult:
     """routes -> (refine -> repair -> verify) -> select: every candidate route solved in
     turn (``_solve``), each judged by one ``Score`` against the best so far, until one needs
     nothing more, the routes run out, or time is up. The trace holds a span per candidate
@@ -256,6 +300,9 @@ def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
     kept = 0
     spent_ms: dict[str, float] = {}  # stage times summed over the candidates
     route: Route | None = Route(params.init, f"the {params.init} route", params)
+    if warm is not None:
+        route = Route("warm", "the earlier path, re-planned where it collides", params,
+                      start_path=warm)
     while route is not None:
         if tried and deadline.expired():
             events.append(Note(f"time limit reached: {route.kind} not tried"))
@@ -331,16 +378,19 @@ def _solve(world: World, s: np.ndarray, g: np.ndarray, route: Route, deadline: D
     trace = Trace(enabled=route.params.trace)
     if route.kind == "final pass":
         return _from_path(world, s, g, route.params, deadline, route.start_path, trace, metrics)
+    if route.kind == "warm":
+        return _from_warm(world, s, g, route.params, deadline, route.start_path, trace, metrics)
     return _plan_gpmp2_family(world, s, g, route.params, deadline, trace, metrics,
                               avoid=route.avoid)
 
 
-def _from_path(world, s, g, params, deadline, start_path, trace, metrics) -> PlanResult:
+def _from_path(world, s, g, params, deadline, start_path, trace, metrics, *,
+               source: str = "kept") -> PlanResult:
     """GPMP2 from a verified path pulled taut (``hybrid.smoothing_pass``), then verified."""
     settings, bend = _gpmp2_settings(params, world.res)
     path, ms, _ = hybrid.smoothing_pass(
         world.sdf, world.checker, start_path, curvature_settings(settings, bend),
-        params.support_spacing, trace, params.robot_radius, deadline, source="kept")
+        params.support_spacing, trace, params.robot_radius, deadline, source=source)
     metrics["smoothing_ms"] = ms
     if path is None:
         return _failure("no path from it verifies", trace, metrics)
@@ -349,12 +399,60 @@ def _from_path(world, s, g, params, deadline, start_path, trace, metrics) -> Pla
     return _finish(path, world, trace, metrics, params)
 
 
+def _from_warm(world, s, g, params, deadline, warm, trace, metrics) -> PlanResult:
+    """An earlier path (``warm``, from ``s`` to ``g``) in the changed world: the waypoint
+    finder, RRT for each colliding part, trimmer and integrator as after the paper's GPMP2
+    run, then GPMP2 over the whole spliced path (``hybrid.smoothing_pass``, warm-started:
+    its supports lie on the path) and the independent check. A clear path is kept as it is."""
+    metrics.update(init_ms=0.0, gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, rrt_parts=0)
+    trace.add(InitialPath("global", "warm", warm))
+    path = densified(warm, world.res)
+    parts = hybrid.find_parts(world.checker, path)
+    metrics["replanned_parts"] = len(parts)
+    hybrid.record_parts(path, parts, trace)
+    if not parts:
+        trace.add(Note("the earlier path is clear: kept as it is"))
+        metrics["paper_total_ms"] = 0.0
+        return _finish(path, world, trace, metrics, params)
+    rrt_settings = replace(params.rrt, seed=params.seed)
+    locals_ = []
+    for k, part in enumerate(parts):
+        res = hybrid.replan_part(world.checker, path, part, k, rrt_settings, deadline, trace)
+        metrics["rrt_ms"] += res.time_ms
+        metrics["rrt_parts"] += 1
+        if not res.solved:
+            return _failure(f"no local path for collision part {k}: {res.reason}", trace,
+                            metrics)
+        locals_.append(res.path)
+    metrics["paper_total_ms"] = metrics["rrt_ms"]
+    spliced = hybrid.splice(path, parts, locals_)
+    trace.add(SplicedPath(spliced, True))
+    if params.smooth:
+        smoothed = _from_path(world, s, g, params, deadline, spliced, trace, metrics,
+                              source="spliced")
+        if smoothed.ok:
+            return smoothed
+        trace.add(Note("smoothing pass did not verify; keeping the spliced path"))
+    return _finish(spliced, world, trace, metrics, params)
+
+
+def densified(path: np.ndarray, resolution: float) -> np.ndarray:
+    """``path`` with points put on every leg so that none is over a cell long: the waypoint
+    finder then cuts out a colliding part, not a whole long leg."""
+    legs = np.diff(path, axis=0)
+    n = np.maximum(1, np.ceil(np.hypot(legs[:, 0], legs[:, 1]) / resolution)).astype(int)
+    leg = np.repeat(np.arange(len(legs)), n)
+    frac = (np.arange(len(leg)) - np.repeat(np.cumsum(n) - n, n) + 1) / np.repeat(n, n)
+    return np.vstack([path[:1], path[leg] + legs[leg] * frac[:, None]])
+
+
 # ----------------------------------------------------------------------------- helpers
 def _gpmp2_settings(params: PlanParams, resolution: float) -> tuple[GPMP2Settings, float]:
     """A plan's GPMP2 settings (the hinge at the robot radius plus the safety margin) and
     the turning radius its curvature factors aim for (0 for the paper's exact method)."""
     settings = replace(params.gpmp2,
-                       epsilon=params.robot_radius + safety_margin(params, resolution))
+                       epsilon=params.robot_radius + safety_margin(params, resolution),
+                       start_heading=params.start_heading)
     bend = 0.0 if not params.follows_route and not params.smooth else turning_radius(params)
     return settings, bend
 

@@ -54,6 +54,9 @@ class PlanParams:
     candidate, one more smoothing pass from the best path where it still turns sharply.
     ``mode``: ``paper`` is the paper's exact method whatever the other knobs say
     (``resolved``).
+    ``start_heading``: the robot's heading at the start (rad, counter-clockwise from +x), for
+    a robot already under way (a re-plan while sailing): GPMP2's start state moves that way
+    (``GPMP2Settings.start_heading``); RRT and the routes do not use it. ``None``: free.
     """
 
     planner: str = "rrt-gpmp2"
@@ -72,6 +75,7 @@ class PlanParams:
     detour_rounds: int = 5
     final_pass: bool = True
     trace: bool = True
+    start_heading: float | None = None
 
     @property
     def follows_route(self) -> bool:
@@ -119,6 +123,10 @@ class PlanParams:
             isinstance(self.turning_radius, (int, float)) and 0 <= self.turning_radius < math.inf
         ):
             raise PlanError("turning_radius", "must be a finite number >= 0")
+        if self.start_heading is not None and not (
+            isinstance(self.start_heading, (int, float)) and math.isfinite(self.start_heading)
+        ):
+            raise PlanError("start_heading", "must be a finite angle in radians")
         if self.rrt.algorithm not in ALGORITHMS:
             raise PlanError("rrt.algorithm", f"unknown algorithm {self.rrt.algorithm!r}")
         try:

@@ -12,13 +12,14 @@ import pytest
 
 from planner import hybrid, pipeline, select
 from planner.collision import ClearanceChecker
-from planner.gpmp2 import GPMP2Settings
+from planner.gpmp2 import GPMP2Settings, with_heading
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
-from planner.pipeline import plan
+from planner.pipeline import densified, heading_error, plan
 from planner.problem import MAX_SUPPORTS, PlanError, PlanParams, PlanResult
 from planner.rrt import RRTSettings
 from planner.trace import Trace
+from planner.usv.replan import paint_rectangle
 from planner.world import World
 
 SAMPLE = 0.05  # m, the brute-force sampling of every returned path
@@ -771,3 +772,104 @@ def test_rrt_with_its_budget_spent_is_a_failure_not_an_exception(bundled):
     result = plan(maze, maze.start, maze.goal, PlanParams(
         robot_radius=maze.robot_radius, planner="rrt", time_limit_s=1e-9))
     assert not result.ok and "time limit" in result.reason
+
+
+# --------------------------------------------------------------------------- under way: heading, warm path, breakdown
+
+def corridor_maze() -> Maze:
+    """60 x 30 m with a block of wall in the middle: room to go round it either way."""
+    blocked = np.zeros((30, 60), bool)
+    blocked[10:20, 26:34] = True
+    return Maze(blocked=blocked)
+
+
+def test_breakdown_adds_up_to_the_total():
+    m = load_maze(bundled_maze_path("small-perfect"))
+    for planner in ("rrt-gpmp2", "rrt"):
+        r = plan(m, m.start, m.goal, PlanParams(planner=planner, robot_radius=m.robot_radius))
+        parts = r.metrics["time_breakdown_ms"]
+        assert set(parts) == {"world", "route", "gpmp2", "rrt", "smoothing", "verify", "other"}
+        assert all(v >= 0 for v in parts.values())
+        assert sum(parts.values()) == pytest.approx(r.metrics["total_ms"], abs=0.01)
+        assert parts["verify"] > 0  # every path handed out was checked
+
+
+def test_with_heading_turns_only_the_start_velocity():
+    states = np.array([[0, 0, 1, 0], [1, 0, 1, 0], [2, 0, 3, 0.0]])
+    out = with_heading(states, np.pi / 2)
+    assert np.allclose(out[0, 2:], [0.0, 5 / 3])
+    assert np.array_equal(out[1:], states[1:]) and states[0, 3] == 0  # input untouched
+    assert with_heading(states, None) is states
+
+
+def test_start_heading_bends_the_path_out_of_the_heading(brute):
+    m = corridor_maze()
+    s, g = (5.0, 5.0), (55.0, 5.0)
+    free = plan(m, s, g, PlanParams(robot_radius=0.5))
+    north = plan(m, s, g, PlanParams(robot_radius=0.5, start_heading=np.pi / 2))
+    for r in (free, north):
+        assert_verified(r, m, s, g, 0.5, brute)
+    assert heading_error(free.path, np.pi / 2) > 60  # left alone it heads east
+    assert north.metrics["start_heading_error_deg"] < 30
+    assert north.metrics["start_heading_error_deg"] == pytest.approx(
+        heading_error(north.path, np.pi / 2))
+
+
+def test_a_warm_path_is_repaired_where_the_new_wall_cuts_it(brute):
+    m = corridor_maze()
+    s, g = (5.0, 15.0), (55.0, 15.0)
+    first = plan(m, s, g, PlanParams(robot_radius=0.5))
+    assert_verified(first, m, s, g, 0.5, brute)
+    # a wall across the old path beyond the block; the boat is a quarter of the way along
+    path = first.path
+    x_cut = 45.0
+    k = int(np.argmin(np.abs(path[:, 0] - x_cut)))
+    y = path[k, 1]
+    changed = paint_rectangle(m, (x_cut - 1, y - 3, x_cut + 1, y + 3))
+    assert not brute.path_clearance(changed, path, 0.5) >= 0.5  # the old path is cut
+    here = path[len(path) // 4]
+    rest = path[len(path) // 4:]
+    r = plan(changed, here, g, PlanParams(robot_radius=0.5), warm_path=rest)
+    assert_verified(r, changed, here, g, 0.5, brute)
+    assert r.metrics["candidate_kept"] == "warm"
+    assert r.metrics["replanned_parts"] >= 1 and r.metrics["rrt_parts"] >= 1
+    kinds = [e.kind for e in r.trace.events]
+    assert "collision_part" in kinds and "rrt_tree" in kinds
+
+
+def test_a_clear_warm_path_is_kept_as_it_is(brute):
+    m = corridor_maze()
+    s, g = (5.0, 15.0), (55.0, 15.0)
+    first = plan(m, s, g, PlanParams(robot_radius=0.5))
+    r = plan(m, s, g, PlanParams(robot_radius=0.5), warm_path=first.path)
+    assert_verified(r, m, s, g, 0.5, brute)
+    assert r.metrics["replanned_parts"] == 0 and r.metrics["lm_runs"] == 0
+    assert r.path.shape[0] >= first.path.shape[0]
+
+
+@pytest.mark.parametrize("warm, params, message", [
+    ([[1.0, 2.0]], PlanParams(robot_radius=0.5), "at least two"),
+    ([[1.0, np.nan], [3.0, 4.0]], PlanParams(robot_radius=0.5), "finite"),
+    ("abc", PlanParams(robot_radius=0.5), "[x, y]"),
+    ([[5.0, 5.0], [55.0, 5.0]], PlanParams(robot_radius=0.5, planner="rrt"), "rrt-gpmp2"),
+])
+def test_bad_warm_paths_name_the_field(warm, params, message):
+    with pytest.raises(PlanError) as exc:
+        plan(corridor_maze(), (5.0, 5.0), (55.0, 5.0), params, warm_path=warm)
+    assert exc.value.field == "warm_path" and message in exc.value.message
+
+
+def test_bad_start_heading_names_the_field():
+    with pytest.raises(PlanError) as exc:
+        plan(corridor_maze(), (5.0, 5.0), (55.0, 5.0),
+             PlanParams(robot_radius=0.5, start_heading=float("inf")))
+    assert exc.value.field == "start_heading"
+
+
+def test_densified_keeps_the_vertices_and_cuts_long_legs():
+    p = np.array([[0.0, 0.0], [3.5, 0.0], [3.5, 0.2], [3.5, 2.0]])
+    d = densified(p, 1.0)
+    assert np.hypot(*np.diff(d, axis=0).T).max() <= 1.0 + 1e-12
+    for v in p:
+        assert np.min(np.hypot(*(d - v).T)) < 1e-12
+    assert len(d) == 1 + 4 + 1 + 2

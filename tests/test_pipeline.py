@@ -774,7 +774,7 @@ def test_rrt_with_its_budget_spent_is_a_failure_not_an_exception(bundled):
     assert not result.ok and "time limit" in result.reason
 
 
-# --------------------------------------------------------------------------- under way: heading, warm path, breakdown
+# ---------------------------------------------- under way: heading, warm path, breakdown
 
 def corridor_maze() -> Maze:
     """60 x 30 m with a block of wall in the middle: room to go round it either way."""

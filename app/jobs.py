@@ -484,6 +484,9 @@ class JobPool:
     def _spawn(self, index: int) -> _Worker:
         worker = _Worker(self._ctx, self.max_rss_mb)
         self._procs[index] = worker
+        if self._closed:  # shutdown ran while this one started: it missed the kill
+            worker.kill()
+            raise WorkerCrashError("the job pool is shut down")
         return worker
 
     def _slot(self, index: int) -> None:
@@ -543,8 +546,11 @@ class JobPool:
                 worker.wait_ready(STARTUP_TIMEOUT_S)
                 worker.conn.send((item.fn, item.args))
             except (BrokenPipeError, ConnectionResetError, EOFError, WorkerCrashError):
-                worker.kill()  # died while idle: one fresh try
-                worker = self._spawn(index)
+                worker.kill()
+                if self._closed:  # killed by shutdown while it started: no fresh try
+                    item.future.set_exception(RuntimeError("the job pool is shut down"))
+                    return None
+                worker = self._spawn(index)  # died while idle: one fresh try
                 worker.wait_ready(STARTUP_TIMEOUT_S)
                 worker.conn.send((item.fn, item.args))
         except (pickle.PicklingError, TypeError, AttributeError) as exc:

@@ -277,7 +277,7 @@ class PlanParamsIn(StrictModel):
         json_schema_extra=_unit("m"),
         description="smallest turning radius GPMP2's curvature factors aim for, beyond the "
         "paper (0: off; null: min(6 x radius, 2.4 m)); used by the geodesic run, the smoothing "
-        "pass and the turn polish, never by the paper's straight run itself",
+        "pass and the refine, never by the paper's straight run itself",
     )
     n_support: int = Field(
         _PLAN.n_support, ge=2, le=2000, description="GPMP2 support states (straight init)"

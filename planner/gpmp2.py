@@ -121,6 +121,7 @@ class _Problem:
         anchor_pos: np.ndarray | None = None,
         epsilons: np.ndarray | None = None,
         sigmas: np.ndarray | None = None,
+        curvature_weights: np.ndarray | None = None,
     ) -> None:
         self.sdf = sdf
         self.s = settings
@@ -151,6 +152,9 @@ class _Problem:
         self.lam_full = np.stack([eye] + [m[0] for m in mats] + [zero])  # (K+2, 4, 4)
         self.psi_full = np.stack([zero] + [m[1] for m in mats] + [eye])
         self.curved = settings.max_curvature > 0
+        # per interval, times 1 / curvature_sigma (0: that interval's turns are free)
+        self.curv_w = (np.ones(n - 1) if curvature_weights is None
+                       else np.asarray(curvature_weights, dtype=float)) / settings.curvature_sigma
 
     def obstacle_points(self, x: np.ndarray) -> np.ndarray:
         """Checked positions: ``(N-1, K, 2)`` interpolated plus ``(N, 2)`` supports."""
@@ -171,7 +175,7 @@ class _Problem:
         return r, dr
 
     def curvature(
-        self, xi: np.ndarray, xj: np.ndarray
+        self, xi: np.ndarray, xj: np.ndarray, w: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Whitened curvature hinge ``(M, K+1)`` between consecutive checked states of the
         intervals ``xi -> xj`` ``(M, 4)``, and its Jacobians wrt ``xi`` and ``xj``
@@ -179,6 +183,7 @@ class _Problem:
 
         The residual is the velocity's heading change beyond ``max_curvature`` times the
         distance between the two states: zero wherever the path turns gently enough.
+        ``w`` ``(M, 1)``: the intervals' weights; default every interval's, in order.
         """
         dense = (np.einsum("kab,nb->nka", self.lam_full, xi)
                  + np.einsum("kab,nb->nka", self.psi_full, xj))  # (M, K+2, 4)
@@ -190,7 +195,7 @@ class _Problem:
         chord = b[..., :2] - a[..., :2]
         dist = np.hypot(chord[..., 0], chord[..., 1])
         excess = np.abs(turn) - self.s.max_curvature * dist
-        w = 1.0 / self.s.curvature_sigma
+        w = self.curv_w[:, None] if w is None else w
         active = excess > 0
         r = np.where(active, excess, 0.0) * w
         coef = np.where(active, np.sign(turn), 0.0) * w  # d r / d |turn|
@@ -433,7 +438,8 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray, stop_at: float | None)
 
     def curvature_factor(this: gtsam.CustomFactor, values: gtsam.Values, H):
         k1, k2 = this.keys()
-        r, ji, jj = problem.curvature(values.atVector(k1)[None, :], values.atVector(k2)[None, :])
+        r, ji, jj = problem.curvature(values.atVector(k1)[None, :], values.atVector(k2)[None, :],
+                                      problem.curv_w[k1 : k1 + 1, None])
         if H is not None:
             H[0] = ji[0]
             H[1] = jj[0]
@@ -508,6 +514,7 @@ def optimise(
     anchors: np.ndarray | None = None,
     epsilons: np.ndarray | None = None,
     sigmas: np.ndarray | None = None,
+    curvature_weights: np.ndarray | None = None,
     stop_at: float | None = None,
 ) -> GPMP2Result:
     """Optimise the trajectory from initial support states ``(N, 4)`` (N >= 2).
@@ -518,6 +525,8 @@ def optimise(
     ``epsilons`` ``(N,)``: optional hinge safety distance per support state (interpolated
     checks use the smaller of their interval's two); default ``settings.epsilon`` everywhere.
     ``sigmas`` ``(N,)``: likewise, the obstacle sigma per support state.
+    ``curvature_weights`` ``(N-1,)``: per interval, a factor on the curvature factors'
+    weight (``1 / curvature_sigma``); 0 lets that interval turn freely.
     ``stop_at``: a ``time.perf_counter()`` time after which no further iteration starts
     (the plan's time limit); the result is the last iterate, with ``timed_out``.
     """
@@ -544,8 +553,13 @@ def optimise(
         sigmas = np.asarray(sigmas, dtype=float)
         if sigmas.shape != (len(x0),) or not np.all(np.isfinite(sigmas)) or np.any(sigmas <= 0):
             raise ValueError("sigmas must be (N,) positive numbers")
+    if curvature_weights is not None:
+        curvature_weights = np.asarray(curvature_weights, dtype=float)
+        if curvature_weights.shape != (len(x0) - 1,) or np.any(curvature_weights < 0) \
+                or not np.all(np.isfinite(curvature_weights)):
+            raise ValueError("curvature_weights must be (N-1,) finite weights >= 0")
     problem = _Problem(sdf, x0[0].copy(), x0[-1].copy(), len(x0), settings, anchors,
-                       x0[:, :2].copy(), epsilons, sigmas)
+                       x0[:, :2].copy(), epsilons, sigmas, curvature_weights)
     run = _optimise_gtsam_lm if settings.solver == "gtsam-lm" else _optimise_linear_graph
     x, iterates, errors, iterations, timed_out = run(problem, x0, stop_at)
     elapsed = (time.perf_counter() - t0) * 1e3

@@ -1,5 +1,6 @@
-"""The RRT-GPMP2 pipeline stages: waypoint finder, local re-planning, trimmer, integrator,
-and the final smoothing pass (Meng & Stoyanov, Section 2.3, plus the smoothing beyond it).
+"""The RRT-GPMP2 pipeline stages: waypoint finder, local re-planning, trimmer, integrator
+(Meng & Stoyanov, Section 2.3), and the GPMP2 runs' building blocks (the corridor hinge,
+follow settings, dense paths); the refine that continues a run is ``planner.refine``.
 """
 
 from __future__ import annotations
@@ -10,18 +11,15 @@ import numpy as np
 
 from . import gp
 from .collision import ClearanceChecker, path_mask
-from .geodesic import pull_taut
 from .gpmp2 import GPMP2Result, GPMP2Settings, optimise
-from .init import place_supports, support_states
-from .metrics import heading_changes, path_length
+from .init import support_states
+from .metrics import heading_changes
 from .problem import Deadline
 from .rrt import RRTResult, RRTSettings, plan_rrt
 from .sdf import SignedDistanceField
 from .trace import (
     CollisionPartFound,
     GPMP2Iterate,
-    GPMP2Path,
-    InitialPath,
     Note,
     RRTPath,
     RRTTree,
@@ -331,78 +329,6 @@ def out_of_time(deadline: Deadline | None, what: str, trace: Trace) -> bool:
 
 
 
-@dataclass(frozen=True)
-class Settled:
-    """The outcome of ``settle_collisions``: the run and dense path to keep (the input's
-    unless a round collided in fewer intervals), whether that is free, and what it took."""
-
-    result: GPMP2Result
-    path: np.ndarray
-    free: bool
-    rounds: int  # the rounds the kept run took (0: the input kept)
-    time_ms: float
-    recorded: int  # GPMP2 iterates added to the trace
-    iterations: int = 0  # LM iterations of all rounds, kept or not
-
-
-def settle_collisions(
-    sdf: SignedDistanceField,
-    checker: ClearanceChecker,
-    result: GPMP2Result,
-    path: np.ndarray,
-    settings: GPMP2Settings,
-    hinge: CorridorHinge | None,
-    stage: str,
-    trace: Trace,
-    first: int | None = None,
-    deadline: Deadline | None = None,
-) -> Settled:
-    """Where a run's dense ``path`` comes closer to a wall than the robot radius, continue
-    the run from its states with the obstacle factors of the support intervals around each
-    collision ``TUNING.settle_stiffer`` x stiffer, for up to ``TUNING.settle_rounds`` rounds
-    while each collides in fewer intervals than the last; a round that does not is not kept.
-
-    GPMP2's obstacle likelihood is a soft hinge: pulled taut, or bent by the curvature
-    factors, a converged path can sit a centimetre inside the robot radius in a tight gap.
-    Stiffer factors only there push it out and leave the rest of the path as it was, where
-    the waypoint finder would otherwise cut the part out and splice in a repair with corners.
-    Only runs with a corridor hinge (not the paper's method) settle. The trace numbers the
-    iterates on from ``first`` (default: after ``result``'s own).
-    """
-    n = len(result.states)
-    stride = dense_stride(result, settings, checker.res)
-    intervals = colliding_intervals(checker, path, stride, n)
-    if not len(intervals) or hinge is None or out_of_time(deadline, "settling", trace):
-        return Settled(result, path, not len(intervals), 0, 0.0, 0)
-    first = len(result.iterates) if first is None else first
-    sigmas, spent, recorded, iterations = hinge.sigmas.copy(), 0.0, 0, 0
-    best = Settled(result, path, False, 0, 0.0, 0)
-    for round_ in range(1, TUNING.settle_rounds + 1):
-        near = np.unique(np.clip((intervals[:, None] + np.arange(-1, 3)).ravel(), 0, n - 1))
-        sigmas[near] *= TUNING.settle_stiffer
-        run = _optimise(sdf, best.result.states, settings, replace(hinge, sigmas=sigmas.copy()),
-                        deadline)
-        spent += run.time_ms
-        iterations += run.iterations
-        recorded += record_iterates(trace, stage, run, first + recorded, warm=True)
-        new = dense_path(run, settings, checker.res)
-        new[0], new[-1] = path[0], path[-1]
-        now = colliding_intervals(checker, new, dense_stride(run, settings, checker.res), n)
-        better = len(now) < len(intervals)
-        outcome = "free" if not len(now) else (
-            f"{len(now)} still colliding" + ("" if better else ", not kept"))
-        trace.add(Note(f"{stage} path inside the robot radius in {len(intervals)} interval(s):"
-                       f" obstacle factors {1 / TUNING.settle_stiffer ** round_:g} x stiffer "
-                       "there, "
-                       + outcome))
-        if not better:
-            break
-        best, intervals = Settled(run, new, not len(now), round_, 0.0, 0), now
-        if best.free or run.timed_out:
-            break
-    return replace(best, time_ms=spent, recorded=recorded, iterations=iterations)
-
-
 def colliding_intervals(
     checker: ClearanceChecker, path: np.ndarray, stride: int, n: int
 ) -> np.ndarray:
@@ -415,84 +341,10 @@ def colliding_intervals(
 
 
 
-@dataclass(frozen=True)
-class Polish:
-    """The outcome of ``polish_turns``: the dense path to keep and what it took."""
-
-    path: np.ndarray  # the polished path if it was kept, else the run's own
-    tried: bool
-    kept: bool
-    time_ms: float
-
-
 def sharpest_turn(path: np.ndarray) -> float:
     """The path's largest heading change per metre (rad/m), on 1 m chords as in the metrics."""
     turns = heading_changes(path)
     return float(turns.max()) if len(turns) else 0.0
-
-
-def polish_turns(
-    sdf: SignedDistanceField,
-    checker: ClearanceChecker,
-    result: GPMP2Result,
-    path: np.ndarray,
-    settings: GPMP2Settings,
-    stage: str,
-    trace: Trace,
-    hinge: CorridorHinge | None = None,
-    deadline: Deadline | None = None,
-) -> Polish:
-    """Continue a curvature-bounded run whose dense ``path`` still turns too sharply, with
-    stiffer curvature factors; the path to keep, polished (ends as ``path``'s) or not.
-
-    The first run's curvature factors are soft (``curvature_sigma``) so that GPMP2 can first
-    find its corridor; pulled taut round a door or a corner, a converged path can still turn
-    at 1.5 x the bound. Warm-started from that path, stiffer factors widen the turns where
-    there is room. The polished path is kept only if it verifies free, turns less sharply and
-    is at most ``TUNING.polish_length`` times as long; where the stiffest factors press the path
-    into a wall or cost too much length, softer ones (``TUNING.polish_sigmas``) try again; where the
-    stiffest turn no gentler, none is tried.
-
-    ``settings`` may bound the curvature where ``result``'s run did not (a run that dropped
-    its curvature factors): the polish then starts from that run's path.
-    """
-    before = sharpest_turn(path)
-    if settings.max_curvature <= 0 or before <= TUNING.polish_slack * settings.max_curvature:
-        return Polish(path, False, False, 0.0)
-    spent, first = 0.0, len(result.iterates)
-    for scale in TUNING.polish_sigmas:
-        if out_of_time(deadline, "the turn polish", trace):
-            break
-        polish = replace(settings, curvature_sigma=scale * settings.curvature_sigma,
-                         relative_tol=TUNING.polish_tol)
-        polished = _optimise(sdf, result.states, polish, hinge, deadline)
-        spent += polished.time_ms
-        first += record_iterates(trace, stage, polished, first, warm=True)
-        new = dense_path(polished, polish, checker.res)
-        new[0], new[-1] = path[0], path[-1]
-        settled = settle_collisions(sdf, checker, polished, new, polish, hinge, stage, trace,
-                                    first, deadline)
-        spent += settled.time_ms
-        first += settled.recorded
-        new = settled.path
-        after = sharpest_turn(new)
-        longer = path_length(new) / max(path_length(path), 1e-12)
-        if after >= before:
-            outcome = "no gentler, not kept"
-        elif longer > TUNING.polish_length:
-            outcome = f"{100 * (longer - 1):.1f} % longer, not kept"
-        elif not settled.free:
-            outcome = "collides"
-        else:
-            trace.add(Note(f"polishing the turns: {np.degrees(before):.0f} -> "
-                           f"{np.degrees(after):.0f} deg/m, kept"))
-            trace.add(GPMP2Path(stage, new, True))
-            return Polish(new, True, True, spent)
-        trace.add(Note(f"polishing the turns (curvature sigma x {scale:g}): "
-                       f"{np.degrees(before):.0f} -> {np.degrees(after):.0f} deg/m, {outcome}"))
-        if after >= before:
-            break  # the walls hold the turn: softer factors would widen it less still
-    return Polish(path, True, False, spent)
 
 
 def follow_settings(
@@ -527,73 +379,6 @@ def dense_path(result: GPMP2Result, settings: GPMP2Settings, resolution: float) 
     """The GP-interpolated trajectory; support ``k`` is waypoint ``k * dense_stride``."""
     n_inter = dense_stride(result, settings, resolution) - 1
     return gp.interpolate(result.states, result.dt, n_inter, settings.qc)[:, :2]
-
-
-def smoothing_pass(
-    sdf: SignedDistanceField,
-    checker: ClearanceChecker,
-    spliced: np.ndarray,
-    settings: GPMP2Settings,
-    spacing: float | None,
-    trace: Trace,
-    radius: float | None = None,
-    deadline: Deadline | None = None,
-    source: str = "spliced",
-) -> tuple[np.ndarray | None, float, bool]:
-    """GPMP2 from the spliced path (``source`` names it in the trace), pulled taut: the
-    dense path if verified free (else ``None``), the milliseconds spent, and whether its
-    turns were polished (``polish_turns``).
-
-    With the robot ``radius`` the hinge adapts to the corridors (``corridor_hinge``), as in
-    the global run from a geodesic start; without it one hinge holds everywhere.
-    Tries the automatic support spacing, then, if its path collides, half of it (more
-    support states). A try whose path collides can still be kept with its colliding parts
-    put back on the spliced path, where that verifies and turns no more sharply
-    (``repair_smoothed``); of the tries that give a path, the one with the gentler sharpest
-    turn is kept. Gives up (``None``) if none does; the caller keeps the spliced path then.
-    No try starts after the ``deadline``.
-    """
-    taut = pull_taut(spliced, checker)
-    total_ms = 0.0
-    limit = sharpest_turn(spliced)
-    repaired: tuple[float, np.ndarray] | None = None  # the gentlest repaired try: peak, path
-    for factor in (1.0, 0.5):
-        if out_of_time(deadline, "the smoothing pass", trace):
-            break
-        points = place_supports(taut, checker, sdf, spacing, scale=factor)
-        trace.add(InitialPath("smoothing", source, points))
-        hinge = None if radius is None else corridor_hinge(sdf, points, radius, settings)
-        margin = None if hinge is None else hinge.margin
-        run_settings = follow_settings(settings, points, checker.res, margin)
-        result = run_gpmp2(sdf, points, run_settings, "smoothing", trace, hinge=hinge,
-                           deadline=deadline)
-        total_ms += result.time_ms
-        dense = dense_path(result, run_settings, checker.res)
-        settled = settle_collisions(sdf, checker, result, dense, run_settings, hinge,
-                                    "smoothing", trace, deadline=deadline)
-        result, dense, free = settled.result, settled.path, settled.free
-        total_ms += settled.time_ms
-        trace.add(GPMP2Path("smoothing", dense, free))
-        if free:
-            polish = polish_turns(sdf, checker, result, dense, run_settings, "smoothing",
-                                  trace, hinge, deadline)
-            total_ms += polish.time_ms
-            if repaired is not None and repaired[0] < sharpest_turn(polish.path):
-                trace.add(Note("the first try, repaired, turns more gently; kept"))
-                return repaired[1], total_ms, False
-            return polish.path, total_ms, polish.kept
-        dense[0], dense[-1] = spliced[0], spliced[-1]
-        stride = dense_stride(result, run_settings, checker.res)
-        candidate = repair_smoothed(checker, dense, points, stride, limit, trace)
-        if candidate is not None:
-            peak = sharpest_turn(candidate)
-            if repaired is None or peak < repaired[0]:
-                repaired = (peak, candidate)
-        if factor == 1.0:
-            trace.add(Note("smoothed path collides; trying again with more support states"))
-    return (None if repaired is None else repaired[1]), total_ms, False
-
-
 
 
 def merge_unrepaired(parts: list[Part], unrepaired: set[int]) -> list[Part]:

@@ -14,12 +14,13 @@ import numpy as np
 from . import hybrid
 from .collision import ClearanceChecker
 from .geodesic import Avoid, GeodesicError
-from .gpmp2 import GPMP2Result, GPMP2Settings
+from .gpmp2 import GPMP2Settings
 from .gpmp2 import runs as gpmp2_runs
 from .init import INITIALISERS, InitProblem
 from .maze import Maze
 from .metrics import path_length, sharp_places, smoothness_of, turns_at
 from .problem import Deadline, PlanError, PlanParams, PlanResult
+from .refine import Refined, refine, smoothing_pass
 from .rrt import plan_rrt
 from .sdf import maze_key
 from .select import TUNING, Score, Tuning, length_cap, places_to_avoid, squeezed, turns_to_avoid
@@ -372,12 +373,20 @@ def _verdict(result: PlanResult, best: PlanResult | None, keep: bool, first: boo
             f"{b['sharp_turns']})")
 
 
+STAGE_METRICS = {"init_ms": 0.0, "gpmp2_ms": 0.0, "gpmp2_iterations": 0, "refine_steps": 0,
+                 "turns_polished": False, "rrt_ms": 0.0, "smoothing_ms": 0.0,
+                 "replanned_parts": 0, "initial_repaired_parts": 0, "rrt_parts": 0}
+
+
 def _solve(world: World, s: np.ndarray, g: np.ndarray, route: Route, deadline: Deadline,
            metrics: dict) -> PlanResult:
-    """One candidate: refine, repair and verify its route."""
+    """One candidate: refine, repair and verify its route. Every candidate's metrics have
+    the stage keys of ``STAGE_METRICS`` (0 for a stage it did not run)."""
     trace = Trace(enabled=route.params.trace)
+    metrics.update(STAGE_METRICS)
     if route.kind == "final pass":
-        return _from_path(world, s, g, route.params, deadline, route.start_path, trace, metrics)
+        return _from_path(world, s, g, route.params, deadline, route.start_path, trace, metrics,
+                          scale=TUNING.final_pass_spacing)
     if route.kind == "warm":
         return _from_warm(world, s, g, route.params, deadline, route.start_path, trace, metrics)
     return _plan_gpmp2_family(world, s, g, route.params, deadline, trace, metrics,
@@ -385,12 +394,13 @@ def _solve(world: World, s: np.ndarray, g: np.ndarray, route: Route, deadline: D
 
 
 def _from_path(world, s, g, params, deadline, start_path, trace, metrics, *,
-               source: str = "kept") -> PlanResult:
-    """GPMP2 from a verified path pulled taut (``hybrid.smoothing_pass``), then verified."""
+               source: str = "kept", scale: float = 1.0) -> PlanResult:
+    """GPMP2 from a verified path pulled taut (``refine.smoothing_pass``), then verified."""
     settings, bend = _gpmp2_settings(params, world.res)
-    path, ms, _ = hybrid.smoothing_pass(
+    path, ms, _ = smoothing_pass(
         world.sdf, world.checker, start_path, curvature_settings(settings, bend),
-        params.support_spacing, trace, params.robot_radius, deadline, source=source)
+        params.support_spacing, trace, params.robot_radius, deadline, source=source,
+        scale=scale)
     metrics["smoothing_ms"] = ms
     if path is None:
         return _failure("no path from it verifies", trace, metrics)
@@ -402,7 +412,7 @@ def _from_path(world, s, g, params, deadline, start_path, trace, metrics, *,
 def _from_warm(world, s, g, params, deadline, warm, trace, metrics) -> PlanResult:
     """An earlier path (``warm``, from ``s`` to ``g``) in the changed world: the waypoint
     finder, RRT for each colliding part, trimmer and integrator as after the paper's GPMP2
-    run, then GPMP2 over the whole spliced path (``hybrid.smoothing_pass``, warm-started:
+    run, then GPMP2 over the whole spliced path (``refine.smoothing_pass``, warm-started:
     its supports lie on the path) and the independent check. A clear path is kept as it is."""
     metrics.update(init_ms=0.0, gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, rrt_parts=0)
     trace.add(InitialPath("global", "warm", warm))
@@ -545,19 +555,12 @@ def _plan_rrt_global(world, s, g, params, deadline, trace, metrics) -> PlanResul
 
 @dataclass
 class _GlobalRun:
-    """One global GPMP2 run, its dense path, the colliding parts, and their repairs."""
+    """The global GPMP2 refine, its dense path, the colliding parts, and their repairs."""
 
-    gres: GPMP2Result
+    refined: Refined
     waypoints: np.ndarray
     parts: list[hybrid.Part]
     repairs: list[tuple[hybrid.Part, np.ndarray | None]]
-    settings: GPMP2Settings
-    hinge: hybrid.CorridorHinge | None
-
-    @property
-    def curved(self) -> bool:
-        """The run had curvature factors."""
-        return self.settings.max_curvature > 0
 
     @property
     def needs_rrt(self) -> int:
@@ -566,35 +569,30 @@ class _GlobalRun:
 
 def _global_run(sdf, checker, s, g, points, settings, params, bend, trace,
                 deadline) -> _GlobalRun:
-    """GPMP2 from the initial points, the waypoint finder, and (from a geodesic start) the
-    repairs from the initial path; every part of the paper's method is left to RRT."""
+    """GPMP2 refined from the initial points (``refine``), the waypoint finder, and (from a
+    geodesic start) the repairs from the initial path; every part of the paper's method is
+    left to RRT."""
     maze = checker.maze
     if not params.follows_route:
-        # the paper: a fixed horizon over n_support states, one hinge everywhere
+        # the paper: a fixed horizon over n_support states, one hinge everywhere, one run
         run_settings, hinge = settings, None
     else:
         hinge = hybrid.corridor_hinge(sdf, points, params.robot_radius, settings)
         run_settings = hybrid.follow_settings(curvature_settings(settings, bend), points,
                                               maze.resolution, hinge.margin)
-    gres = hybrid.run_gpmp2(sdf, points, run_settings, "global", trace, hinge=hinge,
-                            deadline=deadline)
-    waypoints = hybrid.dense_path(gres, run_settings, maze.resolution)
-    waypoints[0], waypoints[-1] = s, g  # the priors hold them to ~1e-4 m; make them exact
-    settled = hybrid.settle_collisions(sdf, checker, gres, waypoints, run_settings, hinge,
-                                       "global", trace, deadline=deadline)
-    waypoints = settled.path  # the input's own unless a settling round was kept
-    gres = replace(settled.result, time_ms=gres.time_ms + settled.time_ms,
-                   iterations=gres.iterations + settled.iterations)
-    # settling has checked the path with the finder's own mask: a free one has no parts
-    parts = [] if settled.free else hybrid.find_parts(checker, waypoints)
+    refined = refine(sdf, checker, points, run_settings, hinge, "global", trace, deadline,
+                     turns=params.planner != "gpmp2")
+    waypoints = refined.path  # the ends are s and g exactly
+    # the refine has checked the path with the finder's own mask: a free one has no parts
+    parts = [] if refined.free else hybrid.find_parts(checker, waypoints)
     trace.add(GPMP2Path("global", waypoints, not parts))
     hybrid.record_parts(waypoints, parts, trace)
     if parts and params.follows_route and params.planner != "gpmp2":
-        stride = hybrid.dense_stride(gres, run_settings, maze.resolution)
+        stride = hybrid.dense_stride(refined.result, run_settings, maze.resolution)
         repairs = hybrid.repair_merging(checker, waypoints, parts, points, stride)
     else:
         repairs = [(part, None) for part in parts]
-    return _GlobalRun(gres, waypoints, parts, repairs, run_settings, hinge)
+    return _GlobalRun(refined, waypoints, parts, repairs)
 
 
 def _plan_gpmp2_family(world, s, g, params, deadline, trace, metrics, *,
@@ -633,40 +631,23 @@ def _plan_gpmp2_family(world, s, g, params, deadline, trace, metrics, *,
     # 2. GPMP2 global planning, 3. waypoint finder (and, from a geodesic start, the parts
     # that the verified initial path repairs)
     run = _global_run(sdf, checker, s, g, points, settings, params, bend, trace, deadline)
-    metrics["curvature_retry"] = False
-    if run.needs_rrt and run.curved and not hybrid.out_of_time(
-            deadline, "GPMP2 without the curvature factors", trace):
-        # the curvature factors can bend a path into walls where the initial path does not
-        # fit back; GPMP2 without them follows the verified start more closely
-        trace.add(Note(f"{run.needs_rrt} part(s) of the curvature-bounded path need RRT; "
-                       "GPMP2 again without the curvature factors"))
-        retry = _global_run(sdf, checker, s, g, points, settings, params, 0.0, trace,
-                            deadline)
-        retry.gres = replace(retry.gres, time_ms=retry.gres.time_ms + run.gres.time_ms,
-                             iterations=retry.gres.iterations + run.gres.iterations)
-        metrics["curvature_retry"] = True
-        run = retry
-    gres, waypoints, parts, repairs = run.gres, run.waypoints, run.parts, run.repairs
-    metrics["gpmp2_ms"] = gres.time_ms
-    metrics["gpmp2_iterations"] = gres.iterations
-    metrics["gpmp2_timed_out"] = gres.timed_out
-    if gres.timed_out:
-        trace.add(Note(f"time limit reached: GPMP2 stopped after {gres.iterations} iteration(s)"))
+    refined, waypoints, parts, repairs = run.refined, run.waypoints, run.parts, run.repairs
+    metrics["gpmp2_ms"] = refined.time_ms
+    metrics["gpmp2_iterations"] = refined.iterations
+    metrics["gpmp2_timed_out"] = refined.result.timed_out
+    metrics["refine_steps"] = len(refined.steps)
+    metrics["turns_polished"] = refined.turns_polished
+    if refined.result.timed_out:
+        trace.add(Note(f"time limit reached: GPMP2 stopped after {refined.iterations} "
+                       "iteration(s)"))
     metrics["support_states"] = int(len(points))
     metrics["replanned_parts"] = len(parts)
     metrics["initial_repaired_parts"] = 0
     metrics["rrt_parts"] = 0
     metrics["rrt_ms"] = 0.0
     metrics["smoothing_ms"] = 0.0
-    metrics["turns_polished"] = False
     if not parts:
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
-        if params.planner != "gpmp2":  # beyond the paper; plain GPMP2 stays as it is
-            polish = hybrid.polish_turns(sdf, checker, gres, waypoints, curvature_settings(
-                run.settings, bend), "global", trace, run.hinge, deadline)
-            metrics["gpmp2_ms"] += polish.time_ms
-            metrics["turns_polished"] = polish.kept
-            waypoints = polish.path
         return _finish(waypoints, world, trace, metrics, params)
     if params.planner == "gpmp2":
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
@@ -710,7 +691,7 @@ def _plan_gpmp2_family(world, s, g, params, deadline, trace, metrics, *,
         return _finish(spliced, world, trace, metrics, params)
 
     # 6. beyond the paper: a final GPMP2 pass over the whole spliced path
-    smoothed, smooth_ms, metrics["turns_polished"] = hybrid.smoothing_pass(
+    smoothed, smooth_ms, metrics["turns_polished"] = smoothing_pass(
         sdf, checker, spliced, curvature_settings(settings, bend), params.support_spacing,
         trace, params.robot_radius, deadline
     )

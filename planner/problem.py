@@ -40,11 +40,11 @@ class PlanParams:
     and for the geodesic ``rrt-gpmp2`` with ``smooth`` a candidate at half of it follows
     where it squeezes the route (``select.squeezed``; a margin given is kept as given).
     ``turning_radius``: the smallest turning radius (m) GPMP2's curvature factors aim for,
-    beyond the paper (the geodesic pipeline, the smoothing pass and the turn polish; never
+    beyond the paper (the geodesic pipeline, the smoothing pass and the refine; never
     the paper's straight-line run itself); ``0`` turns them off, ``None`` picks it from the
     robot radius.
     ``time_limit_s``: the plan's wall-clock budget. No GPMP2 iteration, RRT run or optional
-    stage (settling, the polish, the smoothing pass, a further candidate) starts after it;
+    stage (a refine step, the smoothing pass, a further candidate) starts after it;
     the World and the fast march of the initialisation always finish.
     ``detour_rounds``: beyond the paper, for the geodesic ``rrt-gpmp2``: how many candidate
     routes at most keep away from the places where the path so far turns most sharply

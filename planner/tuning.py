@@ -44,20 +44,23 @@ class Tuning:
     #: m: the largest default turning radius, 24 deg/m, a fifth inside the 30 deg/m that
     #: counts as no kink
     turning_radius_max: float = 2.4
-    # --- the refine's continuations (planner.hybrid)
-    #: continuations with stiffer obstacle factors where a run's path collides
-    settle_rounds: int = 2
-    #: obstacle sigma factor, per settle round, round each collision
+    # --- the refine's continuation schedule (planner.refine)
+    #: continuation steps at most after the first LM run
+    refine_steps: int = 4
+    #: obstacle sigma factor, per step, round each colliding interval
     settle_stiffer: float = 0.25
-    #: polish a path that turns more sharply than this times the bound (and sharp turns are
-    #: reported above it)
+    #: a path that turns more sharply than this times the bound gets stiffer curvature
+    #: factors (and sharp turns are reported above it)
     polish_slack: float = 1.25
-    #: the polish runs' curvature sigmas, relative to the first's
-    polish_sigmas: tuple[float, ...] = (0.1, 0.25, 0.5)
-    #: the polish runs' relative stopping tolerance
+    #: the curvature steps' sigmas relative to the first run's, soft to stiff
+    curvature_schedule: tuple[float, ...] = (0.1,)
+    #: the curvature steps' relative stopping tolerance
     polish_tol: float = 5e-3
-    #: the longest a polish may make the path, relative
+    #: the longest a curvature step may make the free path, relative
     polish_length: float = 1.005
+    #: the final pass's support spacing, x the automatic one: a finer pass turns and
+    #: threads gaps more closely (random-clutter: 18 -> 16 sharp turns, 8room_000: 30 -> 27)
+    final_pass_spacing: float = 0.5
     #: how often repair spans that cannot be put back merge with their neighbours
     merge_rounds: int = 3
 

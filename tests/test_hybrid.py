@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -14,29 +12,20 @@ from planner.hybrid import (
     adapted_hinge,
     corridor_hinge,
     corridor_room,
-    dense_path,
     find_parts,
     follow_settings,
     merge_unrepaired,
-    polish_turns,
     repair_from_initial,
     repair_smoothed,
     replan_part,
-    run_gpmp2,
-    settle_collisions,
-    sharpest_turn,
-    smoothing_pass,
     splice,
     widening_boxes,
 )
-from planner.init import resample_keep_vertices
 from planner.maze import Maze
-from planner.metrics import path_length
 from planner.problem import Deadline
 from planner.rrt import RRTSettings, plan_rrt
 from planner.sdf import build_sdf
-from planner.trace import GPMP2Iterate, Note, Trace
-from planner.tuning import TUNING
+from planner.trace import Note, Trace
 
 RADIUS = 0.5
 
@@ -232,169 +221,6 @@ def test_spliced_rrt_repair_is_free():
     assert checker.path_free(out)
     np.testing.assert_array_equal(out[: parts[0].before + 1], waypoints[: parts[0].before + 1])
     np.testing.assert_array_equal(out[-(73 - parts[-1].after) :], waypoints[parts[-1].after :])
-
-
-# --------------------------------------------------------------------------- smoothing
-@pytest.mark.parametrize("corridor", [False, True])
-def test_smoothing_pass_returns_a_verified_free_path(corridor, brute):
-    m = two_walls_maze()
-    checker = ClearanceChecker(m, RADIUS)
-    start, goal = np.array([2.0, 10.0]), np.array([38.0, 10.0])
-    rrt = plan_rrt(checker, start, goal, RRTSettings(step=3.0, seed=1, time_limit=3.0))
-    assert rrt.solved
-    sdf = build_sdf(m)
-    settings = GPMP2Settings(epsilon=RADIUS + 1.0)
-    trace = Trace()
-    smoothed, ms, _ = smoothing_pass(sdf, checker, rrt.path, settings, None, trace,
-                                  RADIUS if corridor else None)
-    assert smoothed is not None
-    assert ms > 0
-    assert checker.path_free(smoothed)
-    assert brute.path_clearance(m, smoothed, RADIUS) >= RADIUS
-    assert np.hypot(*(smoothed[0] - start)) < 1e-3
-    assert np.hypot(*(smoothed[-1] - goal)) < 1e-3
-    kinds = [e.kind for e in trace.events]
-    assert "gpmp2_iterate" in kinds and kinds[-1] == "gpmp2_path"
-    assert trace.events[-1].collision_free is True
-
-
-# --------------------------------------------------------------------------- polish
-def wall_tip_maze() -> Maze:
-    """120 x 60 m, a wall along y in [29, 30] from x = 0 to its tip at x = 80."""
-    blocked = np.zeros((60, 120), bool)
-    blocked[30, :80] = True
-    return Maze(blocked=blocked)
-
-
-def sharp_run(taut):
-    """GPMP2 without curvature factors along ``taut``, and its settings with a 3 m bound."""
-    maze = wall_tip_maze()
-    sdf = build_sdf(maze, refine=3)
-    points = resample_keep_vertices(np.asarray(taut, float), 1.0)
-    settings = follow_settings(GPMP2Settings(epsilon=1.0), points, 1.0, 0.6)
-    result = run_gpmp2(sdf, points, settings, "global", Trace())
-    return maze, sdf, result, replace(settings, max_curvature=1.0 / 3.0), settings
-
-
-def test_polish_widens_a_turn_left_sharp(brute):
-    """Round the wall tip the unbounded run turns at ~48 deg/m; the polish, warm-started from
-    it with the curvature factors, turns within about the bound, no longer and still free."""
-    maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
-    checker = ClearanceChecker(maze, 0.4)
-    before = dense_path(result, settings, 1.0)
-    assert np.degrees(sharpest_turn(before)) > 40.0
-    trace = Trace()
-    polish = polish_turns(sdf, checker, result, before, bound, "global", trace)
-    assert polish.tried and polish.kept and polish.time_ms > 0
-    assert np.degrees(sharpest_turn(polish.path)) < 1.1 * np.degrees(1.0 / 3.0)
-    assert path_length(polish.path) <= 1.005 * path_length(before)
-    assert brute.path_clearance(maze, polish.path, 0.4) >= 0.4
-    np.testing.assert_allclose(polish.path[[0, -1]], before[[0, -1]], atol=1e-3)
-    iterations = [e.iteration for e in trace.events if isinstance(e, GPMP2Iterate)]
-    assert iterations and iterations[0] == len(result.iterates)  # numbered on from the run
-    assert "kept" in trace.of_kind("note")[-1].message
-
-
-def test_polish_keeps_nothing_that_costs_length():
-    """A hairpin round the tip can only turn wider by going round further: not kept."""
-    maze, sdf, result, bound, settings = sharp_run(
-        [[10.0, 27.5], [80.0, 27.5], [81.5, 29.5], [80.0, 31.5], [10.0, 31.5]])
-    trace = Trace()
-    polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result,
-                          dense_path(result, settings, 1.0), bound, "global", trace)
-    assert polish.tried and not polish.kept
-    np.testing.assert_array_equal(polish.path, dense_path(result, settings, 1.0))
-    assert all("longer, not kept" in e.message for e in trace.of_kind("note"))
-
-
-def test_polish_keeps_nothing_that_collides(monkeypatch):
-    maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
-    checker = ClearanceChecker(maze, 0.4)
-    # every sample collides, whichever check asks (path_free or the finder's mask)
-    monkeypatch.setattr(checker, "points_free", lambda pts: np.zeros(len(pts), bool))
-    trace = Trace()
-    dense = dense_path(result, settings, 1.0)
-    polish = polish_turns(sdf, checker, result, dense, bound, "global", trace)
-    assert polish.tried and not polish.kept
-    notes = [e.message for e in trace.of_kind("note")]
-    # stiffest first, then each softer one
-    assert len(notes) == len(TUNING.polish_sigmas) and all("collides" in n for n in notes)
-
-
-def test_polish_stops_where_the_stiffest_factors_turn_no_gentler(monkeypatch):
-    maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
-    calls = []
-
-    def unmoved(sdf, states, s, hinge, deadline=None):
-        calls.append(s.curvature_sigma)
-        return result  # as if the walls held every state where it was
-
-    monkeypatch.setattr("planner.hybrid._optimise", unmoved)
-    trace = Trace()
-    dense = dense_path(result, settings, 1.0)
-    polish = polish_turns(sdf, ClearanceChecker(maze, 0.4), result, dense, bound, "global", trace)
-    assert polish.tried and not polish.kept
-    assert calls == [TUNING.polish_sigmas[0] * bound.curvature_sigma]  # no softer sigma is tried
-    assert [e.message.endswith("no gentler, not kept") for e in trace.of_kind("note")] == [True]
-
-
-def test_polish_leaves_gentle_turns_and_unbounded_runs_alone():
-    maze, sdf, result, bound, settings = sharp_run([[10.0, 28.5], [80.5, 29.5], [110.0, 58.0]])
-    checker = ClearanceChecker(maze, 0.4)
-    for loose in (replace(bound, max_curvature=0.0), replace(bound, max_curvature=1.0)):
-        dense = dense_path(result, settings, 1.0)
-        polish = polish_turns(sdf, checker, result, dense, loose, "global", Trace())
-        assert not polish.tried and not polish.kept and polish.time_ms == 0.0
-        np.testing.assert_array_equal(polish.path, dense_path(result, settings, 1.0))
-
-
-# --------------------------------------------------------------------------- settle
-def tip_cutting_run():
-    """Sparse supports round the wall tip with a weak hinge: GPMP2 cuts the tip corner."""
-    maze = wall_tip_maze()
-    sdf = build_sdf(maze, refine=3)
-    taut = np.array([[10.0, 28.5], [80.5, 28.5], [80.5, 30.5], [110.0, 58.0]])
-    points = resample_keep_vertices(taut, 10.0)
-    settings = GPMP2Settings(epsilon=0.8, obstacle_sigma=1.0)
-    hinge = corridor_hinge(sdf, points, 0.4, settings)
-    settings = follow_settings(settings, points, 1.0, hinge.margin)
-    result = run_gpmp2(sdf, points, settings, "global", Trace(), hinge=hinge)
-    return maze, sdf, result, settings, hinge
-
-
-def test_settle_pushes_a_colliding_stretch_out_and_leaves_the_rest(brute):
-    maze, sdf, result, settings, hinge = tip_cutting_run()
-    checker = ClearanceChecker(maze, 0.4)
-    before = dense_path(result, settings, 1.0)
-    assert brute.path_clearance(maze, before, 0.4) < 0.3  # the tip cut by 0.1 m or more
-    trace = Trace()
-    settled = settle_collisions(sdf, checker, result, before, settings, hinge, "global", trace)
-    assert settled.free and settled.rounds >= 1 and settled.time_ms > 0
-    assert settled.iterations >= settled.rounds  # at least one LM iteration per round
-    assert brute.path_clearance(maze, settled.path, 0.4) >= 0.4
-    np.testing.assert_array_equal(settled.path[[0, -1]], before[[0, -1]])
-    far = before[:, 0] < 50  # 30 m and more before the tip
-    assert np.abs(settled.path[far] - before[far]).max() < 0.05
-    notes = [e.message for e in trace.of_kind("note")]
-    assert notes[-1].endswith("free") and "4 x stiffer" in notes[0]
-    iterations = [e.iteration for e in trace.of_kind("gpmp2_iterate")]
-    assert iterations == list(range(len(result.iterates), len(result.iterates) + settled.recorded))
-
-
-def test_settle_keeps_the_input_without_a_hinge_or_a_better_round(monkeypatch):
-    maze, sdf, result, settings, hinge = tip_cutting_run()
-    checker = ClearanceChecker(maze, 0.4)
-    before = dense_path(result, settings, 1.0)
-    unhinged = settle_collisions(sdf, checker, result, before, settings, None, "global", Trace())
-    assert (unhinged.free, unhinged.rounds, unhinged.time_ms) == (False, 0, 0.0)
-    assert unhinged.path is before
-    # a continuation that does not move collides in as many intervals: not kept
-    monkeypatch.setattr("planner.hybrid._optimise", lambda sdf, states, s, h, d=None: result)
-    trace = Trace()
-    stuck = settle_collisions(sdf, checker, result, before, settings, hinge, "global", trace)
-    assert not stuck.free and stuck.rounds == 0 and stuck.result is result
-    np.testing.assert_array_equal(stuck.path, before)
-    assert [e.message.endswith("not kept") for e in trace.of_kind("note")] == [True]
 
 
 # --------------------------------------------------------------------------- adapted hinge

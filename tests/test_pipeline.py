@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner import hybrid, pipeline, select
+from planner import hybrid, pipeline, refine, select
 from planner.collision import ClearanceChecker
+from planner.geodesic import Avoid, GeodesicError
 from planner.gpmp2 import GPMP2Settings, with_heading
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
@@ -282,7 +283,7 @@ def test_trace_of_a_repaired_plan(brute):
     start, goal = (8.0, 10.0), (32.0, 10.0)
     result = plan(m, start, goal, STRAIGHT)
     assert_verified(result, m, start, goal, 0.5, brute)
-    assert result.metrics["curvature_retry"] is False  # the paper's run has no curvature
+    assert result.metrics["refine_steps"] == 0  # the paper's one run is refined by nothing
     kinds = [e.kind for e in result.trace.events]
     assert kinds[:2] == ["candidate", "initial_path"]  # one candidate: the paper's straight line
     assert kinds[-3:] == ["candidate_verdict", "final_path", "sharp_turns"]
@@ -442,7 +443,7 @@ def test_one_cell_doors_of_movingai_maps(name, start, goal, brute):
 
 def test_polished_turns_within_30_deg_per_m_on_a_movingai_room_map(brute):
     """Round the doors of 32room the curvature-bounded run still turns at 35 deg/m; the
-    polish brings every turn of the final path under 30 deg/m."""
+    refine's stiffer curvature step brings every turn of the final path under 30 deg/m."""
     maze = movingai_map("32room_000")
     start, goal = (465.5, 60.5), (22.5, 498.5)
     result = plan(maze, start, goal, PlanParams(robot_radius=0.4, time_limit_s=20.0))
@@ -450,7 +451,8 @@ def test_polished_turns_within_30_deg_per_m_on_a_movingai_room_map(brute):
     m = result.metrics
     assert m["turns_polished"] is True and m["replanned_parts"] == 0
     assert m["curvature_max_deg_per_m"] <= 30.0
-    assert any("polishing the turns" in e.message for e in result.trace.of_kind("note"))
+    assert any("curvature factors" in e.message and e.message.endswith("; kept")
+               for e in result.trace.of_kind("note"))
 
 
 def test_repair_events_name_the_collision_parts_found(brute, monkeypatch):
@@ -458,8 +460,8 @@ def test_repair_events_name_the_collision_parts_found(brute, monkeypatch):
     maze = movingai_map("32room_000")
     start, goal = (465.5, 60.5), (22.5, 498.5)
     # with a soft hinge (obstacle sigma 0.5) close to the radius, no curvature factors and
-    # no settling continuation, GPMP2's path here collides in parts that merge
-    monkeypatch.setattr(hybrid, "TUNING", replace(hybrid.TUNING, settle_rounds=0))
+    # no refine steps, GPMP2's path here collides in parts that merge
+    monkeypatch.setattr(refine, "TUNING", replace(refine.TUNING, refine_steps=0))
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, turning_radius=0.0,
                         safety_margin=0.3, detour_rounds=0,  # one plan in the trace
                         gpmp2=GPMP2Settings(obstacle_sigma=0.5))
@@ -514,43 +516,6 @@ def test_the_papers_method_has_no_curvature_factors(bundled):
     assert pipeline.turning_radius(params.with_(turning_radius=5.0)) == 5.0
 
 
-def test_parts_left_to_rrt_by_the_curvature_factors_get_a_run_without_them(
-        bundled, brute, monkeypatch):
-    """If the curvature-bounded path collides where the initial path does not fit back, GPMP2
-    runs again without the curvature factors before any RRT."""
-    from planner import hybrid
-
-    maze = bundled["small-perfect"]
-    params = PlanParams(robot_radius=maze.robot_radius, turning_radius=10.0)
-    params = params.with_(gpmp2=replace(params.gpmp2, curvature_sigma=0.002))
-    real = hybrid.repair_merging
-    calls = []
-
-    def first_fails(checker, waypoints, parts, initial, stride):
-        calls.append(len(parts))
-        repairs = real(checker, waypoints, parts, initial, stride)
-        return [(part, None) for part, _ in repairs] if len(calls) == 1 else repairs
-
-    monkeypatch.setattr(hybrid, "repair_merging", first_fails)
-    result = plan(maze, maze.start, maze.goal, params)
-    assert_verified(result, maze, maze.start, maze.goal, maze.robot_radius, brute)
-    assert calls and calls[0] >= 1  # the bounded run had parts
-    m = result.metrics
-    assert m["curvature_retry"] is True
-    assert any("without the curvature factors" in e.message for e in result.trace.of_kind("note"))
-    first_span = result.trace.spans()[0][1]
-    starts = [e for e in first_span if e.kind == "gpmp2_iterate"
-              and e.stage == "global" and e.iteration == 0]
-    assert len(starts) == 2  # two global runs, both in the first candidate's span
-    assert m["rrt_parts"] <= m["replanned_parts"]
-
-
-def test_no_retry_when_every_part_is_repaired(bundled):
-    maze = bundled["rooms"]
-    result = plan(maze, maze.start, maze.goal, PlanParams(robot_radius=maze.robot_radius))
-    assert result.ok and result.metrics["curvature_retry"] is False
-
-
 @pytest.mark.parametrize(("radius", "margin"), [(0.4, 0.5), (1.0, 1.0), (1.5, 1.0), (2.5, 1.25)])
 def test_default_safety_margin(radius, margin):
     """A cell, or half the radius if more, but at most 1.25 radii (cells of 1 m), scaled."""
@@ -575,10 +540,22 @@ def test_a_detour_candidate_keeps_away_from_the_sharp_turns(brute, monkeypatch):
     maze = load_maze(bundled_maze_path("random-clutter"))
     start, goal = maze.start, maze.goal
     monkeypatch.setattr(pipeline, "TUNING", replace(select.TUNING, detour_max_sharp=40))
-    # only the sharp turn with the most room round it is avoided: the others sit in gaps
-    # that every route passes (closing one of those leaves no route at all)
-    monkeypatch.setattr(pipeline, "turns_to_avoid", lambda sharp, limit, tuning: np.asarray(
-        sorted(sharp, key=lambda row: -row[3])[:1], dtype=float).reshape(-1, 4))
+    # only one sharp turn is avoided, the roomiest that some route keeps away from: most
+    # sit in gaps that every route passes (closing one of those leaves no route at all)
+    world = World(maze, 0.4)
+    radius = select.TUNING.detour_avoid * maze.resolution
+
+    def roomiest_avoidable(sharp, limit, tuning):
+        for row in sorted(sharp, key=lambda row: -row[3]):
+            closed = Avoid(np.asarray([row[:2]]), radius).cells(world.blocked.shape, world.res)
+            try:
+                world.route(np.asarray(start), np.asarray(goal), 0.4, blocked=closed)
+            except GeodesicError:
+                continue
+            return np.asarray([row], dtype=float)
+        raise AssertionError("no sharp turn that a route can keep away from")
+
+    monkeypatch.setattr(pipeline, "turns_to_avoid", roomiest_avoidable)
     params = PlanParams(robot_radius=0.4, time_limit_s=30.0, detour_rounds=1,
                         final_pass=False)
     result = plan(maze, start, goal, params)
@@ -661,8 +638,10 @@ def test_random_clutter_is_cut_from_the_benchmark_map():
 
 
 def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, monkeypatch):
-    """random-clutter (cut from Moving AI random512-40-0): the smoothing pass pulls its path
-    into one-cell gaps; those parts go back on the spliced path, and the rest stays smooth."""
+    """random-clutter (cut from Moving AI random512-40-0), with one refine step per run
+    (fewer than the default): the smoothing pass pulls its path into one-cell gaps; those
+    parts go back on the spliced path, and the rest stays smooth."""
+    monkeypatch.setattr(refine, "TUNING", replace(refine.TUNING, refine_steps=1))
     maze = load_maze(bundled_maze_path("random-clutter"))
     start, goal = maze.start, maze.goal
     params = PlanParams(robot_radius=0.4, time_limit_s=20.0, detour_rounds=0,
@@ -679,7 +658,7 @@ def test_smoothing_puts_its_colliding_parts_back_among_random_obstacles(brute, m
     assert path_length(result.path) < path_length(spliced)
 
     # without the repair the smoothing pass gives up, and the sharper spliced path is kept
-    monkeypatch.setattr(hybrid, "repair_smoothed", lambda *args, **kwargs: None)
+    monkeypatch.setattr(refine, "repair_smoothed", lambda *args, **kwargs: None)
     plain = plan(maze, start, goal, params)
     assert_verified(plain, maze, start, goal, 0.4, brute)
     assert plain.metrics["smoothed"] is False

@@ -80,7 +80,11 @@ def test_shutdown_cancels_queued_jobs():
     p = JobPool(1, 3)
     running = p.submit(time.sleep, 5)
     queued = p.submit(divmod, 1, 1)
-    time.sleep(0.2)
+    waited = 0.0
+    while not running.running() and waited < 60:  # however slow the worker is to start
+        time.sleep(0.01)
+        waited += 0.01
+    assert running.running()
     p.shutdown(wait=True)
     assert queued.cancelled()
     assert running.done()

@@ -230,3 +230,19 @@ def cross_track_error(path: PolylinePath, points: np.ndarray) -> np.ndarray:
     a = np.clip(np.einsum("nkd,kd->nk", rel, path.directions), 0.0, path.lengths)
     foot = path.points[None, :-1, :] + a[..., None] * path.directions[None]
     return np.sqrt(((p[:, None, :] - foot) ** 2).sum(-1)).min(axis=1)
+
+
+def nearest_ahead(path: PolylinePath, point: tuple[float, float], reach: float
+                  ) -> tuple[int, float, float]:
+    """Where a boat at ``point`` (m) joins ``path``: the nearest point of its first ``reach``
+    m (the stretch the boat can have sailed past since the path began where it was, so the
+    join never jumps to a far part of the path that happens to lie close by). Returns
+    ``(segment, arc length s, distance)`` (m)."""
+    p = np.asarray(point, dtype=float)
+    last = int(np.searchsorted(path.cumulative, max(float(reach), 0.0), side="right"))
+    k = np.arange(min(max(last, 1), path.segments))
+    rel = p - path.points[k]
+    a = np.clip(np.einsum("kd,kd->k", rel, path.directions[k]), 0.0, path.lengths[k])
+    d = np.hypot(*(rel - a[:, None] * path.directions[k]).T)
+    j = int(np.argmin(d))
+    return int(k[j]), float(path.cumulative[k[j]] + a[j]), float(d[j])

@@ -2,10 +2,14 @@
 
 When an :class:`ObstacleEvent` fires, its rectangle's cells become walls. The rest of the path
 (from the boat's progress on) is checked against the new maze with the independent
-:class:`~planner.collision.ClearanceChecker`; only if it is blocked does the
-:class:`Replanner` plan again, from the boat's position to the goal, and the boat switches to the
-new path without stopping. The planner call sits in :func:`plan_from_here` alone, so a warm
-``World`` can replace it later without touching the simulator.
+:class:`~planner.collision.ClearanceChecker` on the maze's warm ``World`` (updated in windows
+from the maze before the change); only if it is blocked does the :class:`Replanner` plan again,
+from the boat's position and course to the goal, warm-started from the rest of the old path
+(``plan(..., warm_path=...)`` with ``PlanParams.start_heading``: the old path with its colliding
+parts re-planned by RRT and the whole smoothed by GPMP2 from the boat's course). The simulator
+(:func:`~planner.usv.simulate.simulate_mission`) keeps the boat sailing the old path while the
+planner thinks and switches to the new path without stopping. The planner call sits in
+:func:`plan_from_here` alone, so tests can stand in for it.
 """
 
 from __future__ import annotations
@@ -13,14 +17,16 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .. import pipeline
 from ..maze import Maze
+from ..pipeline import heading_error
 from ..problem import PlanParams, PlanResult
 from ..sdf import maze_key
-from ..world import edits_between, world_for
+from ..world import World, edits_between, world_for
 
 # outcomes of an obstacle event
 PATH_CLEAR = "path_clear"  # the rest of the path keeps the robot radius: no re-plan
@@ -32,13 +38,16 @@ FAILED = "failed"  # the planner found no path: the boat keeps the old one
 @dataclass(frozen=True)
 class ObstacleEvent:
     """At time ``t`` (s) the cells overlapping the rectangle ``[x0, x1] x [y0, y1]`` (m, world
-    frame; corners in any order) become walls."""
+    frame; corners in any order) become walls. ``latency``: how long (s) the re-plan it causes
+    takes in simulated time, if fixed for this event (a replay); ``None``: the simulator's
+    choice (``SimSettings.replan_latency``, else the measured wall-clock)."""
 
     t: float
     x0: float
     y0: float
     x1: float
     y1: float
+    latency: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("t", "x0", "y0", "x1", "y1"):
@@ -46,6 +55,7 @@ class ObstacleEvent:
             if not math.isfinite(value):
                 raise ValueError(f"obstacle {name} must be finite, got {value!r}")
             object.__setattr__(self, name, value)
+        _check_latency(self.latency)
         if self.t < 0:
             raise ValueError(f"obstacle time must be >= 0 s, got {self.t!r}")
         if self.x0 == self.x1 or self.y0 == self.y1:
@@ -65,15 +75,17 @@ class ObstacleEvent:
 @dataclass(frozen=True, eq=False)
 class MazeChange:
     """At time ``t`` (s) the cells of ``blocked`` (``(H, W)`` bool in the maze's text order;
-    e.g. walls painted in the scene) become walls."""
+    e.g. walls painted in the scene) become walls. ``latency``: as for ``ObstacleEvent``."""
 
     t: float
     blocked: np.ndarray
     resolution: float = 1.0
+    latency: float | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.t) and self.t >= 0):
             raise ValueError(f"change time must be >= 0 s, got {self.t!r}")
+        _check_latency(self.latency)
         grid = np.asarray(self.blocked, dtype=bool)
         if grid.ndim != 2:
             raise ValueError("blocked must be a 2-D grid")
@@ -97,6 +109,11 @@ class MazeChange:
         return maze.with_blocked(np.asarray(maze.blocked) | self.blocked)
 
 
+def _check_latency(latency: float | None) -> None:
+    if latency is not None and not (math.isfinite(latency) and latency >= 0):
+        raise ValueError(f"re-plan latency must be a number >= 0 s, got {latency!r}")
+
+
 def paint_rectangle(maze: Maze, rect: tuple[float, float, float, float]) -> Maze:
     """A copy of ``maze`` whose cells overlapping ``rect`` (xmin, ymin, xmax, ymax; m) are
     walls (cells merely touching an edge are not). A rectangle off the map changes nothing."""
@@ -113,21 +130,35 @@ def paint_rectangle(maze: Maze, rect: tuple[float, float, float, float]) -> Maze
     return maze.with_blocked(grid)
 
 
-def plan_from_here(maze: Maze, start: np.ndarray, goal: np.ndarray, params: PlanParams
+def plan_from_here(maze: Maze, start: np.ndarray, goal: np.ndarray, params: PlanParams, *,
+                   world: World | None = None, warm_path: np.ndarray | None = None
                    ) -> PlanResult:
-    """The planner call of a re-plan (``planner.pipeline.plan``): it finds the World the
-    re-planner warmed for ``maze`` (``world_for``)."""
-    from ..pipeline import plan
+    """The planner call of a re-plan (``planner.pipeline.plan``) on the ``world`` the
+    re-planner warmed for ``maze``, from ``warm_path`` if given."""
 
-    return plan(maze, np.asarray(start, dtype=float), np.asarray(goal, dtype=float), params)
+    return pipeline.plan(maze, np.asarray(start, dtype=float), np.asarray(goal, dtype=float),
+                         params, world=world, warm_path=warm_path)
 
 
 @dataclass(frozen=True)
 class ReplanRecord:
-    """One obstacle event as sailed: when (s), its rectangle, whether the rest of the path was
-    blocked, the outcome (``status``, see the module constants), why, the wall-clock latency
-    (ms) from the change to the new path, and the new path ``(N, 2)`` m (``None`` unless
-    re-planned)."""
+    """One obstacle event as sailed.
+
+    ``t``: when the walls appeared (s); ``rect``: their bounding box; ``blocked``: whether
+    they cut the rest of the path; ``status`` (the module constants) and why; ``latency_ms``:
+    the wall-clock time from the change to the answer (check + plan); ``start``: the boat's
+    position (m) and ``course_deg`` its course over ground (deg, CCW from +x) when the
+    planner started; ``warm``: whether the kept candidate was the rest of the old path
+    (``None``: no plan, or a cold re-plan); ``candidate_kept``: the planner's word for it;
+    ``heading_error_deg``: the angle between the course and the new path's first metre
+    (``pipeline.heading_error``; the planner's own figure when it was given the course);
+    ``time_breakdown_ms``: where the plan's time went; ``warm_reason``: why the old path was
+    not given to the planner, if it was not (``Replanner.way_closed``). Filled in by the
+    simulator: ``delay_s``, the re-plan's duration in simulated time (whole steps), and for a
+    re-plan the boat switched to, ``t_switch`` (s), ``switch_offset_m`` (boat to the point it
+    joined the new path at) and ``switch_heading_error_deg`` (its course then against the new
+    path's direction there). ``path``: the new path ``(N, 2)`` m (``None`` unless re-planned).
+    """
 
     t: float
     rect: tuple[float, float, float, float]
@@ -137,8 +168,26 @@ class ReplanRecord:
     latency_ms: float
     start: tuple[float, float]
     path: np.ndarray | None = field(default=None, repr=False)
+    course_deg: float | None = None
+    warm: bool | None = None
+    candidate_kept: str | None = None
+    heading_error_deg: float | None = None
+    time_breakdown_ms: dict | None = None
+    warm_reason: str | None = None
+    delay_s: float | None = None
+    t_switch: float | None = None
+    switch_offset_m: float | None = None
+    switch_heading_error_deg: float | None = None
+
+    def switched(self, t: float, offset: float, heading_error_deg: float) -> ReplanRecord:
+        """This record once the boat joined the new path at time ``t``."""
+        return replace(self, t_switch=float(t), switch_offset_m=float(offset),
+                       switch_heading_error_deg=float(heading_error_deg))
 
     def to_dict(self) -> dict:
+        def num(v: float | None, digits: int = 3) -> float | None:
+            return None if v is None else round(float(v), digits)
+
         return {
             "t": float(self.t),
             "rect": [float(v) for v in self.rect],
@@ -147,6 +196,16 @@ class ReplanRecord:
             "reason": self.reason,
             "latency_ms": round(float(self.latency_ms), 3),
             "start": [float(v) for v in self.start],
+            "course_deg": num(self.course_deg),
+            "warm": self.warm,
+            "candidate_kept": self.candidate_kept,
+            "heading_error_deg": num(self.heading_error_deg),
+            "warm_reason": self.warm_reason,
+            "time_breakdown_ms": self.time_breakdown_ms,
+            "delay_s": num(self.delay_s, 4),
+            "t_switch": num(self.t_switch, 4),
+            "switch_offset_m": num(self.switch_offset_m),
+            "switch_heading_error_deg": num(self.switch_heading_error_deg),
             "path": None if self.path is None else np.round(self.path, 4).tolist(),
         }
 
@@ -156,20 +215,36 @@ class Replanner:
     """Checks the rest of a path after a change and re-plans when it is blocked.
 
     ``params``: the planning parameters (its ``robot_radius`` is the clearance the check asks
-    for); ``plan``: the planner call, :func:`plan_from_here` by default.
+    for); ``plan``: the planner call, :func:`plan_from_here` by default; ``warm``: re-plan from
+    the boat's course (``PlanParams.start_heading``) and the rest of the old path
+    (``warm_path``, ``rrt-gpmp2`` only); ``False`` plans from the position alone, as a fresh
+    problem (the cold re-plan the bench compares with). The old path is a guide only while
+    the change left its way open: when the geodesic distance from the boat to the goal in the
+    changed maze (the World's fast-marching field at the robot radius, which the plan's
+    geodesic route reuses) is over ``detour_limit`` times the rest's length (+ 4 cells), the
+    change closed the old way (a corridor walled off) and the warm candidate would be the old
+    path with a part re-planned all round the map (the planner keeps a warm candidate that
+    verifies, however long); the re-plan then starts from the course alone
+    (``warm_reason`` says so).
     """
 
     params: PlanParams = field(default_factory=PlanParams)
-    plan: Callable[[Maze, np.ndarray, np.ndarray, PlanParams], PlanResult] = plan_from_here
+    plan: Callable[..., PlanResult] = plan_from_here
+    warm: bool = True
+    detour_limit: float = 1.3
 
     def __call__(self, maze: Maze, rest: np.ndarray, position: tuple[float, float],
                  goal: tuple[float, float], t: float,
                  rect: tuple[float, float, float, float], *,
-                 previous: Maze | None = None) -> ReplanRecord:
+                 previous: Maze | None = None, heading: float | None = None,
+                 warm_path: np.ndarray | None = None) -> ReplanRecord:
         """React to ``maze`` (already changed) with ``rest`` ``(M, 2)`` of the path still to
-        sail and the boat at ``position`` (m). ``previous``: the maze before the change; if
-        its ``World`` is at hand, the change updates it in windows (``world_for``), and the
-        check and the plan run on the warm World."""
+        sail and the boat at ``position`` (m), moving along ``heading`` (rad, CCW from +x; its
+        course over ground). ``warm_path`` ``(K, 2)``: the path to warm-start from (default
+        ``rest``; the simulator gives the rest from the guidance's aim point on, the line the
+        boat is steering along). ``previous``: the maze before the change; if its ``World``
+        is at hand, the change updates it in windows (``world_for``), and the check and the
+        plan run on the warm World."""
         t0 = time.perf_counter()
         radius = float(self.params.robot_radius)
         since = None
@@ -179,12 +254,27 @@ class Replanner:
         world, _ = world_for(maze, radius, since=since)
         checker = world.checker
         pos = (float(position[0]), float(position[1]))
+        course = None if heading is None else math.degrees(float(heading))
 
         def record(blocked: bool, status: str, reason: str | None,
-                   path: np.ndarray | None = None) -> ReplanRecord:
+                   result: PlanResult | None = None) -> ReplanRecord:
             ms = (time.perf_counter() - t0) * 1e3
-            return ReplanRecord(t, rect, blocked, status, reason, ms, pos, path)
+            m = {} if result is None else result.metrics
+            kept = m.get("candidate_kept")
+            path, error = None, m.get("start_heading_error_deg")
+            if result is not None and result.ok:
+                path = np.asarray(result.path, dtype=float)
+                if error is None and heading is not None and len(path) >= 2:
+                    error = heading_error(path, float(heading))  # a cold re-plan's, too
+            return ReplanRecord(
+                t, rect, blocked, status, reason, ms, pos, path, course_deg=course,
+                warm=None if kept is None or not self.warm else kept == "warm",
+                warm_reason=skipped,
+                candidate_kept=kept, heading_error_deg=error,
+                time_breakdown_ms=m.get("time_breakdown_ms"),
+            )
 
+        skipped = None
         if len(rest) < 2 or checker.path_free(np.asarray(rest, dtype=float)):
             return record(False, PATH_CLEAR, None)
         room = float(checker.clearance(np.array([pos]))[0])
@@ -192,10 +282,34 @@ class Replanner:
             return record(True, START_BLOCKED,
                           f"the boat is {room:.2f} m from a wall, closer than the robot radius "
                           f"{radius:g} m: no valid start to re-plan from")
+        params, kwargs = self.params, {}
+        skipped = None
+        if self.warm:
+            if heading is not None:
+                params = replace(params, start_heading=float(heading))
+            skipped = self.way_closed(world, rest, pos, goal)
+            if params.planner == "rrt-gpmp2" and skipped is None:
+                kwargs["warm_path"] = np.asarray(rest if warm_path is None else warm_path,
+                                                 dtype=float)
         try:
-            result = self.plan(maze, np.array(pos), np.asarray(goal, dtype=float), self.params)
+            result = self.plan(maze, np.array(pos), np.asarray(goal, dtype=float), params,
+                               world=world, **kwargs)
         except (ValueError, RuntimeError) as exc:  # PlanError is a ValueError
             return record(True, FAILED, f"{type(exc).__name__}: {exc}")
         if not result.ok:
-            return record(True, FAILED, result.reason or "no path found")
-        return record(True, REPLANNED, None, np.asarray(result.path, dtype=float))
+            return record(True, FAILED, result.reason or "no path found", result)
+        return record(True, REPLANNED, None, result)
+
+    def way_closed(self, world: World, rest: np.ndarray, position: tuple[float, float],
+                   goal: tuple[float, float]) -> str | None:
+        """Why the rest of the old path is no guide any more (``None``: it is one): the
+        geodesic distance from ``position`` to ``goal`` against the rest's length (m)."""
+        here, there = np.asarray(position, dtype=float), np.asarray(goal, dtype=float)
+        dist = world.goal_field(there, float(self.params.robot_radius), reach_start=here)
+        geo = float(dist[world.cell(here)])
+        legs = np.diff(np.vstack([here, np.asarray(rest, dtype=float)]), axis=0)
+        length = float(np.hypot(*legs.T).sum())
+        if math.isfinite(geo) and geo > self.detour_limit * length + 4.0 * world.res:
+            return (f"the change closed the old way: {geo:.0f} m to the goal now against "
+                    f"{length:.0f} m along the old path")
+        return None

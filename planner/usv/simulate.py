@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -18,7 +18,7 @@ from ..collision import ClearanceChecker
 from ..maze import Maze
 from .control import AutopilotGains, _autopilot
 from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
-from .guidance import PolylinePath, _los
+from .guidance import PolylinePath, _los, nearest_ahead
 from .params import WAMV20, BoatParams
 from .profile import guidance_profile, wall_offset
 from .replan import REPLANNED, MazeChange, ObstacleEvent, Replanner, ReplanRecord
@@ -95,6 +95,7 @@ class SimSettings:
     max_wall_offset: float = 1.5
     yaw_rate_feedforward: float = 1.0
     feedforward_preview: float = 2.0
+    replan_latency: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("dt", "max_time", "lookahead", "goal_tolerance", "score_spacing"):
@@ -115,6 +116,10 @@ class SimSettings:
             raise ValueError(f"record_every must be an integer >= 1, got {self.record_every!r}")
         if self.window is not None and not self.window > 0:
             raise ValueError(f"window must be > 0, got {self.window!r}")
+        if self.replan_latency is not None and not (
+                math.isfinite(self.replan_latency) and self.replan_latency >= 0):
+            raise ValueError(f"replan_latency must be a number >= 0 s, got "
+                             f"{self.replan_latency!r}")
         if self.guidance not in GUIDANCE_LAWS:
             raise ValueError(f"guidance must be one of {', '.join(GUIDANCE_LAWS)}, "
                              f"got {self.guidance!r}")
@@ -214,9 +219,22 @@ def simulate_mission(
 
     ``obstacles`` (needs a ``maze``) turn cells into walls at their times; after each one the
     ``replanner`` (default ``Replanner()``) checks the rest of the path and, if it is blocked,
-    re-plans from the boat's position; the boat then follows the new path from where it is,
-    with its speed, heading and controller state unchanged. Simulated time stands still while
-    the planner runs; its wall-clock latency is reported in ``replans``.
+    re-plans from the boat's position and course over ground, warm-started from the rest of
+    the path from the guidance's aim point on (the line the boat is steering along).
+
+    Simulated time runs on while the planner thinks: the re-plan takes ``latency`` s (the
+    event's, else ``settings.replan_latency``, else the wall-clock time it took), rounded up
+    to whole steps, during which the boat sails the old path; one planner takes one change at
+    a time, so a change arriving meanwhile waits for it. Then the boat switches to the new
+    path without stopping: its speed, heading, controller and drift estimate (and the ILOS
+    integral, a world-frame vector) carry over, and the guidance's progress is put at the
+    nearest point of the new path within the distance sailed since the planner started plus
+    the projection window. That is what a real autopilot does with a path that arrives late
+    (the LOS law projects the boat onto whatever path it is given): re-planning from a
+    position predicted at the switch would need the latency before the plan (unknown when it
+    is measured) and a prediction of the drift; the join needs neither, and since the new
+    path begins where the boat was, on its course, the boat is within a few decimetres of it
+    after a re-plan of 100 ms (``switch_offset_m`` in the record says how far).
     """
     events = sorted(obstacles, key=lambda ev: ev.t)
     if events and maze is None:
@@ -287,28 +305,57 @@ def simulate_mission(
     records: list[ReplanRecord] = []
     next_event = 0
     t_next = events[0].t if events else math.inf
+    waiting: list[ObstacleEvent | MazeChange] = []  # walls up, the planner not yet at them
+    busy_until = 0  # the step at which the planner is free again
+    switch: tuple | None = None  # (step, record index, new path, progress when planned)
+    planned_on = maze  # the maze the planner saw last (its World is warm)
+    fixed_latency = st.replan_latency
     traj: list[tuple[float, ...]] = []
     thrusts: list[tuple[float, float]] = []
     cross: list[float] = []
     reached = False
     left = right = 0.0
     for step in range(n_steps + 1):
-        while step * dt >= t_next - 1e-9:  # obstacles appear: check, maybe re-plan
+        while step * dt >= t_next - 1e-9:  # walls appear
             ev = events[next_event]
-            before = mazes[-1][1]
-            changed = ev.apply(before)
-            mazes.append((step, changed))
-            rest = np.vstack([poly.point_at(prog), poly.points[seg + 1 :]])
-            rec = replanner(changed, rest, (x, y), (gx, gy), step * dt, ev.rect,
-                            previous=before)
-            records.append(rec)
-            if rec.status == REPLANNED and rec.path is not None:
-                poly = PolylinePath(rec.path)
-                (fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_off2,
-                 p_last) = follow(poly, changed)
-                seg, prog, ix, iy = 0, 0.0, 0.0, 0.0
+            mazes.append((step, ev.apply(mazes[-1][1])))
+            waiting.append(ev)
             next_event += 1
             t_next = events[next_event].t if next_event < len(events) else math.inf
+        while waiting or switch is not None:
+            if switch is not None and step >= switch[0]:  # the new path is ready: join it
+                _, i_rec, new_path, prog0 = switch
+                reach = prog - prog0 + window
+                poly = PolylinePath(new_path)
+                (fast, total, near_end, gx, gy, p_ds, p_la, p_speed, p_kappa, p_off, p_off2,
+                 p_last) = follow(poly, mazes[-1][1])
+                seg, prog, gap = nearest_ahead(poly, (x, y), reach)
+                course = _course(psi, u, v)
+                err = math.degrees(abs(wrap_angle(course - float(poly.heading_at(prog)))))
+                records[i_rec] = records[i_rec].switched(step * dt, gap, err)
+                switch = None
+                continue
+            if not waiting or step < busy_until:
+                break
+            ev = waiting.pop(0)  # the planner takes the next change
+            now = mazes[-1][1]
+            rest = np.vstack([poly.point_at(prog), poly.points[seg + 1 :]])
+            s_aim = min(prog + la_now, total)
+            k_aim = min(int(np.searchsorted(poly.cumulative, s_aim, side="right")) - 1,
+                        poly.segments - 1)
+            ahead = np.vstack([poly.point_at(s_aim), poly.points[k_aim + 1 :]])
+            if len(ahead) < 2 or np.hypot(*(ahead[-1] - ahead[0])) < 1e-9:
+                ahead = rest
+            rec = replanner(now, rest, (x, y), (gx, gy), ev.t, ev.rect, previous=planned_on,
+                            heading=_course(psi, u, v), warm_path=ahead)
+            planned_on = now
+            latency = ev.latency if ev.latency is not None else (
+                fixed_latency if fixed_latency is not None else rec.latency_ms / 1e3)
+            steps = int(math.ceil(latency / dt - 1e-9))
+            busy_until = step + steps
+            records.append(replace(rec, delay_s=steps * dt))
+            if rec.status == REPLANNED and rec.path is not None:
+                switch = (step + steps, len(records) - 1, rec.path, prog)
         if ilos:
             i_prof = int(prog / p_ds)
             if i_prof > p_last:
@@ -409,6 +456,14 @@ def simulate_mission(
         replans=tuple(records),
         guidance=st.guidance,
     )
+
+
+def _course(psi: float, u: float, v: float, slow: float = 0.3) -> float:
+    """Course over ground (rad) of a boat at heading ``psi`` moving at body-frame ``(u, v)``
+    (m/s over ground); its heading when slower than ``slow`` m/s (no course to speak of)."""
+    c, s = math.cos(psi), math.sin(psi)
+    vx, vy = u * c - v * s, u * s + v * c
+    return math.atan2(vy, vx) if vx * vx + vy * vy > slow * slow else psi
 
 
 def hull_footprint(pose: np.ndarray, params: BoatParams = WAMV20) -> np.ndarray:

@@ -29,8 +29,8 @@ DETOUR = np.array([[0.0, 0.0], [15.0, 8.0], [40.0, 8.0], [55.0, 0.0], [70.0, 0.0
 def fake_plan(calls):
     """A planner stand-in: a detour north of the wall, from wherever the boat is."""
 
-    def plan(maze, start, goal, params):
-        calls.append((np.asarray(start).copy(), np.asarray(goal).copy()))
+    def plan(maze, start, goal, params, **kw):
+        calls.append((np.asarray(start).copy(), np.asarray(goal).copy(), params, kw))
         pts = np.array([start, [60.0, 50.0], [85.0, 50.0], goal], dtype=float)
         return PlanResult("success", None, pts, {}, None)
 
@@ -90,7 +90,7 @@ def test_a_wall_painted_under_the_boat_is_reported_not_a_crash():
 
 
 def test_a_failed_plan_keeps_the_old_path():
-    def no_path(maze, start, goal, params):
+    def no_path(maze, start, goal, params, **kw):
         return PlanResult("failure", "no route", np.zeros((0, 2)), {}, None)
 
     rp = Replanner(PlanParams(robot_radius=2.5), plan=no_path)

@@ -127,3 +127,14 @@ def test_autopilot_turns_towards_the_desired_heading():
     # heading error wraps: from 3.1 rad to -3.1 rad is a short counter-clockwise turn
     left, right, _ = autopilot_step(gains, WAMV20, AutopilotState(), 3.1, 0.0, 1.0, -3.1, 1.0, 0.05)
     assert right > left
+
+
+def test_nearest_ahead_joins_within_reach_only():
+    from planner.usv.guidance import nearest_ahead
+
+    # a hairpin: the far leg passes 4 m from the start, the near one 1 m
+    p = PolylinePath(np.array([[0.0, 0.0], [50.0, 0.0], [50.0, 4.0], [0.0, 4.0]]))
+    seg, s, d = nearest_ahead(p, (10.0, 3.0), reach=20.0)
+    assert (seg, s, d) == (0, pytest.approx(10.0), pytest.approx(3.0))
+    seg, s, d = nearest_ahead(p, (10.0, 3.0), reach=200.0)  # the far leg is nearer
+    assert seg == 2 and s == pytest.approx(94.0) and d == pytest.approx(1.0)

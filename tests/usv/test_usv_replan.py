@@ -129,3 +129,121 @@ def test_a_painted_change_is_an_event_too():
     assert r.replans[0].status == REPLANNED and r.reached_goal and not r.hull_collision
     with pytest.raises(ValueError, match="does not match"):
         MazeChange(1.0, np.zeros((3, 3), dtype=bool)).apply(maze)
+
+
+# ------------------------------------------------ under way: warm start, heading, latency
+def test_the_boat_sails_the_old_path_while_the_planner_thinks():
+    calls: list = []
+    rp = Replanner(PlanParams(robot_radius=2.5), plan=fake_plan(calls))
+    wall = ObstacleEvent(10.0, 70.0, 10.0, 74.0, 40.0)
+    st = SimSettings(replan_latency=1.23, record_every=1)
+    r = simulate_mission(STRAIGHT, maze=water(), obstacles=[wall], replanner=rp, settings=st)
+    rec = r.replans[0]
+    # the latency is rounded up to whole steps of 0.05 s: 1.25 s
+    assert rec.delay_s == pytest.approx(1.25) and rec.t_switch == pytest.approx(11.25)
+    k0, k1 = (int(np.searchsorted(r.times, t - 1e-9)) for t in (rec.t, rec.t_switch))
+    # meanwhile it kept sailing the old (straight) path at speed: about 2.5 m further on
+    assert np.allclose(r.states[k0:k1 + 1, 1], 30.0, atol=0.05)
+    assert r.states[k1, 0] - r.states[k0, 0] == pytest.approx(1.25 * r.states[k0, 3], rel=0.1)
+    # then it joined the new path (which began where it was at t, and turns 33 degrees off
+    # its course: the stand-in knows no heading) close by: 2.5 m x sin 33 degrees
+    leg = calls[0][0] - np.array([60.0, 50.0])
+    off = np.degrees(np.arctan2(-leg[1], -leg[0]))
+    assert rec.switch_heading_error_deg == pytest.approx(off, abs=2.0)
+    assert rec.switch_offset_m == pytest.approx(2.5 * np.sin(np.radians(off)), rel=0.15)
+    assert r.states[k1 + 1, 3] > 1.0 and r.reached_goal and not r.hull_collision
+    # the planner was given the rest from the aim point on, and the boat's course (east)
+    _, _, params, kw = calls[0]
+    assert params.start_heading == pytest.approx(0.0, abs=1e-6)
+    warm = kw["warm_path"]
+    assert warm[0, 0] > calls[0][0][0] and np.allclose(warm[-1], STRAIGHT[-1])
+    assert kw["world"].maze.blocked.sum() == wall.apply(water()).blocked.sum()
+    d = r.to_dict()["replans"][0]
+    assert {"t", "t_switch", "delay_s", "warm", "heading_error_deg", "time_breakdown_ms",
+            "switch_offset_m", "switch_heading_error_deg"} <= set(d)
+
+
+def test_a_fixed_latency_makes_the_run_reproducible_and_an_event_can_fix_its_own():
+    def run(latency, ev_latency=None):
+        calls: list = []
+        rp = Replanner(PlanParams(robot_radius=2.5), plan=fake_plan(calls))
+        wall = ObstacleEvent(10.0, 70.0, 10.0, 74.0, 40.0, latency=ev_latency)
+        return simulate_mission(STRAIGHT, maze=water(), obstacles=[wall], replanner=rp,
+                                settings=SimSettings(replan_latency=latency))
+
+    a, b = run(0.4), run(0.4)
+    assert np.array_equal(a.states, b.states)
+    c = run(0.4, ev_latency=2.0)  # the event's own latency wins (a replay)
+    assert c.replans[0].t_switch == pytest.approx(12.0)
+    assert run(0.0).replans[0].t_switch == pytest.approx(10.0)  # no latency: at once
+    with pytest.raises(ValueError, match="replan_latency"):
+        SimSettings(replan_latency=-1.0)
+    with pytest.raises(ValueError, match="latency"):
+        ObstacleEvent(1.0, 0.0, 0.0, 1.0, 1.0, latency=float("nan"))
+
+
+def test_a_change_during_a_replan_waits_for_the_planner():
+    calls: list = []
+    rp = Replanner(PlanParams(robot_radius=2.5), plan=fake_plan(calls))
+    first = ObstacleEvent(10.0, 70.0, 10.0, 74.0, 40.0)
+    second = ObstacleEvent(10.5, 60.0, 56.0, 64.0, 59.0)  # off every path
+    r = simulate_mission(STRAIGHT, maze=water(), obstacles=[first, second], replanner=rp,
+                         settings=SimSettings(replan_latency=1.0))
+    a, b = r.replans
+    assert a.t_switch == pytest.approx(11.0) and b.t == 10.5 and b.status == PATH_CLEAR
+    k = int(np.searchsorted(r.times, 11.0))
+    assert b.start[0] >= r.states[k, 0] - 0.1  # checked once the planner was free, at 11 s
+
+
+def test_a_warm_replan_round_a_block_ahead_with_the_real_planner():
+    """A block appears across the lane 40 m ahead, leaving room either side: the boat
+    re-plans from its course and the rest of its path, sails on for the (fixed) latency,
+    switches on course, and reaches the goal without touching anything."""
+    maze = water()
+    block = ObstacleEvent(10.0, 70.0, 24.0, 74.0, 36.0)
+    params = PlanParams(robot_radius=2.5, time_limit_s=5.0)
+    runs = {}
+    for warm in (True, False):
+        runs[warm] = simulate_mission(
+            STRAIGHT, maze=maze, obstacles=[block], replanner=Replanner(params, warm=warm),
+            settings=SimSettings(max_time=300.0, replan_latency=0.5))
+    r = runs[True]
+    rec = r.replans[0]
+    assert rec.status == REPLANNED and rec.warm and rec.candidate_kept == "warm", rec.reason
+    assert ClearanceChecker(block.apply(maze), 2.5).path_free(rec.path)  # independent check
+    assert rec.t_switch == pytest.approx(10.5) and rec.t_switch > rec.t
+    assert rec.heading_error_deg < 10.0 and rec.switch_heading_error_deg < 10.0
+    assert rec.switch_offset_m < 1.0
+    assert set(rec.time_breakdown_ms) >= {"rrt", "smoothing", "verify"}
+    assert r.reached_goal and not r.hull_collision
+    # the cold re-plan (no course, no warm path) also gets there, on a path that does not
+    # start along the boat's course as well
+    cold = runs[False].replans[0]
+    assert cold.status == REPLANNED and cold.warm is None and cold.candidate_kept != "warm"
+    assert runs[False].reached_goal and not runs[False].hull_collision
+    assert cold.heading_error_deg > rec.heading_error_deg
+
+
+def test_a_change_that_closes_the_way_replans_from_the_course_alone():
+    """A wall with a gap the path goes through, and a far way round in the north: when the
+    gap closes, the rest of the old path is no guide (the way round is twice as long), so
+    the planner gets the boat's course but no warm path."""
+    grid = np.zeros((100, 120), dtype=bool)
+    grid[10:100, 60:64] = True  # x 60..64, y 0..90
+    grid[75:85, 60:64] = False  # the gap, y 15..25
+    maze = Maze(blocked=grid, resolution=1.0)
+    path = np.array([[10.0, 20.0], [110.0, 20.0]])
+    calls: list = []
+    rp = Replanner(PlanParams(robot_radius=2.5), plan=fake_plan(calls))
+    r = simulate_mission(path, maze=maze, obstacles=[ObstacleEvent(5.0, 60.0, 15.0, 64.0, 25.0)],
+                         replanner=rp, settings=SimSettings(replan_latency=0.1, max_time=6.0))
+    rec = r.replans[0]
+    assert rec.status == REPLANNED and rec.warm_reason is not None
+    assert "closed the old way" in rec.warm_reason
+    _, _, params, kw = calls[0]
+    assert "warm_path" not in kw and params.start_heading is not None
+    # a narrower block that leaves the gap open keeps the warm start
+    calls.clear()
+    r = simulate_mission(path, maze=maze, obstacles=[ObstacleEvent(5.0, 60.0, 15.0, 64.0, 19.0)],
+                         replanner=rp, settings=SimSettings(replan_latency=0.1, max_time=6.0))
+    assert r.replans[0].warm_reason is None and "warm_path" in calls[0][3]

@@ -250,6 +250,9 @@ def build_parser() -> argparse.ArgumentParser:
                    metavar=("T", "X0", "Y0", "X1", "Y1"),
                    help="cells of the rectangle X0 Y0 X1 Y1 (m) become walls at T s; the boat "
                    "re-plans if the rest of its path is blocked (repeatable)")
+    s.add_argument("--replan-latency", type=float, default=None, metavar="S",
+                   help="simulated duration of each re-plan, s (the boat sails the old path "
+                   "meanwhile; default: the measured wall-clock time)")
     s.add_argument("--json", action="store_true", help="print the run as JSON")
     s.add_argument("--plot", metavar="OUT.png", help="draw desired vs real path")
     s.set_defaults(func=cmd_simulate)

@@ -468,6 +468,7 @@ Wind = Annotated[
 
 
 OBSTACLES_MAX = 32
+REPLAN_LATENCY_MAX = 60.0  # s
 Obstacle = Annotated[
     list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=5, max_length=5)
 ]
@@ -513,6 +514,11 @@ class SimulateRequest(StrictModel):
         [], max_length=OBSTACLES_MAX,
         description="walls appearing while sailing: [t, x0, y0, x1, y1] (s, m); the boat "
         "re-plans when one blocks the rest of its path (needs a maze)",
+    )
+    replan_latency_s: float | None = Field(
+        None, ge=0, le=REPLAN_LATENCY_MAX, allow_inf_nan=False, json_schema_extra=_unit("s"),
+        description="simulated duration of each re-plan (the boat sails the old path "
+        "meanwhile); default: the measured wall-clock time",
     )
 
     @field_validator("path")
@@ -563,12 +569,14 @@ def disturbance(current: list[float] | tuple, wind: list[float] | tuple):
 
 
 def sim_settings(speed: float | None, max_time_s: float | None = None,
-                 guidance: str | None = None, vessel_name: str | None = None):
+                 guidance: str | None = None, vessel_name: str | None = None,
+                 replan_latency_s: float | None = None):
     """Engine ``SimSettings`` with a cruise speed (default: the vessel preset's), mission time
-    limit and guidance law (defaults otherwise)."""
+    limit, guidance law and re-plan latency (defaults otherwise)."""
     from planner.usv import DEFAULT_VESSEL, SimSettings, vessel
 
-    changes: dict[str, float | str] = {
+    changes: dict[str, float | str | None] = {
+        "replan_latency": None if replan_latency_s is None else float(replan_latency_s),
         "cruise_speed": float(speed) if speed is not None
         else vessel(vessel_name or DEFAULT_VESSEL).cruise_speed,
     }
@@ -610,7 +618,8 @@ def to_sim_job(
         raise FieldError(("body", "maze" if req.maze is not None else "maze_id"),
                          "the maze has no free cell to sail in")
     try:
-        settings = sim_settings(req.speed, req.max_time_s, req.guidance, req.vessel)
+        settings = sim_settings(req.speed, req.max_time_s, req.guidance, req.vessel,
+                                req.replan_latency_s)
     except ValueError as exc:
         raise FieldError(("body", "speed"), str(exc)) from None
     try:

@@ -36,6 +36,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     from app.jobs import PlanJob, SimJob, run_simulation
     from app.schemas import (
         CURRENT_MAX,
+        REPLAN_LATENCY_MAX,
         SPEED_MAX,
         WIND_MAX,
         disturbance,
@@ -49,6 +50,10 @@ def run_simulate(args: argparse.Namespace) -> int:
     if speed is not None and not (math.isfinite(speed) and 0 < speed <= SPEED_MAX):
         raise PlanError("speed", f"must be in (0, {SPEED_MAX:g}] m/s, got {speed!r}")
 
+    latency = getattr(args, "replan_latency", None)
+    if latency is not None and not (math.isfinite(latency) and 0 <= latency <= REPLAN_LATENCY_MAX):
+        raise PlanError("replan_latency", f"must be in [0, {REPLAN_LATENCY_MAX:g}] s, got "
+                        f"{latency!r}")
     check_output_path(getattr(args, "plot", None), "--plot")
     vessel = getattr(args, "vessel", None) or "vrx-classic"
     guidance = getattr(args, "guidance", None) or "ilos"
@@ -61,7 +66,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     targets = check_exports(args, maze)
     params = replace(params, trace=False)
     job = SimJob(
-        settings=sim_settings(speed, guidance=guidance, vessel_name=vessel),
+        settings=sim_settings(speed, guidance=guidance, vessel_name=vessel,
+                              replan_latency_s=latency),
         disturbance=disturbance(current, wind),
         plan=PlanJob(maze, start, goal, params),
         vessel=vessel,
@@ -90,8 +96,14 @@ def run_simulate(args: argparse.Namespace) -> int:
                   f"{vessel}, guidance {guidance}")
             for rec in mission.replans:
                 why = f" ({rec.reason})" if rec.reason else ""
-                print(f"  obstacle at {rec.t:g} s: {rec.status}{why}, "
-                      f"{rec.latency_ms:.0f} ms")
+                line = f"  obstacle at {rec.t:g} s: {rec.status}{why}, {rec.latency_ms:.0f} ms"
+                if rec.t_switch is not None:
+                    start = "warm" if rec.warm else (rec.candidate_kept or "cold")
+                    err = rec.heading_error_deg
+                    line += (f", {start} start"
+                             + ("" if err is None else f", heading error {err:.1f} deg")
+                             + f", switched at {rec.t_switch:g} s")
+                print(line)
 
     if mission is not None and outcome.path is not None and len(outcome.path):
         lines = write_exports(targets, maze, outcome.path, params.robot_radius,

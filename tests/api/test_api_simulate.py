@@ -133,6 +133,30 @@ def test_an_obstacle_on_the_lane_is_replanned_around(client):
     assert data["mission"]["hull_collision"] is False
 
 
+def test_a_replan_under_way_reports_its_switch_and_warm_start(client):
+    lane = [[10.0, 30.0], [90.0, 30.0]]
+    water = {"rows": open_rows(100, 60), "resolution": 1.0}
+    body = {"path": lane, "maze": water, "obstacles": [[5.0, 50.0, 24.0, 54.0, 36.0]],
+            "replan_latency_s": 0.42}
+    data = client.post("/api/simulate", json=body).json()
+    (rep,) = data["mission"]["replans"]
+    assert rep["status"] == "replanned" and rep["warm"] is True
+    assert rep["delay_s"] == pytest.approx(0.45) and rep["t_switch"] == pytest.approx(5.45)
+    assert rep["heading_error_deg"] < 10 and set(rep["time_breakdown_ms"]) >= {"rrt", "verify"}
+    assert data["mission"]["reached_goal"] is True and data["mission"]["hull_collision"] is False
+    for bad in (-1.0, 1e9, "soon"):
+        r = client.post("/api/simulate", json={**body, "replan_latency_s": bad})
+        assert r.status_code == 422 and "replan_latency_s" in r.text
+
+
+def test_cli_replan_latency(capsys):
+    code = cli_main(["simulate", "--maze", "open-field", "--obstacle", "1", "0", "0", "1", "1",
+                     "--replan-latency", "0.3", "--json"])
+    assert code == 0
+    assert cli_main(["simulate", "--maze", "open-field", "--replan-latency", "-2"]) == 2
+    assert "replan_latency" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("obstacles", [[[1.0, 2.0, 3.0]], [[1.0, 5.0, 5.0, 5.0, 9.0]],
                                        [[-1.0, 0.0, 0.0, 1.0, 1.0]]])
 def test_bad_obstacles_are_422(client, obstacles):

@@ -15,7 +15,22 @@ latencies. Every figure is a median over the repeats (the simulation is determin
 wall-clock and latencies vary); the first run's latency is printed too, since later repeats
 find the planner's caches for that maze warm.
 
+``--replan``: re-planning under way on ``usv-demo`` (500 x 500 cells), cold against warm side
+by side in one run: each scripted change (a block across the lane leaving room either side, at
+t = 130 s; a block in the open water, at t = 215 s; a wall that closes the corridor the boat
+is in, at t = 20 s), in calm water and in the two disturbed cases, sailed with a ``cold``
+re-plan (from the boat's position only, the behaviour before), a ``warm`` one (the boat's
+course and the rest of the path, the default ``Replanner``) and ``warm-always`` (the same
+without the closed-way check, so the planner gets the old path even when the change closed
+its way). The boat sails on during the measured latency. Per row: the re-plan's latency
+(median over the repeats, and the spread), the candidate the planner kept, the heading error
+of the new path's first metre against the boat's course, the new path's length, the boat's
+course error and offset when it switched, and the mission (goal, hull contact, cross-track).
+Each repeat starts from the World of the maze before the change (warm, as after the plan)
+and builds nothing of the changed maze's beforehand: the Worlds the run made are dropped.
+
     PYTHONPATH=. python bench/bench_usv.py --repeats 3 --seed 0            # guidance table
+    PYTHONPATH=. python bench/bench_usv.py --replan --repeats 5 --seed 0   # re-plan table
     PYTHONPATH=. python bench/bench_usv.py --speed --repeats 5 --seed 0    # speed benchmark
 """
 
@@ -214,11 +229,105 @@ def guidance_table(repeats: int, seed: int, vessel_name: str) -> None:
                       f"{statistics.median(walls):6.2f}  {reps}")
 
 
+REPLAN_EVENTS = {
+    "block across the lane (t 130)": (130.0, 360.0, 195.0, 368.0, 212.0),
+    "block in open water (t 215)": (215.0, 342.0, 280.0, 356.0, 290.0),
+    "corridor closed (t 20)": (20.0, 440.0, 120.0, 488.0, 126.0),
+}
+REPLAN_MODES = ("cold", "warm", "warm-always")
+
+
+def stage_ms(mission, stage: str) -> float:
+    """Milliseconds the first re-plan of ``mission`` spent in ``stage`` (0 if none)."""
+    return float((mission.replans[0].stages_ms or {}).get(stage, 0.0))
+
+
+def replan_table(repeats: int, seed: int, vessel_name: str) -> None:
+    """Cold vs warm re-plans under way (see the module docstring), medians over ``repeats``."""
+    from app.schemas import disturbance
+    from planner import world as world_mod
+    from planner.pipeline import plan
+    from planner.problem import PlanParams
+    from planner.usv import vessel
+    from planner.usv.replan import ObstacleEvent, Replanner
+
+    maze = load_maze(DEMO)
+    params = PlanParams(robot_radius=maze.robot_radius or 2.5, seed=seed)
+    result = plan(maze, np.asarray(maze.start), np.asarray(maze.goal), params)
+    if not result.ok:
+        raise SystemExit(f"usv-demo: no plan ({result.reason})")
+    boat = vessel(vessel_name)
+    settings = SimSettings(max_time=1200.0, cruise_speed=boat.cruise_speed)
+    print(f"usv-demo ({maze.width} x {maze.height} cells) plan: "
+          f"{PolylinePath(result.path).length:.0f} m; vessel {vessel_name}; seed {seed}; "
+          f"{repeats} repeats, latency measured (the boat sails on meanwhile)")
+    replanners = {
+        "cold": Replanner(params, warm=False),
+        "warm": Replanner(params),
+        "warm-always": Replanner(params, detour_limit=math.inf),
+    }
+    header = (f"{'event':31} {'case':24} {'mode':11} {'status':9} {'kept':9} {'lat ms':>6} "
+              f"{'(min-max)':>11} {'world/check/way/plan ms':>23} {'head':>5} {'len m':>5} "
+              f"{'sw deg':>6} {'sw m':>5} {'goal':4} {'hull':4} {'xt mean':>7} {'xt max':>6} "
+              f"{'time s':>6}")
+    print(header)
+    print("-" * len(header))
+    summary: dict[str, list[float]] = {m: [] for m in REPLAN_MODES}
+    for event, spec in REPLAN_EVENTS.items():
+        ev = ObstacleEvent(*spec)
+        for case, (current, wind) in CASES.items():
+            runs: dict[str, list] = {m: [] for m in REPLAN_MODES}
+            for _ in range(max(1, repeats)):
+                for mode in REPLAN_MODES:  # interleaved: the machine is shared
+                    before = set(world_mod._CACHE)
+                    r = simulate_mission(
+                        result.path, maze=maze, params=boat.params, settings=settings,
+                        disturbance=disturbance(current, wind), obstacles=(ev,),
+                        replanner=replanners[mode])
+                    for key in set(world_mod._CACHE) - before:  # the changed maze's Worlds
+                        world_mod._CACHE.pop(key, None)
+                    runs[mode].append(r)
+            for mode in REPLAN_MODES:
+                rs = runs[mode]
+                rec = rs[0].replans[0]
+                lat = [x.replans[0].latency_ms for x in rs]
+                summary[mode].extend(lat)
+                stages = "/".join(
+                    f"{statistics.median(stage_ms(x, k) for x in rs):.0f}"
+                    for k in ("world", "check", "way", "plan"))
+
+                def med(get, rs=rs):
+                    vals = [get(x) for x in rs]
+                    vals = [float(v) for v in vals if v is not None]
+                    return statistics.median(vals) if vals else float("nan")
+
+                length = med(lambda x: None if x.replans[0].path is None
+                             else PolylinePath(x.replans[0].path).length)
+                print(f"{event:31} {case:24} {mode:11} {rec.status[:9]:9} "
+                      f"{(rec.candidate_kept or '-')[:9]:9} {statistics.median(lat):6.0f} "
+                      f"{f'({min(lat):.0f}-{max(lat):.0f})':>11} "
+                      f"{stages:>23} "
+                      f"{med(lambda x: x.replans[0].heading_error_deg):5.1f} {length:5.0f} "
+                      f"{med(lambda x: x.replans[0].switch_heading_error_deg):6.1f} "
+                      f"{med(lambda x: x.replans[0].switch_offset_m):5.2f} "
+                      f"{sum(x.reached_goal for x in rs)}/{len(rs):<2} "
+                      f"{sum(x.hull_collision for x in rs)}/{len(rs):<2} "
+                      f"{med(lambda x: x.cross_track_mean):7.2f} "
+                      f"{med(lambda x: x.cross_track_max):6.2f} "
+                      f"{med(lambda x: x.mission_time):6.1f}")
+    print()
+    for mode, lat in summary.items():
+        within = sum(v <= 100.0 for v in lat)
+        print(f"{mode:11}: re-plan latency median {statistics.median(lat):.0f} ms over "
+              f"{len(lat)} re-plans, {within}/{len(lat)} within 100 ms")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--speed", action="store_true", help="the wall-clock speed benchmark")
+    ap.add_argument("--replan", action="store_true", help="cold vs warm re-plans under way")
     ap.add_argument("--vessel", default="vrx-classic", help="vessel preset (guidance table)")
     ap.add_argument("--calm", action="store_true", help="no current and no wind")
     ap.add_argument("--no-demo", action="store_true", help=f"skip {DEMO.name}")
@@ -227,6 +336,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="cruise speed, m/s (speed benchmark; vrx-classic tops out at 2.26)")
     ap.add_argument("--clearance", type=float, default=8.0, help="grid path wall clearance, m")
     args = ap.parse_args(argv)
+    if args.replan:
+        replan_table(args.repeats, args.seed, args.vessel)
+        return 0
     if not args.speed:
         guidance_table(args.repeats, args.seed, args.vessel)
         return 0

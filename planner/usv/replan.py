@@ -22,6 +22,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .. import pipeline
+from ..geodesic import GeodesicError
 from ..maze import Maze
 from ..pipeline import heading_error
 from ..problem import PlanParams, PlanResult
@@ -153,11 +154,13 @@ class ReplanRecord:
     ``heading_error_deg``: the angle between the course and the new path's first metre
     (``pipeline.heading_error``; the planner's own figure when it was given the course);
     ``time_breakdown_ms``: where the plan's time went; ``warm_reason``: why the old path was
-    not given to the planner, if it was not (``Replanner.way_closed``). Filled in by the
-    simulator: ``delay_s``, the re-plan's duration in simulated time (whole steps), and for a
-    re-plan the boat switched to, ``t_switch`` (s), ``switch_offset_m`` (boat to the point it
-    joined the new path at) and ``switch_heading_error_deg`` (its course then against the new
-    path's direction there). ``path``: the new path ``(N, 2)`` m (``None`` unless re-planned).
+    not given to the planner, if it was not (``Replanner.way_closed``, ``turn_back``);
+    ``stages_ms``: where the latency went (World update, path check, closed-way check,
+    plan). Filled in by the simulator: ``delay_s``, the re-plan's duration in simulated time
+    (whole steps), and for a re-plan the boat switched to, ``t_switch`` (s),
+    ``switch_offset_m`` (boat to the point it joined the new path at) and
+    ``switch_heading_error_deg`` (its course then against the new path's direction there).
+    ``path``: the new path ``(N, 2)`` m (``None`` unless re-planned).
     """
 
     t: float
@@ -174,6 +177,7 @@ class ReplanRecord:
     heading_error_deg: float | None = None
     time_breakdown_ms: dict | None = None
     warm_reason: str | None = None
+    stages_ms: dict | None = None
     delay_s: float | None = None
     t_switch: float | None = None
     switch_offset_m: float | None = None
@@ -201,6 +205,7 @@ class ReplanRecord:
             "candidate_kept": self.candidate_kept,
             "heading_error_deg": num(self.heading_error_deg),
             "warm_reason": self.warm_reason,
+            "stages_ms": self.stages_ms,
             "time_breakdown_ms": self.time_breakdown_ms,
             "delay_s": num(self.delay_s, 4),
             "t_switch": num(self.t_switch, 4),
@@ -224,8 +229,9 @@ class Replanner:
     geodesic route reuses) is over ``detour_limit`` times the rest's length (+ 4 cells), the
     change closed the old way (a corridor walled off) and the warm candidate would be the old
     path with a part re-planned all round the map (the planner keeps a warm candidate that
-    verifies, however long); the re-plan then starts from the course alone
-    (``warm_reason`` says so).
+    verifies, however long); the re-plan then starts from the course alone, or from the
+    position alone if the way on leaves against the course (``turn_back``; ``warm_reason``
+    says which).
     """
 
     params: PlanParams = field(default_factory=PlanParams)
@@ -244,8 +250,16 @@ class Replanner:
         ``rest``; the simulator gives the rest from the guidance's aim point on, the line the
         boat is steering along). ``previous``: the maze before the change; if its ``World``
         is at hand, the change updates it in windows (``world_for``), and the check and the
-        plan run on the warm World."""
+        plan run on the warm World. ``stages_ms`` in the record: the World update, the path
+        check, the closed-way check and the plan."""
         t0 = time.perf_counter()
+        stages: dict[str, float] = {}
+
+        def lap(name: str, since: float) -> float:
+            now = time.perf_counter()
+            stages[name] = round((now - since) * 1e3, 3)
+            return now
+
         radius = float(self.params.robot_radius)
         since = None
         if previous is not None:
@@ -255,6 +269,8 @@ class Replanner:
         checker = world.checker
         pos = (float(position[0]), float(position[1]))
         course = None if heading is None else math.degrees(float(heading))
+        skipped: str | None = None
+        t1 = lap("world", t0)
 
         def record(blocked: bool, status: str, reason: str | None,
                    result: PlanResult | None = None) -> ReplanRecord:
@@ -269,13 +285,14 @@ class Replanner:
             return ReplanRecord(
                 t, rect, blocked, status, reason, ms, pos, path, course_deg=course,
                 warm=None if kept is None or not self.warm else kept == "warm",
-                warm_reason=skipped,
                 candidate_kept=kept, heading_error_deg=error,
-                time_breakdown_ms=m.get("time_breakdown_ms"),
+                time_breakdown_ms=m.get("time_breakdown_ms"), warm_reason=skipped,
+                stages_ms=dict(stages),
             )
 
-        skipped = None
-        if len(rest) < 2 or checker.path_free(np.asarray(rest, dtype=float)):
+        free = len(rest) < 2 or checker.path_free(np.asarray(rest, dtype=float))
+        t1 = lap("check", t1)
+        if free:
             return record(False, PATH_CLEAR, None)
         room = float(checker.clearance(np.array([pos]))[0])
         if room < radius:
@@ -283,22 +300,50 @@ class Replanner:
                           f"the boat is {room:.2f} m from a wall, closer than the robot radius "
                           f"{radius:g} m: no valid start to re-plan from")
         params, kwargs = self.params, {}
-        skipped = None
         if self.warm:
-            if heading is not None:
-                params = replace(params, start_heading=float(heading))
             skipped = self.way_closed(world, rest, pos, goal)
-            if params.planner == "rrt-gpmp2" and skipped is None:
+            if skipped is None and params.planner == "rrt-gpmp2":
                 kwargs["warm_path"] = np.asarray(rest if warm_path is None else warm_path,
                                                  dtype=float)
+            turn = None if heading is None or skipped is None else self.turn_back(
+                world, pos, goal, float(heading))
+            if turn is not None:
+                skipped += f"; {turn}"
+            elif heading is not None:
+                params = replace(params, start_heading=float(heading))
+            t1 = lap("way", t1)
         try:
             result = self.plan(maze, np.array(pos), np.asarray(goal, dtype=float), params,
                                world=world, **kwargs)
         except (ValueError, RuntimeError) as exc:  # PlanError is a ValueError
+            lap("plan", t1)
             return record(True, FAILED, f"{type(exc).__name__}: {exc}")
+        lap("plan", t1)
         if not result.ok:
             return record(True, FAILED, result.reason or "no path found", result)
         return record(True, REPLANNED, None, result)
+
+    def turn_back(self, world: World, position: tuple[float, float],
+                  goal: tuple[float, float], heading: float, ahead: float = 10.0
+                  ) -> str | None:
+        """Why the re-plan should not hold the boat's course (``None``: it should): the
+        geodesic route from ``position`` leaves more than 90 degrees off ``heading`` (rad)
+        over its first ``ahead`` m, so the boat has to turn round (a corridor walled off
+        ahead of it), and a path bent out of its course would loop in the corridor instead
+        (the WAM-V turns on the spot on its two thrusters)."""
+        try:
+            route = world.route(np.asarray(position, dtype=float),
+                                np.asarray(goal, dtype=float), float(self.params.robot_radius))
+        except GeodesicError:  # no route: the planner will say so
+            return None
+        away = np.hypot(*(route - np.asarray(position, dtype=float)).T)
+        k = min(int(np.searchsorted(away, ahead)), len(route) - 1)
+        d = route[k] - route[0]
+        off = abs(math.degrees(math.atan2(math.sin(math.atan2(d[1], d[0]) - heading),
+                                          math.cos(math.atan2(d[1], d[0]) - heading))))
+        if off > 90.0:
+            return f"the way on leaves {off:.0f} deg off the course: no start heading"
+        return None
 
     def way_closed(self, world: World, rest: np.ndarray, position: tuple[float, float],
                    goal: tuple[float, float]) -> str | None:

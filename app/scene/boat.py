@@ -4,7 +4,9 @@ speed-up with a wake trail beside the desired path, live cross-track error and m
 The mission is simulated in full first (it runs much faster than real time), then replayed.
 Arrows in the map's corner show the current and the wind; a red ring marks where the hull
 touched a wall; when the mission re-planned (an obstacle appeared, or walls were painted
-while sailing), the path given fades and each new path is drawn from the moment it was made.
+while sailing), each new path is drawn from the moment the boat switched to it (the re-plan's
+latency after the change: the boat sails the old path meanwhile), and the path it left fades
+out over ``FADE_S`` s of mission time.
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ WIND_ARROW = (120, 120, 120)
 CONTACT = (230, 0, 0)
 REPLANNED = (0, 170, 170)
 FADED = (200, 185, 225)
+FADE_S = 10.0  # mission seconds over which the path the boat left fades
 
 
 @dataclass(frozen=True)
@@ -104,6 +107,24 @@ def arrow_segments(origin: tuple[float, float], vector: tuple[float, float], len
         a = math.atan2(dy, dx) + math.pi + side * 0.45
         segs.append((tip, (tip[0] + head * math.cos(a), tip[1] + head * math.sin(a))))
     return np.array([[[*p, z], [*q, z]] for p, q in segs], dtype=np.float32)
+
+
+def path_change(mission: MissionResult, t: float
+                ) -> tuple[np.ndarray | None, np.ndarray | None, float]:
+    """``(old, new, since)`` at replay time ``t`` (s): the path ``(N, 2)`` the boat left at
+    its latest switch by then, the one it switched to, and the seconds since; ``(None, None,
+    0.0)`` before any switch."""
+    made = [rec for rec in mission.replans
+            if rec.path is not None and rec.t_switch is not None and rec.t_switch <= t]
+    if not made:
+        return None, None, 0.0
+    old = made[-2].path if len(made) > 1 else mission.desired_path
+    return old, made[-1].path, float(t - made[-1].t_switch)
+
+
+def fading(rgb: tuple[int, int, int], since: float) -> tuple[int, int, int]:
+    """``rgb`` faded towards the paper-white background over ``FADE_S`` s, to 25 %."""
+    return style.faded(rgb, 1.0 - 0.75 * min(1.0, max(0.0, since) / FADE_S))
 
 
 def yaw_wxyz(psi: float) -> tuple[float, float, float, float]:
@@ -227,14 +248,18 @@ class BoatView:
             self.contact.visible = True
         else:
             self.contact.visible = False
-        made = [rec for rec in mission.replans if rec.path is not None and rec.t <= t]
-        if made:
-            self.given_path.points = style.or_placeholder(
-                style.polyline_segments(mission.desired_path, style.Z_WAKE))
+        old, new, since = path_change(mission, t)
+        if new is not None:
+            seg = style.or_placeholder(style.polyline_segments(old, style.Z_WAKE))
+            first = old is mission.desired_path
+            self.given_path.points = seg
+            self.given_path.colors = np.broadcast_to(
+                np.array(fading(style.FINAL if first else REPLANNED, since), dtype=np.uint8),
+                seg.shape).copy()
             self.new_path.points = style.or_placeholder(
-                style.polyline_segments(made[-1].path, style.Z_WAKE))
-        self.given_path.visible = bool(made)
-        self.new_path.visible = bool(made)
+                style.polyline_segments(new, style.Z_WAKE))
+        self.given_path.visible = new is not None
+        self.new_path.visible = new is not None
 
     def start(self, mission: MissionResult, *, from_t: float = 0.0) -> None:
         """Replay ``mission`` from time ``from_t`` (s) in a thread."""

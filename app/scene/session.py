@@ -860,6 +860,10 @@ class Session:
         new = self.grid & ~earlier
         if not new.any():
             return None
+        # earlier changes keep the latency they had (the run replays them as shown)
+        done = self.mission.replans if self.mission is not None else ()
+        changes = tuple(replace(ch, latency=rec.delay_s) if rec.delay_s is not None else ch
+                        for ch, rec in zip(changes, done)) + changes[len(done):]
         changes = (*changes, MazeChange(t, new, self.resolution))
         try:
             mission = simulate(path, maze, options, changes=changes,

@@ -59,10 +59,17 @@ def test_walls_painted_while_sailing_make_the_boat_replan(session) -> None:
     rec = session.mission.replans[-1]
     assert rec.status == "replanned", rec.reason
     assert rec.t > 0.0 and rec.path is not None
+    # the same re-planner as simulate: from the boat's course and the rest of the path, and
+    # the boat switched once the planner was done, not at the change
+    assert rec.warm and rec.heading_error_deg is not None and rec.t_switch > rec.t
     session.boat.stop()
     final = session.mission
-    session.boat.show_pose(final, len(final.times) - 1)
+    k = int(np.searchsorted(final.times, rec.t_switch))
+    session.boat.show_pose(final, k)
     assert session.boat.new_path.visible and session.boat.given_path.visible
+    fresh = session.boat.given_path.colors[0, 0].copy()
+    session.boat.show_pose(final, len(final.times) - 1)
+    assert session.boat.given_path.colors[0, 0].sum() > fresh.sum()  # faded towards white
     assert final.reached_goal
 
 
@@ -74,3 +81,24 @@ def test_follow_camera_centres_on_the_boat(session) -> None:
     x, y = mission.states[-1, :2]
     np.testing.assert_allclose(session.client.camera.look_at[:2], (x, y), atol=1e-6)
     assert session.client.camera.position[2] < 200.0  # close in, not the whole map
+
+
+def test_path_change_is_the_latest_switch_and_its_fading() -> None:
+    from dataclasses import replace as with_
+
+    from app.scene.boat import FADE_S, fading, path_change
+    from planner.usv import simulate_mission
+    from planner.usv.replan import ReplanRecord
+
+    mission = simulate_mission(np.array([[0.0, 0.0], [30.0, 0.0]]))
+    a, b = np.array([[1.0, 0.0], [9.0, 9.0]]), np.array([[2.0, 0.0], [8.0, 8.0]])
+    rec = ReplanRecord(1.0, (0, 0, 1, 1), True, "replanned", None, 5.0, (1.0, 0.0), a)
+    m = with_(mission, replans=(rec.switched(1.5, 0.0, 0.0),
+                                with_(rec, t=4.0, path=b).switched(4.2, 0.0, 0.0)))
+    assert path_change(m, 1.2) == (None, None, 0.0)  # planned, not switched yet
+    old, new, since = path_change(m, 2.0)
+    assert old is m.desired_path and new is a and since == 0.5
+    old, new, since = path_change(m, 5.2)
+    assert old is a and new is b and since == 1.0
+    assert fading((255, 0, 0), 0.0) == (255, 0, 0)
+    assert sum(fading((255, 0, 0), FADE_S)) > sum(fading((255, 0, 0), 1.0)) > 255

@@ -21,8 +21,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .. import pipeline
-from ..geodesic import GeodesicError
+from .. import hybrid, pipeline
+from ..geodesic import GeodesicError, march
 from ..maze import Maze
 from ..pipeline import heading_error
 from ..problem import PlanParams, PlanResult
@@ -224,14 +224,13 @@ class Replanner:
     the boat's course (``PlanParams.start_heading``) and the rest of the old path
     (``warm_path``, ``rrt-gpmp2`` only); ``False`` plans from the position alone, as a fresh
     problem (the cold re-plan the bench compares with). The old path is a guide only while
-    the change left its way open: when the geodesic distance from the boat to the goal in the
-    changed maze (the World's fast-marching field at the robot radius, which the plan's
-    geodesic route reuses) is over ``detour_limit`` times the rest's length (+ 4 cells), the
-    change closed the old way (a corridor walled off) and the warm candidate would be the old
-    path with a part re-planned all round the map (the planner keeps a warm candidate that
-    verifies, however long); the re-plan then starts from the course alone, or from the
-    position alone if the way on leaves against the course (``turn_back``; ``warm_reason``
-    says which).
+    the change left its way open: when the old path with each cut part replaced by the
+    geodesic way round it (``way_closed``) is over ``detour_limit`` times the rest's length
+    (+ 4 cells), the change closed the old way (a corridor walled off) and the warm candidate
+    would be the old path with a part re-planned all round the map (the planner keeps a warm
+    candidate that verifies, however long); the re-plan then starts from the course alone, or
+    from the position alone if the way on leaves against the course (``turn_back``;
+    ``warm_reason`` says which).
     """
 
     params: PlanParams = field(default_factory=PlanParams)
@@ -347,14 +346,53 @@ class Replanner:
 
     def way_closed(self, world: World, rest: np.ndarray, position: tuple[float, float],
                    goal: tuple[float, float]) -> str | None:
-        """Why the rest of the old path is no guide any more (``None``: it is one): the
-        geodesic distance from ``position`` to ``goal`` against the rest's length (m)."""
-        here, there = np.asarray(position, dtype=float), np.asarray(goal, dtype=float)
-        dist = world.goal_field(there, float(self.params.robot_radius), reach_start=here)
-        geo = float(dist[world.cell(here)])
-        legs = np.diff(np.vstack([here, np.asarray(rest, dtype=float)]), axis=0)
-        length = float(np.hypot(*legs.T).sum())
-        if math.isfinite(geo) and geo > self.detour_limit * length + 4.0 * world.res:
-            return (f"the change closed the old way: {geo:.0f} m to the goal now against "
+        """Why the rest of the old path is no guide any more (``None``: it is one).
+
+        The boat's position joined to ``rest`` is cut where it collides (the planner's own
+        finder, ``hybrid.find_parts``); each cut part's way round is the geodesic distance
+        between the free points either side of it (``way_round`` in a window round them,
+        else, if that is too long, ``World.goal_field`` over the whole map); the old path's
+        length with each cut part replaced by its way round is what the warm
+        candidate would sail, against ``detour_limit`` x the rest's length (+ 4 cells)."""
+        here = np.asarray(position, dtype=float)
+        path = pipeline.densified(np.vstack([here, np.asarray(rest, dtype=float)]), world.res)
+        try:
+            parts = hybrid.find_parts(world.checker, path)
+        except ValueError:  # an end is not free: the planner will say why
+            return None
+        along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        length = float(along[-1])
+        radius = float(self.params.robot_radius)
+        total = length
+        limit = self.detour_limit * length + 4.0 * world.res
+        for part in parts:
+            a, b = path[part.before], path[part.after]
+            cut = float(along[part.after] - along[part.before])
+            way = way_round(world, a, b, radius)  # a window's: no shorter than the map's
+            if total + way - cut > limit:
+                way = float(world.goal_field(b, radius, reach_start=a)[world.cell(a)])
+            if not math.isfinite(way):
+                return "no way round the part the change cut"
+            total += way - cut
+        if total > limit:
+            return (f"the change closed the old way: {total:.0f} m round it against "
                     f"{length:.0f} m along the old path")
         return None
+
+
+def way_round(world: World, a: np.ndarray, b: np.ndarray, clearance: float,
+              pad: float = 1.5) -> float:
+    """Geodesic distance (m) from ``a`` to ``b`` through the cells traversable at
+    ``clearance`` (their cells always open) within a window round them, ``pad`` x their
+    distance (+ 8 cells) wider on each side; ``inf`` if the way round leaves the window. A
+    fast march (``geodesic.march``, skfmm) on the window alone: a few hundred cells across
+    instead of the whole map, and never shorter than the whole map's distance."""
+    (ay, ax), (by, bx) = world.cell(a), world.cell(b)
+    h, w = world.blocked.shape
+    grow = int(math.ceil(pad * math.hypot(ay - by, ax - bx))) + 8
+    y0, y1 = max(0, min(ay, by) - grow), min(h, max(ay, by) + grow + 1)
+    x0, x1 = max(0, min(ax, bx) - grow), min(w, max(ax, bx) + grow + 1)
+    mask = np.array(world.traversable(clearance)[y0:y1, x0:x1], copy=True)
+    mask[ay - y0, ax - x0] = mask[by - y0, bx - x0] = True
+    dist = march(mask, world.res, (by - y0, bx - x0))
+    return float(dist[ay - y0, ax - x0])

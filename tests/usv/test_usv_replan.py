@@ -247,3 +247,19 @@ def test_a_change_that_closes_the_way_replans_from_the_course_alone():
     r = simulate_mission(path, maze=maze, obstacles=[ObstacleEvent(5.0, 60.0, 15.0, 64.0, 19.0)],
                          replanner=rp, settings=SimSettings(replan_latency=0.1, max_time=6.0))
     assert r.replans[0].warm_reason is None and "warm_path" in calls[0][3]
+
+
+def test_way_round_marches_a_window_and_says_when_the_way_leaves_it():
+    from planner.usv.replan import way_round
+    from planner.world import world_for
+
+    grid = np.zeros((110, 120), dtype=bool)
+    grid[10:110, 60:64] = True  # x 60..64, y 0..100: the way round is by the north end
+    world, _ = world_for(Maze(blocked=grid, resolution=1.0), 2.5)
+    a, b = np.array([50.0, 50.0]), np.array([74.0, 50.0])
+    assert way_round(world, a, b, 2.5) == np.inf  # 24 m apart: the window ends at y ~ 95
+    full = float(world.goal_field(b, 2.5, reach_start=a)[world.cell(a)])
+    assert 2 * np.hypot(12.0, 52.5) <= full < 130.0  # up to the gap at y 102.5 and down
+    assert way_round(world, a, b, 2.5, pad=3.0) == pytest.approx(full, rel=0.05)
+    c = np.array([50.0, 105.0])  # across the gap: straight
+    assert way_round(world, c, np.array([74.0, 105.0]), 2.0) == pytest.approx(24.0, abs=1.0)

@@ -349,11 +349,12 @@ class Replanner:
         """Why the rest of the old path is no guide any more (``None``: it is one).
 
         The boat's position joined to ``rest`` is cut where it collides (the planner's own
-        finder, ``hybrid.find_parts``); each cut part's way round is the geodesic distance
-        between the free points either side of it (``way_round`` in a window round them,
-        else, if that is too long, ``World.goal_field`` over the whole map); the old path's
-        length with each cut part replaced by its way round is what the warm
-        candidate would sail, against ``detour_limit`` x the rest's length (+ 4 cells)."""
+        finder, ``hybrid.find_parts``); the old path's length with each cut part replaced
+        by the geodesic way round it (``way_round``, in a window round the part: a few ms),
+        against ``detour_limit`` x the rest's length (+ 4 cells), says the way is open. Only
+        when it is too long (or leaves the window) is the whole map asked: the World's
+        geodesic distance from the boat to the goal (``World.goal_field``, which
+        ``turn_back``'s route then reuses) against the same limit."""
         here = np.asarray(position, dtype=float)
         path = pipeline.densified(np.vstack([here, np.asarray(rest, dtype=float)]), world.res)
         try:
@@ -365,17 +366,15 @@ class Replanner:
         radius = float(self.params.robot_radius)
         total = length
         limit = self.detour_limit * length + 4.0 * world.res
-        for part in parts:
-            a, b = path[part.before], path[part.after]
+        for part in parts:  # a window's way round is never shorter than the map's
             cut = float(along[part.after] - along[part.before])
-            way = way_round(world, a, b, radius)  # a window's: no shorter than the map's
-            if total + way - cut > limit:
-                way = float(world.goal_field(b, radius, reach_start=a)[world.cell(a)])
-            if not math.isfinite(way):
-                return "no way round the part the change cut"
-            total += way - cut
-        if total > limit:
-            return (f"the change closed the old way: {total:.0f} m round it against "
+            total += way_round(world, path[part.before], path[part.after], radius) - cut
+        if total <= limit:
+            return None
+        there = np.asarray(goal, dtype=float)
+        geo = float(world.goal_field(there, radius, reach_start=here)[world.cell(here)])
+        if math.isfinite(geo) and geo > limit:
+            return (f"the change closed the old way: {geo:.0f} m to the goal now against "
                     f"{length:.0f} m along the old path")
         return None
 

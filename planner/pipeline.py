@@ -250,9 +250,19 @@ def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest
     (no sharp turn, and no margin variation pending).
     """
     tuning = tuning or TUNING
-    if tried[0].kind == "warm":  # a re-plan under way: the usual route only if it failed
-        return None if best.ok or len(tried) > 1 else Route(
-            params.init, f"the {params.init} route (the earlier path gave none)", params)
+    if tried[0].kind == "warm":  # a re-plan under way: the usual route if the warm one
+        if len(tried) > 1:       # failed, or goes the long way round
+            return None
+        if not best.ok:
+            return Route(params.init, f"the {params.init} route (the earlier path gave "
+                         "none)", params)
+        route_m = _route_length(world, s, g, params)
+        length = best.metrics["path_length_m"]
+        if route_m is not None and length > tuning.warm_slack * route_m:
+            return Route(params.init, f"the {params.init} route (the earlier path, "
+                         f"{length:.0f} m, goes the long way round the change: the "
+                         f"route is {route_m:.0f} m)", params)
+        return None
     if not params.follows_route or params.planner != "rrt-gpmp2" or not best.ok:
         return None
     kinds = [r.kind for r in tried]
@@ -281,6 +291,19 @@ def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest
         return Route("final pass", f"a last pass from the best path, which turns sharply in "
                      f"{score.sharp_turns} place(s)", base, start_path=best.path)
     return None
+
+
+def _route_length(world: World, s: np.ndarray, g: np.ndarray,
+                  params: PlanParams) -> float | None:
+    """The length of the first route's taut initial path (memoised by the World, so the
+    candidate that follows reuses it), or ``None`` if there is none."""
+    settings, _ = _gpmp2_settings(params, world.res)
+    problem = InitProblem(world, s, g, params.n_support, params.support_spacing,
+                          clearance=settings.epsilon)
+    try:
+        return path_length(INITIALISERS[params.init](problem))
+    except GeodesicError:
+        return None
 
 
 def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
@@ -317,7 +340,12 @@ def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
         spent.append(ms)
         index = len(tried) - 1
         score = Score.of(result)
-        keep = first is None or score.beats(Score.of(best), cap)
+        if index == 1 and tried[0].kind == "warm" and best.ok:
+            # the warm path went the long way round: the route replaces it if it verifies
+            first, cap = None, float("inf")
+            keep = result.ok
+        else:
+            keep = first is None or score.beats(Score.of(best), cap)
         verdict = _verdict(result, best, keep, first is None)
         events.append(CandidateSpan(index, route.kind, route.label))
         if route.kind == "detour":

@@ -29,6 +29,11 @@ class Tuning:
     #: route a detour should find)
     detour_severe: float = 1.25
 
+    #: a re-plan's warm path (the rest of the old path, repaired) this much longer than the
+    #: route from where the robot is gives way to that route: a wall across a corridor
+    #: sends the repair round the whole maze (usv-demo: 1879 m against 882 m)
+    warm_slack: float = 1.2
+
     # --- the route (planner.init)
     #: cells beyond the robot radius that a taut route through narrow doors keeps
     route_slack_cells: float = 0.05

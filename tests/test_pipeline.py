@@ -852,3 +852,23 @@ def test_densified_keeps_the_vertices_and_cuts_long_legs():
     for v in p:
         assert np.min(np.hypot(*(d - v).T)) < 1e-12
     assert len(d) == 1 + 4 + 1 + 2
+
+
+def test_a_warm_path_the_long_way_round_gives_way_to_the_route(brute):
+    """usv-demo with its corridor walled off ahead of the boat: the old path, repaired, goes
+    round the whole harbour (about 1.9 km); the route from the boat (about 0.9 km) replaces
+    it, and the plan says why."""
+    maze = load_maze(bundled_maze_path("usv-demo"))
+    params = PlanParams(robot_radius=2.5, seed=0)
+    first = plan(maze, maze.start, maze.goal, params)
+    changed = paint_rectangle(maze, (440, 120, 488, 126))
+    here = np.array([419.85, 66.38])
+    rest = first.path[np.argmin(np.hypot(*(first.path - here).T)):]
+    r = plan(changed, here, maze.goal, params, warm_path=rest)
+    assert_verified(r, changed, here, maze.goal, 2.5, brute)
+    spans = r.trace.spans()
+    assert [span.route for span, _, _ in spans] == ["warm", "geodesic"]
+    assert "long way round" in spans[1][0].label
+    assert r.metrics["candidate_kept"] == "geodesic"
+    warm_length = float(spans[0][2].message.split(" m,")[0])
+    assert r.metrics["path_length_m"] * pipeline.TUNING.warm_slack < warm_length

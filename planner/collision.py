@@ -312,7 +312,8 @@ class Tables:
     callbacks: RRT's motion checks) are made on first use."""
 
     def __init__(self, occ: np.ndarray, lower: np.ndarray, upper: np.ndarray, tree: cKDTree,
-                 k: int, lattice: np.ndarray | None = None, lattice_pad: int = 0) -> None:
+                 k: int, lattice: np.ndarray | None = None, lattice_pad: int = 0,
+                 centre: np.ndarray | None = None) -> None:
         for a in (occ, lower, upper):
             a.setflags(write=False)
         self.occ, self.lower, self.upper, self.tree, self.k = occ, lower, upper, tree, k
@@ -321,6 +322,8 @@ class Tables:
         # exact computation (a point is within res/(2 sqrt2) of a lattice point)
         self.lattice = lattice
         self.lattice_pad = lattice_pad
+        # optional: the centre distances the bounds came from (``patched_tables`` reads them)
+        self.centre = centre
 
     def __getitem__(self, i: int):  # the order the checker's methods read them in
         return (self.occ, self.lower, None, None, self.tree)[i]
@@ -382,7 +385,50 @@ def _tables(keyed: _Keyed, k: int) -> Tables:
     upper = upper[1:-1, 1:-1]
     tree = boundary_tree(occ, maze.resolution)
     tree = cKDTree(tree.data - k * maze.resolution) if np.isfinite(tree.data).all() else tree
-    return Tables(occ, lower, upper, tree, k)
+    return Tables(occ, lower, upper, tree, k, centre=centre[1:-1, 1:-1])
+
+
+def patched_tables(old: Tables, maze: Maze, box: tuple[int, int, int, int]) -> Tables:
+    """The checker's own tables (``_tables``) for ``maze``, which differs from the maze of
+    ``old`` only in the cells ``[iy, ix]`` of ``box`` (``x0, y0, x1, y1``, map cells), with
+    scipy's transform run only in a window round the box.
+
+    A cell's centre distance changes only if the box is nearer to it than its old distance,
+    so cells farther from the box than the largest old distance keep theirs; within that
+    reach of the box, every nearest wall (old or new) lies inside a window twice as wide, so
+    the window's transform is exact there. An erased box can raise distances beyond the old
+    largest: the window grows until every new value written back is within its reach. Equal
+    to a rebuild (tested); the World's own fields take no part in it.
+    """
+    k, res = old.k, maze.resolution
+    occ = np.pad(maze.occupancy.T, k + 1, constant_values=True)
+    if old.centre is None:
+        raise ValueError("the old tables keep no centre distances (a checker's own tables do)")
+    centre = np.pad(old.centre, 1, constant_values=0.0)
+    height, width = occ.shape
+    x0, y0, x1, y1 = (v + k + 1 for v in box)
+    reach = int(np.ceil(centre.max() / res)) + 2
+    while True:
+        wx0, wx1 = max(x0 - 2 * reach, 0), min(x1 + 2 * reach, width)
+        wy0, wy1 = max(y0 - 2 * reach, 0), min(y1 + 2 * reach, height)
+        whole = (wx0, wy0, wx1, wy1) == (0, 0, width, height)
+        window = occ[wy0:wy1, wx0:wx1]
+        dist = ndimage.distance_transform_edt(~window) * res if window.any() else None
+        ix0, ix1 = (wx0, wx1) if whole else (max(x0 - reach, 0), min(x1 + reach, width))
+        iy0, iy1 = (wy0, wy1) if whole else (max(y0 - reach, 0), min(y1 + reach, height))
+        if dist is not None:
+            new = dist[iy0 - wy0 : iy1 - wy0, ix0 - wx0 : ix1 - wx0]
+            if whole or new.max(initial=0.0) <= reach * res:
+                break
+        reach *= 2
+    centre[iy0:iy1, ix0:ix1] = new
+    lower = np.maximum(centre - res * SQRT2, 0.0)
+    lower[occ] = 0.0
+    upper = np.where(occ, -1.0, centre + res / SQRT2)
+    occ, lower, upper = occ[1:-1, 1:-1], lower[1:-1, 1:-1], upper[1:-1, 1:-1]
+    tree = boundary_tree(occ, res)
+    tree = cKDTree(tree.data - k * res) if np.isfinite(tree.data).all() else tree
+    return Tables(occ, lower, upper, tree, k, centre=centre[1:-1, 1:-1])
 
 
 def path_mask(checker: ClearanceChecker, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

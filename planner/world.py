@@ -31,7 +31,7 @@ from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
 from . import lattice
-from .collision import SQRT2, ClearanceChecker, Tables, tables_from_clearance
+from .collision import SQRT2, ClearanceChecker, Tables, patched_tables, tables_from_clearance
 from .geodesic import GeodesicError, descend, descent_steps, follow_steps, march
 from .maze import Maze
 from .sdf import SignedDistanceField, maze_key
@@ -399,6 +399,9 @@ class World:
         elif not np.array_equal(maze.occupancy.T, blocked):
             raise ValueError("the edits do not make the maze given")
         new = World(maze, self.radius, _fields=(outside, signed))
+        if self._verifier is not None:  # its own tables, patched by its own transform
+            new._verifier = ClearanceChecker(maze, self.radius, tables=patched_tables(
+                self._verifier._tables, maze, tuple(box)))
         new.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3,
                                updates=self.stats.updates + done)
         return new

@@ -71,6 +71,44 @@ def test_an_erased_block_in_a_big_wall_still_matches_a_rebuild():
     np.testing.assert_allclose(new.sdf.values, rebuilt.sdf.values, atol=1e-6)
 
 
+def assert_same_tables(a, b) -> None:
+    for name in ("occ", "lower", "upper"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    np.testing.assert_array_equal(a.tree.data, b.tree.data)
+    assert a.k == b.k
+
+
+@pytest.mark.parametrize(("maze", "rect", "value"), [
+    (load_maze(bundled_maze_path("random-clutter")), (10, 3, 20, 8), True),
+    (load_maze(bundled_maze_path("random-clutter")), (0, 0, 6, 30), False),
+    (load_maze(bundled_maze_path("open-field")), (40, 40, 52, 47), True),
+])
+def test_an_update_patches_the_verifiers_own_tables_as_a_rebuild_would(maze, rect, value):
+    """The independent checker's tables, patched in a window by its own transform, equal
+    those it builds from scratch for the edited maze; it never takes the World's."""
+    world = World(maze, 0.4)
+    old_tables = world.verifier._tables
+    x0, y0, x1, y1 = rect
+    new = world.update(x0, y0, x1, y1, value)
+    rebuilt = ClearanceChecker(new.maze, 0.4)
+    assert new.verifier._tables is not old_tables
+    assert new.verifier._tables is not new.checker._tables
+    assert_same_tables(new.verifier._tables, rebuilt._tables)
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(0, 1, (5_000, 2)) * np.array(maze.extent)
+    np.testing.assert_array_equal(new.verifier.points_free(pts), rebuilt.points_free(pts))
+
+
+def test_a_deep_erase_patches_the_verifier_as_a_rebuild_would():
+    blocked = np.zeros((40, 60), bool)
+    blocked[5:35, 10:50] = True
+    world = World(Maze(blocked=blocked), 0.5)
+    old = world.verifier._tables  # built before the edit, so the edit patches it
+    new = world.update(25, 15, 35, 25, False)
+    assert new.verifier._tables is not old
+    assert_same_tables(new.verifier._tables, ClearanceChecker(new.maze, 0.5)._tables)
+
+
 def test_the_goal_field_is_cached_for_a_moved_start():
     maze = load_maze(bundled_maze_path("rooms"))
     world = World(maze, maze.robot_radius)

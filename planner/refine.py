@@ -50,7 +50,7 @@ from .metrics import path_length, sharp_places, turns_at
 from .problem import Deadline
 from .sdf import SignedDistanceField
 from .select import Score
-from .trace import GPMP2Path, InitialPath, Note, Trace
+from .trace import GPMP2Path, InitialPath, RefineStep, Trace
 from .tuning import TUNING, Tuning
 
 
@@ -119,7 +119,7 @@ def refine(sdf: SignedDistanceField, checker: ClearanceChecker, points: np.ndarr
     """GPMP2 from the support positions ``points`` with ``settings`` (and the corridor
     ``hinge``; ``None`` for the paper's one plain run), continued along the schedule of the
     module docstring. ``turns``: whether curvature steps may follow (not for plain GPMP2).
-    Records every iterate and a note per step in ``trace``."""
+    Records every iterate and a ``RefineStep`` per step in ``trace``."""
     tuning = tuning or TUNING
     ends = (np.asarray(points[0], float), np.asarray(points[-1], float))
     first = run_gpmp2(sdf, points, settings, stage, trace, hinge=hinge, deadline=deadline)
@@ -182,7 +182,8 @@ def refine(sdf: SignedDistanceField, checker: ClearanceChecker, points: np.ndarr
                     f"{now.score.sharpest:.0f} deg/m")
         steps.append(f"refine step {step}: {what}: {outcome}"
                      + ("; kept" if gain else "; not kept"))
-        trace.add(Note(f"{stage} {steps[-1]}"))
+        trace.add(RefineStep(stage, step, "curvature" if what.startswith("curvature")
+                             else "obstacles", f"{what}: {outcome}", gain))
         turned_no_gentler = (latest.free and what.startswith("curvature")
                              and now.score.sharpest >= latest.score.sharpest)
         if gain:

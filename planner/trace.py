@@ -186,6 +186,20 @@ class CandidateVerdict(Event):
 
 
 @dataclass(frozen=True)
+class RefineStep(Event):
+    """One step of a GPMP2 run's refine (``planner.refine``), inside its stage: what changed
+    (``action``: ``obstacles`` or ``curvature``), what came of it, and whether it was kept.
+    The step's LM iterates are the ``gpmp2_iterate`` events just before it."""
+
+    kind = "refine_step"
+    stage: str
+    step: int
+    action: str
+    message: str
+    kept: bool
+
+
+@dataclass(frozen=True)
 class Note(Event):
     """Something the planner decided that a user should see (a fallback, a widening)."""
 

@@ -451,8 +451,7 @@ def test_polished_turns_within_30_deg_per_m_on_a_movingai_room_map(brute):
     m = result.metrics
     assert m["turns_polished"] is True and m["replanned_parts"] == 0
     assert m["curvature_max_deg_per_m"] <= 30.0
-    assert any("curvature factors" in e.message and e.message.endswith("; kept")
-               for e in result.trace.of_kind("note"))
+    assert any(e.action == "curvature" and e.kept for e in result.trace.of_kind("refine_step"))
 
 
 def test_repair_events_name_the_collision_parts_found(brute, monkeypatch):

@@ -86,6 +86,10 @@ def _label(event: Event) -> str:
         return f"candidate {event.index + 1}: {event.label}"  # type: ignore[attr-defined]
     if kind == "candidate_verdict":
         return f"candidate {event.index + 1}: {event.message}"  # type: ignore[attr-defined]
+    if kind == "refine_step":
+        kept = "kept" if event.kept else "not kept"  # type: ignore[attr-defined]
+        return (f"GPMP2 {event.stage} refine step {event.step}: "  # type: ignore[attr-defined]
+                f"{event.message}; {kept}")  # type: ignore[attr-defined]
     if kind == "note":
         return f"note: {event.message}"  # type: ignore[attr-defined]
     return kind

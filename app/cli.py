@@ -9,6 +9,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+from app.timing import breakdown_text
 from planner.export import ExportError
 from planner.georef import GeoError, GeoOrigin
 from planner.maze import MazeError, bundled_maze_names, bundled_maze_path, load_maze
@@ -175,9 +176,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"{params.planner} on {maze.name}: {result.status}"
               + (f" ({result.reason})" if result.reason else ""))
         if result.ok:
-            print(f"  length {m['path_length_m']:.1f} m, total {m['total_ms']:.1f} ms "
-                  f"(GPMP2 {m.get('gpmp2_ms', 0):.1f} ms, RRT {m.get('rrt_ms', 0):.1f} ms, "
-                  f"smoothing {m.get('smoothing_ms', 0):.1f} ms)")
+            print(f"  length {m['path_length_m']:.1f} m")
+        if breakdown_text(m):
+            print(f"  {breakdown_text(m, decimals=1)}")
+        if result.ok:
             print(f"  smoothness {m['smoothness_deg_per_m']:.2f} deg/m, curvature p95 "
                   f"{m['curvature_p95_deg_per_m']:.1f} / max {m['curvature_max_deg_per_m']:.1f}"
                   f" deg/m, min clearance {m['min_clearance_m']:.2f} m, "

@@ -58,6 +58,11 @@ def test_plan_text_output(capsys):
     assert code == 0
     assert out.startswith("rrt on small-perfect: success")
     assert "length" in out and "min clearance" in out
+    line = next(x for x in out.splitlines() if x.strip().startswith("total "))
+    total, body = line.strip().removeprefix("total ").split(" ms = ")
+    parts = [float(p.rsplit(" ", 1)[1]) for p in body.split(" + ")]
+    assert len(parts) == 7 and abs(sum(parts) - float(total)) < 1e-6  # the parts add up
+    assert "RRT " in body and "World/SDF" in body
 
 
 def test_text_output_names_sharp_turns_and_the_time_limit(capsys):

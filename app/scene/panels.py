@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 import numpy as np
 import viser
 
+from app.timing import breakdown_text
 from planner.generate import KINDS, MAX_SIDE, MIN_SIDE
 from planner.pipeline import safety_margin, turning_radius
 from planner.problem import PlanParams, PlanResult
@@ -487,10 +488,10 @@ class Panels:
                 f"{m['curvature_max_deg_per_m']:.0f} deg/m · min clearance "
                 f"{m['min_clearance_m']:.2f} m"
             )
+        timing = breakdown_text(m, sep=" + ")
         lines.append(
-            f"GPMP2 {ms('gpmp2_ms')} ms · RRT {ms('rrt_ms')} ms · smoothing "
-            f"{ms('smoothing_ms')} ms · total {ms('total_ms')} ms · parts "
-            f"{m.get('replanned_parts', 0)}"
+            (timing or f"total {ms('total_ms')} ms")
+            + f" · re-planned parts {m.get('replanned_parts', 0)}"
             + (" · turns polished" if m.get("turns_polished") else "")
         )
         if result.sharp_turns_text():

@@ -138,6 +138,17 @@ def test_plan_goes_through_the_pool_and_reports(planned, pool) -> None:
     assert f"{result.metrics['path_length_m']:.0f} m" in session.ui.status.content
 
 
+def test_the_result_panel_times_add_up_to_the_total(planned) -> None:
+    session, result = planned
+    line = next(x for x in session.ui.result.content.split("\n\n") if x.startswith("total "))
+    total, body = line.split(" · ")[0].removeprefix("total ").split(" ms = ")
+    parts = dict(p.rsplit(" ", 1) for p in body.split(" + "))
+    assert list(parts) == ["World/SDF", "route", "GPMP2", "RRT", "smoothing", "verify", "other"]
+    assert sum(float(v) for v in parts.values()) == float(total)
+    assert abs(float(total) - result.metrics["total_ms"]) <= 0.5
+    assert float(parts["RRT"]) > 0  # the straight init's collision parts were re-planned
+
+
 def test_trace_player_steps_through_gpmp2_iterates(planned) -> None:
     session, result = planned
     player = session.player
@@ -250,6 +261,29 @@ def test_generate_upload_save_and_load(session) -> None:
     assert session.grid.shape == (40, 60)
     session.load_named("my-room")
     assert session.grid.shape == (20, 30)
+
+
+def rooms_map(side: int = 64, room: int = 16) -> str:
+    """A Moving AI map of rooms joined by one-cell doors (like 16room_000.map)."""
+    grid = np.zeros((side, side), dtype=bool)
+    grid[::room, :] = grid[:, ::room] = True
+    grid[-1, :] = grid[:, -1] = True
+    for k in range(0, side - room, room):
+        for j in range(room // 2, side, room):
+            grid[k + room, j] = grid[j, k + room] = False  # a door in each wall
+    rows = "\n".join("".join("@" if b else "." for b in r) for r in grid)
+    return f"type octile\nheight {side}\nwidth {side}\nmap\n{rows}\n"
+
+
+def test_an_uploaded_rooms_map_gets_its_start_and_goal_apart(session) -> None:
+    session.set_form(robot_radius=2.5)  # too wide for a one-cell door
+    assert session.upload("rooms.map", rooms_map().encode()) is not None
+    (sx, sy), (gx, gy) = session.start, session.goal
+    assert np.hypot(gx - sx, gy - sy) > 0.5 * 64  # opposite corners, not one room
+    assert session.form.robot_radius < 0.5  # the radius that fits the doors, announced:
+    assert session.ui.radius.value == session.form.robot_radius
+    assert session.endpoint_problem(session.start) is None
+    assert session.endpoint_problem(session.goal) is None
 
 
 # ------------------------------------------------------------------------------------ sessions

@@ -21,6 +21,21 @@ from .collision import ClearanceChecker
 ALGORITHMS = {"rrt": og.RRT, "rrtconnect": og.RRTConnect, "rrtstar": og.RRTstar}
 
 
+OMPL_STATUS_WORDS = {
+    "Approximate solution": "OMPL got only part of the way, no path reaches the goal",
+    "Timeout": "OMPL ran out of time",
+}
+
+
+def no_path_reason(algorithm: str, budget_s: float, status: str) -> str:
+    """Why an RRT run failed, in words that cannot read as a success: OMPL's "Approximate
+    solution" means a path that stops short of the goal; ``budget_s`` is this run's share
+    of the plan's time limit."""
+    words = OMPL_STATUS_WORDS.get(status, f"OMPL: {status}")
+    return (f"{algorithm} reached no path to the goal in its {budget_s:.2f} s budget "
+            f"({words})")
+
+
 @dataclass(frozen=True)
 class RRTSettings:
     """RRT parameters; ``step`` is OMPL's ``range`` (the paper: 10 m)."""
@@ -173,7 +188,7 @@ def plan_rrt(
             ]
         )
     else:
-        reason = f"{settings.algorithm} found no path within {settings.time_limit:g} s ({status})"
+        reason = no_path_reason(settings.algorithm, settings.time_limit, str(status))
     roots = [start, goal] if settings.algorithm == "rrtconnect" else [start]
     vertices, parents = _tree_from_motions(validator.accepted, roots)
     elapsed = (time.perf_counter() - t0) * 1e3

@@ -115,7 +115,8 @@ def test_time_limit_on_an_unsolvable_problem():
     assert 0.4 <= elapsed < 30  # ran to its limit, and stopped (slack for load)
     assert result.time_ms == pytest.approx(elapsed * 1e3, rel=0.2)
     assert result.path.shape == (0, 2)
-    assert "rrt found no path within 0.5 s" in result.reason
+    assert "rrt reached no path to the goal in its 0.50 s budget" in result.reason
+    assert "solution" not in result.reason  # OMPL's "Approximate solution" reads as found
     assert np.all(result.vertices[:, 0] < 20.0)  # the tree never crossed the wall
     check_tree(result, checker, [START])
 
@@ -150,3 +151,11 @@ def test_simplify_shortens(checker):
     assert simple.solved and checker.path_free(simple.path)
     length = lambda p: float(np.hypot(*np.diff(p, axis=0).T).sum())  # noqa: E731
     assert length(simple.path) < length(raw.path)
+
+
+def test_no_path_reason_never_reads_as_found():
+    from planner.rrt import no_path_reason
+
+    text = no_path_reason("rrtconnect", 1.0068, "Approximate solution")
+    assert text.startswith("rrtconnect reached no path to the goal in its 1.01 s budget")
+    assert "solution" not in text and "found" not in text

@@ -11,6 +11,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Protocol
 
+import numpy as np
+
+from planner.generate import pick_endpoints
 from planner.maze import (
     Maze,
     MazeError,
@@ -112,3 +115,35 @@ def parse_upload(filename: str, content: bytes, *, resolution: float = 1.0) -> M
     if suffix == ".png":
         return parse_png(content, resolution=resolution, name=stem)
     raise MazeError(f"unknown maze file type {suffix!r}: use .json, .map or .png")
+
+
+def spread_endpoints(
+    blocked: np.ndarray, resolution: float, radius: float, *, min_fraction: float = 0.25
+) -> tuple[tuple[float, float], tuple[float, float], float]:
+    """A start, a goal and the robot radius for a maze that brings none (an uploaded ``.map``
+    or PNG): :func:`planner.generate.pick_endpoints` at ``radius``, or, when that puts them
+    closer than ``min_fraction`` of the map's diagonal (the radius does not fit the doors,
+    so its free region is one room in a corner), at the first smaller radius (halving, down
+    to 0.4 cell) that sets them that far apart. Raises ``ValueError`` with no room at all."""
+    h, w = np.shape(blocked)
+    far = min_fraction * float(np.hypot(h, w)) * resolution
+    floor = 0.4 * resolution
+    tried = radius
+    best: tuple | None = None
+    while True:
+        try:
+            start, goal = pick_endpoints(blocked, resolution, tried)
+        except ValueError:
+            start = goal = None
+        if start is not None:
+            span = float(np.hypot(goal[0] - start[0], goal[1] - start[1]))
+            if best is None or span > best[0]:
+                best = (span, start, goal, tried)
+            if span >= far:
+                return start, goal, tried
+        if tried <= floor:
+            break
+        tried = max(0.5 * tried, floor)
+    if best is None:
+        raise ValueError(f"no free space with clearance above {floor:g} m")
+    return best[1], best[2], best[3]

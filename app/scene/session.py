@@ -22,7 +22,7 @@ import numpy as np
 import viser
 
 from app.jobs import PlanJob, QueueFull
-from planner.generate import clearance_at, generate, pick_endpoints
+from planner.generate import clearance_at, generate
 from planner.maze import Maze, MazeError
 from planner.problem import DEFAULT_INIT, PlanError, PlanParams, PlanResult
 from planner.sdf import maze_key
@@ -35,7 +35,7 @@ from .boat import BoatView, SailOptions, simulate
 from .compare import PLANNERS as COMPARED
 from .compare import CompareView, chart_png, metrics_markdown
 from .history import History, change_between
-from .library import BundledLibrary, MazeLibrary, parse_upload
+from .library import BundledLibrary, MazeLibrary, parse_upload, spread_endpoints
 from .markers import Endpoint
 from .maze_view import MazeView
 from .trace_player import TracePlayer
@@ -292,10 +292,11 @@ class Session:
                 self.view.show(self.grid, self.resolution)
                 start, goal = maze.start, maze.goal
                 if start is None or goal is None:
-                    try:
-                        start, goal = pick_endpoints(
+                    try:  # apart, at a radius that fits the maze's doors
+                        start, goal, radius = spread_endpoints(
                             self.grid, self.resolution, self.form.robot_radius
                         )
+                        self.form = replace(self.form, robot_radius=radius)
                     except ValueError:
                         start, goal = (0.0, 0.0), self.extent
                 self.start, self.goal = tuple(start), tuple(goal)  # type: ignore[assignment]

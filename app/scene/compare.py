@@ -1,120 +1,239 @@
-"""RRT-GPMP2 against RRT global on the same problem: both paths in the scene and the paper's
-metrics (time per stage, path length, smoothness) as a bar chart, like its Figures 4 and 5."""
+"""Compare planners over seeds: every chosen planner runs the same problem once per seed;
+the runs are aggregated into medians and spread (:func:`aggregate`, pure, tested without a
+browser), drawn as viser's own uPlot strip charts (:func:`strip_chart`: each planner's runs
+as dots in its own colour, the median ringed), tabled, and every run's path drawn in the
+planner's colour in the scene (:class:`CompareView`), like the paper's Figures 4 and 5."""
 
 from __future__ import annotations
 
-import io
-import logging
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import viser
 
+from app.timing import breakdown_text
 from planner.problem import PlanResult
 
 from . import style
 
-log = logging.getLogger(__name__)
+# the Compare tab's planners: the engine's three, and RRT global with OMPL's RRTConnect or
+# RRT* (``planner="rrt"``, ``params.rrt.algorithm``)
+KEYS = ("rrt-gpmp2", "gpmp2", "rrt", "rrtconnect", "rrtstar")
+TITLES = {"rrt-gpmp2": "RRT-GPMP2", "gpmp2": "GPMP2 alone", "rrt": "RRT global",
+          "rrtconnect": "RRTConnect global", "rrtstar": "RRT* global"}  # fmt: skip
+SHORT = {"rrt-gpmp2": "RRT-GPMP2", "gpmp2": "GPMP2", "rrt": "RRT", "rrtconnect": "RRTConnect",
+         "rrtstar": "RRT*"}  # fmt: skip
+ENGINE = {"rrt-gpmp2": ("rrt-gpmp2", None), "gpmp2": ("gpmp2", None), "rrt": ("rrt", "rrt"),
+          "rrtconnect": ("rrt", "rrtconnect"), "rrtstar": ("rrt", "rrtstar")}  # fmt: skip
+# RRT* refines its path until the time limit: off by default, it makes a comparison slow
+DEFAULT_CHOSEN = ("rrt-gpmp2", "gpmp2", "rrt", "rrtconnect")
+DEFAULT_SEEDS = 5
+COLOURS = style.COMPARE
+# (metrics key, title, unit, over every run that returned: a failed run's time was spent
+# too; lengths and turns are of the paths found)
+METRICS: tuple[tuple[str, str, str, bool], ...] = (
+    ("total_ms", "total time", "ms", True),
+    ("path_length_m", "path length", "m", False),
+    ("smoothness_deg_per_m", "smoothness", "deg/m", False),
+    ("sharp_turns", "sharp turns", "", False),
+)
 
-PLANNERS = ("rrt-gpmp2", "rrt")
-TITLES = {"rrt-gpmp2": "RRT-GPMP2", "rrt": "RRT global", "gpmp2": "GPMP2"}
-COLOURS = {"rrt-gpmp2": style.GPMP2, "rrt": style.RRT, "gpmp2": style.SMOOTHING}
-STAGES = (("gpmp2_ms", "GPMP2", style.GPMP2), ("rrt_ms", "RRT", style.TREE),
-          ("smoothing_ms", "smoothing", style.SMOOTHING))  # fmt: skip
+Run = tuple[int, PlanResult | None]  # (seed, result; None: the job itself failed)
 
 
-def _m(result: PlanResult | None, key: str) -> float:
-    if result is None:
-        return 0.0
+@dataclass(frozen=True)
+class Spread:
+    """Median, quartiles and range of ``n`` values."""
+
+    n: int
+    median: float
+    q1: float
+    q3: float
+    lo: float
+    hi: float
+
+    @classmethod
+    def of(cls, values: Sequence[float]) -> Spread | None:
+        v = np.asarray(values, dtype=float)
+        if v.size == 0:
+            return None
+        q1, med, q3 = np.percentile(v, [25, 50, 75])
+        return cls(int(v.size), float(med), float(q1), float(q3), float(v.min()), float(v.max()))
+
+
+@dataclass(frozen=True)
+class PlannerSummary:
+    """One planner's runs over the seeds: how many found a path, each metric's values (sorted)
+    and spread, and the run whose total time is nearest the median (for its breakdown)."""
+
+    key: str
+    runs: int
+    ok: int
+    values: dict[str, tuple[float, ...]]
+    stats: dict[str, Spread | None]
+    median_seed: int | None
+    median_run: PlanResult | None
+
+    @property
+    def title(self) -> str:
+        return TITLES.get(self.key, self.key)
+
+
+def _metric(result: PlanResult, key: str) -> float | None:
     value = result.metrics.get(key)
-    return float(value) if isinstance(value, (int, float)) and np.isfinite(value) else 0.0
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    return float(value) if math.isfinite(value) else None
 
 
-def chart_png(results: dict[str, PlanResult | None], *, width_px: int = 640) -> np.ndarray:
-    """Three bar panels (stage times stacked, path length, smoothness) as an RGB array."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
-    from PIL import Image
-
-    names = list(results)
-    labels = [TITLES.get(n, n) for n in names]
-    fig = Figure(figsize=(width_px / 100, 2.6), dpi=100)
-    axes = fig.subplots(1, 3)
-    x = np.arange(len(names))
-    bottom = np.zeros(len(names))
-    for key, label, colour in STAGES:
-        values = np.array([_m(results[n], key) for n in names])
-        axes[0].bar(x, values, bottom=bottom, color=style.hex_colour(colour), label=label)
-        bottom += values
-    axes[0].set_title("time per stage (ms)", fontsize=9)
-    axes[0].legend(fontsize=7, frameon=False)
-    for ax, key, title in (
-        (axes[1], "path_length_m", "path length (m)"),
-        (axes[2], "smoothness_deg_per_m", "smoothness (deg/m)"),
-    ):
-        values = [_m(results[n], key) for n in names]
-        colours = [style.hex_colour(COLOURS.get(n, style.FINAL)) for n in names]
-        ax.bar(x, values, color=colours)
-        ax.set_title(title, fontsize=9)
-        for xi, v, n in zip(x, values, names, strict=True):
-            r = results[n]
-            text = f"{v:.0f}" if v >= 10 else f"{v:.2f}"
-            ax.text(xi, v, text if r is not None and r.ok else "failed", ha="center",
-                    va="bottom", fontsize=7)
-    for ax in axes:
-        ax.set_xticks(x, labels, fontsize=7)
-        ax.tick_params(axis="y", labelsize=7)
-        ax.spines[["top", "right"]].set_visible(False)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    return np.asarray(Image.open(io.BytesIO(buf.getvalue())).convert("RGB"))
+def aggregate(runs: Mapping[str, Sequence[Run]]) -> dict[str, PlannerSummary]:
+    """Each planner's ``(seed, result)`` runs as medians and spread, in ``runs``' order."""
+    out: dict[str, PlannerSummary] = {}
+    for key, seeded in runs.items():
+        returned = [(seed, r) for seed, r in seeded if r is not None]
+        values: dict[str, tuple[float, ...]] = {}
+        for name, _, _, every in METRICS:
+            got = (_metric(r, name) for _, r in returned if every or r.ok)
+            values[name] = tuple(sorted(v for v in got if v is not None))
+        stats = {name: Spread.of(v) for name, v in values.items()}
+        median_seed = median_run = None
+        total = stats["total_ms"]
+        if total is not None:
+            timed = [(s, r) for s, r in returned if _metric(r, "total_ms") is not None]
+            median_seed, median_run = min(
+                timed, key=lambda sr: abs(_metric(sr[1], "total_ms") - total.median))  # type: ignore[operator]
+        out[key] = PlannerSummary(key, len(seeded), sum(r.ok for _, r in returned), values,
+                                  stats, median_seed, median_run)  # fmt: skip
+    return out
 
 
-def metrics_markdown(results: dict[str, PlanResult | None]) -> str:
-    """The comparison as a markdown table."""
-    rows = [
-        ("status", lambda r: r.status),
-        ("GPMP2 (ms)", lambda r: f"{_m(r, 'gpmp2_ms'):.0f}"),
-        ("RRT (ms)", lambda r: f"{_m(r, 'rrt_ms'):.0f}"),
-        ("smoothing (ms)", lambda r: f"{_m(r, 'smoothing_ms'):.0f}"),
-        ("paper total (ms)", lambda r: f"{_m(r, 'paper_total_ms'):.0f}"),
-        ("length (m)", lambda r: f"{_m(r, 'path_length_m'):.1f}" if r.ok else "-"),
-        ("smoothness (deg/m)", lambda r: f"{_m(r, 'smoothness_deg_per_m'):.2f}" if r.ok else "-"),
-        ("max turn (deg)", lambda r: f"{_m(r, 'max_turn_deg'):.0f}" if r.ok else "-"),
-        ("curvature max (deg/m)",
-         lambda r: f"{_m(r, 'curvature_max_deg_per_m'):.0f}" if r.ok else "-"),
-        ("sharp turns", lambda r: f"{_m(r, 'sharp_turns'):.0f}" if r.ok else "-"),
-    ]
-    names = list(results)
-    out = ["| | " + " | ".join(TITLES.get(n, n) for n in names) + " |",
-           "|---|" + "---|" * len(names)]  # fmt: skip
-    for title, get in rows:
-        cells = ["error" if results[n] is None else get(results[n]) for n in names]
-        out.append(f"| {title} | " + " | ".join(cells) + " |")
+def _fmt(v: float) -> str:
+    return f"{v:.0f}" if abs(v) >= 10 else f"{v:.2f}" if abs(v) < 1 else f"{v:.1f}"
+
+
+def spread_text(s: Spread | None, unit: str = "") -> str:
+    """``812 ms (640-990)``: the median and the range; ``-`` for no values."""
+    if s is None:
+        return "-"
+    unit = f" {unit}" if unit else ""
+    if s.lo == s.hi:
+        return f"{_fmt(s.median)}{unit}"
+    return f"{_fmt(s.median)}{unit} ({_fmt(s.lo)}-{_fmt(s.hi)})"
+
+
+def table_markdown(summaries: Mapping[str, PlannerSummary]) -> str:
+    """The comparison as a markdown table, a planner a row (median, and min-max in brackets),
+    then each planner's median run's time in parts that add up to its total."""
+    head = "| planner | paths | " + " | ".join(
+        f"{title} ({unit})" if unit else title for _, title, unit, _ in METRICS) + " |"
+    out = [head, "|---|---|" + "---|" * len(METRICS)]
+    for s in summaries.values():
+        cells = [spread_text(s.stats[name]) for name, *_ in METRICS]
+        out.append(f"| {s.title} | {s.ok}/{s.runs} | " + " | ".join(cells) + " |")
+    out.append("")
+    out.append("Median (range) over the seeds; time over every run, the rest over the paths "
+               "found. The run nearest each median time, in parts:")  # fmt: skip
+    for s in summaries.values():
+        if s.median_run is not None:
+            out.append(f"- **{s.title}**, seed {s.median_seed}: "
+                       f"{breakdown_text(s.median_run.metrics)}")  # fmt: skip
     return "\n".join(out)
 
 
+def banner(summaries: Mapping[str, PlannerSummary]) -> tuple[str, bool]:
+    """The status line (the same medians as the table and charts), and whether every run of
+    every planner found a path."""
+    seeds = max((s.runs for s in summaries.values()), default=0)
+    parts = [f"{SHORT.get(s.key, s.key)} {s.ok}/{s.runs} paths, median "
+             f"{spread_text(s.stats['total_ms'], 'ms').split(' (')[0]}"
+             for s in summaries.values()]  # fmt: skip
+    ok = all(s.ok == s.runs for s in summaries.values())
+    return f"compared over {seeds} seed(s): " + " | ".join(parts), ok
+
+
+@dataclass(frozen=True)
+class Chart:
+    """A uPlot strip chart's arguments for ``gui.add_uplot`` (or its handle's props)."""
+
+    data: tuple[np.ndarray, ...]
+    series: tuple[dict, ...]
+    scales: dict
+    axes: tuple[dict, ...]
+    title: str
+
+
+def strip_chart(summaries: Mapping[str, PlannerSummary], metric: str) -> Chart:
+    """One metric as a strip chart: planner ``p`` at x = ``p``, its runs' values sorted from
+    left to right within ``p +- 0.25`` (dots in its colour: their height range is the spread)
+    and its median ringed in black at x = ``p``.
+
+    uPlot draws over NaN as if the point were not there, so each planner series has values
+    only in its own slot and no line (a transparent stroke), only dots."""
+    keys = list(summaries)
+    title, unit = next((t, u) for name, t, u, _ in METRICS if name == metric)
+    cells: dict[float, dict[int, float]] = {}  # x -> series column -> value
+    for p, key in enumerate(keys):
+        vals = summaries[key].values[metric]
+        n = len(vals)
+        for k, v in enumerate(vals):
+            x = round(p + (0.0 if n == 1 else 0.5 * (k / (n - 1) - 0.5)), 6)
+            cells.setdefault(x, {})[p + 1] = v
+        stat = summaries[key].stats[metric]
+        if stat is not None:
+            cells.setdefault(float(p), {})[len(keys) + 1] = stat.median
+    xs = sorted(cells) or [0.0]
+    data = [np.asarray(xs, dtype=float)]
+    for col in range(1, len(keys) + 2):
+        data.append(np.array([cells.get(x, {}).get(col, np.nan) for x in xs], dtype=float))
+    series: list[dict] = [{"label": "planner"}]
+    for key in keys:
+        colour = style.hex_colour(COLOURS.get(key, style.FINAL))
+        series.append({"label": TITLES.get(key, key), "stroke": "rgba(0,0,0,0)", "width": 0.5,
+                       "points": {"show": True, "size": 9, "fill": colour, "stroke": colour}})
+    series.append({"label": "median", "stroke": "rgba(0,0,0,0)", "width": 0.5,
+                   "points": {"show": True, "size": 17, "width": 2.5, "stroke": "#111111",
+                              "fill": "rgba(0,0,0,0)"}})  # fmt: skip
+    finite = np.concatenate([d[np.isfinite(d)] for d in data[1:]] or [np.zeros(0)])
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    pad = 0.1 * (hi - lo) if hi > lo else 0.1 * abs(hi) or 1.0
+    y_lo = 0.0 if lo - pad < 0 or lo < 0.3 * hi else lo - pad
+    scales = {"x": {"range": (-0.6, len(keys) - 0.4)}, "y": {"range": (y_lo, hi + pad)}}
+    axes = ({"splits": tuple(float(p) for p in range(len(keys))),
+             "values": tuple(SHORT.get(k, k) for k in keys), "size": 30},
+            {"label": unit or "count", "size": 50})  # fmt: skip
+    return Chart(tuple(data), tuple(series), scales, axes, f"{title}" + (f" ({unit})" if unit
+                                                                         else ""))
+
+
+def legend_html(keys: Sequence[str]) -> str:
+    """The compared planners' colours, as in the scene's paths and the charts' dots."""
+    entries = tuple((TITLES.get(k, k), COLOURS.get(k, style.FINAL)) for k in keys)
+    return style.legend_html(entries + (("median (ringed)", (17, 17, 17)),))
+
+
 class CompareView:
-    """The compared planners' final paths, one line-segments handle each."""
+    """Every compared run's path, one line-segments handle a planner in its colour."""
 
     def __init__(self, scene: viser.SceneApi) -> None:
         self.paths = {
-            name: scene.add_line_segments(
-                f"/compare/{name}", style.EMPTY_SEGMENTS, COLOURS[name], thickness=3.5,
+            key: scene.add_line_segments(
+                f"/compare/{key}", style.EMPTY_SEGMENTS, COLOURS[key], thickness=3.0,
                 thickness_units="screen", visible=False,
             )
-            for name in PLANNERS
+            for key in KEYS
         }
 
-    def show(self, results: dict[str, PlanResult | None]) -> None:
-        for k, (name, handle) in enumerate(self.paths.items()):
-            r = results.get(name)
-            if r is None or not r.ok:
+    def show(self, runs: Mapping[str, Sequence[Run]]) -> None:
+        for k, (key, handle) in enumerate(self.paths.items()):
+            z = style.Z_COMPARE + 0.01 * k
+            segments = [style.polyline_segments(r.path, z) for _, r in runs.get(key, ())
+                        if r is not None and r.ok]  # fmt: skip
+            if not segments:
                 handle.visible = False
                 continue
-            handle.points = style.polyline_segments(r.path, style.Z_COMPARE + 0.01 * k)
+            handle.points = np.concatenate(segments)
             handle.visible = True
 
     def hide(self) -> None:

@@ -18,7 +18,7 @@ from planner.pipeline import safety_margin, turning_radius
 from planner.problem import PlanParams, PlanResult
 from planner.usv import DEFAULT_VESSEL, VESSELS
 
-from . import style
+from . import compare, style
 from .boat import SailOptions
 from .download import FORMAT_CHOICES, download_path
 
@@ -27,7 +27,8 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-PLANNER_LABELS = {"RRT-GPMP2": "rrt-gpmp2", "RRT global": "rrt", "GPMP2 alone": "gpmp2"}
+PLANNER_LABELS = {"RRT-GPMP2": "rrt-gpmp2", "RRT global": "rrt", "GPMP2 alone": "gpmp2",
+                  "RRTConnect global": "rrtconnect", "RRT* global": "rrtstar"}
 INIT_LABELS = {"geodesic": "geodesic", "straight (paper)": "straight"}
 STATUS_COLOURS = {"ok": "#1b7f3b", "error": "#c62828", "info": "#37474f", "busy": "#1565c0",
                   "stale": "#8a4b00"}
@@ -173,10 +174,25 @@ class Panels:
                 self.save_button = gui.add_button("Save maze", icon=viser.Icon.DEVICE_FLOPPY)
 
         with tabs.add_tab("Compare", icon=viser.Icon.CHART_BAR):
-            gui.add_markdown("Runs RRT-GPMP2 and RRT global on the same problem and settings.")
+            gui.add_markdown("Runs each chosen planner on the same problem and Plan settings, "
+                             "once per seed (from the Plan tab's seed up).")  # fmt: skip
+            self.compare_pick = {
+                key: gui.add_checkbox(
+                    compare.TITLES[key], key in compare.DEFAULT_CHOSEN,
+                    hint="refines its path until the time limit: each run takes all of it"
+                    if key == "rrtstar" else None,
+                )
+                for key in compare.KEYS
+            }
+            self.compare_seeds = gui.add_number("Seeds", compare.DEFAULT_SEEDS, min=1, max=50,
+                                                step=1)  # fmt: skip
             self.compare_button = gui.add_button("Compare", icon=viser.Icon.SCALE)
-            self.chart = gui.add_image(np.full((8, 8, 3), 255, np.uint8), format="png",
-                                       visible=False)  # fmt: skip
+            self.compare_legend = gui.add_html("", visible=False)
+            self.charts = {
+                name: gui.add_uplot((np.zeros(2), np.zeros(2)), ({"label": "x"}, {"label": "y"}),
+                                    title=title, aspect=1.45, visible=False)
+                for name, title, _, _ in compare.METRICS
+            }
             self.table = gui.add_markdown("")
 
         with tabs.add_tab("Sail", icon=viser.Icon.SAILBOAT):
@@ -411,6 +427,7 @@ class Panels:
         if not self.progress.visible and self.cancel_button.disabled:
             return  # idle already: no messages for nothing
         self.progress.visible = False
+        self.progress.value, self.progress.animated = 100.0, True
         self.plan_button.disabled = False
         self.compare_button.disabled = False
         self.cancel_button.disabled = True
@@ -449,8 +466,7 @@ class Panels:
         self.history_changed(s)
         self.maze_edited(s)
         self.result.content = ""
-        self.chart.visible = False
-        self.table.content = ""
+        self.hide_compare()
         self.sail_text.content = ""
 
     @_live
@@ -504,13 +520,44 @@ class Panels:
             lines.append(result.final_pass_text())
         self.result.content = "\n\n".join(lines)
 
+    def compare_choice(self) -> tuple[str, ...]:
+        """The Compare tab's ticked planners, in its order."""
+        return tuple(key for key, box in self.compare_pick.items() if box.value)
+
+    def compare_seeds_value(self) -> int:
+        return int(self.compare_seeds.value)
+
     @_live
-    def show_compare(self, chart: np.ndarray, table: str) -> None:
-        # The chart shows last: callers (and the tests) take a visible chart to mean
-        # that the whole comparison is on screen.
-        self.table.content = table
-        self.chart.image = chart
-        self.chart.visible = True
+    def set_progress(self, done: int, total: int, text: str) -> None:
+        self.progress.value = 100.0 * done / max(total, 1)
+        self.progress.animated = False
+        self.set_busy(text)
+
+    @_live
+    def hide_compare(self) -> None:
+        for chart in self.charts.values():
+            chart.visible = False
+        self.compare_legend.visible = False
+        self.table.content = ""
+
+    @_live
+    def show_compare(self, summaries: dict[str, compare.PlannerSummary]) -> None:
+        """The charts (median ringed, runs as dots), the legend and the table."""
+        self.compare_legend.content = compare.legend_html(list(summaries))
+        self.compare_legend.visible = True
+        self.table.content = compare.table_markdown(summaries)
+        # the charts show last: callers (and the tests) take visible charts to mean that
+        # the whole comparison is on screen
+        for name, handle in self.charts.items():
+            chart = compare.strip_chart(summaries, name)
+            with self.session.client.atomic():
+                handle.data = chart.data
+                handle.series = chart.series
+                handle.scales = chart.scales
+                handle.axes = chart.axes
+                handle.legend = {"show": False}
+                handle.title = chart.title
+                handle.visible = True
 
     @_live
     def set_sail_text(self, text: str) -> None:

@@ -15,7 +15,7 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Future
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -32,8 +32,7 @@ from planner.world import edits_between
 
 from . import style
 from .boat import BoatView, SailOptions, simulate
-from .compare import PLANNERS as COMPARED
-from .compare import CompareView, chart_png, metrics_markdown
+from .compare import ENGINE, CompareView, Run, aggregate, banner
 from .history import History, change_between
 from .library import BundledLibrary, MazeLibrary, parse_upload, spread_endpoints
 from .markers import Endpoint
@@ -43,6 +42,7 @@ from .trace_player import TracePlayer
 log = logging.getLogger(__name__)
 
 XY = tuple[float, float]
+COMPARE_IN_FLIGHT = 2  # a comparison's jobs in the pool at once
 PLAN_GRACE_S = 10.0  # a worker's hard timeout beyond the plan's own time limit
 LIVE_DEBOUNCE_S = 0.1  # live re-planning waits this long after the last change
 # a windowed World update costs about a sixth of a build (500 x 500: ~8 ms vs ~50 ms), so
@@ -71,15 +71,19 @@ class PlanForm:
     detour_rounds: int = PlanParams().detour_rounds
     final_pass: bool = PlanParams().final_pass
 
-    def params(self, planner: str | None = None) -> PlanParams:
+    def params(self, planner: str | None = None, seed: int | None = None) -> PlanParams:
+        """The engine's parameters; ``planner`` may be a Compare key (``"rrtconnect"``,
+        ``"rrtstar"``: RRT global with that OMPL planner)."""
         base = PlanParams()
+        engine, algorithm = ENGINE.get(planner or self.planner, (planner or self.planner, None))
         return replace(
-            base, planner=planner or self.planner, init=self.init, seed=int(self.seed),
+            base, planner=engine, init=self.init,
+            seed=int(self.seed if seed is None else seed),
             robot_radius=float(self.robot_radius), safety_margin=self.safety_margin,
             turning_radius=self.turning_radius,
             n_support=int(self.n_support), time_limit_s=float(self.time_limit_s),
             detour_rounds=int(self.detour_rounds), final_pass=bool(self.final_pass),
-            rrt=replace(base.rrt, step=float(self.step)),
+            rrt=replace(base.rrt, step=float(self.step), algorithm=algorithm or base.rrt.algorithm),
         )
 
 
@@ -89,6 +93,30 @@ def summary(result: PlanResult) -> str:
         m = result.metrics
         return f"success: {m['path_length_m']:.0f} m in {m.get('total_ms', 0):.0f} ms"
     return f"failure: {result.reason}"
+
+
+@dataclass
+class CompareRun:
+    """A comparison under way: the (planner, seed) runs still to start, and those done."""
+
+    token: int
+    planners: tuple[str, ...]
+    seeds: int
+    tasks: list[tuple[str, int]]
+    runs: dict[str, list[Run]] = field(default_factory=dict)
+    running: int = 0
+    finished: threading.Event = field(default_factory=threading.Event)
+
+    def __post_init__(self) -> None:
+        self.runs = {key: [] for key in self.planners}
+
+    @property
+    def total(self) -> int:
+        return len(self.planners) * self.seeds
+
+    @property
+    def done(self) -> int:
+        return sum(len(v) for v in self.runs.values())
 
 
 class Session:
@@ -122,7 +150,8 @@ class Session:
         self.wall_mode = True  # paint walls (False: erase)
         self.brush = 1
         self.result: PlanResult | None = None
-        self.compared: dict[str, PlanResult | None] = {}
+        self.compared: dict[str, list[Run]] = {}
+        self._compare: CompareRun | None = None
         self.mission: MissionResult | None = None
         self.sail_options = SailOptions()
         # (path, maze, options, changes) of the mission being sailed: walls painted while it
@@ -619,9 +648,9 @@ class Session:
             return None  # Clear all, a big undo: a fresh World is cheaper than the updates
         return self._planned_key, edits
 
-    def _submit(self, planner: str) -> Future | None:
+    def _submit(self, planner: str, seed: int | None = None) -> Future | None:
         maze = self.maze()
-        job = PlanJob(maze, self.start, self.goal, self.form.params(planner),
+        job = PlanJob(maze, self.start, self.goal, self.form.params(planner, seed),
                       edits=self._edits_since(maze))  # fmt: skip
         base = (self._planned_key, self._planned_grid)
         self._planned_key, self._planned_grid = maze_key(maze), maze.blocked
@@ -775,50 +804,80 @@ class Session:
             self.ui.show_result(result)
             self.result = result  # last: whoever sees it sees the panels already updated
 
-    def compare(self) -> list[Future] | None:
-        """Plan with RRT-GPMP2 and RRT global on the same problem and chart both."""
+    def compare(self, planners: tuple[str, ...] | None = None,
+                seeds: int | None = None) -> CompareRun | None:
+        """Run each of ``planners`` (Compare keys; default: the Compare tab's choice) once
+        per seed, ``seeds`` seeds from the form's seed up, at most ``COMPARE_IN_FLIGHT`` jobs
+        at a time (a comparison never fills the shared pool), then chart and table them.
+        Cancel (or any change) stops it: no further run starts, running ones are dropped."""
+        planners = tuple(planners if planners is not None else self.ui.compare_choice())
+        n = int(seeds if seeds is not None else self.ui.compare_seeds_value())
         with self.lock:
             problem = self._problem_error()
+            if not planners or n < 1:
+                problem = problem or "choose at least one planner and one seed"
             if problem:
                 self.notify("Cannot compare", problem, error=True)
                 return None
             self._invalidate()
-            token = self._token
-            futures = {name: self._submit(name) for name in COMPARED}
-            self._future = None  # Cancel drops a comparison's results, never its jobs
-            if any(f is None for f in futures.values()):
-                return None
+            base = int(self.form.seed)
+            run = CompareRun(self._token, planners, n,
+                             [(key, base + k) for k in range(n) for key in planners])  # fmt: skip
+            self._compare = run
             self.compared = {}
-            self.ui.set_busy("comparing RRT-GPMP2 with RRT global...")
-        for name, future in futures.items():
-            future.add_done_callback(  # type: ignore[union-attr]
-                lambda f, name=name: self._compared_one(name, f, token)
-            )
-        return list(futures.values())  # type: ignore[arg-type]
+            self.ui.set_busy(f"comparing {len(planners)} planner(s) over {n} seed(s)...")
+            for _ in range(min(COMPARE_IN_FLIGHT, len(run.tasks))):
+                self._compare_next(run)
+        return run
 
-    def _compared_one(self, name: str, future: Future, token: int) -> None:
+    def _compare_next(self, run: CompareRun) -> None:
         with self.lock:
-            if token != self._token or self.closed:
+            if run.token != self._token or self.closed or not run.tasks:
                 return
+            key, seed = run.tasks.pop(0)
+            future = self._submit(key, seed)
+            self._future = None  # Cancel drops a comparison's results, never its jobs
+            if future is None:  # the pool is full (and said so): no more runs start
+                run.tasks.clear()
+                if not run.running:
+                    self._compare_finish(run)
+                return
+            run.running += 1
+        future.add_done_callback(lambda f: self._compared_one(run, key, seed, f))
+
+    def _compared_one(self, run: CompareRun, key: str, seed: int, future: Future) -> None:
+        with self.lock:
+            if run.token != self._token or self.closed:
+                return
+            run.running -= 1
             try:
-                self.compared[name] = future.result()
+                run.runs[key].append((seed, future.result()))
             except Exception as exc:
-                log.info("compare %s failed: %s", name, exc)
-                self.compared[name] = None
-            if len(self.compared) < len(COMPARED):
-                return
-            results = {n: self.compared[n] for n in COMPARED}
+                log.info("compare %s seed %d failed: %s", key, seed, exc)
+                run.runs[key].append((seed, None))
+            done, total = run.done, run.total
+            self.ui.set_progress(done, total, f"comparing: {done} / {total} runs")
+            if run.tasks:
+                self._compare_next(run)
+            elif not run.running:
+                self._compare_finish(run)
+
+    def _compare_finish(self, run: CompareRun) -> None:
+        with self.lock:
+            self._compare = None
+            runs = {k: sorted(v, key=lambda sr: sr[0]) for k, v in run.runs.items()}
+            self.compared = runs
+            summaries = aggregate(runs)
             self.ui.set_idle()
             self.stale = False
             self.player.set_stale(False)
             self.player.clear()
             self.boat.hide()
-            self.compare_view.show(results)
-            self.ui.show_compare(chart_png(results), metrics_markdown(results))
-            self.ui.set_status(
-                " | ".join(f"{n}: {summary(r) if r else 'error'}" for n, r in results.items()),
-                "ok" if all(r is not None and r.ok for r in results.values()) else "error",
-            )
+            self.compare_view.show(runs)
+            text, ok = banner(summaries)
+            self.ui.show_compare(summaries)
+            self.ui.set_status(text, "ok" if ok else "error")
+            run.finished.set()
 
     # ---------------------------------------------------------------- sailing
     def sail(self, options: SailOptions | None = None, *, animate: bool = True):

@@ -28,6 +28,16 @@ BRUSH: Rgb = (255, 120, 0)
 SHARP: Rgb = (200, 0, 40)
 AVOIDED: Rgb = (165, 115, 65)  # places a detour round keeps away from, closed like walls
 
+# The compared planners' paths (Compare tab): colour-blind-safe hues (Okabe-Ito), none of
+# them the GPMP2 path's purple, the local re-plan's blue, the goal's red or the start's green.
+COMPARE: dict[str, Rgb] = {
+    "rrt-gpmp2": (230, 159, 0),  # orange
+    "gpmp2": (0, 110, 140),  # teal
+    "rrt": (86, 180, 233),  # sky blue
+    "rrtconnect": (128, 128, 0),  # olive
+    "rrtstar": (120, 70, 30),  # brown
+}
+
 # Heights above the maze plane (z = 0), so later layers draw on top.
 Z_GRID = 0.05
 Z_AVOIDED = 0.1

@@ -4,12 +4,15 @@ comparing, sailing, and per-tab sessions."""
 
 from __future__ import annotations
 
+from concurrent.futures import Future
+
 import numpy as np
 import pytest
 from scene_helpers import FakeBrowser, free_xy, session_of, wait_for
 from viser import _messages
 
 from app.scene import style
+from app.scene.compare import Spread, spread_text
 from app.scene.maze_view import TILE, texture_factor, tiles_for
 from app.scene.trace_player import build_steps, frame_at
 from planner.maze import Maze, MazeError, to_png
@@ -215,17 +218,57 @@ def test_refuses_to_plan_from_a_walled_start(session) -> None:
     assert "cannot plan" in session.ui.status.content
 
 
-def test_compare_charts_both_planners(session) -> None:
-    futures = session.compare()
-    assert futures is not None and len(futures) == 2
-    wait_for(lambda: session.ui.chart.visible, timeout=40, what="the chart")
-    assert set(session.compared) == {"rrt-gpmp2", "rrt"}
-    assert session.ui.chart.image.shape[2] == 3 and session.ui.chart.image.shape[1] > 300
-    assert "RRT global" in session.ui.table.content
-    assert all(h.visible for h in session.compare_view.paths.values())
-    row = next(r for r in session.ui.table.content.splitlines() if r.startswith("| sharp turns"))
-    counts = [session.compared[n].metrics["sharp_turns"] for n in ("rrt-gpmp2", "rrt")]
-    assert row == f"| sharp turns | {counts[0]} | {counts[1]} |"
+def test_compare_runs_each_planner_over_the_seeds(session, pool) -> None:
+    session.set_form(seed=4)
+    run = session.compare(("rrt-gpmp2", "rrtconnect", "gpmp2"), seeds=3)
+    assert run is not None and run.total == 9
+    assert run.finished.wait(60) and session.ui.charts["total_ms"].visible
+    assert {k: [s for s, _ in v] for k, v in session.compared.items()} == {
+        "rrt-gpmp2": [4, 5, 6], "rrtconnect": [4, 5, 6], "gpmp2": [4, 5, 6]}
+    jobs = [(j.params.planner, j.params.rrt.algorithm, j.params.seed) for j in pool.jobs]
+    assert ("rrt", "rrtconnect", 5) in jobs and ("rrt-gpmp2", "rrt", 6) in jobs
+    table = session.ui.table.content
+    assert "| RRTConnect global | 3/3 |" in table and "GPMP2 alone" in table
+    chart = session.ui.charts["path_length_m"]
+    assert len(chart.data) == 1 + 3 + 1  # x, a planner each, the medians
+    lengths = sorted(r.metrics["path_length_m"] for _, r in session.compared["rrtconnect"])
+    np.testing.assert_allclose(np.sort(chart.data[2][np.isfinite(chart.data[2])]), lengths)
+    assert np.nanmax(chart.data[4]) >= np.median(lengths) - 1e-9  # medians ringed
+    assert all(h.visible for k, h in session.compare_view.paths.items()
+               if k in session.compared)  # fmt: skip
+    assert not session.compare_view.paths["rrt"].visible
+    # the banner quotes the table's medians
+    total = np.median([r.metrics["total_ms"] for _, r in session.compared["gpmp2"]])
+    shown = spread_text(Spread.of([total]))
+    assert f"| GPMP2 3/3 paths, median {shown} ms" in session.ui.status.content
+    row = next(r for r in table.splitlines() if r.startswith("| GPMP2 alone |"))
+    assert row.split(" | ")[2].startswith(shown)  # the table's total-time median
+
+
+class HeldPool:
+    """Jobs whose futures the test completes itself."""
+
+    def __init__(self) -> None:
+        self.futures: list[Future] = []
+
+    def submit_plan(self, job, timeout=None) -> Future:
+        self.futures.append(Future())
+        return self.futures[-1]
+
+
+def test_cancel_stops_a_comparison(session, planned) -> None:
+    _, result = planned
+    session.pool = held = HeldPool()
+    run = session.compare(("rrt-gpmp2", "rrt"), seeds=5)
+    assert run is not None and len(held.futures) == 2  # two at a time, not all ten
+    held.futures[0].set_result(result)
+    assert len(held.futures) == 3 and run.done == 1  # one done: the next one starts
+    session.cancel()
+    assert "cancelled" in session.ui.status.content
+    for f in held.futures[1:]:
+        f.set_result(result)
+    assert len(held.futures) == 3  # nothing more started
+    assert not run.finished.is_set() and not session.ui.charts["total_ms"].visible
 
 
 def test_sail_animates_the_boat_along_the_path(session) -> None:

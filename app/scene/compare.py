@@ -110,7 +110,9 @@ def aggregate(runs: Mapping[str, Sequence[Run]]) -> dict[str, PlannerSummary]:
 
 
 def _fmt(v: float) -> str:
-    return f"{v:.0f}" if abs(v) >= 10 else f"{v:.2f}" if abs(v) < 1 else f"{v:.1f}"
+    if abs(v) >= 10 or float(v).is_integer():
+        return f"{v:.0f}"
+    return f"{v:.2f}" if abs(v) < 1 else f"{v:.1f}"
 
 
 def spread_text(s: Spread | None, unit: str = "") -> str:
@@ -123,18 +125,28 @@ def spread_text(s: Spread | None, unit: str = "") -> str:
     return f"{_fmt(s.median)}{unit} ({_fmt(s.lo)}-{_fmt(s.hi)})"
 
 
+def spread_cell(s: Spread | None) -> str:
+    """A table cell: the median in bold, the range under it (the panel is narrow)."""
+    if s is None:
+        return "-"
+    if s.lo == s.hi:
+        return f"**{_fmt(s.median)}**"
+    return f"**{_fmt(s.median)}**<br>{_fmt(s.lo)}-{_fmt(s.hi)}"
+
+
 def table_markdown(summaries: Mapping[str, PlannerSummary]) -> str:
     """The comparison as a markdown table, a planner a row (median, and min-max in brackets),
     then each planner's median run's time in parts that add up to its total."""
     head = "| planner | paths | " + " | ".join(
-        f"{title} ({unit})" if unit else title for _, title, unit, _ in METRICS) + " |"
+        f"{title}<br>({unit})" if unit else title for _, title, unit, _ in METRICS) + " |"
     out = [head, "|---|---|" + "---|" * len(METRICS)]
     for s in summaries.values():
-        cells = [spread_text(s.stats[name]) for name, *_ in METRICS]
-        out.append(f"| {s.title} | {s.ok}/{s.runs} | " + " | ".join(cells) + " |")
+        cells = [spread_cell(s.stats[name]) for name, *_ in METRICS]
+        out.append(f"| {SHORT.get(s.key, s.key)} | {s.ok}/{s.runs} | " + " | ".join(cells)
+                   + " |")  # fmt: skip
     out.append("")
-    out.append("Median (range) over the seeds; time over every run, the rest over the paths "
-               "found. The run nearest each median time, in parts:")  # fmt: skip
+    out.append("Median (bold) and range over the seeds; time over every run, the rest over "
+               "the paths found. The run nearest each median time, in parts:")  # fmt: skip
     for s in summaries.values():
         if s.median_run is not None:
             out.append(f"- **{s.title}**, seed {s.median_seed}: "
@@ -217,12 +229,14 @@ class CompareView:
     """Every compared run's path, one line-segments handle a planner in its colour."""
 
     def __init__(self, scene: viser.SceneApi) -> None:
+        # later planners drawn over earlier ones and thinner, so a path two planners share
+        # (GPMP2 alone and RRT-GPMP2 often agree) shows both colours
         self.paths = {
             key: scene.add_line_segments(
-                f"/compare/{key}", style.EMPTY_SEGMENTS, COLOURS[key], thickness=3.0,
+                f"/compare/{key}", style.EMPTY_SEGMENTS, COLOURS[key], thickness=5.0 - 0.7 * k,
                 thickness_units="screen", visible=False,
             )
-            for key in KEYS
+            for k, key in enumerate(KEYS)
         }
 
     def show(self, runs: Mapping[str, Sequence[Run]]) -> None:

@@ -543,6 +543,7 @@ class Panels:
     @_live
     def show_compare(self, summaries: dict[str, compare.PlannerSummary]) -> None:
         """The charts (median ringed, runs as dots), the legend and the table."""
+        self.step_label.content = ""  # the trace player was cleared for the compared paths
         self.compare_legend.content = compare.legend_html(list(summaries))
         self.compare_legend.visible = True
         self.table.content = compare.table_markdown(summaries)

@@ -63,8 +63,9 @@ def test_nothing_found_has_no_spread() -> None:
 def test_table_and_banner_quote_the_same_medians() -> None:
     s = aggregate(RUNS)
     table = table_markdown(s)
-    assert "| RRT-GPMP2 | 5/5 | 300 (100-900) | 52 (50-60) |" in table
-    assert "| RRT global | 2/4 | 60 (50-70) | 85 (80-90) |" in table
+    assert "| RRT-GPMP2 | 5/5 | **300**<br>100-900 | **52**<br>50-60 |" in table
+    assert "| RRT | 2/4 | **60**<br>50-70 | **85**<br>80-90 | **0.85**<br>0.80-0.90 | " \
+        "**2.5**<br>0-5 |" in table
     assert "- **RRT-GPMP2**, seed 1: total 300 ms = World/SDF 0 + route 0 + GPMP2 150" in table
     text, ok = banner(s)
     assert text == ("compared over 5 seed(s): RRT-GPMP2 5/5 paths, median 300 ms | "

@@ -228,7 +228,7 @@ def test_compare_runs_each_planner_over_the_seeds(session, pool) -> None:
     jobs = [(j.params.planner, j.params.rrt.algorithm, j.params.seed) for j in pool.jobs]
     assert ("rrt", "rrtconnect", 5) in jobs and ("rrt-gpmp2", "rrt", 6) in jobs
     table = session.ui.table.content
-    assert "| RRTConnect global | 3/3 |" in table and "GPMP2 alone" in table
+    assert "| RRTConnect | 3/3 |" in table and "| GPMP2 | 3/3 |" in table
     chart = session.ui.charts["path_length_m"]
     assert len(chart.data) == 1 + 3 + 1  # x, a planner each, the medians
     lengths = sorted(r.metrics["path_length_m"] for _, r in session.compared["rrtconnect"])
@@ -241,8 +241,8 @@ def test_compare_runs_each_planner_over_the_seeds(session, pool) -> None:
     total = np.median([r.metrics["total_ms"] for _, r in session.compared["gpmp2"]])
     shown = spread_text(Spread.of([total]))
     assert f"| GPMP2 3/3 paths, median {shown} ms" in session.ui.status.content
-    row = next(r for r in table.splitlines() if r.startswith("| GPMP2 alone |"))
-    assert row.split(" | ")[2].startswith(shown)  # the table's total-time median
+    row = next(r for r in table.splitlines() if r.startswith("| GPMP2 |"))
+    assert row.split(" | ")[2].startswith(f"**{shown}**")  # the table's total-time median
 
 
 class HeldPool:

@@ -14,6 +14,7 @@ import signal
 import socket
 import sys
 import webbrowser
+from pathlib import Path
 from types import FrameType
 from typing import Any
 
@@ -164,6 +165,7 @@ def serve(
     from app.hosts import guarded_viser
     from app.jobs import JobPool
     from app.scene import SceneApp
+    from app.scene.drafts import DraftStore
     from app.scene.library import BundledLibrary, StoreLibrary
 
     settings = _settings(host, port, viser_port, trusted_hosts)
@@ -185,7 +187,8 @@ def serve(
     app = build_app(settings, pool, scene_port)
     store = getattr(app.state, "store", None)
     library = StoreLibrary(store) if store is not None else BundledLibrary()
-    scene = SceneApp(scene_server, pool, maze=first, library=library)
+    drafts = DraftStore(Path(settings.data_dir) / "drafts")  # the store lists only *.json
+    scene = SceneApp(scene_server, pool, maze=first, library=library, drafts=drafts)
     server = _Server(uvicorn.Config(
         app, log_level="info", lifespan="on", timeout_keep_alive=settings.keep_alive_s,
         limit_concurrency=settings.max_connections,

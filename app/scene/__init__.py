@@ -14,6 +14,7 @@ import viser
 
 from planner.maze import Maze, bundled_maze_path, load_maze
 
+from .drafts import DraftStore
 from .library import BundledLibrary, MazeLibrary
 from .session import PlanPool, Session
 
@@ -34,6 +35,7 @@ class SceneApp:
         library: MazeLibrary | None = None,
         plan_on_connect: bool = True,
         live: bool = True,
+        drafts: DraftStore | None = None,
     ) -> None:
         self.server = server
         self.pool = pool
@@ -41,6 +43,7 @@ class SceneApp:
         self.library = library or BundledLibrary()
         self.plan_on_connect = plan_on_connect
         self.live = live  # new tabs re-plan by themselves after every change
+        self.drafts = drafts  # unsaved edits kept across a reload (None: not kept)
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
         self._ready = threading.Condition(self._lock)
@@ -51,7 +54,8 @@ class SceneApp:
     def _connect(self, client: viser.ClientHandle) -> None:
         log.info("scene: client %s connected", client.client_id)
         session = Session(client, self.pool, self.maze, library=self.library,
-                          plan_on_connect=self.plan_on_connect, live=self.live)  # fmt: skip
+                          plan_on_connect=self.plan_on_connect, live=self.live,
+                          drafts=self.drafts)  # fmt: skip
         with self._ready:
             self.sessions[client.client_id] = session
             self._ready.notify_all()

@@ -473,9 +473,10 @@ class Panels:
     def maze_edited(self, s: Session) -> None:
         h, w = s.grid.shape
         edited = " (edited)" if s.edited else ""
+        restored = f" · restored: {s.restored}" if getattr(s, "restored", None) else ""
         self.maze_info.content = (
             f"**{s.maze_name}**{edited} · {w} x {h} cells · {s.resolution:g} m/cell · "
-            f"walls: {s.walls} cells"
+            f"walls: {s.walls} cells{restored}"
         )
 
     @_live

@@ -39,7 +39,8 @@ class FakeBrowser:
     """A viser client without a browser: it connects, reports a camera (which is when viser
     calls ``on_client_connect``) and keeps reading, recording what the server sent."""
 
-    def __init__(self, port: int) -> None:
+    def __init__(self, port: int, storage: dict[str, str] | None = None) -> None:
+        self.storage = storage  # its localStorage (None: a browser that never answers)
         self.ws = connect(
             f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"],  # type: ignore[list-item]
             max_size=None, open_timeout=10,
@@ -69,8 +70,21 @@ class FakeBrowser:
                 )
                 with self._lock:
                     self.messages.extend(inner["messages"])
+                if self.storage is not None:
+                    self._local_storage(inner["messages"])
         except Exception:  # closed
             return
+
+    def _local_storage(self, messages: list[dict]) -> None:
+        """Answer viser's localStorage requests as a browser would."""
+        assert self.storage is not None
+        for m in messages:
+            if m.get("type") == "LocalStorageSetItemMessage":
+                self.storage[m["key"]] = m["value"]
+            elif m.get("type") == "LocalStorageGetItemRequestMessage":
+                self.send(_messages.LocalStorageGetItemResponseMessage(
+                    value=self.storage.get(m["key"]), error=None,
+                    request_uuid=m["request_uuid"]))  # fmt: skip
 
     def names(self, type_name: str) -> list[str]:
         """Names of the scene nodes of one message type received so far."""

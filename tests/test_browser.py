@@ -95,6 +95,7 @@ def app_server(tmp_path, budget: Budget) -> Iterator[tuple[str, subprocess.Popen
                 proc.kill()
                 pytest.fail("rrt-gpmp2 serve did not start:\n" + "".join(lines))
             time.sleep(0.3)
+    proc.lines = lines  # type: ignore[attr-defined]  (the server's log, for the live test)
     try:
         yield url, proc
     finally:
@@ -194,14 +195,17 @@ def test_browser_plan_and_paint(app_server, budget: Budget) -> None:
 
 LATENCY_JS = """() => {
   // pointer up -> the status of the re-plan's result, one animation frame later (drawn)
-  window.__lat = []; window.__upAt = null;
-  window.addEventListener('pointerup', () => { window.__upAt = performance.now(); }, true);
+  window.__lat = []; window.__upAt = null; window.__wall = [];
+  window.addEventListener('pointerup', () => { window.__upAt = performance.now();
+                                               window.__upWall = Date.now(); }, true);
   new MutationObserver(() => {
     const s = document.querySelector('#plan-status');
     if (!s || window.__upAt === null) return;
     if (s.dataset.kind === 'ok' && s.textContent.includes('re-planned')) {
       const up = window.__upAt; window.__upAt = null;
-      requestAnimationFrame(() => window.__lat.push(performance.now() - up));
+      const upWall = window.__upWall, seen = Date.now();
+      requestAnimationFrame(() => { window.__lat.push(performance.now() - up);
+                                    window.__wall.push([upWall, seen, Date.now()]); });
     }
   }).observe(document.body, {subtree: true, childList: true, characterData: true,
                              attributes: true});
@@ -235,7 +239,7 @@ def test_browser_live_replan_after_a_stroke(app_server, budget: Budget) -> None:
     the latency from the pointer going up to the new path drawn (no assertion on it)."""
     from playwright.sync_api import sync_playwright
 
-    url, _ = app_server
+    url, proc = app_server
     ARTIFACTS.mkdir(exist_ok=True)
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
@@ -296,6 +300,18 @@ def test_browser_live_replan_after_a_stroke(app_server, budget: Budget) -> None:
                     page.screenshot(path=str(ARTIFACTS / "browser-live-replanned.png"))
             print(f"\nlive re-plan latency, pointer up -> new path drawn (ms): "
                   f"{', '.join(f'{v:.0f}' for v in latencies)}")
+            walls = scene.evaluate("window.__wall")
+            logs = [ln for ln in proc.lines if "live re-plan:" in ln][-len(walls):]
+            for (up, seen, drawn), line in zip(walls, logs, strict=False):
+                text = line.split("live re-plan: ", 1)[1].strip()
+                print("  server:", text)
+                m = re.search(r"\[wall ([\d.]+) -> ([\d.]+)\]", text)
+                if m:  # the same machine's clock: where the browser's time went
+                    changed, shown = (1000 * float(v) for v in m.groups())
+                    print(f"  pointer up -> the server has the stroke's end {changed - up:.0f}"
+                          f" ms; server {shown - changed:.0f} ms; its result -> the page has"
+                          f" it {seen - shown:.0f} ms; -> drawn (next frame) "
+                          f"{drawn - seen:.0f} ms")
             # Ctrl+Z takes the last stroke back (and plans again)
             walls = _walls(frame)
             frame.locator("body").press("Control+z")  # viser's command hotkey

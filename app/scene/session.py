@@ -170,6 +170,7 @@ class Session:
         self.debounce_s = LIVE_DEBOUNCE_S
         self.stale = False
         self.live_latency_ms: float | None = None  # last change -> its plan's result shown
+        self.live_timing: dict[str, float] = {}  # where that time went (bench/bench_live_scene)
         self._changed_at: float | None = None
         self._submitted_at = 0.0
         self._timer: threading.Timer | None = None
@@ -575,7 +576,7 @@ class Session:
             if change is None:
                 return False
             self.history.record(change)
-            self.changed(why)
+            self.changed(why, done=True)
             self.ui.history_changed(self)
             self.draft_changed()
             return True
@@ -609,7 +610,8 @@ class Session:
             self._mark(rows, cols)
             if not self._deferred:
                 self._flush()
-            self.changed(f"{word} of {change.r1 - change.r0} x {change.c1 - change.c0} cells")
+            self.changed(f"{word} of {change.r1 - change.r0} x {change.c1 - change.c0} cells",
+                         done=True)
             self.ui.history_changed(self)
             self.draft_changed()
             return True
@@ -679,7 +681,7 @@ class Session:
     def _endpoint_moved(self, which: str, xy: XY) -> None:
         with self.lock:
             setattr(self, which, xy)
-            self.changed(f"{which} moved to ({xy[0]:.1f}, {xy[1]:.1f})")
+            self.changed(f"{which} moved to ({xy[0]:.1f}, {xy[1]:.1f})", done=True)
             self.draft_changed()
 
     def _endpoint_refused(self, which: str, xy: XY, reason: str) -> None:
@@ -752,6 +754,7 @@ class Session:
         shown is stale: dimmed, and the status says so."""
         with self.lock:
             self._token += 1
+            self._live_gen += 1  # a live plan posted but not yet run is dropped too
             if self._timer is not None:
                 self._timer.cancel()
                 self._timer = None
@@ -763,9 +766,11 @@ class Session:
                 self.compare_view.hide()
                 self.ui.set_stale(why, pending=self.live)
 
-    def changed(self, why: str) -> None:
+    def changed(self, why: str, *, done: bool = False) -> None:
         """The problem changed (``why``, for the status): the shown result is stale and,
-        when live, a plan follows once nothing else changed for ``LIVE_DEBOUNCE_S``."""
+        when live, a plan follows once nothing else changed for ``LIVE_DEBOUNCE_S``; at once
+        when the change is ``done`` (a gesture ended: a stroke's pointer up, a drop, an
+        undo), behind whatever gestures are already queued (a newer one supersedes it)."""
         with self.lock:
             if self._boat_sailing:  # the sailing boat re-plans round new walls itself
                 return
@@ -778,10 +783,13 @@ class Session:
                 return
             self._changed_at = time.monotonic()
             self._live_gen += 1
-            self._timer = threading.Timer(self.debounce_s, self.post,
-                                          args=(self._live_plan, self._live_gen))  # fmt: skip
-            self._timer.daemon = True
-            self._timer.start()
+            if done:
+                self.post(self._live_plan, self._live_gen)
+            else:
+                self._timer = threading.Timer(self.debounce_s, self.post,
+                                              args=(self._live_plan, self._live_gen))  # fmt: skip
+                self._timer.daemon = True
+                self._timer.start()
             if not self.stale:
                 self.ui.set_status(f"{why}: planning...", "busy")
 
@@ -869,12 +877,22 @@ class Session:
             if changed_at is not None:
                 now = time.monotonic()
                 self.live_latency_ms = 1000.0 * (now - changed_at)
+                self.live_timing = {
+                    "submit_ms": 1000 * (self._submitted_at - changed_at),
+                    "pool_ms": 1000 * (done_at - self._submitted_at),
+                    "plan_ms": float(result.metrics.get("total_ms", float("nan"))),
+                    "draw_ms": 1000 * (now - done_at), "total_ms": self.live_latency_ms,
+                    "trace_events": len(result.trace.events),
+                }
                 text += f" (re-planned {self.live_latency_ms:.0f} ms after the change)"
+                # the wall clock of the change and of the drawn result: a browser on the
+                # same machine (tests/test_browser.py) splits its latency with them
                 log.info("live re-plan: %.0f ms after the change: %.0f to submit, %.0f in the "
-                         "pool (plan %.0f), %.0f to draw", self.live_latency_ms,
-                         1000 * (self._submitted_at - changed_at),
+                         "pool (plan %.0f), %.0f to draw [wall %.3f -> %.3f]",
+                         self.live_latency_ms, 1000 * (self._submitted_at - changed_at),
                          1000 * (done_at - self._submitted_at),
-                         result.metrics.get("total_ms", float("nan")), 1000 * (now - done_at))
+                         result.metrics.get("total_ms", float("nan")), 1000 * (now - done_at),
+                         time.time() - (now - changed_at), time.time())
             self.ui.set_status(text, "ok" if result.ok else "error")
             self.ui.show_result(result)
             self.result = result  # last: whoever sees it sees the panels already updated

@@ -83,15 +83,26 @@ def test_a_newer_change_drops_an_older_plans_result(live: Session) -> None:
     np.testing.assert_allclose(new.path[-1], goal, atol=1e-6)
 
 
-def test_a_burst_of_moves_plans_once_for_the_last(live: Session, pool) -> None:
+def test_a_burst_of_drops_shows_the_last_ones_plan(live: Session, pool) -> None:
     old = _planned(live)
-    live.debounce_s = 2.0  # the moves below come far closer together than this
     jobs = len(pool.jobs)
-    for y in (12.5, 14.5, 16.5):
+    for y in (12.5, 14.5, 16.5):  # each drop plans at once; a newer one drops its result
         assert live.move_endpoint("goal", (45.5, y))
     new = _new_result(live, old)
-    assert len(pool.jobs) == jobs + 1 and pool.jobs[-1].goal == (45.5, 16.5)
+    assert len(pool.jobs) > jobs and pool.jobs[-1].goal == (45.5, 16.5)
     np.testing.assert_allclose(new.path[-1], (45.5, 16.5), atol=1e-6)
+
+
+def test_a_burst_of_setting_changes_plans_once_for_the_last(live: Session, pool) -> None:
+    old = _planned(live)
+    live.debounce_s = 2.0  # the changes below come far closer together than this
+    jobs = len(pool.jobs)
+    for radius in (0.35, 0.3, 0.25):  # as the radius field's handler does
+        live.ui.radius.value = radius
+        live.set_form(robot_radius=radius)
+    new = _new_result(live, old)
+    assert len(pool.jobs) == jobs + 1 and pool.jobs[-1].params.robot_radius == 0.25
+    assert new.ok
 
 
 def test_a_stroke_across_the_path_re_plans_at_its_end(live: Session, pool) -> None:
@@ -216,3 +227,18 @@ def test_walls_painted_while_sailing_leave_the_re_plan_to_the_boat(live: Session
     assert live.boat.sailing or live.mission.replans
     assert len(pool.jobs) == jobs and not live.stale  # no scene re-plan under the boat
     live.boat.stop()
+
+
+def test_a_finished_gesture_plans_at_once_a_setting_after_the_debounce(live: Session,
+                                                                      pool) -> None:
+    _planned(live)
+    live.debounce_s = 3600.0  # a debounce that never ends within the test
+    jobs = len(pool.jobs)
+    live.set_form(robot_radius=live.form.robot_radius * 0.9)  # a setting: debounced
+    assert live.wait_idle()
+    assert len(pool.jobs) == jobs and live.stale
+    live.post(live.paint_at, (3.0, 3.0), True, 1)
+    live.post(live.edit_done, "painted")  # the pointer went up: no debounce to wait for
+    assert live.wait_idle()
+    assert len(pool.jobs) == jobs + 1
+    assert live.pool.jobs[-1].maze.blocked.sum() == live.grid.sum()  # the painted maze

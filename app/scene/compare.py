@@ -125,13 +125,21 @@ def spread_text(s: Spread | None, unit: str = "") -> str:
     return f"{_fmt(s.median)}{unit} ({_fmt(s.lo)}-{_fmt(s.hi)})"
 
 
+NB_HYPHEN = "\u2011"  # a hyphen a narrow table cell does not break at
+
+
+def _md(text: str) -> str:
+    """``text`` safe in markdown: RRT*'s star is no emphasis."""
+    return text.replace("*", "\\*")
+
+
 def spread_cell(s: Spread | None) -> str:
     """A table cell: the median in bold, the range under it (the panel is narrow)."""
     if s is None:
         return "-"
     if s.lo == s.hi:
         return f"**{_fmt(s.median)}**"
-    return f"**{_fmt(s.median)}**<br>{_fmt(s.lo)}-{_fmt(s.hi)}"
+    return f"**{_fmt(s.median)}**<br>{_fmt(s.lo)}{NB_HYPHEN}{_fmt(s.hi)}"
 
 
 def table_markdown(summaries: Mapping[str, PlannerSummary]) -> str:
@@ -142,14 +150,14 @@ def table_markdown(summaries: Mapping[str, PlannerSummary]) -> str:
     out = [head, "|---|---|" + "---|" * len(METRICS)]
     for s in summaries.values():
         cells = [spread_cell(s.stats[name]) for name, *_ in METRICS]
-        out.append(f"| {SHORT.get(s.key, s.key)} | {s.ok}/{s.runs} | " + " | ".join(cells)
-                   + " |")  # fmt: skip
+        name = _md(SHORT.get(s.key, s.key)).replace("-", NB_HYPHEN)
+        out.append(f"| {name} | {s.ok}/{s.runs} | " + " | ".join(cells) + " |")
     out.append("")
     out.append("Median (bold) and range over the seeds; time over every run, the rest over "
                "the paths found. The run nearest each median time, in parts:")  # fmt: skip
     for s in summaries.values():
         if s.median_run is not None:
-            out.append(f"- **{s.title}**, seed {s.median_seed}: "
+            out.append(f"- **{_md(s.title)}**, seed {s.median_seed}: "
                        f"{breakdown_text(s.median_run.metrics)}")  # fmt: skip
     return "\n".join(out)
 
@@ -212,8 +220,10 @@ def strip_chart(summaries: Mapping[str, PlannerSummary], metric: str) -> Chart:
     pad = 0.1 * (hi - lo) if hi > lo else 0.1 * abs(hi) or 1.0
     y_lo = 0.0 if lo - pad < 0 or lo < 0.3 * hi else lo - pad
     scales = {"x": {"range": (-0.6, len(keys) - 0.4)}, "y": {"range": (y_lo, hi + pad)}}
+    many = len(keys) > 3  # five names side by side overlap in the panel: tilted
     axes = ({"splits": tuple(float(p) for p in range(len(keys))),
-             "values": tuple(SHORT.get(k, k) for k in keys), "size": 30},
+             "values": tuple(SHORT.get(k, k) for k in keys), "size": 58 if many else 30,
+             **({"rotate": -30} if many else {})},
             {"label": unit or "count", "size": 50})  # fmt: skip
     return Chart(tuple(data), tuple(series), scales, axes, f"{title}" + (f" ({unit})" if unit
                                                                          else ""))
@@ -233,7 +243,7 @@ class CompareView:
         # (GPMP2 alone and RRT-GPMP2 often agree) shows both colours
         self.paths = {
             key: scene.add_line_segments(
-                f"/compare/{key}", style.EMPTY_SEGMENTS, COLOURS[key], thickness=5.0 - 0.7 * k,
+                f"/compare/{key}", style.EMPTY_SEGMENTS, COLOURS[key], thickness=7.5 - 1.3 * k,
                 thickness_units="screen", visible=False,
             )
             for k, key in enumerate(KEYS)

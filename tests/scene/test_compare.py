@@ -10,6 +10,7 @@ from app.scene import style
 from app.scene.compare import (
     COLOURS,
     KEYS,
+    NB_HYPHEN,
     Spread,
     aggregate,
     banner,
@@ -63,6 +64,7 @@ def test_nothing_found_has_no_spread() -> None:
 def test_table_and_banner_quote_the_same_medians() -> None:
     s = aggregate(RUNS)
     table = table_markdown(s)
+    table = table.replace(NB_HYPHEN, "-")
     assert "| RRT-GPMP2 | 5/5 | **300**<br>100-900 | **52**<br>50-60 |" in table
     assert "| RRT | 2/4 | **60**<br>50-70 | **85**<br>80-90 | **0.85**<br>0.80-0.90 | " \
         "**2.5**<br>0-5 |" in table
@@ -101,3 +103,8 @@ def test_each_planner_has_its_own_colour_apart_from_the_scenes(key: str) -> None
     assert min(distance(COLOURS[key], c) for c in others) > 60
     for taken in (style.GPMP2, style.RRT, style.GOAL, style.START, style.PART):
         assert distance(COLOURS[key], taken) > 80
+
+
+def test_rrt_stars_star_is_no_markdown_emphasis() -> None:
+    table = table_markdown(aggregate({"rrtstar": [(0, result(2000, 900))]}))
+    assert "| RRT\\* | 1/1 |" in table and "- **RRT\\* global**, seed 0" in table

@@ -227,7 +227,7 @@ def test_compare_runs_each_planner_over_the_seeds(session, pool) -> None:
         "rrt-gpmp2": [4, 5, 6], "rrtconnect": [4, 5, 6], "gpmp2": [4, 5, 6]}
     jobs = [(j.params.planner, j.params.rrt.algorithm, j.params.seed) for j in pool.jobs]
     assert ("rrt", "rrtconnect", 5) in jobs and ("rrt-gpmp2", "rrt", 6) in jobs
-    table = session.ui.table.content
+    table = session.ui.table.content.replace("\u2011", "-")
     assert "| RRTConnect | 3/3 |" in table and "| GPMP2 | 3/3 |" in table
     chart = session.ui.charts["path_length_m"]
     assert len(chart.data) == 1 + 3 + 1  # x, a planner each, the medians

@@ -30,6 +30,7 @@ ENGINE = {"rrt-gpmp2": ("rrt-gpmp2", None), "gpmp2": ("gpmp2", None), "rrt": ("r
 # RRT* refines its path until the time limit: off by default, it makes a comparison slow
 DEFAULT_CHOSEN = ("rrt-gpmp2", "gpmp2", "rrt", "rrtconnect")
 DEFAULT_SEEDS = 5
+DRAW_ORDER = ("gpmp2", "rrt", "rrtconnect", "rrtstar", "rrt-gpmp2")  # bottom to top
 COLOURS = style.COMPARE
 # (metrics key, title, unit, over every run that returned: a failed run's time was spent
 # too; lengths and turns are of the paths found)
@@ -239,14 +240,15 @@ class CompareView:
     """Every compared run's path, one line-segments handle a planner in its colour."""
 
     def __init__(self, scene: viser.SceneApi) -> None:
-        # later planners drawn over earlier ones and thinner, so a path two planners share
-        # (GPMP2 alone and RRT-GPMP2 often agree) shows both colours
+        # GPMP2 alone and RRT-GPMP2 often find the same path: GPMP2's drawn wide and lowest,
+        # RRT-GPMP2's on top, so a shared path shows orange inside teal
         self.paths = {
             key: scene.add_line_segments(
-                f"/compare/{key}", style.EMPTY_SEGMENTS, COLOURS[key], thickness=7.5 - 1.3 * k,
-                thickness_units="screen", visible=False,
+                f"/compare/{key}", style.EMPTY_SEGMENTS, COLOURS[key],
+                thickness=8.0 if key == "gpmp2" else 3.5, thickness_units="screen",
+                visible=False,
             )
-            for k, key in enumerate(KEYS)
+            for key in DRAW_ORDER
         }
 
     def show(self, runs: Mapping[str, Sequence[Run]]) -> None:

@@ -108,3 +108,16 @@ def test_each_planner_has_its_own_colour_apart_from_the_scenes(key: str) -> None
 def test_rrt_stars_star_is_no_markdown_emphasis() -> None:
     table = table_markdown(aggregate({"rrtstar": [(0, result(2000, 900))]}))
     assert "| RRT\\* | 1/1 |" in table and "- **RRT\\* global**, seed 0" in table
+
+
+@pytest.mark.parametrize(("key", "planner", "algorithm"), [
+    ("rrt-gpmp2", "rrt-gpmp2", "rrt"), ("gpmp2", "gpmp2", "rrt"), ("rrt", "rrt", "rrt"),
+    ("rrtconnect", "rrt", "rrtconnect"), ("rrtstar", "rrt", "rrtstar")])  # fmt: skip
+def test_every_planner_choice_reaches_the_engine(key: str, planner: str, algorithm: str) -> None:
+    from app.scene.panels import PLANNER_LABELS
+    from app.scene.session import PlanForm
+
+    assert key in PLANNER_LABELS.values()  # the Plan tab offers it too
+    params = PlanForm(planner=key, seed=3).params(seed=7)
+    assert (params.planner, params.rrt.algorithm, params.seed) == (planner, algorithm, 7)
+    params.validate()

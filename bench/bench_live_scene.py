@@ -6,8 +6,10 @@ first plan warms the worker's World, each round paints a short wall stroke acros
 path, as the browser's pointer events would, and times from the stroke's end (pointer up) to
 the new result drawn, split into: waiting to submit (the debounce), the pool round trip
 (pickling the job and the result, the worker's World update and plan), the plan itself
-(``total_ms``, inside the round trip) and drawing (the session's scene messages). Seeded,
-medians printed side by side.
+(``total_ms``, inside the round trip) and drawing (the session's scene messages). Rounds
+alternate between the session as it is (a finished stroke plans at once) and the session
+with every change debounced (``LIVE_DEBOUNCE_S``, as before), so both see the same machine
+load. Seeded, medians printed side by side with their ratio.
 
     python bench/bench_live_scene.py --rounds 6
 """
@@ -51,8 +53,15 @@ def main() -> int:
     try:
         s = session_of(app)
         wait_for(lambda: s.result is not None, timeout=120, what="the first plan")
-        rows = []
-        for k in range(args.rounds):
+        rows: dict[str, list[dict]] = {"at once": [], "debounced": []}
+        plain = s.changed
+
+        def debounced(why: str, *, done: bool = False) -> None:
+            plain(why)
+
+        for k in range(2 * args.rounds):
+            mode = "at once" if k % 2 == 0 else "debounced"
+            s.changed = plain if mode == "at once" else debounced  # type: ignore[method-assign]
             path = s.result.path
             x, y = path[int(rng.integers(len(path) // 5, 4 * len(path) // 5))]
             before = s.result
@@ -65,14 +74,20 @@ def main() -> int:
             t["job_kb"] = len(pickle.dumps(job)) / 1024
             t["result_kb"] = len(pickle.dumps(s.result)) / 1024
             parts = s.result.metrics.get("time_breakdown_ms", {})
-            rows.append(t)
-            print("  plan in parts: " + ", ".join(f"{k} {v:.0f}" for k, v in parts.items()))
-            print(f"round {k}: " + ", ".join(f"{key} {t[key]:.0f}" for key in KEYS)
+            rows[mode].append(t)
+            print(f"round {k} ({mode}): " + ", ".join(f"{key} {t[key]:.0f}" for key in KEYS)
                   + f", trace events {t['trace_events']:.0f}, job {t['job_kb']:.0f} kB, "
                   f"result {t['result_kb']:.0f} kB", flush=True)
+            print("  plan in parts: " + ", ".join(f"{k} {v:.0f}" for k, v in parts.items()))
             time.sleep(0.3)
-        print("median: " + ", ".join(f"{key} {statistics.median(r[key] for r in rows):.0f}"
-                                     for key in (*KEYS, "job_kb", "result_kb")))
+        med = {m: {key: statistics.median(r[key] for r in v) for key in (*KEYS, "job_kb",
+                                                                          "result_kb")}
+               for m, v in rows.items()}  # fmt: skip
+        for m, v in med.items():
+            print(f"median ({m}): " + ", ".join(f"{key} {x:.0f}" for key, x in v.items()))
+        print(f"total, at once / debounced: {med['at once']['total_ms']:.0f} / "
+              f"{med['debounced']['total_ms']:.0f} ms = "
+              f"{med['at once']['total_ms'] / med['debounced']['total_ms']:.2f}")
     finally:
         browser.close()
         app.close()

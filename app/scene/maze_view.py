@@ -1,9 +1,11 @@
 """The maze seen from above: walls as image tiles on the z = 0 plane, a metre grid and a scale
 bar, plus the pointer plumbing that turns clicks and drags on the maze into world points.
 
-The texture is cut into tiles of ``TILE`` cells so an edit re-encodes only the tiles it
-touched; a 1024 x 1024 maze is 16 tiles. Cells are upscaled by a small integer factor so walls
-stay crisp under the texture filter.
+The texture is cut into tiles of ``TILE_PX`` pixels (``tile_cells``) so an edit re-encodes
+only the tiles it touched: a 256 px tile encodes in ~2 ms, a 1024 px one in ~50 ms, and a
+live re-plan waits for the stroke's tiles (the texture is at most 2048 px, so at most 64
+tiles). Cells are upscaled by a small integer factor so walls stay crisp under the texture
+filter.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from . import style
 
 log = logging.getLogger(__name__)
 
-TILE = 256
+TILE_PX = 256  # a tile's side in texture pixels
 MAX_TEXTURE_SIDE = 2048
 _LUT = np.array([style.FREE, style.WALL], dtype=np.uint8)
 
@@ -56,8 +58,18 @@ class Tile:
         return f"r{self.row0}c{self.col0}"
 
 
-def tiles_for(shape: tuple[int, int], tile: int = TILE) -> list[Tile]:
+def tile_cells(shape: tuple[int, int]) -> int:
+    """A tile's side in cells: ``TILE_PX`` pixels at the maze's texture factor (a texture
+    within twice that is one tile: it encodes in a few ms)."""
+    factor = texture_factor(shape)
+    if max(shape) * factor <= 2 * TILE_PX:
+        return max(shape)
+    return max(1, TILE_PX // factor)
+
+
+def tiles_for(shape: tuple[int, int], tile: int | None = None) -> list[Tile]:
     h, w = shape
+    tile = tile_cells(shape) if tile is None else tile
     return [
         Tile(r, min(r + tile, h), c, min(c + tile, w))
         for r in range(0, h, tile)

@@ -802,6 +802,9 @@ class Session:
             if gen != self._live_gen or self.closed or not self.live:
                 return  # a newer change is on its way, or live re-planning was turned off
             self._timer = None
+            # the stroke's texture first: the user sees the wall before the path, and its
+            # encoding does not compete with the worker's plan for the CPU
+            self._flush()
             self.ui.read_form()
             self.plan(live=True)
 

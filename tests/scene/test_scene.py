@@ -13,7 +13,7 @@ from viser import _messages
 
 from app.scene import style
 from app.scene.compare import Spread, spread_text
-from app.scene.maze_view import TILE, texture_factor, tiles_for
+from app.scene.maze_view import texture_factor, tile_cells, tiles_for
 from app.scene.trace_player import build_steps, frame_at
 from planner.maze import Maze, MazeError, to_png
 from planner.problem import PlanParams
@@ -44,10 +44,10 @@ def test_large_mazes_are_tiled(session) -> None:
     grid = np.zeros((600, 300), dtype=bool)
     grid[0] = grid[-1] = True
     session.load_maze(Maze(grid, name="tall"))
-    assert len(session.view.tiles) == len(tiles_for((600, 300))) == 3 * 2
-    assert texture_factor((600, 300)) == 3
-    assert texture_factor((1024, 1024)) == 2
-    assert session.view.tiles["r512c256"].image.shape == ((600 - 512) * 3, (300 - TILE) * 3, 3)
+    assert texture_factor((600, 300)) == 3 and tile_cells((600, 300)) == 85  # 255 px
+    assert len(session.view.tiles) == len(tiles_for((600, 300))) == 8 * 4
+    assert texture_factor((1024, 1024)) == 2 and len(tiles_for((1024, 1024))) == 8 * 8
+    assert session.view.tiles["r595c255"].image.shape == ((600 - 595) * 3, (300 - 255) * 3, 3)
     assert session.brush == 5
 
 

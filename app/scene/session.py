@@ -15,14 +15,14 @@ import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import Future
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
 import viser
 
 from app.jobs import PlanJob, QueueFull
-from planner.generate import clearance_at, generate, pick_endpoints
+from planner.generate import clearance_at, generate
 from planner.maze import Maze, MazeError
 from planner.problem import DEFAULT_INIT, PlanError, PlanParams, PlanResult
 from planner.sdf import maze_key
@@ -32,10 +32,10 @@ from planner.world import edits_between
 
 from . import style
 from .boat import BoatView, SailOptions, simulate
-from .compare import PLANNERS as COMPARED
-from .compare import CompareView, chart_png, metrics_markdown
+from .compare import ENGINE, CompareView, Run, aggregate, banner
+from .drafts import Draft, DraftStore, age_text, browser_id
 from .history import History, change_between
-from .library import BundledLibrary, MazeLibrary, parse_upload
+from .library import BundledLibrary, MazeLibrary, parse_upload, spread_endpoints
 from .markers import Endpoint
 from .maze_view import MazeView
 from .trace_player import TracePlayer
@@ -43,6 +43,10 @@ from .trace_player import TracePlayer
 log = logging.getLogger(__name__)
 
 XY = tuple[float, float]
+DRAFT_DELAY_S = 0.5  # a draft is written this long after the last change
+DRAFT_ID_TIMEOUT_S = 3.0  # how long a new tab's browser has to tell its id
+ANONYMOUS_DRAFT = "0" * 32  # the draft of browsers that gave no id
+COMPARE_IN_FLIGHT = 2  # a comparison's jobs in the pool at once
 PLAN_GRACE_S = 10.0  # a worker's hard timeout beyond the plan's own time limit
 LIVE_DEBOUNCE_S = 0.1  # live re-planning waits this long after the last change
 # a windowed World update costs about a sixth of a build (500 x 500: ~8 ms vs ~50 ms), so
@@ -71,15 +75,19 @@ class PlanForm:
     detour_rounds: int = PlanParams().detour_rounds
     final_pass: bool = PlanParams().final_pass
 
-    def params(self, planner: str | None = None) -> PlanParams:
+    def params(self, planner: str | None = None, seed: int | None = None) -> PlanParams:
+        """The engine's parameters; ``planner`` may be a Compare key (``"rrtconnect"``,
+        ``"rrtstar"``: RRT global with that OMPL planner)."""
         base = PlanParams()
+        engine, algorithm = ENGINE.get(planner or self.planner, (planner or self.planner, None))
         return replace(
-            base, planner=planner or self.planner, init=self.init, seed=int(self.seed),
+            base, planner=engine, init=self.init,
+            seed=int(self.seed if seed is None else seed),
             robot_radius=float(self.robot_radius), safety_margin=self.safety_margin,
             turning_radius=self.turning_radius,
             n_support=int(self.n_support), time_limit_s=float(self.time_limit_s),
             detour_rounds=int(self.detour_rounds), final_pass=bool(self.final_pass),
-            rrt=replace(base.rrt, step=float(self.step)),
+            rrt=replace(base.rrt, step=float(self.step), algorithm=algorithm or base.rrt.algorithm),
         )
 
 
@@ -89,6 +97,30 @@ def summary(result: PlanResult) -> str:
         m = result.metrics
         return f"success: {m['path_length_m']:.0f} m in {m.get('total_ms', 0):.0f} ms"
     return f"failure: {result.reason}"
+
+
+@dataclass
+class CompareRun:
+    """A comparison under way: the (planner, seed) runs still to start, and those done."""
+
+    token: int
+    planners: tuple[str, ...]
+    seeds: int
+    tasks: list[tuple[str, int]]
+    runs: dict[str, list[Run]] = field(default_factory=dict)
+    running: int = 0
+    finished: threading.Event = field(default_factory=threading.Event)
+
+    def __post_init__(self) -> None:
+        self.runs = {key: [] for key in self.planners}
+
+    @property
+    def total(self) -> int:
+        return len(self.planners) * self.seeds
+
+    @property
+    def done(self) -> int:
+        return sum(len(v) for v in self.runs.values())
 
 
 class Session:
@@ -103,6 +135,7 @@ class Session:
         library: MazeLibrary | None = None,
         plan_on_connect: bool = True,
         live: bool = True,
+        drafts: DraftStore | None = None,
     ) -> None:
         from .panels import Panels
 
@@ -122,7 +155,8 @@ class Session:
         self.wall_mode = True  # paint walls (False: erase)
         self.brush = 1
         self.result: PlanResult | None = None
-        self.compared: dict[str, PlanResult | None] = {}
+        self.compared: dict[str, list[Run]] = {}
+        self._compare: CompareRun | None = None
         self.mission: MissionResult | None = None
         self.sail_options = SailOptions()
         # (path, maze, options, changes) of the mission being sailed: walls painted while it
@@ -136,6 +170,7 @@ class Session:
         self.debounce_s = LIVE_DEBOUNCE_S
         self.stale = False
         self.live_latency_ms: float | None = None  # last change -> its plan's result shown
+        self.live_timing: dict[str, float] = {}  # where that time went (bench/bench_live_scene)
         self._changed_at: float | None = None
         self._submitted_at = 0.0
         self._timer: threading.Timer | None = None
@@ -178,7 +213,16 @@ class Session:
             for name, colour in (("start", style.START), ("goal", style.GOAL))
         }
         self._worker.start()
-        self.load_maze(maze, plan=plan_on_connect)
+        # a reload of the same browser opens on its draft (app.scene.drafts)
+        self.drafts = drafts
+        self.browser_id: str | None = None
+        self.restored: str | None = None  # what the maze line says of a restored draft
+        self._draft_timer: threading.Timer | None = None
+        draft = self._find_draft() if drafts is not None else None
+        self.load_maze(draft.maze if draft is not None else maze, plan=plan_on_connect)
+        if draft is not None:
+            self.edited = draft.edited
+            self.ui.maze_edited(self)
 
     # ---------------------------------------------------------------- plumbing
     def post(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> None:
@@ -229,7 +273,12 @@ class Session:
             self._token += 1
             if self._timer is not None:
                 self._timer.cancel()
+            unsaved = self._draft_timer is not None
+            if unsaved:
+                self._draft_timer.cancel()
         self._queue.put(None)
+        if unsaved:  # an edit's draft not yet written: now, before the tab's state goes
+            self.save_draft()
         self.player.close()
         self.boat.stop()
         self._worker.join(timeout=2.0)
@@ -249,6 +298,55 @@ class Session:
             )
         except Exception:  # the tab went away
             log.debug("notification not delivered", exc_info=True)
+
+    # ---------------------------------------------------------------- drafts
+    def _find_draft(self) -> Draft | None:
+        """This browser's draft if it comes back with an id; the server's newest draft if
+        it cannot tell (no localStorage answer), said so; none for a new browser."""
+        assert self.drafts is not None
+        self.browser_id, came_back = browser_id(self.client, DRAFT_ID_TIMEOUT_S)
+        if self.browser_id is None:
+            draft = self.drafts.latest()
+            if draft is not None:
+                self.restored = "the newest draft on this server"
+                self.notify("Draft restored", "this browser could not say which edits were "
+                            f"its own: opened the newest draft on this server ({draft.maze.name}"
+                            f", {age_text(draft.saved_at)}); load a maze to start afresh")
+            return draft
+        draft = self.drafts.load(self.browser_id) if came_back else None
+        if draft is not None:
+            self.restored = "your draft, kept across the reload"
+            self.notify("Edits restored", f"{draft.maze.name} as you left it "
+                        f"{age_text(draft.saved_at)} (undo history not kept)")  # fmt: skip
+        return draft
+
+    def draft_changed(self) -> None:
+        """The working maze changed: write the draft a moment after the last change (off
+        the live re-plan's way)."""
+        with self.lock:
+            if self.drafts is None or self.closed:
+                return
+            if self._draft_timer is not None:
+                self._draft_timer.cancel()
+            self._draft_timer = threading.Timer(DRAFT_DELAY_S, self.post, args=(self.save_draft,))
+            self._draft_timer.daemon = True
+            self._draft_timer.start()
+
+    def save_draft(self) -> bool:
+        """Write the working maze (start, goal, radius, edited) as this browser's draft, or
+        as the server's newest when the browser has no id."""
+        with self.lock:
+            if self.drafts is None:
+                return False
+            self._draft_timer = None
+            draft = Draft(replace(self.maze(), origin=self.origin), self.edited, time.time())
+            key = self.browser_id or ANONYMOUS_DRAFT
+        try:
+            self.drafts.save(key, draft)
+        except (OSError, ValueError):
+            log.warning("draft not saved", exc_info=True)
+            return False
+        return True
 
     # ---------------------------------------------------------------- the maze
     def maze(self) -> Maze:
@@ -292,10 +390,11 @@ class Session:
                 self.view.show(self.grid, self.resolution)
                 start, goal = maze.start, maze.goal
                 if start is None or goal is None:
-                    try:
-                        start, goal = pick_endpoints(
+                    try:  # apart, at a radius that fits the maze's doors
+                        start, goal, radius = spread_endpoints(
                             self.grid, self.resolution, self.form.robot_radius
                         )
+                        self.form = replace(self.form, robot_radius=radius)
                     except ValueError:
                         start, goal = (0.0, 0.0), self.extent
                 self.start, self.goal = tuple(start), tuple(goal)  # type: ignore[assignment]
@@ -310,6 +409,9 @@ class Session:
                             f"{maze.name} sets the robot radius to {self.form.robot_radius:g} m "
                             f"(was {radius_before:g} m)")  # fmt: skip
         first, self._connected = not self._connected, True
+        if not first:
+            self.restored = None  # a maze loaded by hand is no longer the restored draft
+            self.draft_changed()
         if plan:  # the tab's first plan replays its trace; a later load draws the path at once
             self._changed_at = time.monotonic()
             self.plan(live=not first)
@@ -474,8 +576,9 @@ class Session:
             if change is None:
                 return False
             self.history.record(change)
-            self.changed(why)
+            self.changed(why, done=True)
             self.ui.history_changed(self)
+            self.draft_changed()
             return True
 
     def undo(self) -> bool:
@@ -507,8 +610,10 @@ class Session:
             self._mark(rows, cols)
             if not self._deferred:
                 self._flush()
-            self.changed(f"{word} of {change.r1 - change.r0} x {change.c1 - change.c0} cells")
+            self.changed(f"{word} of {change.r1 - change.r0} x {change.c1 - change.c0} cells",
+                         done=True)
             self.ui.history_changed(self)
+            self.draft_changed()
             return True
 
     def generate(self, kind: str, seed: int, size: int) -> Maze | None:
@@ -576,7 +681,8 @@ class Session:
     def _endpoint_moved(self, which: str, xy: XY) -> None:
         with self.lock:
             setattr(self, which, xy)
-            self.changed(f"{which} moved to ({xy[0]:.1f}, {xy[1]:.1f})")
+            self.changed(f"{which} moved to ({xy[0]:.1f}, {xy[1]:.1f})", done=True)
+            self.draft_changed()
 
     def _endpoint_refused(self, which: str, xy: XY, reason: str) -> None:
         self.ui.set_status(f"{which} refused at ({xy[0]:.1f}, {xy[1]:.1f}): {reason}", "error")
@@ -591,6 +697,7 @@ class Session:
                 self._place_markers()
             if self.form.robot_radius != before.robot_radius:
                 self.changed(f"robot radius {self.form.robot_radius:g} m")
+                self.draft_changed()
 
     # ---------------------------------------------------------------- planning
     def _problem_error(self) -> str | None:
@@ -618,9 +725,9 @@ class Session:
             return None  # Clear all, a big undo: a fresh World is cheaper than the updates
         return self._planned_key, edits
 
-    def _submit(self, planner: str) -> Future | None:
+    def _submit(self, planner: str, seed: int | None = None) -> Future | None:
         maze = self.maze()
-        job = PlanJob(maze, self.start, self.goal, self.form.params(planner),
+        job = PlanJob(maze, self.start, self.goal, self.form.params(planner, seed),
                       edits=self._edits_since(maze))  # fmt: skip
         base = (self._planned_key, self._planned_grid)
         self._planned_key, self._planned_grid = maze_key(maze), maze.blocked
@@ -647,6 +754,7 @@ class Session:
         shown is stale: dimmed, and the status says so."""
         with self.lock:
             self._token += 1
+            self._live_gen += 1  # a live plan posted but not yet run is dropped too
             if self._timer is not None:
                 self._timer.cancel()
                 self._timer = None
@@ -658,9 +766,11 @@ class Session:
                 self.compare_view.hide()
                 self.ui.set_stale(why, pending=self.live)
 
-    def changed(self, why: str) -> None:
+    def changed(self, why: str, *, done: bool = False) -> None:
         """The problem changed (``why``, for the status): the shown result is stale and,
-        when live, a plan follows once nothing else changed for ``LIVE_DEBOUNCE_S``."""
+        when live, a plan follows once nothing else changed for ``LIVE_DEBOUNCE_S``; at once
+        when the change is ``done`` (a gesture ended: a stroke's pointer up, a drop, an
+        undo), behind whatever gestures are already queued (a newer one supersedes it)."""
         with self.lock:
             if self._boat_sailing:  # the sailing boat re-plans round new walls itself
                 return
@@ -673,10 +783,13 @@ class Session:
                 return
             self._changed_at = time.monotonic()
             self._live_gen += 1
-            self._timer = threading.Timer(self.debounce_s, self.post,
-                                          args=(self._live_plan, self._live_gen))  # fmt: skip
-            self._timer.daemon = True
-            self._timer.start()
+            if done:
+                self.post(self._live_plan, self._live_gen)
+            else:
+                self._timer = threading.Timer(self.debounce_s, self.post,
+                                              args=(self._live_plan, self._live_gen))  # fmt: skip
+                self._timer.daemon = True
+                self._timer.start()
             if not self.stale:
                 self.ui.set_status(f"{why}: planning...", "busy")
 
@@ -689,6 +802,9 @@ class Session:
             if gen != self._live_gen or self.closed or not self.live:
                 return  # a newer change is on its way, or live re-planning was turned off
             self._timer = None
+            # the stroke's texture first: the user sees the wall before the path, and its
+            # encoding does not compete with the worker's plan for the CPU
+            self._flush()
             self.ui.read_form()
             self.plan(live=True)
 
@@ -764,60 +880,100 @@ class Session:
             if changed_at is not None:
                 now = time.monotonic()
                 self.live_latency_ms = 1000.0 * (now - changed_at)
+                self.live_timing = {
+                    "submit_ms": 1000 * (self._submitted_at - changed_at),
+                    "pool_ms": 1000 * (done_at - self._submitted_at),
+                    "plan_ms": float(result.metrics.get("total_ms", float("nan"))),
+                    "draw_ms": 1000 * (now - done_at), "total_ms": self.live_latency_ms,
+                    "trace_events": len(result.trace.events),
+                }
                 text += f" (re-planned {self.live_latency_ms:.0f} ms after the change)"
+                # the wall clock of the change and of the drawn result: a browser on the
+                # same machine (tests/test_browser.py) splits its latency with them
                 log.info("live re-plan: %.0f ms after the change: %.0f to submit, %.0f in the "
-                         "pool (plan %.0f), %.0f to draw", self.live_latency_ms,
-                         1000 * (self._submitted_at - changed_at),
+                         "pool (plan %.0f), %.0f to draw [wall %.3f -> %.3f]",
+                         self.live_latency_ms, 1000 * (self._submitted_at - changed_at),
                          1000 * (done_at - self._submitted_at),
-                         result.metrics.get("total_ms", float("nan")), 1000 * (now - done_at))
+                         result.metrics.get("total_ms", float("nan")), 1000 * (now - done_at),
+                         time.time() - (now - changed_at), time.time())
             self.ui.set_status(text, "ok" if result.ok else "error")
             self.ui.show_result(result)
             self.result = result  # last: whoever sees it sees the panels already updated
 
-    def compare(self) -> list[Future] | None:
-        """Plan with RRT-GPMP2 and RRT global on the same problem and chart both."""
+    def compare(self, planners: tuple[str, ...] | None = None,
+                seeds: int | None = None) -> CompareRun | None:
+        """Run each of ``planners`` (Compare keys; default: the Compare tab's choice) once
+        per seed, ``seeds`` seeds from the form's seed up, at most ``COMPARE_IN_FLIGHT`` jobs
+        at a time (a comparison never fills the shared pool), then chart and table them.
+        Cancel (or any change) stops it: no further run starts, running ones are dropped."""
+        planners = tuple(planners if planners is not None else self.ui.compare_choice())
+        n = int(seeds if seeds is not None else self.ui.compare_seeds_value())
         with self.lock:
             problem = self._problem_error()
+            if not planners or n < 1:
+                problem = problem or "choose at least one planner and one seed"
             if problem:
                 self.notify("Cannot compare", problem, error=True)
                 return None
             self._invalidate()
-            token = self._token
-            futures = {name: self._submit(name) for name in COMPARED}
-            self._future = None  # Cancel drops a comparison's results, never its jobs
-            if any(f is None for f in futures.values()):
-                return None
+            base = int(self.form.seed)
+            run = CompareRun(self._token, planners, n,
+                             [(key, base + k) for k in range(n) for key in planners])  # fmt: skip
+            self._compare = run
             self.compared = {}
-            self.ui.set_busy("comparing RRT-GPMP2 with RRT global...")
-        for name, future in futures.items():
-            future.add_done_callback(  # type: ignore[union-attr]
-                lambda f, name=name: self._compared_one(name, f, token)
-            )
-        return list(futures.values())  # type: ignore[arg-type]
+            self.ui.set_busy(f"comparing {len(planners)} planner(s) over {n} seed(s)...")
+            for _ in range(min(COMPARE_IN_FLIGHT, len(run.tasks))):
+                self._compare_next(run)
+        return run
 
-    def _compared_one(self, name: str, future: Future, token: int) -> None:
+    def _compare_next(self, run: CompareRun) -> None:
         with self.lock:
-            if token != self._token or self.closed:
+            if run.token != self._token or self.closed or not run.tasks:
                 return
+            key, seed = run.tasks.pop(0)
+            future = self._submit(key, seed)
+            self._future = None  # Cancel drops a comparison's results, never its jobs
+            if future is None:  # the pool is full (and said so): no more runs start
+                run.tasks.clear()
+                if not run.running:
+                    self._compare_finish(run)
+                return
+            run.running += 1
+        future.add_done_callback(lambda f: self._compared_one(run, key, seed, f))
+
+    def _compared_one(self, run: CompareRun, key: str, seed: int, future: Future) -> None:
+        with self.lock:
+            if run.token != self._token or self.closed:
+                return
+            run.running -= 1
             try:
-                self.compared[name] = future.result()
+                run.runs[key].append((seed, future.result()))
             except Exception as exc:
-                log.info("compare %s failed: %s", name, exc)
-                self.compared[name] = None
-            if len(self.compared) < len(COMPARED):
-                return
-            results = {n: self.compared[n] for n in COMPARED}
+                log.info("compare %s seed %d failed: %s", key, seed, exc)
+                run.runs[key].append((seed, None))
+            done, total = run.done, run.total
+            self.ui.set_progress(done, total, f"comparing: {done} / {total} runs")
+            if run.tasks:
+                self._compare_next(run)
+            elif not run.running:
+                self._compare_finish(run)
+
+    def _compare_finish(self, run: CompareRun) -> None:
+        with self.lock:
+            self._compare = None
+            runs = {k: sorted(v, key=lambda sr: sr[0]) for k, v in run.runs.items()}
+            self.compared = runs
+            summaries = aggregate(runs)
             self.ui.set_idle()
             self.stale = False
             self.player.set_stale(False)
             self.player.clear()
             self.boat.hide()
-            self.compare_view.show(results)
-            self.ui.show_compare(chart_png(results), metrics_markdown(results))
-            self.ui.set_status(
-                " | ".join(f"{n}: {summary(r) if r else 'error'}" for n, r in results.items()),
-                "ok" if all(r is not None and r.ok for r in results.values()) else "error",
-            )
+            self.compare_view.show(runs)
+            text, ok = banner(summaries)
+            self.ui.show_compare(summaries)
+            self.ui.set_status(text, "ok" if ok else "error")
+            run.finished.set()
 
     # ---------------------------------------------------------------- sailing
     def sail(self, options: SailOptions | None = None, *, animate: bool = True):

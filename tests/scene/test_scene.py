@@ -4,13 +4,16 @@ comparing, sailing, and per-tab sessions."""
 
 from __future__ import annotations
 
+from concurrent.futures import Future
+
 import numpy as np
 import pytest
 from scene_helpers import FakeBrowser, free_xy, session_of, wait_for
 from viser import _messages
 
 from app.scene import style
-from app.scene.maze_view import TILE, texture_factor, tiles_for
+from app.scene.compare import Spread, spread_text
+from app.scene.maze_view import texture_factor, tile_cells, tiles_for
 from app.scene.trace_player import build_steps, frame_at
 from planner.maze import Maze, MazeError, to_png
 from planner.problem import PlanParams
@@ -41,10 +44,10 @@ def test_large_mazes_are_tiled(session) -> None:
     grid = np.zeros((600, 300), dtype=bool)
     grid[0] = grid[-1] = True
     session.load_maze(Maze(grid, name="tall"))
-    assert len(session.view.tiles) == len(tiles_for((600, 300))) == 3 * 2
-    assert texture_factor((600, 300)) == 3
-    assert texture_factor((1024, 1024)) == 2
-    assert session.view.tiles["r512c256"].image.shape == ((600 - 512) * 3, (300 - TILE) * 3, 3)
+    assert texture_factor((600, 300)) == 3 and tile_cells((600, 300)) == 85  # 255 px
+    assert len(session.view.tiles) == len(tiles_for((600, 300))) == 8 * 4
+    assert texture_factor((1024, 1024)) == 2 and len(tiles_for((1024, 1024))) == 8 * 8
+    assert session.view.tiles["r595c255"].image.shape == ((600 - 595) * 3, (300 - 255) * 3, 3)
     assert session.brush == 5
 
 
@@ -138,6 +141,17 @@ def test_plan_goes_through_the_pool_and_reports(planned, pool) -> None:
     assert f"{result.metrics['path_length_m']:.0f} m" in session.ui.status.content
 
 
+def test_the_result_panel_times_add_up_to_the_total(planned) -> None:
+    session, result = planned
+    line = next(x for x in session.ui.result.content.split("\n\n") if x.startswith("total "))
+    total, body = line.split(" · ")[0].removeprefix("total ").split(" ms = ")
+    parts = dict(p.rsplit(" ", 1) for p in body.split(" + "))
+    assert list(parts) == ["World/SDF", "route", "GPMP2", "RRT", "smoothing", "verify", "other"]
+    assert sum(float(v) for v in parts.values()) == float(total)
+    assert abs(float(total) - result.metrics["total_ms"]) <= 0.5
+    assert float(parts["RRT"]) > 0  # the straight init's collision parts were re-planned
+
+
 def test_trace_player_steps_through_gpmp2_iterates(planned) -> None:
     session, result = planned
     player = session.player
@@ -204,17 +218,57 @@ def test_refuses_to_plan_from_a_walled_start(session) -> None:
     assert "cannot plan" in session.ui.status.content
 
 
-def test_compare_charts_both_planners(session) -> None:
-    futures = session.compare()
-    assert futures is not None and len(futures) == 2
-    wait_for(lambda: session.ui.chart.visible, timeout=40, what="the chart")
-    assert set(session.compared) == {"rrt-gpmp2", "rrt"}
-    assert session.ui.chart.image.shape[2] == 3 and session.ui.chart.image.shape[1] > 300
-    assert "RRT global" in session.ui.table.content
-    assert all(h.visible for h in session.compare_view.paths.values())
-    row = next(r for r in session.ui.table.content.splitlines() if r.startswith("| sharp turns"))
-    counts = [session.compared[n].metrics["sharp_turns"] for n in ("rrt-gpmp2", "rrt")]
-    assert row == f"| sharp turns | {counts[0]} | {counts[1]} |"
+def test_compare_runs_each_planner_over_the_seeds(session, pool) -> None:
+    session.set_form(seed=4)
+    run = session.compare(("rrt-gpmp2", "rrtconnect", "gpmp2"), seeds=3)
+    assert run is not None and run.total == 9
+    assert run.finished.wait(60) and session.ui.charts["total_ms"].visible
+    assert {k: [s for s, _ in v] for k, v in session.compared.items()} == {
+        "rrt-gpmp2": [4, 5, 6], "rrtconnect": [4, 5, 6], "gpmp2": [4, 5, 6]}
+    jobs = [(j.params.planner, j.params.rrt.algorithm, j.params.seed) for j in pool.jobs]
+    assert ("rrt", "rrtconnect", 5) in jobs and ("rrt-gpmp2", "rrt", 6) in jobs
+    table = session.ui.table.content.replace("\u2011", "-")
+    assert "| RRTConnect | 3/3 |" in table and "| GPMP2 | 3/3 |" in table
+    chart = session.ui.charts["path_length_m"]
+    assert len(chart.data) == 1 + 3 + 1  # x, a planner each, the medians
+    lengths = sorted(r.metrics["path_length_m"] for _, r in session.compared["rrtconnect"])
+    np.testing.assert_allclose(np.sort(chart.data[2][np.isfinite(chart.data[2])]), lengths)
+    assert np.nanmax(chart.data[4]) >= np.median(lengths) - 1e-9  # medians ringed
+    assert all(h.visible for k, h in session.compare_view.paths.items()
+               if k in session.compared)  # fmt: skip
+    assert not session.compare_view.paths["rrt"].visible
+    # the banner quotes the table's medians
+    total = np.median([r.metrics["total_ms"] for _, r in session.compared["gpmp2"]])
+    shown = spread_text(Spread.of([total]))
+    assert f"| GPMP2 3/3 paths, median {shown} ms" in session.ui.status.content
+    row = next(r for r in table.splitlines() if r.startswith("| GPMP2 |"))
+    assert row.split(" | ")[2].startswith(f"**{shown}**")  # the table's total-time median
+
+
+class HeldPool:
+    """Jobs whose futures the test completes itself."""
+
+    def __init__(self) -> None:
+        self.futures: list[Future] = []
+
+    def submit_plan(self, job, timeout=None) -> Future:
+        self.futures.append(Future())
+        return self.futures[-1]
+
+
+def test_cancel_stops_a_comparison(session, planned) -> None:
+    _, result = planned
+    session.pool = held = HeldPool()
+    run = session.compare(("rrt-gpmp2", "rrt"), seeds=5)
+    assert run is not None and len(held.futures) == 2  # two at a time, not all ten
+    held.futures[0].set_result(result)
+    assert len(held.futures) == 3 and run.done == 1  # one done: the next one starts
+    session.cancel()
+    assert "cancelled" in session.ui.status.content
+    for f in held.futures[1:]:
+        f.set_result(result)
+    assert len(held.futures) == 3  # nothing more started
+    assert not run.finished.is_set() and not session.ui.charts["total_ms"].visible
 
 
 def test_sail_animates_the_boat_along_the_path(session) -> None:
@@ -250,6 +304,29 @@ def test_generate_upload_save_and_load(session) -> None:
     assert session.grid.shape == (40, 60)
     session.load_named("my-room")
     assert session.grid.shape == (20, 30)
+
+
+def rooms_map(side: int = 64, room: int = 16) -> str:
+    """A Moving AI map of rooms joined by one-cell doors (like 16room_000.map)."""
+    grid = np.zeros((side, side), dtype=bool)
+    grid[::room, :] = grid[:, ::room] = True
+    grid[-1, :] = grid[:, -1] = True
+    for k in range(0, side - room, room):
+        for j in range(room // 2, side, room):
+            grid[k + room, j] = grid[j, k + room] = False  # a door in each wall
+    rows = "\n".join("".join("@" if b else "." for b in r) for r in grid)
+    return f"type octile\nheight {side}\nwidth {side}\nmap\n{rows}\n"
+
+
+def test_an_uploaded_rooms_map_gets_its_start_and_goal_apart(session) -> None:
+    session.set_form(robot_radius=2.5)  # too wide for a one-cell door
+    assert session.upload("rooms.map", rooms_map().encode()) is not None
+    (sx, sy), (gx, gy) = session.start, session.goal
+    assert np.hypot(gx - sx, gy - sy) > 0.5 * 64  # opposite corners, not one room
+    assert session.form.robot_radius < 0.5  # the radius that fits the doors, announced:
+    assert session.ui.radius.value == session.form.robot_radius
+    assert session.endpoint_problem(session.start) is None
+    assert session.endpoint_problem(session.goal) is None
 
 
 # ------------------------------------------------------------------------------------ sessions

@@ -184,7 +184,7 @@ class World:
             corridor = self._corridor(mask, g, s)
             if corridor is not None:
                 t = time.perf_counter()
-                dist = march(mask & corridor, self.res, g, np.inf)
+                dist = _cropped_march(mask & corridor, self.res, g)
                 self.stats.marches += 1
                 self.stats.march_ms += (time.perf_counter() - t) * 1e3
                 if np.isfinite(dist[s]):
@@ -416,6 +416,17 @@ class World:
             self._memo.clear()
             self._descents.clear()
             self._verifier = None
+
+
+def _cropped_march(mask: np.ndarray, res: float, g: tuple[int, int]) -> np.ndarray:
+    """``march`` over the bounding box of ``mask``'s open cells only (a corridor's), the
+    rest ``inf``: the same field, as everything outside the box is closed anyway, for the
+    cost of the box instead of the map."""
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    out = np.full(mask.shape, np.inf)
+    out[r0:r1, c0:c1] = march(mask[r0:r1, c0:c1], res, (g[0] - r0, g[1] - c0), np.inf)
+    return out
 
 
 def _touches_band(dist: np.ndarray, level: float) -> bool:

@@ -197,3 +197,19 @@ def test_edits_between_two_mazes_rebuild_the_second():
     assert not built and world.key == World(new, 0.5).key
     assert edits_between(maze, maze) == ()
     assert edits_between(maze, Maze(blocked=np.zeros((3, 3), bool))) is None
+
+
+def test_a_corridor_march_on_its_bounding_box_equals_the_whole_maps():
+    from planner.geodesic import march
+    from planner.world import _cropped_march
+
+    maze = load_maze(bundled_maze_path("usv-demo"))
+    world = World(maze, 2.5)
+    mask = world.traversable(2.5).copy()
+    g, s = world.cell(np.array([400.0, 100.0])), world.cell(np.array([430.0, 160.0]))
+    corridor = world._corridor(mask, g, s)
+    assert corridor is not None and corridor.sum() < 0.2 * corridor.size
+    whole = march(mask & corridor, world.res, g, np.inf)
+    cropped = _cropped_march(mask & corridor, world.res, g)
+    np.testing.assert_array_equal(np.isfinite(whole), np.isfinite(cropped))
+    np.testing.assert_allclose(cropped[np.isfinite(whole)], whole[np.isfinite(whole)])

@@ -37,7 +37,11 @@ def wall_offset(
     max_offset]`` whose clearance, capped at ``wanted``, is largest (so a narrow gap is not
     traded for the wall on the other side); then it is spread over ``smooth`` metres of arc
     (a running maximum of its size, then a mean) so the boat moves over before it gets
-    there. ``(K,)``."""
+    there, and clipped at each sample to the band of offsets round 0 that keep at least the
+    path's own (capped) clearance there (:func:`no_worse_band`): the spread must not carry
+    the offset for a wall on one side into a narrow gap next door, towards the gap's far
+    wall (on usv-demo it put the aim 1 m towards the north wall of an 8 m gap just past a
+    block corner, and the hull touched that wall). ``(K,)``."""
     s = np.arange(0.0, path.length + 0.5 * ds, ds)
     pts = path.point_at(s)
     h = path.heading_at(np.minimum(s, path.length - 1e-9))
@@ -51,7 +55,22 @@ def wall_offset(
     n = max(1, int(round(smooth / ds)))
     size = maximum_filter1d(np.abs(best), size=2 * n + 1)
     sign = np.sign(uniform_filter1d(best, size=2 * n + 1))
-    return uniform_filter1d(size * sign, size=n + 1)
+    spread = uniform_filter1d(size * sign, size=n + 1)
+    lo, hi = no_worse_band(offsets, room)
+    return np.clip(spread, lo, hi)
+
+
+def no_worse_band(offsets: np.ndarray, room: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample, the band ``[lo, hi]`` (m) of lateral offsets round 0 over which every
+    candidate keeps at least the room (capped clearance) of the path itself: ``offsets (C,)``
+    sorted with 0 in the middle, ``room (C, K)``. ``(K,)`` each."""
+    mid = len(offsets) // 2
+    ok = room >= room[mid] - 1e-9
+    up = np.cumprod(ok[mid:], axis=0).astype(bool)  # contiguous from 0 upwards
+    down = np.cumprod(ok[mid::-1], axis=0).astype(bool)  # and downwards
+    hi = offsets[mid:][up.sum(0) - 1]
+    lo = offsets[mid::-1][down.sum(0) - 1]
+    return lo, hi
 
 
 def path_curvature(path: PolylinePath, ds: float, window: float) -> np.ndarray:

@@ -68,3 +68,24 @@ def test_wall_offset_moves_away_from_a_near_wall_only():
 
     centred = wall_offset(path, gap, ds=0.5, wanted=4.5, max_offset=1.5, smooth=8.0)
     assert np.allclose(centred[20:-20], 0.5)  # the middle of the gap, not into the far wall
+
+
+def test_wall_offset_never_brings_the_boat_nearer_a_wall_than_the_path():
+    """The spread of an offset (a running maximum over the look-ahead) must not carry it into
+    a narrow gap next door, towards the gap's far wall: on usv-demo that put the aim 1 m
+    towards the north wall of an 8 m gap just past a block corner, and the hull touched it."""
+    path = PolylinePath(np.array([[0.0, 0.0], [100.0, 0.0]]))
+
+    def clearance(p: np.ndarray) -> np.ndarray:
+        x, y = p[:, 0], p[:, 1]
+        block = np.where((x > 40) & (x < 50), y + 3.0, 50.0)  # a wall to the right only
+        gap = np.where((x >= 50) & (x < 70), np.minimum(y + 3.5, 3.5 - y), 50.0)  # 7 m gap
+        return np.minimum(block, gap)
+
+    off = wall_offset(path, clearance, ds=0.5, wanted=4.5, max_offset=1.5, smooth=8.0)
+    s = np.arange(len(off)) * 0.5
+    assert off[(s > 42) & (s < 48)].min() == pytest.approx(1.5)  # away from the block
+    pts = path.point_at(s)
+    sailed = pts + off[:, None] * np.array([0.0, 1.0])  # + = left = +y on this path
+    assert np.all(clearance(sailed) >= np.minimum(clearance(pts), 4.5) - 1e-9)
+    assert np.abs(off[(s > 50) & (s < 70)]).max() == 0.0  # the gap is sailed in its middle

@@ -263,3 +263,33 @@ def test_way_round_marches_a_window_and_says_when_the_way_leaves_it():
     assert way_round(world, a, b, 2.5, pad=3.0) == pytest.approx(full, rel=0.05)
     c = np.array([50.0, 105.0])  # across the gap: straight
     assert way_round(world, c, np.array([74.0, 105.0]), 2.0) == pytest.approx(24.0, abs=1.0)
+
+
+def test_the_warm_replan_round_the_lane_block_on_usv_demo_keeps_the_hull_clear():
+    """Issue 22's contact: on usv-demo a block across the lane at t = 130 s; the warm re-plan
+    (stored, so no planner timing enters) passes the 8 m gap north of it, and the boat sailing
+    it in calm water touched the gap's north wall (5 of 5 bench runs). The re-plan latency is
+    fixed, so the verdict is the same on every machine."""
+    import json
+    from pathlib import Path
+
+    from planner.maze import load_maze
+
+    root = Path(__file__).resolve().parents[2]
+    data = json.loads((Path(__file__).parent / "data" / "usv_demo_lane_block.json").read_text())
+    maze = load_maze(root / "mazes" / "usv-demo.json")
+    warm = np.array(data["warm_replan"])
+
+    def stored(maze, start, goal, params, **kw):
+        assert np.allclose(start, warm[0], atol=1e-3)  # the boat where the re-plan began
+        return PlanResult("success", None, warm, {"candidate_kept": "warm"}, None)
+
+    mission = simulate_mission(
+        np.array(data["plan"]), maze=maze,
+        settings=SimSettings(max_time=600.0, replan_latency=0.15),
+        obstacles=(ObstacleEvent(130.0, 360.0, 195.0, 368.0, 212.0),),
+        replanner=Replanner(PlanParams(robot_radius=2.5), plan=stored))
+    (rec,) = mission.replans
+    assert rec.status == REPLANNED and rec.t_switch == pytest.approx(130.15)
+    assert mission.reached_goal
+    assert not mission.hull_collision, f"hull contact at {mission.collision_time} s"

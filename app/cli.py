@@ -233,7 +233,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="OUT.png", help="draw the paper-style figure")
     p.set_defaults(func=cmd_plan)
 
-    s = sub.add_parser("simulate", help="plan, then sail the simulated WAM-V 20 along the path")
+    s = sub.add_parser("simulate", help="plan, then sail the simulated WAM-V 20 along the path",
+                       description="Without --robot-radius the plan is made for the hull: the "
+                       "vessel's reach (2.73 m) + a 0.5 m tracking margin, or the maze's "
+                       "radius if larger.")
     add_problem_args(s)
     s.add_argument("--current", nargs=2, type=float, default=(0.0, 0.0), metavar=("VX", "VY"),
                    help="water current, m/s in the world frame")

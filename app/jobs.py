@@ -184,10 +184,10 @@ def run_simulation(job: SimJob) -> SimOutcome:
     import numpy as np
 
     from planner.problem import PlanParams
-    from planner.usv import simulate_mission, vessel
+    from planner.usv import mission_radius, simulate_mission, vessel
     from planner.usv.replan import Replanner
 
-    maze, result = job.maze, None
+    maze, result, boat = job.maze, None, vessel(job.vessel).params
     if job.plan is not None:
         result = run_plan(job.plan)
         maze = job.plan.maze
@@ -200,13 +200,14 @@ def run_simulation(job: SimJob) -> SimOutcome:
     if job.obstacles:
         if job.plan is not None:
             replan_params = job.plan.params
-        else:
-            radius = maze.robot_radius if maze is not None and maze.robot_radius else 2.5
+        else:  # the hull's reach + the tracking margin (or the maze's radius if larger)
+            radius = mission_radius(boat, maze.robot_radius if maze is not None else None)
             replan_params = PlanParams(robot_radius=radius)
         replanner = Replanner(replan_params)
     mission = simulate_mission(
-        path, maze=maze, params=vessel(job.vessel).params, settings=job.settings,
+        path, maze=maze, params=boat, settings=job.settings,
         disturbance=job.disturbance, obstacles=job.obstacles, replanner=replanner,
+        planning_radius=None if job.plan is None else job.plan.params.robot_radius,
     )
     return SimOutcome(result, mission, path)
 

@@ -43,6 +43,8 @@ def run_simulate(args: argparse.Namespace) -> int:
         obstacle_events,
         sim_settings,
     )
+    from planner.usv import mission_radius
+    from planner.usv import vessel as vessel_preset
 
     current = _check_pair(getattr(args, "current", (0.0, 0.0)), "current", CURRENT_MAX)
     wind = _check_pair(getattr(args, "wind", (0.0, 0.0)), "wind", WIND_MAX)
@@ -65,6 +67,9 @@ def run_simulate(args: argparse.Namespace) -> int:
     maze, start, goal, params = problem_from_args(args)
     targets = check_exports(args, maze)
     params = replace(params, trace=False)
+    boat = vessel_preset(vessel).params
+    if getattr(args, "robot_radius", None) is None:  # plan for the hull, not the maze's robot
+        params = replace(params, robot_radius=mission_radius(boat, maze.robot_radius))
     job = SimJob(
         settings=sim_settings(speed, guidance=guidance, vessel_name=vessel,
                               replan_latency_s=latency),
@@ -94,6 +99,11 @@ def run_simulate(args: argparse.Namespace) -> int:
             print(f"  current ({current[0]:g}, {current[1]:g}) m/s, wind ({wind[0]:g}, "
                   f"{wind[1]:g}) m/s, cruise {job.settings.cruise_speed:g} m/s, vessel "
                   f"{vessel}, guidance {guidance}")
+            reach = boat.hull_reach
+            print(f"  planned with robot radius {params.robot_radius:.2f} m (hull reach "
+                  f"{reach:.2f} m)" + ("" if params.robot_radius >= reach else
+                                      ": below the hull's reach, a path clear of walls for "
+                                      "the radius may not be for the hull"))
             for rec in mission.replans:
                 why = f" ({rec.reason})" if rec.reason else ""
                 line = f"  obstacle at {rec.t:g} s: {rec.status}{why}, {rec.latency_ms:.0f} ms"

@@ -11,9 +11,11 @@ seed is the planner's) sailed in calm water and in the two disturbed cases of is
 events (a wall across the corridor ahead at t = 20 s, and a block off the route at t = 60 s;
 the seed jitters their times by up to 2 s), LOS and ILOS side by side: goal reached, hull
 contact, mean / max cross-track error, mission time, simulator wall-clock and re-plan
-latencies. Every figure is a median over the repeats (the simulation is deterministic; the
-wall-clock and latencies vary); the first run's latency is printed too, since later repeats
-find the planner's caches for that maze warm.
+latencies. The missions are planned with the vessel's mission radius (its hull's reach +
+the tracking margin, ``planner.usv.mission_radius``; ``--robot-radius`` to choose another,
+e.g. the maze's 2.5 m). Every figure is a median over the repeats (the simulation is
+deterministic; the wall-clock and latencies vary); the first run's latency is printed too,
+since later repeats find the planner's caches for that maze warm.
 
 ``--replan``: re-planning under way on ``usv-demo`` (500 x 500 cells), cold against warm side
 by side in one run: each scripted change (a block across the lane leaving room either side, at
@@ -172,7 +174,16 @@ CASES = {
 }
 
 
-def guidance_table(repeats: int, seed: int, vessel_name: str) -> None:
+def robot_radius(maze: Maze, boat, radius: float | None) -> float:
+    """The robot radius (m) the missions are planned with: ``radius`` if given, else the
+    vessel's mission radius (``planner.usv.mission_radius``: its hull's reach + the tracking
+    margin, or the maze's radius if larger)."""
+    from planner.usv import mission_radius
+
+    return float(radius) if radius is not None else mission_radius(boat.params, maze.robot_radius)
+
+
+def guidance_table(repeats: int, seed: int, vessel_name: str, radius: float | None = None) -> None:
     """The issue-22 table: each case x obstacles x guidance law, medians over ``repeats``."""
     from app.schemas import disturbance
     from planner.pipeline import plan
@@ -182,18 +193,19 @@ def guidance_table(repeats: int, seed: int, vessel_name: str) -> None:
 
     maze = load_maze(DEMO)
     rng = np.random.default_rng(seed)
-    params = PlanParams(robot_radius=maze.robot_radius or 2.5, seed=seed)
+    boat = vessel(vessel_name)
+    params = PlanParams(robot_radius=robot_radius(maze, boat, radius), seed=seed)
     t0 = time.perf_counter()
     result = plan(maze, np.asarray(maze.start), np.asarray(maze.goal), params)
     if not result.ok:
         raise SystemExit(f"usv-demo: no plan ({result.reason})")
     print(f"usv-demo plan: {len(result.path)} points, {PolylinePath(result.path).length:.0f} m, "
-          f"{time.perf_counter() - t0:.1f} s; vessel {vessel_name}; seed {seed}")
+          f"{time.perf_counter() - t0:.1f} s; vessel {vessel_name}; robot radius "
+          f"{params.robot_radius:.2f} m (hull reach {boat.params.hull_reach:.2f} m); seed {seed}")
     events = (
         ObstacleEvent(20.0 + float(rng.uniform(-2, 2)), 440.0, 120.0, 488.0, 126.0),
         ObstacleEvent(60.0 + float(rng.uniform(-2, 2)), 300.0, 300.0, 320.0, 310.0),
     )
-    boat = vessel(vessel_name)
     header = (f"{'case':26} {'obstacles':9} {'law':4} {'goal':4} {'hull':4} {'xt mean':>7} "
               f"{'xt max':>7} {'time s':>7} {'sim s':>6}  re-plans (status, median latency ms, "
               "first run's)")
@@ -242,7 +254,7 @@ def stage_ms(mission, stage: str) -> float:
     return float((mission.replans[0].stages_ms or {}).get(stage, 0.0))
 
 
-def replan_table(repeats: int, seed: int, vessel_name: str) -> None:
+def replan_table(repeats: int, seed: int, vessel_name: str, radius: float | None = None) -> None:
     """Cold vs warm re-plans under way (see the module docstring), medians over ``repeats``."""
     from app.schemas import disturbance
     from planner import world as world_mod
@@ -252,14 +264,15 @@ def replan_table(repeats: int, seed: int, vessel_name: str) -> None:
     from planner.usv.replan import ObstacleEvent, Replanner
 
     maze = load_maze(DEMO)
-    params = PlanParams(robot_radius=maze.robot_radius or 2.5, seed=seed)
+    boat = vessel(vessel_name)
+    params = PlanParams(robot_radius=robot_radius(maze, boat, radius), seed=seed)
     result = plan(maze, np.asarray(maze.start), np.asarray(maze.goal), params)
     if not result.ok:
         raise SystemExit(f"usv-demo: no plan ({result.reason})")
-    boat = vessel(vessel_name)
     settings = SimSettings(max_time=1200.0, cruise_speed=boat.cruise_speed)
     print(f"usv-demo ({maze.width} x {maze.height} cells) plan: "
-          f"{PolylinePath(result.path).length:.0f} m; vessel {vessel_name}; seed {seed}; "
+          f"{PolylinePath(result.path).length:.0f} m; vessel {vessel_name}; robot radius "
+          f"{params.robot_radius:.2f} m (hull reach {boat.params.hull_reach:.2f} m); seed {seed}; "
           f"{repeats} repeats, latency measured (the boat sails on meanwhile)")
     replanners = {
         "cold": Replanner(params, warm=False),
@@ -329,6 +342,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speed", action="store_true", help="the wall-clock speed benchmark")
     ap.add_argument("--replan", action="store_true", help="cold vs warm re-plans under way")
     ap.add_argument("--vessel", default="vrx-classic", help="vessel preset (guidance table)")
+    ap.add_argument("--robot-radius", type=float, default=None,
+                    help="plan the usv-demo missions with this robot radius, m (default: the "
+                         "vessel's hull reach + tracking margin, 3.23 m for the WAM-V; 2.5 is "
+                         "the maze's own)")
     ap.add_argument("--calm", action="store_true", help="no current and no wind")
     ap.add_argument("--no-demo", action="store_true", help=f"skip {DEMO.name}")
     ap.add_argument("--maze", help=f"maze JSON with start/goal (default {DEMO.name} if present)")
@@ -337,10 +354,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--clearance", type=float, default=8.0, help="grid path wall clearance, m")
     args = ap.parse_args(argv)
     if args.replan:
-        replan_table(args.repeats, args.seed, args.vessel)
+        replan_table(args.repeats, args.seed, args.vessel, args.robot_radius)
         return 0
     if not args.speed:
-        guidance_table(args.repeats, args.seed, args.vessel)
+        guidance_table(args.repeats, args.seed, args.vessel, args.robot_radius)
         return 0
     rng = np.random.default_rng(args.seed)
     disturbance = None

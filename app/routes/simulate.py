@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
+from dataclasses import replace
 
 from fastapi import APIRouter, Request
 from fastapi.concurrency import run_in_threadpool
@@ -11,7 +12,7 @@ from fastapi.responses import Response
 
 from planner.problem import PlanError
 
-from ..jobs import SIM_FAILURE, JobTimeoutError, WorkerCrashError
+from ..jobs import SIM_FAILURE, JobTimeoutError, PlanJob, SimJob, WorkerCrashError
 from ..schemas import SimulateRequest, SimulateResponse, plan_error, to_sim_job
 from .common import (
     ClientGone,
@@ -35,6 +36,17 @@ def _failure(reason: str, path: list | None = None) -> dict:
             "mission": None}
 
 
+def for_the_hull(job: SimJob, plan: PlanJob) -> SimJob:
+    """``job`` (whose plan is ``plan``) planning with the vessel's mission radius
+    (``planner.usv.mission_radius``: the hull's reach + the tracking margin, or the maze's
+    radius if larger) instead of the maze's default robot radius: a plan request that names
+    no radius plans for the hull."""
+    from planner.usv import mission_radius, vessel
+
+    radius = mission_radius(vessel(job.vessel).params, plan.maze.robot_radius)
+    return replace(job, plan=replace(plan, params=replace(plan.params, robot_radius=radius)))
+
+
 @router.post(
     "/simulate", response_model=SimulateResponse, responses=ERROR_RESPONSES,
     summary="Simulate a USV mission",
@@ -44,7 +56,8 @@ async def post_simulate(body: SimulateRequest, request: Request) -> Response:
 
     ``mission`` is ``MissionResult.to_dict()``: times, states, thrusts, real path, cross-track
     error, reached goal, hull collision and the wayfinding score. ``status: failure`` means
-    no mission was sailed (the plan failed, or the run overran its time budget).
+    no mission was sailed (the plan failed, or the run overran its time budget). A ``plan``
+    that names no ``robot_radius`` plans with the vessel's (``for_the_hull``).
     """
     settings = settings_of(request)
     t0 = time.perf_counter()
@@ -52,6 +65,8 @@ async def post_simulate(body: SimulateRequest, request: Request) -> Response:
         to_sim_job, body, resolver(store_of(request)), cap=settings.cell_cap,
         max_time_limit_s=settings.max_time_limit_s,
     )
+    if job.plan is not None and body.plan is not None and body.plan.robot_radius is None:
+        job = for_the_hull(job, job.plan)
     pool = pool_of(request)
     hard = settings.sim_time_limit_s + settings.plan_grace_s
     if job.plan is not None:

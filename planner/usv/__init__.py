@@ -25,11 +25,14 @@ from .dynamics import (
 from .guidance import LOSOutput, LOSState, PolylinePath, cross_track_error, los_step
 from .params import (
     DEFAULT_VESSEL,
+    TRACKING_MARGIN,
     VESSELS,
     WAMV20,
     BoatParams,
     Vessel,
     full_thrust_speed,
+    mission_radius,
+    planning_radius,
     steady_surge_speed,
     vessel,
     vrx_glf_thrust,
@@ -47,7 +50,10 @@ from .simulate import (
 
 __all__ = [
     "DEFAULT_VESSEL",
+    "TRACKING_MARGIN",
     "VESSELS",
+    "mission_radius",
+    "planning_radius",
     "Vessel",
     "full_thrust_speed",
     "vessel",

@@ -21,6 +21,12 @@ Presets (:data:`VESSELS`, by name):
   ``vrx-classic``. The thrust limits are kept at the classic plugin's +242.7 / -100 N (the gz-sim
   Thruster system's own propeller model is not reproduced), so the heavier damping lowers the
   full-thrust speed from 2.26 to 1.50 m/s and the preset's cruise speed is 1.2 m/s.
+
+Planning for the boat: the planner keeps a disc of ``robot_radius`` clear of walls, but the
+4.9 m x 2.4 m hull reaches ``hull_reach`` = 2.73 m from its centre (half the diagonal) and the
+boat sails off the path by its tracking error. :func:`planning_radius` is the disc that covers
+both: the hull's reach plus :data:`TRACKING_MARGIN`; missions (``simulate``, the re-planner,
+``bench/bench_usv.py``) plan with it unless a radius is asked for.
 """
 
 from __future__ import annotations
@@ -52,6 +58,12 @@ def vrx_glf_thrust(command: float, max_forward: float = 250.0, max_reverse: floa
 
 
 VRX_MAX_FORWARD = vrx_glf_thrust(1.0)  # 242.67 N
+
+# m: the tracking error a mission's planning radius allows beyond the hull's reach. On usv-demo
+# (the 21 scenarios of ``bench_usv.py --replan``: 3 changes x 3 sea states x cold / warm, and no
+# change) the ILOS boat's hull came within 0.47 m of a wall when planned with the hull's reach
+# alone and 1.04 m with this margin (0.55 m with the maze's 2.5 m); 0.75 m gave 0.94 m.
+TRACKING_MARGIN = 0.5
 
 
 @dataclass(frozen=True)
@@ -85,6 +97,12 @@ class BoatParams:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
 
     @property
+    def hull_reach(self) -> float:
+        """The hull rectangle's circumscribed radius (half its diagonal), m: the smallest
+        disc round the centre that holds the hull at any heading."""
+        return math.hypot(0.5 * self.length, 0.5 * self.beam)
+
+    @property
     def m11(self) -> float:
         """Surge inertia incl. added mass, kg."""
         return self.mass + self.added_mass_u
@@ -116,6 +134,21 @@ def steady_surge_speed(params: BoatParams, total_thrust: float) -> float:
     return sign * (-b + (b * b + 4.0 * a * t) ** 0.5) / (2.0 * a)
 
 
+def planning_radius(params: BoatParams, margin: float = TRACKING_MARGIN) -> float:
+    """The robot radius (m) to plan a mission of this boat with: its hull's reach plus a
+    tracking ``margin`` (m), so a path that keeps it from walls keeps the hull off them while
+    the boat sails within ``margin`` of the path at any heading."""
+    if not (math.isfinite(margin) and margin >= 0):
+        raise ValueError(f"margin must be a number >= 0, got {margin!r}")
+    return params.hull_reach + float(margin)
+
+
+def mission_radius(params: BoatParams, maze_radius: float | None = None) -> float:
+    """The default robot radius (m) of a mission in a maze that declares ``maze_radius`` (for
+    its own default robot): the boat's :func:`planning_radius`, or the maze's if larger."""
+    return max(planning_radius(params), float(maze_radius or 0.0))
+
+
 def full_thrust_speed(params: BoatParams) -> float:
     """Steady surge speed (m/s) with both engines at full forward thrust, in calm water."""
     return steady_surge_speed(params, 2.0 * params.max_forward_thrust)
@@ -130,6 +163,11 @@ class Vessel:
     params: BoatParams
     cruise_speed: float
     source: str
+
+    @property
+    def planning_radius(self) -> float:
+        """:func:`planning_radius` of its boat, m."""
+        return planning_radius(self.params)
 
 
 WAMV20 = BoatParams()

@@ -16,10 +16,11 @@ from scipy.spatial import cKDTree
 
 from ..collision import ClearanceChecker
 from ..maze import Maze
+from ..problem import PlanParams
 from .control import AutopilotGains, _autopilot
 from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
 from .guidance import PolylinePath, _los, nearest_ahead
-from .params import WAMV20, BoatParams
+from .params import WAMV20, BoatParams, mission_radius
 from .profile import guidance_profile, wall_offset
 from .replan import REPLANNED, MazeChange, ObstacleEvent, Replanner, ReplanRecord
 
@@ -61,8 +62,11 @@ class SimSettings:
       |v_ground|`` (rad/s, 0 = off) so it turns with the path instead of lagging behind it; and
       with a maze the line sailed moves up to ``max_wall_offset`` m sideways, away from walls
       the path passes closer to than the hull's circumscribed radius + ``wall_margin`` (the
-      planner keeps a robot *radius* from walls, 2.5 m on usv-demo, less than the 2.73 m the
-      4.9 x 2.4 m hull reaches), and by up to ``drift_wall_margin`` m more as the drift estimate
+      planner keeps only its robot *radius* from walls: a mission's default,
+      :func:`~planner.usv.params.planning_radius`, is the 2.73 m the 4.9 x 2.4 m hull reaches
+      + 0.5 m; a maze's own may be less), never nearer a wall than the path itself
+      (:func:`~planner.usv.profile.no_worse_band`), and by up to ``drift_wall_margin`` m more
+      as the drift estimate
       grows to 1 m/s (a drifting boat crabs, and needs the room). The reported cross-track
       error is still to the path itself. The ``ilos`` defaults were tuned on usv-demo's two
       disturbed cases of issue 22 and checked on paper-1, paper-2, open-field, comb and spiral
@@ -147,7 +151,10 @@ class MissionResult:
     + heading error (rad, 1 m per rad) reached for each; ``score`` their mean.
     ``desired_path`` is the path given; ``replans`` one record per obstacle event that fired
     before the mission ended (the new paths are in them); ``guidance`` the law used (``los``
-    or ``ilos``).
+    or ``ilos``). ``hull_reach``: the hull's circumscribed radius (m); ``planning_radius``:
+    the robot radius (m) the path and its re-plans were planned with, if known (``None``:
+    a path from elsewhere and no re-planner); below ``hull_reach`` a path that keeps it from
+    walls does not keep the hull off them.
     """
 
     desired_path: np.ndarray
@@ -168,6 +175,8 @@ class MissionResult:
     dt: float
     replans: tuple[ReplanRecord, ...] = ()
     guidance: str = "ilos"
+    hull_reach: float = WAMV20.hull_reach
+    planning_radius: float | None = None
 
     @property
     def real_path(self) -> np.ndarray:
@@ -199,6 +208,8 @@ class MissionResult:
             "score": float(self.score),
             "dt": float(self.dt),
             "guidance": self.guidance,
+            "hull_reach_m": round(float(self.hull_reach), 4),
+            "planning_radius_m": num(self.planning_radius),
             "replans": [rec.to_dict() for rec in self.replans],
         }
 
@@ -212,13 +223,16 @@ def simulate_mission(
     disturbance: Disturbance | None = None,
     obstacles: Sequence[ObstacleEvent | MazeChange] = (),
     replanner: Replanner | None = None,
+    planning_radius: float | None = None,
 ) -> MissionResult:
     """Follow ``path`` (N, 2) (m) from its first point, heading along the first segment, at rest
     (or at ``settings.initial_speed``), until within ``goal_tolerance`` of its last point or
     ``max_time``. With a ``maze``, the hull footprint is checked against its blocked cells.
 
     ``obstacles`` (needs a ``maze``) turn cells into walls at their times; after each one the
-    ``replanner`` (default ``Replanner()``) checks the rest of the path and, if it is blocked,
+    ``replanner`` (default: a ``Replanner`` whose robot radius is
+    :func:`~planner.usv.params.mission_radius`, the hull's reach plus the tracking margin, or
+    the maze's radius if larger) checks the rest of the path and, if it is blocked,
     re-plans from the boat's position and course over ground, warm-started from the rest of
     the path from the guidance's aim point on (the line the boat is steering along).
 
@@ -235,12 +249,16 @@ def simulate_mission(
     is measured) and a prediction of the drift; the join needs neither, and since the new
     path begins where the boat was, on its course, the boat is within a few decimetres of it
     after a re-plan of 100 ms (``switch_offset_m`` in the record says how far).
+    ``planning_radius``: the robot radius (m) ``path`` was planned with, for the result
+    (default: the re-planner's, if there is one).
     """
     events = sorted(obstacles, key=lambda ev: ev.t)
     if events and maze is None:
         raise ValueError("obstacle events need a maze")
     if events and replanner is None:
-        replanner = Replanner()
+        replanner = Replanner(PlanParams(robot_radius=mission_radius(params, maze.robot_radius)))
+    if planning_radius is None and replanner is not None:
+        planning_radius = float(replanner.params.robot_radius)
     poly = PolylinePath(np.asarray(path, dtype=float))
     first_poly = poly
     st = settings
@@ -256,7 +274,7 @@ def simulate_mission(
     n_steps = int(math.ceil(st.max_time / dt - 1e-9))
     ilos = st.guidance == "ilos"
 
-    reach = math.hypot(0.5 * params.length, 0.5 * params.beam)  # hull's circumscribed radius
+    reach = params.hull_reach  # the hull's circumscribed radius
     wanted = reach + float(st.wall_margin)
     wanted_drift = wanted + float(st.drift_wall_margin)
 
@@ -455,6 +473,8 @@ def simulate_mission(
         dt=dt,
         replans=tuple(records),
         guidance=st.guidance,
+        hull_reach=params.hull_reach,
+        planning_radius=None if planning_radius is None else float(planning_radius),
     )
 
 

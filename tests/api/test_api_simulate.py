@@ -12,7 +12,8 @@ from app.cli import main as cli_main
 MISSION_KEYS = {"desired_path", "times", "states", "thrusts", "real_path", "cross_track",
                 "cross_track_mean", "cross_track_max", "reached_goal", "time_to_goal",
                 "mission_time", "hull_collision", "collision_time", "waypoints",
-                "waypoint_errors", "score", "dt", "guidance", "replans"}
+                "waypoint_errors", "score", "dt", "guidance", "replans", "hull_reach_m",
+                "planning_radius_m"}
 LANE = [[10.0, 20.0], [60.0, 20.0], [90.0, 30.0]]
 WATER = {"rows": open_rows(100, 40), "resolution": 1.0}
 
@@ -37,6 +38,18 @@ def test_plan_then_sail(client):
     assert data["plan"]["status"] == "success" and data["plan"]["trace"] is None
     assert data["path"] == data["plan"]["path"]
     assert data["mission"]["reached_goal"] is True
+
+
+def test_a_plan_without_a_radius_is_planned_for_the_hull(client):
+    # the maze's default robot radius (open-field: 1 m) is not the boat's: the WAM-V's hull
+    # reaches 2.73 m from its centre, and a mission plans with that + the 0.5 m tracking margin
+    data = client.post("/api/simulate", json={"plan": {"maze_id": "open-field"}}).json()
+    assert data["status"] == "success"
+    assert data["mission"]["planning_radius_m"] == pytest.approx(3.228, abs=1e-3)
+    assert data["mission"]["hull_reach_m"] == pytest.approx(2.728, abs=1e-3)
+    body = {"plan": {"maze_id": "open-field", "robot_radius": 3.0}}
+    data = client.post("/api/simulate", json=body).json()
+    assert data["mission"]["planning_radius_m"] == 3.0  # a radius asked for is kept
 
 
 def test_failed_plan_is_a_failure_answer(client):

@@ -72,3 +72,18 @@ def test_each_preset_can_reach_its_cruise_speed(name):
 def test_full_thrust_speeds():
     assert full_thrust_speed(vessel("vrx-classic").params) == pytest.approx(2.259, abs=1e-3)
     assert full_thrust_speed(vessel("vrx-2023").params) == pytest.approx(1.496, abs=1e-3)
+
+
+def test_the_planning_radius_covers_the_hull_and_the_tracking_margin():
+    from planner.usv import TRACKING_MARGIN, mission_radius, planning_radius
+
+    p = vessel("vrx-classic").params
+    assert p.hull_reach == pytest.approx(np.hypot(2.45, 1.2))  # 2.73 m: half the diagonal
+    assert TRACKING_MARGIN == 0.5
+    assert planning_radius(p) == pytest.approx(p.hull_reach + 0.5)
+    assert vessel("vrx-2023").planning_radius == pytest.approx(3.228, abs=1e-3)
+    assert planning_radius(p, margin=0.0) == pytest.approx(p.hull_reach)
+    assert mission_radius(p, 2.5) == planning_radius(p)  # usv-demo's 2.5 m is less
+    assert mission_radius(p, 5.0) == 5.0 and mission_radius(p, None) == planning_radius(p)
+    with pytest.raises(ValueError, match="margin"):
+        planning_radius(p, margin=-1.0)

@@ -293,3 +293,16 @@ def test_the_warm_replan_round_the_lane_block_on_usv_demo_keeps_the_hull_clear()
     assert rec.status == REPLANNED and rec.t_switch == pytest.approx(130.15)
     assert mission.reached_goal
     assert not mission.hull_collision, f"hull contact at {mission.collision_time} s"
+
+
+def test_the_default_replanner_plans_for_the_hull_and_the_mission_says_so():
+    from planner.usv import WAMV20, planning_radius
+
+    lane = np.array([[10.0, 30.0], [110.0, 30.0]])
+    mission = simulate_mission(lane, maze=water(), settings=SimSettings(max_time=5.0),
+                               obstacles=(ObstacleEvent(1.0, 200.0, 0.0, 201.0, 1.0),))
+    assert mission.planning_radius == pytest.approx(planning_radius(WAMV20))  # 2.73 + 0.5 m
+    data = mission.to_dict()
+    assert data["hull_reach_m"] == pytest.approx(2.7281, abs=1e-4)
+    assert data["planning_radius_m"] == pytest.approx(3.2281, abs=1e-4)
+    assert simulate_mission(lane, settings=SimSettings(max_time=1.0)).planning_radius is None

@@ -34,8 +34,9 @@ def test_simulate_gpx_has_the_sailed_track(tmp_path, capsys):
     import gpxpy
 
     target = tmp_path / "run.gpx"
-    code = main(["simulate", "--maze", "small-perfect", "--origin", "-12.0", "130.8",
-                 "--export", str(target)])
+    # the maze's own radius: its corridors are narrower than the WAM-V's mission radius
+    code = main(["simulate", "--maze", "small-perfect", "--robot-radius", "0.5", "--origin",
+                 "-12.0", "130.8", "--export", str(target)])
     assert code in (0, 1)  # reached or not, the sailed track is written
     gpx = gpxpy.parse(target.read_text())
     assert len(gpx.routes) == 1 and len(gpx.tracks) == 1

@@ -60,9 +60,10 @@ def vrx_glf_thrust(command: float, max_forward: float = 250.0, max_reverse: floa
 VRX_MAX_FORWARD = vrx_glf_thrust(1.0)  # 242.67 N
 
 # m: the tracking error a mission's planning radius allows beyond the hull's reach. On usv-demo
-# (the 21 scenarios of ``bench_usv.py --replan``: 3 changes x 3 sea states x cold / warm, and no
-# change) the ILOS boat's hull came within 0.47 m of a wall when planned with the hull's reach
-# alone and 1.04 m with this margin (0.55 m with the maze's 2.5 m); 0.75 m gave 0.94 m.
+# (the scenarios of ``bench_usv.py --replan``, 3 changes x 3 sea states x cold / warm, and the 3
+# sea states without a change; re-plans fixed at 0.15 s) the ILOS boat's hull came within
+# 0.47 m of a wall when planned with the hull's reach alone and 1.04 m with this margin (0.55 m
+# with the maze's 2.5 m); 0.75 m gave 0.94 m.
 TRACKING_MARGIN = 0.5
 
 

@@ -220,3 +220,10 @@ def test_a_plan_whose_goal_is_its_start_is_a_422(client):
     assert r.status_code == 422, r.text
     assert r.json()["detail"][0]["loc"] == ["body", "plan", "goal"]
     assert "nothing to sail" in r.json()["detail"][0]["msg"]
+
+
+def test_cli_a_maze_too_narrow_for_the_hull_is_a_clear_error(capsys):
+    # small-perfect's corridors are 1 m wide: no room for the 3.23 m mission radius
+    assert cli_main(["simulate", "--maze", "small-perfect"]) == 2
+    err = capsys.readouterr().err
+    assert "robot radius 3.22809 m" in err and len(err.strip().splitlines()) == 1

@@ -329,12 +329,30 @@ class Tables:
         return (self.occ, self.lower, None, None, self.tree)[i]
 
     @cached_property
-    def lower_rows(self) -> list:
-        return self.lower.tolist()
+    def lower_rows(self) -> Rows:
+        return Rows(self.lower)
 
     @cached_property
-    def upper_rows(self) -> list:
-        return self.upper.tolist()
+    def upper_rows(self) -> Rows:
+        return Rows(self.upper)
+
+
+class Rows:
+    """``table[iy][ix]`` as Python floats, each row converted on first use: RRT's motion
+    checks look up single cells from Python, where list indexing is fast, and touch few
+    rows (converting a 512 x 512 table whole took 8 ms per new World)."""
+
+    __slots__ = ("_table", "_rows")
+
+    def __init__(self, table: np.ndarray) -> None:
+        self._table = table
+        self._rows: list[list | None] = [None] * len(table)
+
+    def __getitem__(self, iy: int) -> list:
+        row = self._rows[iy]
+        if row is None:
+            row = self._rows[iy] = self._table[iy].tolist()
+        return row
 
 
 def boundary_tree(blocked_yx: np.ndarray, res: float) -> cKDTree:
@@ -422,9 +440,12 @@ def patched_tables(old: Tables, maze: Maze, box: tuple[int, int, int, int]) -> T
                 break
         reach *= 2
     centre[iy0:iy1, ix0:ix1] = new
-    lower = np.maximum(centre - res * SQRT2, 0.0)
-    lower[occ] = 0.0
-    upper = np.where(occ, -1.0, centre + res / SQRT2)
+    # the bounds change only where the centre distances did: the old ones elsewhere
+    lower = np.pad(old.lower, 1, constant_values=0.0)
+    upper = np.pad(old.upper, 1, constant_values=-1.0)
+    c, o = centre[iy0:iy1, ix0:ix1], occ[iy0:iy1, ix0:ix1]
+    lower[iy0:iy1, ix0:ix1] = np.where(o, 0.0, np.maximum(c - res * SQRT2, 0.0))
+    upper[iy0:iy1, ix0:ix1] = np.where(o, -1.0, c + res / SQRT2)
     occ, lower, upper = occ[1:-1, 1:-1], lower[1:-1, 1:-1], upper[1:-1, 1:-1]
     tree = boundary_tree(occ, res)
     tree = cKDTree(tree.data - k * res) if np.isfinite(tree.data).all() else tree

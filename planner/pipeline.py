@@ -256,8 +256,10 @@ def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest
         if not best.ok:
             return Route(params.init, f"the {params.init} route (the earlier path gave "
                          "none)", params)
-        route_m = _route_length(world, s, g, params)
         length = best.metrics["path_length_m"]
+        if length <= tuning.warm_slack * path_length(tried[0].start_path):
+            return None  # about as long as the earlier path: no way round to look for
+        route_m = _route_length(world, s, g, params)
         if route_m is not None and length > tuning.warm_slack * route_m:
             return Route(params.init, f"the {params.init} route (the earlier path, "
                          f"{length:.0f} m, goes the long way round the change: the "

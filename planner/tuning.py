@@ -30,8 +30,9 @@ class Tuning:
     detour_severe: float = 1.25
 
     #: a re-plan's warm path (the rest of the old path, repaired) this much longer than the
-    #: route from where the robot is gives way to that route: a wall across a corridor
-    #: sends the repair round the whole maze (usv-demo: 1879 m against 882 m)
+    #: rest of the old path is checked against the route from where the robot is, and this
+    #: much longer than that route gives way to it: a wall across a corridor sends the
+    #: repair round the whole maze (usv-demo: 1879 m against 882 m)
     warm_slack: float = 1.2
 
     # --- the route (planner.init)

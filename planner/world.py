@@ -530,23 +530,30 @@ def edits_between(old: Maze, new: Maze) -> tuple[Edit, ...] | None:
     changed = a != b
     open_: dict[tuple[int, int, bool], int] = {}  # run (x0, x1, value) -> first row
     out: list[Edit] = []
-    for iy in range(changed.shape[0] + 1):
-        runs: set[tuple[int, int, bool]] = set()
-        if iy < changed.shape[0]:
-            row = np.flatnonzero(changed[iy])
-            if len(row):
-                splits = np.flatnonzero(np.diff(row) != 1) + 1
-                for seg in np.split(row, splits):
-                    values = b[iy, seg]
-                    for v in (True, False):
-                        cols = seg[values == v]
-                        if len(cols):
-                            runs.add((int(cols[0]), int(cols[-1]) + 1, v))
+
+    def close(runs: set, iy: int) -> None:
         for run in list(open_):
             if run not in runs:
                 out.append((run[0], open_.pop(run), run[1], iy, run[2]))
+
+    last = -2
+    for iy in np.flatnonzero(changed.any(axis=1)).tolist():
+        if iy > last + 1:
+            close(set(), last + 1)  # a row without changes ends every open run
+        runs: set[tuple[int, int, bool]] = set()
+        row = np.flatnonzero(changed[iy])
+        splits = np.flatnonzero(np.diff(row) != 1) + 1
+        for seg in np.split(row, splits):
+            values = b[iy, seg]
+            for v in (True, False):
+                cols = seg[values == v]
+                if len(cols):
+                    runs.add((int(cols[0]), int(cols[-1]) + 1, v))
+        close(runs, iy)
         for run in runs:
             open_.setdefault(run, iy)
+        last = iy
+    close(set(), last + 1)
     return tuple(out)
 
 

@@ -185,6 +185,12 @@ def test_world_for_updates_the_world_of_the_maze_it_was_edited_from():
     assert built and fresh.stats.updates == 0
 
 
+def _box(shape, r0, r1, c0, c1) -> np.ndarray:
+    out = np.zeros(shape, bool)
+    out[r0:r1, c0:c1] = True
+    return out
+
+
 def test_edits_between_two_mazes_rebuild_the_second():
     maze = load_maze(bundled_maze_path("rooms"))
     grid = maze.blocked.copy()
@@ -195,6 +201,14 @@ def test_edits_between_two_mazes_rebuild_the_second():
     base, _ = world_for(maze, 0.5)
     world, built = world_for(new, 0.5, since=(base.key, edits))
     assert not built and world.key == World(new, 0.5).key
+    applied = base.blocked.copy()
+    for x0, y0, x1, y1, value in edits:
+        applied[y0:y1, x0:x1] = value
+    np.testing.assert_array_equal(applied, World(new, 0.5).blocked)
+    box = _box(maze.blocked.shape, 7, 11, 7, 12)
+    assert not maze.blocked[box].any()
+    rect = maze.with_blocked(maze.blocked | box)
+    assert len(edits_between(maze, rect)) == 1  # a painted rectangle is one edit
     assert edits_between(maze, maze) == ()
     assert edits_between(maze, Maze(blocked=np.zeros((3, 3), bool))) is None
 

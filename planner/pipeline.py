@@ -23,7 +23,16 @@ from .problem import Deadline, PlanError, PlanParams, PlanResult
 from .refine import Refined, refine, smoothing_pass
 from .rrt import plan_rrt
 from .sdf import maze_key
-from .select import TUNING, Score, Tuning, length_cap, places_to_avoid, squeezed, turns_to_avoid
+from .select import (
+    TUNING,
+    Facts,
+    Score,
+    Tuning,
+    length_cap,
+    places_to_avoid,
+    squeezed,
+    turns_to_avoid,
+)
 from .trace import (
     CandidateSpan,
     CandidateVerdict,
@@ -256,7 +265,7 @@ def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest
         if not best.ok:
             return Route(params.init, f"the {params.init} route (the earlier path gave "
                          "none)", params)
-        length = best.metrics["path_length_m"]
+        length = Facts.of(best).score.length
         if length <= tuning.warm_slack * path_length(tried[0].start_path):
             return None  # about as long as the earlier path: no way round to look for
         route_m = _route_length(world, s, g, params)
@@ -282,8 +291,8 @@ def _routes_after(first: PlanResult, best: PlanResult, best_route: Route, latest
     if (params.detour_rounds > detours and "final pass" not in kinds
             and 0 < Score.of(latest).sharp_turns <= tuning.detour_max_sharp and latest.ok):
         radius = tuning.detour_avoid * world.res
-        sharp = turns_to_avoid(latest.metrics["sharp_turn_points"],
-                               latest.metrics["sharp_turn_limit_deg_per_m"], tuning)
+        facts = Facts.of(latest)
+        sharp = turns_to_avoid(facts.sharp_points, facts.sharp_limit, tuning)
         new = places_to_avoid(sharp[:, :2], s, g, radius)
         if len(new):
             return Route("detour", f"detour {detours + 1}: a route round "
@@ -354,7 +363,7 @@ def _candidates(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
             events.append(Detour(sum(r.kind == "detour" for r in tried),
                                  route.avoid.points.copy(), route.avoid.radius))
         elif route.kind == "final pass":
-            events.append(FinalPass(best.path, int(best.metrics["sharp_turns"])))
+            events.append(FinalPass(best.path, Score.of(best).sharp_turns))
         events.extend(result.trace.body())
         events.append(CandidateVerdict(index, keep, verdict, ms))
         if first is None:
@@ -392,15 +401,14 @@ def _verdict(result: PlanResult, best: PlanResult | None, keep: bool, first: boo
     """``76.4 m, sharpest turn 60 deg/m, 16 sharp turns; kept (was 77.0 m, 61, 22)``."""
     if not result.ok:
         return f"no path: {result.reason}"
-    m = result.metrics
-    text = (f"{m['path_length_m']:.1f} m, sharpest turn {m['curvature_max_deg_per_m']:.0f} "
-            f"deg/m, {m['sharp_turns']} sharp turn(s)")
+    m = Score.of(result)
+    text = (f"{m.length:.1f} m, sharpest turn {m.sharpest:.0f} deg/m, {m.sharp_turns} sharp "
+            "turn(s)")
     if first:
         return text
-    b = best.metrics
+    b = Score.of(best)
     return (f"{text}; {'kept' if keep else 'not kept'} (the best so far: "
-            f"{b['path_length_m']:.1f} m, {b['curvature_max_deg_per_m']:.0f} deg/m, "
-            f"{b['sharp_turns']})")
+            f"{b.length:.1f} m, {b.sharpest:.0f} deg/m, {b.sharp_turns})")
 
 
 STAGE_METRICS = {"init_ms": 0.0, "gpmp2_ms": 0.0, "gpmp2_iterations": 0, "refine_steps": 0,
@@ -424,13 +432,14 @@ def _solve(world: World, s: np.ndarray, g: np.ndarray, route: Route, deadline: D
 
 
 def _from_path(world, s, g, params, deadline, start_path, trace, metrics, *,
-               source: str = "kept", scale: float = 1.0) -> PlanResult:
+               source: str = "kept", scale: float = 1.0, quick_pull: bool = False
+               ) -> PlanResult:
     """GPMP2 from a verified path pulled taut (``refine.smoothing_pass``), then verified."""
     settings, bend = _gpmp2_settings(params, world.res)
     path, ms, _ = smoothing_pass(
         world.sdf, world.checker, start_path, curvature_settings(settings, bend),
         params.support_spacing, trace, params.robot_radius, deadline, source=source,
-        scale=scale)
+        scale=scale, quick_pull=quick_pull)
     metrics["smoothing_ms"] = ms
     if path is None:
         return _failure("no path from it verifies", trace, metrics)
@@ -469,7 +478,7 @@ def _from_warm(world, s, g, params, deadline, warm, trace, metrics) -> PlanResul
     trace.add(SplicedPath(spliced, True))
     if params.smooth:
         smoothed = _from_path(world, s, g, params, deadline, spliced, trace, metrics,
-                              source="spliced")
+                              source="spliced", quick_pull=True)
         if smoothed.ok:
             return smoothed
         trace.add(Note("smoothing pass did not verify; keeping the spliced path"))

@@ -30,7 +30,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .collision import ClearanceChecker
-from .geodesic import pull_taut
+from .geodesic import LatticeVisibility, pull_taut
 from .gpmp2 import GPMP2Result, GPMP2Settings, optimise
 from .hybrid import (
     CorridorHinge,
@@ -201,7 +201,7 @@ def refine(sdf: SignedDistanceField, checker: ClearanceChecker, points: np.ndarr
 def smoothing_pass(sdf: SignedDistanceField, checker: ClearanceChecker, spliced: np.ndarray,
                    settings: GPMP2Settings, spacing: float | None, trace: Trace,
                    radius: float | None = None, deadline: Deadline | None = None,
-                   source: str = "spliced", scale: float = 1.0
+                   source: str = "spliced", scale: float = 1.0, quick_pull: bool = False
                    ) -> tuple[np.ndarray | None, float, bool]:
     """GPMP2 over a whole verified path (``source`` names it in the trace: the spliced
     path, a kept one), pulled taut and refined: the dense path if free (else ``None``), the
@@ -211,12 +211,19 @@ def smoothing_pass(sdf: SignedDistanceField, checker: ClearanceChecker, spliced:
     refine's schedule runs; without it one hinge holds everywhere and one run is all. A path
     that still collides has its colliding parts put back on the taut path it started from,
     where that verifies and turns no more sharply than ``spliced`` (``repair_smoothed``).
-    Nothing starts after the ``deadline``.
+    Nothing starts after the ``deadline``. ``quick_pull``: pull taut on the lattice's
+    conservative bounds first (``LatticeVisibility``, a quarter cell of slack), then exactly
+    over the corners that kept: for a re-plan under way, whose long dense path would cost
+    the exact pull most of its time (the result may differ from the exact pull's alone).
     """
     if out_of_time(deadline, "the smoothing pass", trace):
         return None, 0.0, False
     t0 = time.perf_counter()
-    taut = pull_taut(spliced, checker)
+    rough = spliced
+    if quick_pull and checker._tables.lattice is not None:
+        step = 0.25 * checker.res
+        rough = pull_taut(spliced, LatticeVisibility(checker, checker.radius + step, step))
+    taut = pull_taut(rough, checker)
     points = place_supports(taut, checker, sdf, spacing, scale=scale)
     trace.add(InitialPath("smoothing", source, points))
     hinge = None if radius is None else corridor_hinge(sdf, points, radius, settings)

@@ -15,7 +15,7 @@ import numpy as np
 from .problem import PlanResult
 from .tuning import TUNING, Tuning
 
-__all__ = ["TUNING", "Score", "Tuning", "length_cap", "places_to_avoid", "squeezed",
+__all__ = ["TUNING", "Facts", "Score", "Tuning", "length_cap", "places_to_avoid", "squeezed",
            "turns_to_avoid"]
 
 
@@ -33,11 +33,7 @@ class Score:
 
     @classmethod
     def of(cls, result: PlanResult) -> Score:
-        if not result.ok:
-            return cls(False)
-        m = result.metrics
-        return cls(True, int(m["sharp_turns"]), float(m["curvature_max_deg_per_m"]),
-                   float(m["path_length_m"]))
+        return Facts.of(result).score
 
     def key(self) -> tuple:
         """Fewer sharp turns first; among paths with some, the gentler sharpest; then the
@@ -57,11 +53,45 @@ class Score:
         return self.ok and self.sharp_turns == 0
 
 
+@dataclass(frozen=True)
+class Facts:
+    """What the flow decides on about a candidate, typed: its ``Score``, its sharp turns
+    (rows ``[x, y, deg/m, clearance m]``) and their limit (deg/m), and its route's length,
+    closest approach to the walls and safety margin (m; ``None`` where it had no route).
+    ``Facts.of`` is the one place that reads a result's metrics; the metrics dict itself is
+    the plan's report to its users."""
+
+    score: Score
+    sharp_points: np.ndarray
+    sharp_limit: float
+    route_length: float | None
+    route_clearance: float | None
+    safety_margin: float | None
+
+    @classmethod
+    def of(cls, result: PlanResult) -> Facts:
+        m = result.metrics
+
+        def num(key: str) -> float | None:
+            value = m.get(key)
+            return None if value is None else float(value)
+
+        if result.ok:
+            score = Score(True, int(m["sharp_turns"]), float(m["curvature_max_deg_per_m"]),
+                          float(m["path_length_m"]))
+            sharp = np.asarray(m.get("sharp_turn_points", ()), dtype=float).reshape(-1, 4)
+            limit = float(m.get("sharp_turn_limit_deg_per_m", 0.0))
+        else:
+            score, sharp, limit = Score(False), np.zeros((0, 4)), 0.0
+        return cls(score, sharp, limit, num("init_length_m"), num("init_clearance_m"),
+                   num("safety_margin_m"))
+
+
 def length_cap(first: PlanResult, tuning: Tuning = TUNING) -> float:
     """The longest path a later candidate may replace a path with (m)."""
-    m = first.metrics
-    return min(tuning.length_slack * m["path_length_m"],
-               tuning.route_slack * m.get("init_length_m", float("inf")))
+    f = Facts.of(first)
+    route = f.route_length if f.route_length is not None else float("inf")
+    return min(tuning.length_slack * f.score.length, tuning.route_slack * route)
 
 
 def squeezed(first: PlanResult, radius: float, tuning: Tuning = TUNING) -> bool:
@@ -69,11 +99,11 @@ def squeezed(first: PlanResult, radius: float, tuning: Tuning = TUNING) -> bool:
     plus the smaller margin) and is over ``margin_squeeze`` x the path: in corridors a few
     robot widths wide it runs on the centre lines, and GPMP2 pulls the path only part of the
     way back. A route found at the radius (a door leaves no room) is not squeezed."""
-    m = first.metrics
-    if not first.ok:
+    f = Facts.of(first)
+    if not f.score.ok or None in (f.route_length, f.route_clearance, f.safety_margin):
         return False
-    kept = m["init_clearance_m"] > radius + tuning.margin_factor * m["safety_margin_m"]
-    return bool(kept and m["init_length_m"] > tuning.margin_squeeze * m["path_length_m"])
+    kept = f.route_clearance > radius + tuning.margin_factor * f.safety_margin
+    return bool(kept and f.route_length > tuning.margin_squeeze * f.score.length)
 
 
 def turns_to_avoid(sharp: np.ndarray, limit_deg: float, tuning: Tuning = TUNING) -> np.ndarray:

@@ -7,6 +7,7 @@ import numpy as np
 from planner.problem import PlanResult
 from planner.select import (
     TUNING,
+    Facts,
     Score,
     length_cap,
     places_to_avoid,
@@ -73,3 +74,20 @@ def test_places_to_avoid_leave_the_start_and_goal_alone():
     pts = np.array([[0.5, 0.0], [5.0, 5.0], [9.8, 10.0]])
     out = places_to_avoid(pts, np.zeros(2), np.array([10.0, 10.0]), 1.0)
     np.testing.assert_array_equal(out, [[5.0, 5.0]])
+
+
+def test_facts_of_a_real_plan_read_its_report():
+    from planner.maze import bundled_maze_path, load_maze
+    from planner.pipeline import plan
+    from planner.problem import PlanParams
+
+    maze = load_maze(bundled_maze_path("random-clutter"))
+    r = plan(maze, maze.start, maze.goal, PlanParams(robot_radius=0.4, trace=False))
+    f, m = Facts.of(r), r.metrics
+    assert f.score == Score(True, m["sharp_turns"], m["curvature_max_deg_per_m"],
+                            m["path_length_m"])
+    assert f.sharp_points.shape == (m["sharp_turns"], 4)
+    assert f.sharp_limit == m["sharp_turn_limit_deg_per_m"] > 0
+    assert f.route_length == m["init_length_m"] and f.safety_margin == m["safety_margin_m"]
+    failed = Facts.of(result(ok=False))
+    assert not failed.score.ok and failed.sharp_points.shape == (0, 4)

@@ -88,6 +88,6 @@ def test_facts_of_a_real_plan_read_its_report():
                             m["path_length_m"])
     assert f.sharp_points.shape == (m["sharp_turns"], 4)
     assert f.sharp_limit == m["sharp_turn_limit_deg_per_m"] > 0
-    assert f.route_length == m["init_length_m"] and f.safety_margin == m["safety_margin_m"]
+    assert f.route_length == m.get("init_length_m") and f.safety_margin == m.get("safety_margin_m")
     failed = Facts.of(result(ok=False))
     assert not failed.score.ok and failed.sharp_points.shape == (0, 4)

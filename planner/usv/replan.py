@@ -332,7 +332,7 @@ class Replanner:
         (the WAM-V turns on the spot on its two thrusters)."""
         try:
             route = world.route(np.asarray(position, dtype=float),
-                                np.asarray(goal, dtype=float), float(self.params.robot_radius))
+                                np.asarray(goal, dtype=float), self.route_clearance(world))
         except GeodesicError:  # no route: the planner will say so
             return None
         away = np.hypot(*(route - np.asarray(position, dtype=float)).T)
@@ -343,6 +343,13 @@ class Replanner:
         if off > 90.0:
             return f"the way on leaves {off:.0f} deg off the course: no start heading"
         return None
+
+    def route_clearance(self, world: World) -> float:
+        """The clearance the plan's route asks for first (the robot radius plus GPMP2's
+        safety margin): the marches here use it, so the plan after them finds them in the
+        World's cache."""
+        params = self.params.resolved()
+        return float(params.robot_radius) + pipeline.safety_margin(params, world.res)
 
     def way_closed(self, world: World, rest: np.ndarray, position: tuple[float, float],
                    goal: tuple[float, float]) -> str | None:
@@ -372,7 +379,8 @@ class Replanner:
         if total <= limit:
             return None
         there = np.asarray(goal, dtype=float)
-        geo = float(world.goal_field(there, radius, reach_start=here)[world.cell(here)])
+        geo = float(world.goal_field(there, self.route_clearance(world),
+                                     reach_start=here)[world.cell(here)])
         if math.isfinite(geo) and geo > limit:
             return (f"the change closed the old way: {geo:.0f} m to the goal now against "
                     f"{length:.0f} m along the old path")

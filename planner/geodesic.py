@@ -126,7 +126,17 @@ def descend(dist: np.ndarray, source: tuple[int, int]) -> list[tuple[int, int]]:
 def descent_steps(dist: np.ndarray) -> np.ndarray:
     """For every cell, the flat index of the cell ``descend`` steps to from it (``-1``: none,
     at the field's zero or where it stalls): the same rule, for all cells at once, so a
-    field that many starts descend (a cached goal field) pays for it once."""
+    field that many starts descend (a cached goal field) pays for it once. Only the box of
+    the field's finite cells is worked (a corridor's field is finite in the corridor)."""
+    finite = np.isfinite(dist)
+    rows, cols = np.flatnonzero(finite.any(axis=1)), np.flatnonzero(finite.any(axis=0))
+    if len(rows) and (len(rows) < dist.shape[0] or len(cols) < dist.shape[1]):
+        r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+        inner = descent_steps(dist[r0:r1, c0:c1])
+        iy, ix = np.divmod(inner, c1 - c0)
+        out = np.full(dist.shape, -1, dtype=np.intp)
+        out[r0:r1, c0:c1] = np.where(inner >= 0, (iy + r0) * dist.shape[1] + ix + c0, -1)
+        return out
     h, w = dist.shape
     pad = np.pad(dist, 1, constant_values=np.inf)
     best = dist.copy()

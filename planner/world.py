@@ -266,7 +266,7 @@ class World:
         return pts
 
     def _descend(self, dist: np.ndarray, s: tuple[int, int]) -> list[tuple[int, int]]:
-        """``descend``; from the second start on a (cached) field, along its descent steps
+        """``descend``; from the third start on a (cached) field, along its descent steps
         computed once for all cells (a dragged start re-plans in a millisecond here)."""
         entry = self._descents.get(id(dist))
         if entry is None or entry[0] is not dist:
@@ -275,7 +275,7 @@ class World:
             while len(self._descents) > 8:
                 self._descents.popitem(last=False)
         entry[2] += 1
-        if entry[2] == 1:
+        if entry[2] <= 2:  # a re-plan's check and its plan: two descents, no table yet
             return descend(dist, s)
         if entry[1] is None:
             entry[1] = descent_steps(dist)

@@ -281,3 +281,23 @@ def test_descent_steps_follow_the_same_cells_as_descend(name):
         source = (int(iy[k]), int(ix[k]))
         assert follow_steps(steps, dist, source) == [tuple(map(int, c)) for c in
                                                      descend(dist, source)]
+
+
+def test_descent_steps_of_a_corridor_field_match_descend_cell_by_cell():
+    """A corridor's field is finite in a part of the map; the table worked on that box
+    alone sends every finite cell where ``descend`` would step first."""
+    from planner.geodesic import descend, descent_steps
+    from planner.maze import bundled_maze_path, load_maze
+    from planner.world import World
+
+    maze = load_maze(bundled_maze_path("usv-demo"))
+    world = World(maze, 3.23)
+    dist = world.goal_field(np.array(maze.goal), 3.23, reach_start=np.array(maze.start))
+    finite = np.isfinite(dist)
+    assert 0 < finite.sum() < 0.5 * dist.size  # a corridor, not the whole map
+    steps = descent_steps(dist)
+    rng = np.random.default_rng(0)
+    cells = np.argwhere(finite & (dist > 0))
+    for iy, ix in cells[rng.choice(len(cells), 200, replace=False)]:
+        first = descend(dist, (int(iy), int(ix)))[1]
+        assert steps[iy, ix] == first[0] * dist.shape[1] + first[1]

@@ -54,6 +54,20 @@ LIVE_DEBOUNCE_S = 0.1  # live re-planning waits this long after the last change
 MAX_WORLD_EDITS = 6
 
 
+def radius_advice(radius: float, vessel_name: str) -> str:
+    """A line for the Sail tab when the path was planned with a robot radius under the
+    vessel's hull reach plus its tracking margin (``planner.usv.planning_radius``): a path
+    that keeps that radius from the walls does not keep the hull off them."""
+    from planner.usv import vessel
+
+    need = vessel(vessel_name).planning_radius
+    if radius >= need - 1e-9:
+        return ""
+    return (f"\n\nplanned with a robot radius of {radius:g} m, under the {vessel_name} "
+            f"hull's reach plus a tracking margin ({need:.2f} m): plan with at least that to "
+            "keep the hull off the walls")
+
+
 class PlanPool(Protocol):
     def submit_plan(self, job: PlanJob, timeout: float | None = None) -> Future: ...
 
@@ -1065,4 +1079,5 @@ class Session:
                 outcome += f", hull hit a wall at {mission.collision_time:.0f} s"
             text += (f"\n\n{outcome}; mean cross-track {mission.cross_track_mean:.2f} m, "
                      f"max {mission.cross_track_max:.2f} m")  # fmt: skip
+            text += radius_advice(float(self.form.robot_radius), self.sail_options.vessel)
         self.ui.set_sail_text(text)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scene_helpers import wait_for
 
 from app.scene.boat import SailOptions, arrow_segments
@@ -102,3 +103,13 @@ def test_path_change_is_the_latest_switch_and_its_fading() -> None:
     assert old is a and new is b and since == 1.0
     assert fading((255, 0, 0), 0.0) == (255, 0, 0)
     assert sum(fading((255, 0, 0), FADE_S)) > sum(fading((255, 0, 0), 1.0)) > 255
+
+
+def test_the_sail_tab_says_when_the_plan_radius_is_under_the_hulls_reach():
+    from app.scene.session import radius_advice
+    from planner.usv import vessel
+
+    need = vessel("vrx-classic").planning_radius
+    assert "3.23 m" in radius_advice(2.5, "vrx-classic") and need == pytest.approx(3.23, abs=0.01)
+    assert radius_advice(need, "vrx-classic") == ""
+    assert radius_advice(5.0, "vrx-2023") == ""

@@ -104,6 +104,19 @@ class GPMP2Result:
 
 
 # ----------------------------------------------------------------------------- problem
+def _apply(mats: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``out[n, k] = mats[k] @ x[n]`` for ``mats`` ``(K, a, b)`` and ``x`` ``(N, b)``: one
+    matrix product (an ``einsum`` over the same indices was the planner's hot spot)."""
+    k, a, b = mats.shape
+    return (x @ mats.reshape(k * a, b).T).reshape(len(x), k, a)
+
+
+def _rows(g: np.ndarray, mats: np.ndarray) -> np.ndarray:
+    """``out[n, k] = g[n, k] @ mats[k]`` for ``g`` ``(N, K, c)`` and ``mats`` ``(K, c, d)``:
+    a matrix product batched over ``k``."""
+    return np.matmul(g.transpose(1, 0, 2), mats).transpose(1, 0, 2)
+
+
 SPEED_FLOOR = 1e-3  # m/s: below it a curvature Jacobian treats the speed as this
 
 
@@ -159,7 +172,7 @@ class _Problem:
     def obstacle_points(self, x: np.ndarray) -> np.ndarray:
         """Checked positions: ``(N-1, K, 2)`` interpolated plus ``(N, 2)`` supports."""
         xi, xj = x[:-1], x[1:]
-        inter = np.einsum("kab,nb->nka", self.lam, xi) + np.einsum("kab,nb->nka", self.psi, xj)
+        inter = _apply(self.lam, xi) + _apply(self.psi, xj)
         return inter
 
     def hinge(self, pts: np.ndarray, eps, sig) -> tuple[np.ndarray, np.ndarray]:
@@ -185,8 +198,7 @@ class _Problem:
         distance between the two states: zero wherever the path turns gently enough.
         ``w`` ``(M, 1)``: the intervals' weights; default every interval's, in order.
         """
-        dense = (np.einsum("kab,nb->nka", self.lam_full, xi)
-                 + np.einsum("kab,nb->nka", self.psi_full, xj))  # (M, K+2, 4)
+        dense = _apply(self.lam_full, xi) + _apply(self.psi_full, xj)  # (M, K+2, 4)
         a, b = dense[:, :-1], dense[:, 1:]
         va, vb = a[..., 2:], b[..., 2:]
         cross = va[..., 0] * vb[..., 1] - va[..., 1] * vb[..., 0]
@@ -210,10 +222,8 @@ class _Problem:
         dist_w = np.where(active, self.s.max_curvature, 0.0) * w
         ga = np.concatenate([dist_w[..., None] * unit, -coef[..., None] * perp_a], -1)
         gb = np.concatenate([-dist_w[..., None] * unit, coef[..., None] * perp_b], -1)
-        ji = (np.einsum("nkc,kcd->nkd", ga, self.lam_full[:-1])
-              + np.einsum("nkc,kcd->nkd", gb, self.lam_full[1:]))
-        jj = (np.einsum("nkc,kcd->nkd", ga, self.psi_full[:-1])
-              + np.einsum("nkc,kcd->nkd", gb, self.psi_full[1:]))
+        ji = _rows(ga, self.lam_full[:-1]) + _rows(gb, self.lam_full[1:])
+        jj = _rows(ga, self.psi_full[:-1]) + _rows(gb, self.psi_full[1:])
         return r, ji, jj
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
@@ -260,8 +270,8 @@ class _Problem:
         a1[:, :4] = self.prior_a1
         a2[:, :4] = self.prior_a2
         if k:
-            a1[:, 4 : 4 + k] = np.einsum("nkp,kpa->nka", g_int, self.lam)
-            a2[:, 4 : 4 + k] = np.einsum("nkp,kpa->nka", g_int, self.psi)
+            a1[:, 4 : 4 + k] = _rows(g_int, self.lam)
+            a2[:, 4 : 4 + k] = _rows(g_int, self.psi)
         a1[:, 4 + k, :2] = g_sup[:-1]
         w = self.anchor_w[:-1]
         a1[:, 5 + k, 0] = w
@@ -330,7 +340,7 @@ def _solve_damped(problem: _Problem, x: np.ndarray, lam: float, blocks) -> np.nd
 def _predicted_decrease(problem: _Problem, x: np.ndarray, dx: np.ndarray, blocks) -> float:
     """Decrease of the linearised cost for step ``dx``: 0.5 (|r|^2 - |r + J dx|^2)."""
     a1, a2, res, (r_last, g_last) = blocks
-    lin = res + np.einsum("nma,na->nm", a1, dx[:-1]) + np.einsum("nma,na->nm", a2, dx[1:])
+    lin = res + np.matmul(a1, dx[:-1, :, None])[..., 0] + np.matmul(a2, dx[1:, :, None])[..., 0]
     w = 1.0 / problem.s.fix_sigma
     r_end0 = (x[0] - problem.start) * w
     r_end1 = (x[-1] - problem.goal) * w

@@ -512,7 +512,8 @@ class JobPool:
         try:
             worker = self._spawn(index)
         except Exception:
-            log.exception("could not start planner worker %d", index)
+            if not self._closed:  # a pool shut down while it started says nothing
+                log.exception("could not start planner worker %d", index)
         while True:
             item = self._queue.get()
             if item is _STOP:

@@ -44,10 +44,16 @@ def timed(fn):
 
 
 def report(label: str, runs: list[tuple]) -> None:
+    """The runs' median wall and CPU time, and the median of each part of the plans'
+    ``time_breakdown_ms`` (the World update of a painted run is timed outside the plan)."""
     ok = all(r[0].ok for r in runs)
     print(f"{label:34s} wall {statistics.median(r[1] for r in runs):7.1f} ms   cpu "
           f"{statistics.median(r[2] for r in runs):7.1f} ms   {'ok' if ok else 'FAILED'}",
           flush=True)
+    parts = [r[0].metrics.get("time_breakdown_ms") for r in runs]
+    if all(parts):
+        print(" " * 36 + "plan: " + ", ".join(
+            f"{k} {statistics.median(p[k] for p in parts):.1f}" for k in parts[0]), flush=True)
 
 
 def bundled(name: str, repeats: int) -> None:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import hybrid
-from .collision import ClearanceChecker
+from .collision import ClearanceChecker, densify
 from .geodesic import Avoid, GeodesicError
 from .gpmp2 import GPMP2Settings
 from .gpmp2 import runs as gpmp2_runs
@@ -308,11 +308,8 @@ def _route_length(world: World, s: np.ndarray, g: np.ndarray,
                   params: PlanParams) -> float | None:
     """The length of the first route's taut initial path (memoised by the World, so the
     candidate that follows reuses it), or ``None`` if there is none."""
-    settings, _ = _gpmp2_settings(params, world.res)
-    problem = InitProblem(world, s, g, params.n_support, params.support_spacing,
-                          clearance=settings.epsilon)
     try:
-        return path_length(INITIALISERS[params.init](problem))
+        return path_length(INITIALISERS[params.init](_init_problem(world, s, g, params)))
     except GeodesicError:
         return None
 
@@ -455,7 +452,9 @@ def _from_warm(world, s, g, params, deadline, warm, trace, metrics) -> PlanResul
     its supports lie on the path) and the independent check. A clear path is kept as it is."""
     metrics.update(init_ms=0.0, gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, rrt_parts=0)
     trace.add(InitialPath("global", "warm", warm))
-    path = densified(warm, world.res)
+    # points on every leg at most a cell apart: the finder then cuts out a colliding part,
+    # not a whole long leg
+    path = densify(warm, world.res)
     parts = hybrid.find_parts(world.checker, path)
     metrics["replanned_parts"] = len(parts)
     hybrid.record_parts(path, parts, trace)
@@ -485,16 +484,6 @@ def _from_warm(world, s, g, params, deadline, warm, trace, metrics) -> PlanResul
     return _finish(spliced, world, trace, metrics, params)
 
 
-def densified(path: np.ndarray, resolution: float) -> np.ndarray:
-    """``path`` with points put on every leg so that none is over a cell long: the waypoint
-    finder then cuts out a colliding part, not a whole long leg."""
-    legs = np.diff(path, axis=0)
-    n = np.maximum(1, np.ceil(np.hypot(legs[:, 0], legs[:, 1]) / resolution)).astype(int)
-    leg = np.repeat(np.arange(len(legs)), n)
-    frac = (np.arange(len(leg)) - np.repeat(np.cumsum(n) - n, n) + 1) / np.repeat(n, n)
-    return np.vstack([path[:1], path[leg] + legs[leg] * frac[:, None]])
-
-
 # ----------------------------------------------------------------------------- helpers
 def _gpmp2_settings(params: PlanParams, resolution: float) -> tuple[GPMP2Settings, float]:
     """A plan's GPMP2 settings (the hinge at the robot radius plus the safety margin) and
@@ -504,6 +493,15 @@ def _gpmp2_settings(params: PlanParams, resolution: float) -> tuple[GPMP2Setting
                        start_heading=params.start_heading)
     bend = 0.0 if not params.follows_route and not params.smooth else turning_radius(params)
     return settings, bend
+
+
+def _init_problem(world: World, s: np.ndarray, g: np.ndarray, params: PlanParams,
+                  avoid: Avoid | None = None) -> InitProblem:
+    """The initial route's problem: the route keeps GPMP2's safety distance where it can (a
+    warm re-plan's length check asks the same, so the World's memo serves both)."""
+    settings, _ = _gpmp2_settings(params, world.res)
+    return InitProblem(world, s, g, params.n_support, params.support_spacing,
+                       clearance=settings.epsilon, avoid=avoid)
 
 
 def _verified(path: np.ndarray, world: World, params: PlanParams,
@@ -647,8 +645,7 @@ def _plan_gpmp2_family(world, s, g, params, deadline, trace, metrics, *,
 
     # 1. initial trajectory (the pluggable step)
     t = time.perf_counter()
-    problem = InitProblem(world, s, g, params.n_support, params.support_spacing,
-                          clearance=settings.epsilon, avoid=avoid)
+    problem = _init_problem(world, s, g, params, avoid)
     try:
         points = INITIALISERS[params.init](problem)
     except GeodesicError as exc:

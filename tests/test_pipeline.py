@@ -16,7 +16,7 @@ from planner.geodesic import Avoid, GeodesicError
 from planner.gpmp2 import GPMP2Settings, with_heading
 from planner.maze import Maze, bundled_maze_names, bundled_maze_path, load_maze
 from planner.metrics import path_length, turns_at
-from planner.pipeline import densified, heading_error, plan
+from planner.pipeline import heading_error, plan
 from planner.problem import MAX_SUPPORTS, PlanError, PlanParams, PlanResult
 from planner.rrt import RRTSettings
 from planner.trace import Trace
@@ -844,9 +844,11 @@ def test_bad_start_heading_names_the_field():
     assert exc.value.field == "start_heading"
 
 
-def test_densified_keeps_the_vertices_and_cuts_long_legs():
+def test_the_warm_paths_densify_keeps_the_vertices_and_cuts_long_legs():
+    from planner.collision import densify
+
     p = np.array([[0.0, 0.0], [3.5, 0.0], [3.5, 0.2], [3.5, 2.0]])
-    d = densified(p, 1.0)
+    d = densify(p, 1.0)
     assert np.hypot(*np.diff(d, axis=0).T).max() <= 1.0 + 1e-12
     for v in p:
         assert np.min(np.hypot(*(d - v).T)) < 1e-12

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .. import hybrid, pipeline
+from ..collision import densify
 from ..geodesic import GeodesicError, march
 from ..maze import Maze
 from ..pipeline import heading_error
@@ -363,7 +364,7 @@ class Replanner:
         geodesic distance from the boat to the goal (``World.goal_field``, which
         ``turn_back``'s route then reuses) against the same limit."""
         here = np.asarray(position, dtype=float)
-        path = pipeline.densified(np.vstack([here, np.asarray(rest, dtype=float)]), world.res)
+        path = densify(np.vstack([here, np.asarray(rest, dtype=float)]), world.res)
         try:
             parts = hybrid.find_parts(world.checker, path)
         except ValueError:  # an end is not free: the planner will say why

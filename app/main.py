@@ -46,8 +46,9 @@ is the northmost. Every error names its field: `{"detail": [{"loc", "msg", "type
 """
 
 
-class BodyLimit:
-    """Reject request bodies over ``settings.max_request_bytes`` with 413 (read per request)."""
+class _BodyMiddleware:
+    """An ASGI middleware that watches HTTP request bodies (``http``) with the server's
+    settings, read per request; any other scope passes straight through."""
 
     def __init__(self, app: ASGIApp, settings: Settings) -> None:
         self.app = app
@@ -57,6 +58,16 @@ class BodyLimit:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
+        await self.http(scope, receive, send)
+
+    async def http(self, scope: Scope, receive: Receive, send: Send) -> None:
+        raise NotImplementedError
+
+
+class BodyLimit(_BodyMiddleware):
+    """Reject request bodies over ``settings.max_request_bytes`` with 413 (read per request)."""
+
+    async def http(self, scope: Scope, receive: Receive, send: Send) -> None:
         limit = self.settings.max_request_bytes
         for key, value in scope.get("headers", []):
             if key == b"content-length":
@@ -81,20 +92,13 @@ class BodyLimit:
         await self.app(scope, limited, send)
 
 
-class BodyTimeout:
+class BodyTimeout(_BodyMiddleware):
     """Answer 408 when the next part of a request body does not arrive within
     ``settings.body_timeout_s``: a slow or stalled client must not hold a connection and a
     request task forever. Only reads of the body wait with a limit; once it is complete,
     ``receive`` (which then only reports a disconnect) is passed through as it is."""
 
-    def __init__(self, app: ASGIApp, settings: Settings) -> None:
-        self.app = app
-        self.settings = settings
-
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http":
-            await self.app(scope, receive, send)
-            return
+    async def http(self, scope: Scope, receive: Receive, send: Send) -> None:
         timeout = self.settings.body_timeout_s
         complete = False
 

@@ -127,6 +127,12 @@ def fading(rgb: tuple[int, int, int], since: float) -> tuple[int, int, int]:
     return style.faded(rgb, 1.0 - 0.75 * min(1.0, max(0.0, since) / FADE_S))
 
 
+def _hidden_lines(scene, name: str, colour, thickness: float):
+    """An empty, hidden screen-width line set: the Sail tab fills and shows it."""
+    return scene.add_line_segments(name, style.EMPTY_SEGMENTS, colour, thickness=thickness,
+                                   thickness_units="screen", visible=False)
+
+
 def yaw_wxyz(psi: float) -> tuple[float, float, float, float]:
     return (math.cos(psi / 2), 0.0, 0.0, math.sin(psi / 2))
 
@@ -167,30 +173,15 @@ class BoatView:
         }  # fmt: skip
         self.model_scale = 1.0
         self._size_model(1.0)
-        self.wake = scene.add_line_segments(
-            "/boat_wake", style.EMPTY_SEGMENTS, style.WAKE, thickness=2.0,
-            thickness_units="screen", visible=False,
-        )
-        self.current_arrow = scene.add_line_segments(
-            "/sail/current", style.EMPTY_SEGMENTS, CURRENT_ARROW, thickness=4.0,
-            thickness_units="screen", visible=False,
-        )
-        self.wind_arrow = scene.add_line_segments(
-            "/sail/wind", style.EMPTY_SEGMENTS, WIND_ARROW, thickness=4.0,
-            thickness_units="screen", visible=False,
-        )
+        self.wake = _hidden_lines(scene, "/boat_wake", style.WAKE, 2.0)
+        self.current_arrow = _hidden_lines(scene, "/sail/current", CURRENT_ARROW, 4.0)
+        self.wind_arrow = _hidden_lines(scene, "/sail/wind", WIND_ARROW, 4.0)
         self.contact = scene.add_cylinder(
             "/sail/contact", radius=4.0, height=0.1, color=CONTACT, opacity=0.8,
             cast_shadow=False, receive_shadow=False, visible=False,
         )
-        self.given_path = scene.add_line_segments(
-            "/sail/given_path", style.EMPTY_SEGMENTS, FADED, thickness=2.0,
-            thickness_units="screen", visible=False,
-        )
-        self.new_path = scene.add_line_segments(
-            "/sail/new_path", style.EMPTY_SEGMENTS, REPLANNED, thickness=3.0,
-            thickness_units="screen", visible=False,
-        )
+        self.given_path = _hidden_lines(scene, "/sail/given_path", FADED, 2.0)
+        self.new_path = _hidden_lines(scene, "/sail/new_path", REPLANNED, 3.0)
         self.t = 0.0  # replay time, s
 
     @property

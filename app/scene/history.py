@@ -56,15 +56,16 @@ class History:
         self.redo.clear()
 
     def pop_undo(self) -> Change | None:
-        if not self.undo:
-            return None
-        change = self.undo.pop()
-        self.redo.append(change)
-        return change
+        return self._move(self.undo, self.redo)
 
     def pop_redo(self) -> Change | None:
-        if not self.redo:
+        return self._move(self.redo, self.undo)
+
+    @staticmethod
+    def _move(source: list, target: list) -> Change | None:
+        """The newest change of ``source``, moved onto ``target`` (``None`` if empty)."""
+        if not source:
             return None
-        change = self.redo.pop()
-        self.undo.append(change)
+        change = source.pop()
+        target.append(change)
         return change

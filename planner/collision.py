@@ -8,7 +8,8 @@ checks and the final verification, so the planner never trusts a looser check th
 
 from __future__ import annotations
 
-from functools import cached_property, lru_cache
+from collections.abc import Callable
+from functools import cached_property, lru_cache, partial
 
 import numpy as np
 from scipy import ndimage
@@ -19,6 +20,9 @@ from .sdf import _Keyed
 
 SQRT2 = float(np.sqrt(2.0))
 FLOAT32_TOL = 1e-6  # relative: bounds from a float32 distance transform keep this much slack
+# wall squares (points x window cells) the exact clearance checks one by one, window against
+# window, before it builds the KD-tree instead (about 1.5 ms of work either way)
+WINDOW_BUDGET = 200_000
 
 
 class ClearanceChecker:
@@ -64,7 +68,7 @@ class ClearanceChecker:
         Exact up to ``self.reach``; beyond it a lower bound >= reach. Zero inside walls.
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        _, far = self._tables[:2]
+        far = self._tables.lower
         k = self.k
         ix = np.floor(p[:, 0] / self.res).astype(np.intp)
         iy = np.floor(p[:, 1] / self.res).astype(np.intp)
@@ -90,13 +94,17 @@ class ClearanceChecker:
         is too close to rule out the rest: those few points get the full window.
         """
         k, res = self.k, self.res
-        occ_pad = self._tables[0]
-        tree = self._tables[4]
+        occ_pad = self._tables.occ
         out = np.zeros(len(p))
         inside_wall = occ_pad[iy + k, ix + k]
         sel = np.flatnonzero(~inside_wall)
         if not len(sel):
             return out
+        if not self._tables.has_tree and len(sel) * len(self._ox) <= WINDOW_BUDGET:
+            # a few points and no tree yet: their windows cost less than building it
+            out[sel] = self._window(p[sel], ix[sel], iy[sel])
+            return out
+        tree = self._tables.tree
         q = p[sel]
         n_near = 8
         half = res / SQRT2
@@ -116,7 +124,7 @@ class ClearanceChecker:
 
     def _window(self, p: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
         """Exact clearance against every wall square in the ``(2k+1)^2`` window (fallback)."""
-        occ_pad = self._tables[0]
+        occ_pad = self._tables.occ
         k, res = self.k, self.res
         cx = ix[:, None] + self._ox[None, :]
         cy = iy[:, None] + self._oy[None, :]
@@ -135,7 +143,7 @@ class ClearanceChecker:
         without further work; the others get the exact window computation.
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        _, lower = self._tables[:2]
+        lower = self._tables.lower
         k = self.k
         ix = np.floor(p[:, 0] / self.res).astype(np.intp)
         iy = np.floor(p[:, 1] / self.res).astype(np.intp)
@@ -247,6 +255,34 @@ class ClearanceChecker:
                 return False
         return True
 
+    def _coarse_open(self, pts: np.ndarray, need: float) -> np.ndarray | None:
+        """Which samples ``(N, 2)`` keep a clearance of at least ``need`` (over the radius),
+        or ``None`` if one keeps less than the radius (or is in a wall, or off the map):
+        ``path_free``'s question to its coarse samples. The tables' bounds (and a World's
+        lattice) decide most samples; the exact clearance only the ones they leave open,
+        so a path that keeps its distance from the walls costs no KD-tree query."""
+        k, res = self.k, self.res
+        ix = np.floor(pts[:, 0] / res).astype(np.intp)
+        iy = np.floor(pts[:, 1] / res).astype(np.intp)
+        if not ((ix >= 0) & (ix < self.maze.width) & (iy >= 0) & (iy < self.maze.height)).all():
+            return None
+        if np.any(self._tables.upper[iy + k, ix + k] < self.radius):
+            return None  # certainly too close
+        open_ = self._tables.lower[iy + k, ix + k] >= need
+        unsure = np.flatnonzero(~open_)
+        if len(unsure) and self._tables.lattice is not None:
+            low, high = self._lattice_bounds(pts[unsure])
+            if np.any(high < self.radius):
+                return None
+            open_[unsure[low >= need]] = True
+            unsure = unsure[low < need]
+        if len(unsure):
+            c = self._exact(pts[unsure], ix[unsure], iy[unsure])
+            if np.any((c < self.radius) | (c <= 0)):
+                return None
+            open_[unsure] = c >= need
+        return open_
+
     def path_free(self, path: np.ndarray) -> bool:
         """Whether every point of the polyline keeps the radius (every sample ``step`` apart).
 
@@ -258,10 +294,9 @@ class ClearanceChecker:
         path = np.asarray(path, dtype=float).reshape(-1, 2)
         coarse = max(0.25 * self.res, self.step)
         pts = densify(path, coarse)
-        c = self.clearance(pts)
-        if np.any((c < self.radius) | (c <= 0)):
+        open_ = self._coarse_open(pts, self.radius + 0.5 * coarse)
+        if open_ is None:
             return False  # a sample itself collides
-        open_ = c >= self.radius + 0.5 * coarse
         if open_.all():
             return True
         # the fine samples of each stretch next to a sample that proves nothing
@@ -309,14 +344,19 @@ class Tables:
     (outside = wall), clearance lower and upper bounds valid for every point of a cell (-1
     upper in walls), and a KD-tree of the centres of wall cells with an open side (the only
     ones that can be nearest). The bounds as nested lists (fast scalar lookups from Python
-    callbacks: RRT's motion checks) are made on first use."""
+    callbacks: RRT's motion checks) are made on first use, and so is the tree when it is
+    given as a function that builds it: the exact clearance is needed only for points the
+    bounds leave undecided, and a re-plan on an edited World often has none (a tree of a
+    500 x 500 maze's wall boundary takes 3 ms)."""
 
-    def __init__(self, occ: np.ndarray, lower: np.ndarray, upper: np.ndarray, tree: cKDTree,
-                 k: int, lattice: np.ndarray | None = None, lattice_pad: int = 0,
+    def __init__(self, occ: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                 tree: cKDTree | Callable[[], cKDTree], k: int,
+                 lattice: np.ndarray | None = None, lattice_pad: int = 0,
                  centre: np.ndarray | None = None) -> None:
         for a in (occ, lower, upper):
             a.setflags(write=False)
-        self.occ, self.lower, self.upper, self.tree, self.k = occ, lower, upper, tree, k
+        self.occ, self.lower, self.upper, self.k = occ, lower, upper, k
+        self._tree, self._make_tree = (tree, None) if isinstance(tree, cKDTree) else (None, tree)
         # optional: exact clearance at every half-cell lattice point (``planner.lattice``),
         # padded by ``lattice_pad`` cells; it decides most points near walls without the
         # exact computation (a point is within res/(2 sqrt2) of a lattice point)
@@ -325,8 +365,18 @@ class Tables:
         # optional: the centre distances the bounds came from (``patched_tables`` reads them)
         self.centre = centre
 
-    def __getitem__(self, i: int):  # the order the checker's methods read them in
-        return (self.occ, self.lower, None, None, self.tree)[i]
+    @property
+    def has_tree(self) -> bool:
+        """Whether the boundary KD-tree is built."""
+        return self._tree is not None
+
+    @property
+    def tree(self) -> cKDTree:
+        """The boundary KD-tree (built now if it was given as a function)."""
+        if self._tree is None:
+            self._tree = self._make_tree()  # a race builds it twice: the same tree
+            self._make_tree = None
+        return self._tree
 
     @cached_property
     def lower_rows(self) -> Rows:
@@ -369,6 +419,16 @@ def boundary_tree(blocked_yx: np.ndarray, res: float) -> cKDTree:
     return cKDTree(centres if len(centres) else np.full((1, 2), np.inf))
 
 
+def shifted_boundary_tree(blocked_yx: np.ndarray, res: float, k: int, pad: int = 0
+                          ) -> cKDTree:
+    """``boundary_tree`` of ``blocked_yx`` (padded by ``pad`` wall cells first) with its
+    centres moved ``k`` cells back: the tree of a table padded by ``k`` cells, in world
+    metres of the unpadded map."""
+    occ = np.pad(blocked_yx, pad, constant_values=True) if pad else blocked_yx
+    tree = boundary_tree(occ, res)
+    return cKDTree(tree.data - k * res) if np.isfinite(tree.data).all() else tree
+
+
 def tables_from_clearance(occ_yx: np.ndarray, clearance_yx: np.ndarray, res: float, k: int,
                           tree: cKDTree | None = None, lattice: np.ndarray | None = None,
                           lattice_pad: int = 0) -> Tables:
@@ -380,8 +440,8 @@ def tables_from_clearance(occ_yx: np.ndarray, clearance_yx: np.ndarray, res: flo
     lower = np.where(occ, 0.0, np.maximum(centre - slack, 0.0))
     upper = np.where(occ, -1.0, centre + slack)
     if tree is None:
-        tree = boundary_tree(np.pad(occ_yx, 1, constant_values=True), res)
-        tree = cKDTree(tree.data - res) if tree.n else tree
+        return Tables(occ, lower, upper, partial(shifted_boundary_tree, occ_yx, res, 1, 1),
+                      k, lattice, lattice_pad)
     return Tables(occ, lower, upper, tree, k, lattice, lattice_pad)
 
 
@@ -401,9 +461,8 @@ def _tables(keyed: _Keyed, k: int) -> Tables:
     occ = occ[1:-1, 1:-1]
     lower = lower[1:-1, 1:-1]
     upper = upper[1:-1, 1:-1]
-    tree = boundary_tree(occ, maze.resolution)
-    tree = cKDTree(tree.data - k * maze.resolution) if np.isfinite(tree.data).all() else tree
-    return Tables(occ, lower, upper, tree, k, centre=centre[1:-1, 1:-1])
+    return Tables(occ, lower, upper, partial(shifted_boundary_tree, occ, maze.resolution, k),
+                  k, centre=centre[1:-1, 1:-1])
 
 
 def patched_tables(old: Tables, maze: Maze, box: tuple[int, int, int, int]) -> Tables:
@@ -447,9 +506,8 @@ def patched_tables(old: Tables, maze: Maze, box: tuple[int, int, int, int]) -> T
     lower[iy0:iy1, ix0:ix1] = np.where(o, 0.0, np.maximum(c - res * SQRT2, 0.0))
     upper[iy0:iy1, ix0:ix1] = np.where(o, -1.0, c + res / SQRT2)
     occ, lower, upper = occ[1:-1, 1:-1], lower[1:-1, 1:-1], upper[1:-1, 1:-1]
-    tree = boundary_tree(occ, res)
-    tree = cKDTree(tree.data - k * res) if np.isfinite(tree.data).all() else tree
-    return Tables(occ, lower, upper, tree, k, centre=centre[1:-1, 1:-1])
+    return Tables(occ, lower, upper, partial(shifted_boundary_tree, occ, res, k), k,
+                  centre=centre[1:-1, 1:-1])
 
 
 def path_mask(checker: ClearanceChecker, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

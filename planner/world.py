@@ -267,19 +267,26 @@ class World:
 
     def _descend(self, dist: np.ndarray, s: tuple[int, int]) -> list[tuple[int, int]]:
         """``descend``; from the third start on a (cached) field, along its descent steps
-        computed once for all cells (a dragged start re-plans in a millisecond here)."""
+        computed once for all cells (a dragged start re-plans in a millisecond here). The
+        last start's descent is kept: a re-plan's check and its plan descend from the same
+        start, and the second costs nothing."""
         entry = self._descents.get(id(dist))
         if entry is None or entry[0] is not dist:
-            entry = [dist, None, 0]
+            entry = [dist, None, 0, None]
             self._descents[id(dist)] = entry
             while len(self._descents) > 8:
                 self._descents.popitem(last=False)
+        if entry[3] is not None and entry[3][0] == s:
+            return list(entry[3][1])
         entry[2] += 1
         if entry[2] <= 2:  # a re-plan's check and its plan: two descents, no table yet
-            return descend(dist, s)
-        if entry[1] is None:
-            entry[1] = descent_steps(dist)
-        return follow_steps(entry[1], dist, s)
+            cells = descend(dist, s)
+        else:
+            if entry[1] is None:
+                entry[1] = descent_steps(dist)
+            cells = follow_steps(entry[1], dist, s)
+        entry[3] = (s, list(cells))
+        return cells
 
     def lattice_route(self, start: np.ndarray, goal: np.ndarray, radius: float,
                       slack: float = 0.0, *, blocked: np.ndarray | None = None) -> np.ndarray:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from planner import collision
 from planner.collision import (
     ClearanceChecker,
     densify,
@@ -72,8 +73,13 @@ def exact_segment_clearance(maze: Maze, a, b, squares) -> float:
 
 
 # --------------------------------------------------------------------------- points
+@pytest.mark.parametrize("budget", [0, collision.WINDOW_BUDGET, 10**9],
+                         ids=["kd-tree", "default", "windows"])
 @pytest.mark.parametrize("radius", [0.3, 0.7, 1.3])
-def test_clearance_matches_brute_force(radius, brute):
+def test_clearance_matches_brute_force(radius, budget, brute, monkeypatch):
+    """Both ways to the exact clearance (the KD-tree's nearest squares, or every window
+    square while the tree is unbuilt) agree with brute force."""
+    monkeypatch.setattr(collision, "WINDOW_BUDGET", budget)
     m = random_maze(1, (30, 40), 0.04)
     checker = ClearanceChecker(m, radius)
     rng = np.random.default_rng(int(radius * 10))
@@ -120,6 +126,29 @@ def test_radius_zero_points_inside_walls_are_not_free():
     assert not checker.points_free(inside)[0]
     assert not checker.point_free(5.5, 5.5)
     assert not checker.path_free(np.array([[2.0, 5.5], [9.0, 5.5]]))
+
+
+@pytest.mark.parametrize("budget", [0, 10**9], ids=["kd-tree", "windows"])
+@pytest.mark.parametrize("radius", [0.3, 0.7])
+def test_path_free_matches_exact_segment_clearance(radius, budget, brute, monkeypatch):
+    """Polylines of three segments: free exactly when every segment keeps the radius
+    (beyond the sampling resolution), whichever way the exact clearance is found."""
+    monkeypatch.setattr(collision, "WINDOW_BUDGET", budget)
+    m = random_maze(4, (30, 40), 0.05)
+    checker = ClearanceChecker(m, radius)
+    squares = brute.squares(m)
+    rng = np.random.default_rng(12)
+    w, h = m.extent
+    seen = {True: 0, False: 0}
+    for _ in range(200):
+        a = rng.uniform([0, 0], [w, h])
+        path = np.vstack([a, a + np.cumsum(rng.normal(size=(3, 2)) * 0.8, axis=0)])
+        exact = min(exact_segment_clearance(m, p, q, squares) for p, q in zip(path, path[1:]))
+        if abs(exact - radius) < checker.step:
+            continue
+        seen[exact >= radius] += 1
+        assert checker.path_free(path) == (exact >= radius), (path, exact)
+    assert seen[True] > 10 and seen[False] > 10
 
 
 # --------------------------------------------------------------------------- segments
@@ -241,6 +270,23 @@ def test_path_mask_with_known_collisions():
     assert segment_free.tolist() == [True, False, False, True, True, False, True]
     p1, s1 = path_mask(checker, path[:1])
     assert p1.tolist() == [True] and s1.shape == (0,)
+
+
+def test_a_path_clear_of_the_walls_needs_no_kd_tree(brute):
+    """The bounds decide a path that keeps its distance, so the boundary tree (3 ms on a
+    500 x 500 maze) is never built; one that grazes a wall gets the exact answer."""
+    maze = load_maze(bundled_maze_path("open-field"))
+    checker = ClearanceChecker(maze, 0.5)
+    checker._tables = collision.Tables(
+        checker._tables.occ, checker._tables.lower, checker._tables.upper,
+        lambda: pytest.fail("the tree was built"), checker.k)
+    lower = checker._tables.lower[checker.k : -checker.k, checker.k : -checker.k]
+    iy, ix = np.unravel_index(np.argmax(lower), lower.shape)  # the clearest cell
+    centre = (np.array([ix, iy]) + 0.5) * maze.resolution
+    span = 0.5 * (float(lower.max()) - 1.0)  # stays over a metre from every wall
+    far = np.array([centre - [span, 0.0], centre, centre + [0.0, span]])
+    assert brute.clearance(maze, densify(far, checker.step)).min() >= 1.0
+    assert checker.path_free(far)
 
 
 def test_the_window_fallback_is_exact(brute):

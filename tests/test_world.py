@@ -227,3 +227,22 @@ def test_a_corridor_march_on_its_bounding_box_equals_the_whole_maps():
     cropped = _cropped_march(mask & corridor, world.res, g)
     np.testing.assert_array_equal(np.isfinite(whole), np.isfinite(cropped))
     np.testing.assert_allclose(cropped[np.isfinite(whole)], whole[np.isfinite(whole)])
+
+
+def test_a_route_asked_twice_from_one_start_is_the_same_and_descends_once(monkeypatch):
+    """A re-plan's check and its plan ask the same route: the second gets the kept descent
+    (a copy: changing it does not change the next answer)."""
+    from planner import world as world_mod
+
+    maze = load_maze(bundled_maze_path("paper-1"))
+    world = World(maze, 2.5)
+    start, goal = np.asarray(maze.start, float), np.asarray(maze.goal, float)
+    calls = []
+    real = world_mod.descend
+    monkeypatch.setattr(world_mod, "descend", lambda d, s: calls.append(s) or real(d, s))
+    first = world.route(start, goal, 3.0)
+    again = world.route(start, goal, 3.0)
+    np.testing.assert_array_equal(first, again)
+    assert len(calls) == 1
+    other = world.route(start + [3.0, 0.0], goal, 3.0)  # a new start descends anew
+    assert len(calls) == 2 and not np.array_equal(other[:1], first[:1])

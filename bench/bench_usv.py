@@ -280,12 +280,13 @@ def replan_table(repeats: int, seed: int, vessel_name: str, radius: float | None
         "warm-always": Replanner(params, detour_limit=math.inf),
     }
     header = (f"{'event':31} {'case':24} {'mode':11} {'status':9} {'kept':9} {'lat ms':>6} "
-              f"{'(min-max)':>11} {'world/check/way/plan ms':>23} {'head':>5} {'len m':>5} "
+              f"{'(min-max)':>11} {'cpu ms':>6} {'world/check/way/plan ms':>23} {'head':>5} {'len m':>5} "
               f"{'sw deg':>6} {'sw m':>5} {'goal':4} {'hull':4} {'xt mean':>7} {'xt max':>6} "
               f"{'time s':>6}")
     print(header)
     print("-" * len(header))
     summary: dict[str, list[float]] = {m: [] for m in REPLAN_MODES}
+    cpu_summary: dict[str, list[float]] = {m: [] for m in REPLAN_MODES}
     for event, spec in REPLAN_EVENTS.items():
         ev = ObstacleEvent(*spec)
         for case, (current, wind) in CASES.items():
@@ -305,6 +306,8 @@ def replan_table(repeats: int, seed: int, vessel_name: str, radius: float | None
                 rec = rs[0].replans[0]
                 lat = [x.replans[0].latency_ms for x in rs]
                 summary[mode].extend(lat)
+                cpu = [x.replans[0].cpu_ms for x in rs]
+                cpu_summary[mode].extend(cpu)
                 stages = "/".join(
                     f"{statistics.median(stage_ms(x, k) for x in rs):.0f}"
                     for k in ("world", "check", "way", "plan"))
@@ -319,7 +322,7 @@ def replan_table(repeats: int, seed: int, vessel_name: str, radius: float | None
                 print(f"{event:31} {case:24} {mode:11} {rec.status[:9]:9} "
                       f"{(rec.candidate_kept or '-')[:9]:9} {statistics.median(lat):6.0f} "
                       f"{f'({min(lat):.0f}-{max(lat):.0f})':>11} "
-                      f"{stages:>23} "
+                      f"{statistics.median(cpu):6.0f} {stages:>23} "
                       f"{med(lambda x: x.replans[0].heading_error_deg):5.1f} {length:5.0f} "
                       f"{med(lambda x: x.replans[0].switch_heading_error_deg):6.1f} "
                       f"{med(lambda x: x.replans[0].switch_offset_m):5.2f} "
@@ -331,8 +334,11 @@ def replan_table(repeats: int, seed: int, vessel_name: str, radius: float | None
     print()
     for mode, lat in summary.items():
         within = sum(v <= 100.0 for v in lat)
+        cpu = cpu_summary[mode]
         print(f"{mode:11}: re-plan latency median {statistics.median(lat):.0f} ms over "
-              f"{len(lat)} re-plans, {within}/{len(lat)} within 100 ms")
+              f"{len(lat)} re-plans, {within}/{len(lat)} within 100 ms; CPU time median "
+              f"{statistics.median(cpu):.0f} ms, {sum(v <= 100.0 for v in cpu)}/{len(cpu)} "
+              "within 100 ms")
 
 
 def main(argv: list[str] | None = None) -> int:

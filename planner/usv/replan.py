@@ -148,7 +148,9 @@ class ReplanRecord:
 
     ``t``: when the walls appeared (s); ``rect``: their bounding box; ``blocked``: whether
     they cut the rest of the path; ``status`` (the module constants) and why; ``latency_ms``:
-    the wall-clock time from the change to the answer (check + plan); ``start``: the boat's
+    the wall-clock time from the change to the answer (check + plan), and ``cpu_ms`` the
+    process's CPU time in it (on a shared machine the two part where the CPU was taken
+    away: the wall-clock figure is the latency, the CPU one the work); ``start``: the boat's
     position (m) and ``course_deg`` its course over ground (deg, CCW from +x) when the
     planner started; ``warm``: whether the kept candidate was the rest of the old path
     (``None``: no plan, or a cold re-plan); ``candidate_kept``: the planner's word for it;
@@ -172,6 +174,7 @@ class ReplanRecord:
     latency_ms: float
     start: tuple[float, float]
     path: np.ndarray | None = field(default=None, repr=False)
+    cpu_ms: float | None = None
     course_deg: float | None = None
     warm: bool | None = None
     candidate_kept: str | None = None
@@ -200,6 +203,7 @@ class ReplanRecord:
             "status": self.status,
             "reason": self.reason,
             "latency_ms": round(float(self.latency_ms), 3),
+            "cpu_ms": num(self.cpu_ms),
             "start": [float(v) for v in self.start],
             "course_deg": num(self.course_deg),
             "warm": self.warm,
@@ -252,7 +256,7 @@ class Replanner:
         is at hand, the change updates it in windows (``world_for``), and the check and the
         plan run on the warm World. ``stages_ms`` in the record: the World update, the path
         check, the closed-way check and the plan."""
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.process_time()
         stages: dict[str, float] = {}
 
         def lap(name: str, since: float) -> float:
@@ -275,6 +279,7 @@ class Replanner:
         def record(blocked: bool, status: str, reason: str | None,
                    result: PlanResult | None = None) -> ReplanRecord:
             ms = (time.perf_counter() - t0) * 1e3
+            cpu = (time.process_time() - cpu0) * 1e3
             m = {} if result is None else result.metrics
             kept = m.get("candidate_kept")
             path, error = None, m.get("start_heading_error_deg")
@@ -283,7 +288,7 @@ class Replanner:
                 if error is None and heading is not None and len(path) >= 2:
                     error = heading_error(path, float(heading))  # a cold re-plan's, too
             return ReplanRecord(
-                t, rect, blocked, status, reason, ms, pos, path, course_deg=course,
+                t, rect, blocked, status, reason, ms, pos, path, cpu_ms=cpu, course_deg=course,
                 warm=None if kept is None or not self.warm else kept == "warm",
                 candidate_kept=kept, heading_error_deg=error,
                 time_breakdown_ms=m.get("time_breakdown_ms"), warm_reason=skipped,

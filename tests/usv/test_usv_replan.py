@@ -56,7 +56,7 @@ def test_a_wall_across_the_path_makes_the_boat_replan_without_stopping():
     assert len(r.replans) == 1
     rec = r.replans[0]
     assert rec.status == REPLANNED and rec.blocked and rec.t == 10.0
-    assert rec.latency_ms >= 0.0 and rec.path is not None
+    assert rec.latency_ms >= 0.0 and rec.cpu_ms >= 0.0 and rec.path is not None
     # re-planned from where the boat was at t = 10 s, to the same goal
     k = int(np.searchsorted(r.times, 10.0))
     assert np.allclose(calls[0][0], r.states[k, :2], atol=0.2)
@@ -66,7 +66,7 @@ def test_a_wall_across_the_path_makes_the_boat_replan_without_stopping():
     assert r.reached_goal and not r.hull_collision
     assert r.real_path[:, 1].max() > 45.0  # it took the detour
     d = r.to_dict()["replans"][0]
-    assert {"t", "latency_ms", "status"} <= set(d) and d["status"] == REPLANNED
+    assert {"t", "latency_ms", "cpu_ms", "status"} <= set(d) and d["status"] == REPLANNED
 
 
 def test_an_obstacle_off_the_path_needs_no_replan():

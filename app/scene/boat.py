@@ -80,13 +80,16 @@ def simulate(
     *,
     changes: tuple[ObstacleEvent | MazeChange, ...] = (),
     plan_params: PlanParams | None = None,
+    planning_radius: float | None = None,
 ) -> MissionResult:
     """Run the closed-loop mission (guidance + autopilot + 3-DOF dynamics); ``changes`` are
-    walls appearing while sailing, re-planned around with ``plan_params``."""
+    walls appearing while sailing, re-planned around with ``plan_params``;
+    ``planning_radius``: the robot radius (m) ``path`` was planned with, for the result."""
     return simulate_mission(
         np.asarray(path, dtype=float), maze=maze, params=vessel(options.vessel).params,
         settings=options.settings(), disturbance=options.disturbance(), obstacles=changes,
         replanner=Replanner(plan_params or PlanParams()) if changes else None,
+        planning_radius=planning_radius,
     )
 
 

@@ -108,7 +108,11 @@ class Panels:
             )
             self.step = gui.add_number("RRT step (m)", 10.0, min=0.1, max=1000.0, step=0.5)
             self.seed = gui.add_number("Seed", 0, min=0, max=2**31 - 1, step=1)
-            self.radius = gui.add_number("Robot radius (m)", 2.5, min=0.0, max=100.0, step=0.1)
+            self.radius = gui.add_number(
+                "Robot radius (m)", 2.5, min=0.0, max=100.0, step=0.1,
+                hint="the robot the Plan tab plans for; Sail plans for the vessel's hull "
+                "(its reach + tracking margin) when this is smaller, and keeps this value",
+            )
             self.auto_margin = gui.add_checkbox("Auto safety distance", True)
             self.margin = gui.add_number("Safety distance (m)", 1.25, min=0.0, max=100.0,
                                          step=0.05, disabled=True)  # fmt: skip
@@ -206,6 +210,12 @@ class Panels:
             self.wind_dir = gui.add_slider("Wind towards (deg)", 0, 359, 1, 0)
             self.follow = gui.add_checkbox("Follow the boat", initial_value=False,
                                            hint="camera on the boat, 80 m across")
+            self.hull = gui.add_checkbox(
+                "Plan for the hull", initial_value=True,
+                hint="a path planned with a robot radius under the vessel's hull reach + "
+                "tracking margin is planned again with that radius before it sails (the Plan "
+                "form keeps its own); off: sail the form's path",
+            )
             self.sail_button = gui.add_button("Sail", icon=viser.Icon.SAILBOAT, color="teal")
             self.stop_button = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP)
             self.sail_text = gui.add_markdown("")
@@ -355,6 +365,10 @@ class Panels:
             )
             s.post(s.sail)
 
+        @self.hull.on_update
+        def _(_: viser.GuiEvent) -> None:
+            s.post(s.set_plan_for_hull, bool(self.hull.value))
+
         @self.stop_button.on_click
         def _(_: viser.GuiEvent) -> None:
             s.boat.stop()
@@ -490,14 +504,16 @@ class Panels:
         self._sync_play()
 
     @_live
-    def show_result(self, result: PlanResult) -> None:
+    def show_result(self, result: PlanResult, radius: str = "") -> None:
+        """The result's status, metrics and timing; ``radius``: what it was planned for."""
         m = result.metrics
 
         def ms(key: str) -> str:
             v = m.get(key)
             return f"{v:.0f}" if isinstance(v, (int, float)) else "-"
 
-        lines = [f"**{result.status}**" + (f": {result.reason}" if result.reason else "")]
+        lines = [f"**{result.status}**" + (f": {result.reason}" if result.reason else "")
+                 + (f" · {radius}" if radius else "")]
         if result.ok:
             lines.append(
                 f"length {m['path_length_m']:.1f} m · smoothness "

@@ -26,7 +26,7 @@ from planner.generate import clearance_at, generate
 from planner.maze import Maze, MazeError
 from planner.problem import DEFAULT_INIT, PlanError, PlanParams, PlanResult
 from planner.sdf import maze_key
-from planner.usv import MissionResult
+from planner.usv import MissionResult, mission_radius, vessel
 from planner.usv.replan import MazeChange
 from planner.world import edits_between
 
@@ -66,6 +66,13 @@ def radius_advice(radius: float, vessel_name: str) -> str:
     return (f"\n\nplanned with a robot radius of {radius:g} m, under the {vessel_name} "
             f"hull's reach plus a tracking margin ({need:.2f} m): plan with at least that to "
             "keep the hull off the walls")
+
+
+def hull_note(vessel_name: str, radius: float, form_radius: float) -> str:
+    """The Sail tab's line for a path re-planned for the hull (``radius``, m) because the
+    Plan form's robot (``form_radius``, m) is smaller."""
+    return (f"re-planned for the {vessel_name} hull: robot radius {radius:.2f} m (the form's "
+            f"{form_radius:g} m lets the hull touch walls)")
 
 
 class PlanPool(Protocol):
@@ -171,10 +178,19 @@ class Session:
         self.result: PlanResult | None = None
         self.compared: dict[str, list[Run]] = {}
         self._compare: CompareRun | None = None
+        self.result_params: PlanParams | None = None  # what ``result`` was planned with
+        self.maze_radius: float | None = None  # the robot radius the loaded maze declares
         self.mission: MissionResult | None = None
         self.sail_options = SailOptions()
-        # (path, maze, options, changes) of the mission being sailed: walls painted while it
-        # sails become MazeChange events and the mission is simulated again with them
+        # Sail re-plans a path planned for a robot smaller than the vessel's hull reach plus
+        # its tracking margin with that radius first (the Sail tab's "plan for the hull")
+        self.plan_for_hull = True
+        self._hull_failed: SailOptions | None = None  # a Sail whose hull re-plan failed
+        self._hull_token = -1  # the plan token of the latest Sail's hull re-plan
+        self._sail_note = ""  # what the Sail tab says first of the mission sailed
+        # (path, maze, options, changes, params) of the mission being sailed: walls painted
+        # while it sails become MazeChange events and the mission is simulated again with
+        # them, re-planned with ``params`` (those of the path sailed)
         self._sailing: tuple | None = None
         self._sail_changed = False
         self.edited = False
@@ -394,7 +410,9 @@ class Session:
             self._before = None
             if maze.robot_radius is not None:
                 self.form = replace(self.form, robot_radius=maze.robot_radius)
+            self.maze_radius = maze.robot_radius
             self.result, self.compared, self.mission, self.edited = None, {}, None, False
+            self.result_params, self._hull_failed = None, None
             self.stale = False
             self.player.set_stale(False)
             self.player.load([])
@@ -739,14 +757,14 @@ class Session:
             return None  # Clear all, a big undo: a fresh World is cheaper than the updates
         return self._planned_key, edits
 
-    def _submit(self, planner: str, seed: int | None = None) -> Future | None:
+    def _submit(self, params: PlanParams) -> Future | None:
+        """Send the current maze, start and goal with ``params`` to the pool."""
         maze = self.maze()
-        job = PlanJob(maze, self.start, self.goal, self.form.params(planner, seed),
-                      edits=self._edits_since(maze))  # fmt: skip
+        job = PlanJob(maze, self.start, self.goal, params, edits=self._edits_since(maze))
         base = (self._planned_key, self._planned_grid)
         self._planned_key, self._planned_grid = maze_key(maze), maze.blocked
         try:
-            future = self.pool.submit_plan(job, timeout=self.form.time_limit_s + PLAN_GRACE_S)
+            future = self.pool.submit_plan(job, timeout=params.time_limit_s + PLAN_GRACE_S)
             self._future, self._future_base = future, base
             return future
         except QueueFull:
@@ -857,17 +875,19 @@ class Session:
             self._invalidate()
             token = self._token
             planner = planner or self.form.planner
-            future = self._submit(planner)
+            params = self.form.params(planner)
+            future = self._submit(params)
             if future is None:
                 return None
             self.ui.set_busy("re-planning..." if live and self.stale
                              else f"planning with {planner}...")  # fmt: skip
             changed_at = self._changed_at if live else None
             self._submitted_at = time.monotonic()
-        future.add_done_callback(lambda f: self._planned(f, token, changed_at))
+        future.add_done_callback(lambda f: self._planned(f, token, changed_at, params))
         return future
 
-    def _planned(self, future: Future, token: int, changed_at: float | None = None) -> None:
+    def _planned(self, future: Future, token: int, changed_at: float | None = None,
+                 params: PlanParams | None = None) -> None:
         done_at = time.monotonic()
         with self.lock:
             if token != self._token or self.closed or future.cancelled():
@@ -911,7 +931,9 @@ class Session:
                          result.metrics.get("total_ms", float("nan")), 1000 * (now - done_at),
                          time.time() - (now - changed_at), time.time())
             self.ui.set_status(text, "ok" if result.ok else "error")
-            self.ui.show_result(result)
+            radius = self.form.robot_radius if params is None else params.robot_radius
+            self.ui.show_result(result, f"robot radius {radius:g} m (the Plan form's)")
+            self.result_params = params
             self.result = result  # last: whoever sees it sees the panels already updated
 
     def compare(self, planners: tuple[str, ...] | None = None,
@@ -945,7 +967,7 @@ class Session:
             if run.token != self._token or self.closed or not run.tasks:
                 return
             key, seed = run.tasks.pop(0)
-            future = self._submit(key, seed)
+            future = self._submit(self.form.params(key, seed))
             self._future = None  # Cancel drops a comparison's results, never its jobs
             if future is None:  # the pool is full (and said so): no more runs start
                 run.tasks.clear()
@@ -990,23 +1012,139 @@ class Session:
             run.finished.set()
 
     # ---------------------------------------------------------------- sailing
-    def sail(self, options: SailOptions | None = None, *, animate: bool = True):
-        """Simulate the WAM-V 20 along the current path and replay it."""
+    def hull_radius(self, vessel_name: str) -> float:
+        """The robot radius (m) a mission of ``vessel_name`` plans with, as ``rrt-gpmp2
+        simulate`` and ``POST /api/simulate`` do: the hull's reach plus the tracking margin,
+        or the loaded maze's radius if larger (``planner.usv.mission_radius``)."""
+        return mission_radius(vessel(vessel_name).params, self.maze_radius)
+
+    def sail(self, options: SailOptions | None = None, *, animate: bool = True
+             ) -> Future[MissionResult | None]:
+        """Simulate the vessel along the current path and replay it; the future holds the
+        mission (``None`` if none was sailed).
+
+        With ``plan_for_hull`` on, a path planned for a robot smaller than
+        :meth:`hull_radius` is first planned again, the same problem and settings with that
+        radius (the Plan form keeps its own), and the new path is shown and sailed; if that
+        plan fails the Sail tab says why and nothing sails (turning the box off sails the
+        form's path, with ``radius_advice``)."""
         options = options or self.sail_options
+        done: Future[MissionResult | None] = Future()
         with self.lock:
-            path = self.result.path if self.result is not None and self.result.ok else None
-        if path is None or len(path) < 2:
-            self.notify("Nothing to sail", "plan a path first", error=True)
-            return None
-        self.ui.set_sail_text("simulating...")
-        maze = self.maze()
+            result = self.result
+            path = result.path if result is not None and result.ok else None
+            if path is None or len(path) < 2:
+                self.notify("Nothing to sail", "plan a path first", error=True)
+                done.set_result(None)
+                return done
+            params = self.result_params or self.form.params()
+            need = self.hull_radius(options.vessel)
+            self._hull_failed = None
+            if self.plan_for_hull and params.robot_radius < need - 1e-9:
+                self._plan_for_hull(replace(params, robot_radius=need), options, animate, done)
+                return done
+        self._sail(path, params, options, animate, "", done)
+        return done
+
+    def set_plan_for_hull(self, on: bool) -> None:
+        """The Sail tab's "plan for the hull" box; turned off after a Sail whose hull
+        re-plan failed, it sails that Sail's form path."""
+        with self.lock:
+            self.plan_for_hull = bool(on)
+            failed, self._hull_failed = self._hull_failed, None
+        if not on and failed is not None:
+            self.sail(failed)
+
+    def _plan_for_hull(self, params: PlanParams, options: SailOptions, animate: bool,
+                       done: Future) -> None:
+        """Submit the hull's plan (as ``plan`` does: a newer change or plan drops it)."""
+        with self.lock:
+            problem = self._problem_error()
+            if problem:
+                self._hull_failed_with(problem, params, options, done)
+                return
+            self._invalidate()
+            token = self._hull_token = self._token
+            future = self._submit(params)
+            if future is None:  # the pool is full, and said so
+                self.ui.set_sail_text("not sailed: the planner is busy; press Sail again")
+                done.set_result(None)
+                return
+            self.ui.set_busy(f"planning for the {options.vessel} hull "
+                             f"({params.robot_radius:.2f} m)...")  # fmt: skip
+            self.ui.set_sail_text(
+                f"planning for the {options.vessel} hull: robot radius "
+                f"{params.robot_radius:.2f} m (the form's {self.form.robot_radius:g} m lets "
+                "the hull touch walls)..."
+            )
+        future.add_done_callback(
+            lambda f: self.post(self._hull_planned, f, token, params, options, animate, done)
+        )
+
+    def _hull_planned(self, future: Future, token: int, params: PlanParams,
+                      options: SailOptions, animate: bool, done: Future) -> None:
+        """The hull's plan is back: show and sail it, or say why there is none."""
+        with self.lock:
+            if token != self._token or self.closed or future.cancelled():
+                if token == self._hull_token and not self.closed:  # no newer Sail since
+                    self.ui.set_sail_text("not sailed: cancelled, or the problem changed "
+                                          "while planning for the hull; press Sail again")
+                done.set_result(None)
+                return
+            self._future = None
+            self.ui.set_idle()
+            try:
+                result: PlanResult = future.result()
+                reason = result.reason if not result.ok else None
+            except PlanError as exc:
+                result, reason = None, str(exc)
+            except Exception as exc:
+                log.exception("hull plan failed")
+                result, reason = None, str(exc)
+            if result is None or not result.ok:
+                self._hull_failed_with(reason or "no path", params, options, done)
+                return
+            note = hull_note(options.vessel, params.robot_radius, self.form.robot_radius)
+            self.compare_view.hide()
+            self.stale = False
+            self.player.set_stale(False, redraw=False)
+            self.player.load(result.trace.events, scale=max(self.extent), autoplay=False)
+            self.ui.set_status(f"{summary(result)}; {note}", "ok")
+            self.ui.show_result(result, f"robot radius {params.robot_radius:.2f} m for the "
+                                f"{options.vessel} hull (the Plan form keeps "
+                                f"{self.form.robot_radius:g} m)")  # fmt: skip
+            self.result, self.result_params = result, params
+        self._sail(result.path, params, options, animate, note, done)
+
+    def _hull_failed_with(self, reason: str, params: PlanParams, options: SailOptions,
+                          done: Future) -> None:
+        form = self.form.robot_radius
+        self._hull_failed = options
+        self.ui.set_sail_text(
+            f"**not sailed**: no path for the {options.vessel} hull at a robot radius of "
+            f"{params.robot_radius:.2f} m: {reason}\n\nthe form's {form:g} m path lets the "
+            "hull touch walls; turn off *Plan for the hull* to sail it anyway"
+        )
+        self.notify("No path for the hull", f"{options.vessel}, robot radius "
+                    f"{params.robot_radius:.2f} m: {reason}", error=True)  # fmt: skip
+        done.set_result(None)
+
+    def _sail(self, path: np.ndarray, params: PlanParams, options: SailOptions,
+              animate: bool, note: str, done: Future) -> None:
+        """Simulate and replay the mission along ``path``, planned with ``params``."""
+        advice = radius_advice(params.robot_radius, options.vessel).strip()
+        note = "\n\n".join(line for line in (note, advice) if line)
+        self._sail_note, self.sail_options = note, options
+        self.ui.set_sail_text((f"{note}\n\n" if note else "") + "simulating...")
+        maze = replace(self.maze(), robot_radius=params.robot_radius)
         try:
-            mission = simulate(path, maze, options)
+            mission = simulate(path, maze, options, planning_radius=params.robot_radius)
         except ValueError as exc:
             self.notify("Cannot sail", str(exc), error=True)
-            return None
+            done.set_result(None)
+            return
         self.mission = mission
-        self._sailing = (path, maze, options, ())
+        self._sailing = (path, maze, options, (), params)
         self.boat.show_environment(options, self.extent)
         if animate:
             self.boat.start(mission)
@@ -1014,7 +1152,7 @@ class Session:
             self.boat.show_pose(mission, len(mission.times) - 1)
             self._sail_progress(float(mission.times[-1]), float(mission.cross_track[-1]), True,
                                 mission)  # fmt: skip
-        return mission
+        done.set_result(mission)
 
     def _resail(self) -> MissionResult | None:
         """Walls were painted while the boat sails: simulate the mission again with them
@@ -1022,7 +1160,7 @@ class Session:
         they block the rest of the path, and go on replaying from now."""
         if self._sailing is None:
             return None
-        path, maze, options, changes = self._sailing
+        path, maze, options, changes, params = self._sailing
         t = float(self.boat.t)
         earlier = np.array(maze.blocked, dtype=bool)
         for ch in changes:
@@ -1036,12 +1174,12 @@ class Session:
                         for ch, rec in zip(changes, done)) + changes[len(done):]
         changes = (*changes, MazeChange(t, new, self.resolution))
         try:
-            mission = simulate(path, maze, options, changes=changes,
-                               plan_params=self.form.params())
+            mission = simulate(path, maze, options, changes=changes, plan_params=params,
+                               planning_radius=params.robot_radius)
         except ValueError as exc:
             self.notify("Cannot re-plan", str(exc), error=True)
             return None
-        self._sailing = (path, maze, options, changes)
+        self._sailing = (path, maze, options, changes, params)
         self.mission = mission
         rec = mission.replans[-1]
         self.notify("Walls painted while sailing",
@@ -1070,7 +1208,8 @@ class Session:
                 self.follow_boat()
             except Exception:  # a client gone mid-replay
                 log.debug("follow camera not updated", exc_info=True)
-        text = f"**t = {t:.0f} s** · cross-track **{cte:.2f} m**"
+        text = f"{self._sail_note}\n\n" if self._sail_note else ""
+        text += f"**t = {t:.0f} s** · cross-track **{cte:.2f} m**"
         if self.boat.model_scale > 1:
             text += f" · boat drawn {self.boat.model_scale:.1f}x"
         if done:
@@ -1079,5 +1218,4 @@ class Session:
                 outcome += f", hull hit a wall at {mission.collision_time:.0f} s"
             text += (f"\n\n{outcome}; mean cross-track {mission.cross_track_mean:.2f} m, "
                      f"max {mission.cross_track_max:.2f} m")  # fmt: skip
-            text += radius_advice(float(self.form.robot_radius), self.sail_options.vessel)
         self.ui.set_sail_text(text)

@@ -277,7 +277,7 @@ def test_sail_animates_the_boat_along_the_path(session) -> None:
     assert future is not None
     future.result(timeout=30)
     wait_for(lambda: session.result is not None, what="the result")
-    mission = session.sail(animate=False)
+    mission = session.sail(animate=False).result(timeout=120)
     assert mission is not None and mission.reached_goal and not mission.hull_collision
     assert session.boat.frame.visible
     np.testing.assert_allclose(session.boat.frame.position[:2], mission.states[-1, :2])

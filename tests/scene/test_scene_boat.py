@@ -31,7 +31,7 @@ def test_sail_shows_current_and_wind_and_uses_the_vessel(session) -> None:
     _planned(session)
     options = SailOptions(current_speed=0.3, current_dir_deg=90.0, wind_speed=8.0,
                           wind_dir_deg=0.0, vessel="vrx-2023", guidance="ilos")
-    mission = session.sail(options, animate=False)
+    mission = session.sail(options, animate=False).result(timeout=120)
     assert mission is not None and mission.reached_goal and mission.guidance == "ilos"
     assert np.median(mission.states[:, 3]) < 1.35  # vrx-2023 cruises at 1.2 m/s, not 2
     cur, wind = session.boat.current_arrow.points, session.boat.wind_arrow.points
@@ -44,10 +44,11 @@ def test_sail_shows_current_and_wind_and_uses_the_vessel(session) -> None:
 
 
 def test_walls_painted_while_sailing_make_the_boat_replan(session) -> None:
-    path = _planned(session)
+    _planned(session)
     session.boat.speedup = 2.0
-    mission = session.sail(SailOptions())
+    mission = session.sail(SailOptions()).result(timeout=120)
     assert mission is not None and session.boat.sailing
+    path = session.result.path  # the path sailed: planned for the hull
     poly = PolylinePath(path)
     ahead = poly.point_at(0.6 * poly.length)
     d = poly.heading_at(0.6 * poly.length)
@@ -77,7 +78,7 @@ def test_walls_painted_while_sailing_make_the_boat_replan(session) -> None:
 def test_follow_camera_centres_on_the_boat(session) -> None:
     _planned(session)
     session.ui.follow.value = True
-    mission = session.sail(SailOptions(), animate=False)
+    mission = session.sail(SailOptions(), animate=False).result(timeout=120)
     assert mission is not None
     x, y = mission.states[-1, :2]
     np.testing.assert_allclose(session.client.camera.look_at[:2], (x, y), atol=1e-6)

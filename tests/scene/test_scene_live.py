@@ -215,10 +215,10 @@ def test_walls_painted_while_sailing_leave_the_re_plan_to_the_boat(live: Session
     live.load_named("open-field")  # live: the load plans by itself
     wait_for(lambda: live.result is not None, timeout=60, what="the loaded maze's plan")
     live.boat.speedup = 2.0
-    mission = live.sail(SailOptions())
+    mission = live.sail(SailOptions()).result(timeout=120)
     assert mission is not None and live.boat.sailing
     jobs = len(pool.jobs)
-    poly = PolylinePath(live.result.path)
+    poly = PolylinePath(live.result.path)  # the path sailed: planned for the hull
     ahead = poly.point_at(0.6 * poly.length)
     live.rect_gesture("end", (float(ahead[0] - 6), float(ahead[1] - 6)),
                       (float(ahead[0] + 6), float(ahead[1] + 6)))  # fmt: skip

@@ -20,9 +20,11 @@ from .sdf import _Keyed
 
 SQRT2 = float(np.sqrt(2.0))
 FLOAT32_TOL = 1e-6  # relative: bounds from a float32 distance transform keep this much slack
-# wall squares (points x window cells) the exact clearance checks one by one, window against
-# window, before it builds the KD-tree instead (about 1.5 ms of work either way)
-WINDOW_BUDGET = 200_000
+# wall squares (points x window cells) the exact clearance checks window by window before it
+# builds the KD-tree instead (500 x 500 cells: the tree takes 3-5 ms, 100 000 squares about
+# 3 ms), and how many it takes at a time (their arrays stay in the CPU's cache)
+WINDOW_BUDGET = 100_000
+WINDOW_CHUNK = 32_768
 
 
 class ClearanceChecker:
@@ -123,18 +125,25 @@ class ClearanceChecker:
         return out
 
     def _window(self, p: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
-        """Exact clearance against every wall square in the ``(2k+1)^2`` window (fallback)."""
+        """Exact clearance against every wall square in the ``(2k+1)^2`` window (fallback),
+        in chunks of points whose windows fit the CPU's cache (one pass over them all slows
+        down several times once its arrays outgrow it)."""
         occ_pad = self._tables.occ
         k, res = self.k, self.res
-        cx = ix[:, None] + self._ox[None, :]
-        cy = iy[:, None] + self._oy[None, :]
-        wall = occ_pad[cy + k, cx + k]
-        x0 = cx * res
-        y0 = cy * res
-        dx = np.maximum(np.maximum(x0 - p[:, :1], p[:, :1] - x0 - res), 0.0)
-        dy = np.maximum(np.maximum(y0 - p[:, 1:], p[:, 1:] - y0 - res), 0.0)
-        d = np.where(wall, np.hypot(dx, dy), np.inf)
-        return np.minimum(d.min(axis=1), self.reach)
+        out = np.empty(len(p))
+        per = max(1, WINDOW_CHUNK // len(self._ox))
+        for lo in range(0, len(p), per):
+            q, jx, jy = p[lo : lo + per], ix[lo : lo + per], iy[lo : lo + per]
+            cx = jx[:, None] + self._ox[None, :]
+            cy = jy[:, None] + self._oy[None, :]
+            wall = occ_pad[cy + k, cx + k]
+            x0 = cx * res
+            y0 = cy * res
+            dx = np.maximum(np.maximum(x0 - q[:, :1], q[:, :1] - x0 - res), 0.0)
+            dy = np.maximum(np.maximum(y0 - q[:, 1:], q[:, 1:] - y0 - res), 0.0)
+            d = np.where(wall, np.hypot(dx, dy), np.inf)
+            out[lo : lo + per] = np.minimum(d.min(axis=1), self.reach)
+        return out
 
     def points_free(self, points: np.ndarray) -> np.ndarray:
         """Whether each point ``(N, 2)`` keeps the robot radius from every wall.

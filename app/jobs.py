@@ -84,6 +84,8 @@ class PlanJob:
     # the content key of the maze this one was edited from, and the painted rectangles
     # since (``planner.world.world_for``): a worker that has its World updates it
     edits: tuple | None = None
+    # re-planning under way: an earlier path towards the goal (``plan(..., warm_path=)``)
+    warm_path: tuple[tuple[float, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -186,8 +188,9 @@ def run_plan(job: PlanJob) -> PlanResult:
     try:
         world, built = world_for(job.maze, job.params.robot_radius, since=job.edits)
         world_ms = (time.perf_counter() - t0) * 1e3
+        warm = None if job.warm_path is None else np.asarray(job.warm_path, dtype=float)
         result = plan(job.maze, np.asarray(job.start), np.asarray(job.goal), job.params,
-                      world=world)
+                      world=world, warm_path=warm)
         return _with_world_time(result, world_ms, built)
     except PlanError:
         raise

@@ -63,6 +63,8 @@ WIND_MAX = 40.0  # m/s per component
 SPEED_MAX = 5.0  # m/s cruise speed
 SIM_TIME_MAX = 3600.0  # s of simulated mission
 PATH_MAX_POINTS = 100_000
+WARM_PATH_MAX_POINTS = 10_000  # a re-plan's earlier path (the rest still to sail)
+HEADING_MAX_DEG = 360.0  # degrees either way
 # floors of the positive knobs: far below any useful value, far above the subnormal floats
 # (5e-324 ...) at which the engine's arithmetic over- or underflows (a support spacing of
 # 5e-324 m asked for infinitely many support states, a qc of 1e-310 gave a singular GP
@@ -345,6 +347,19 @@ class PlanRequest(StrictModel):
     )
     params: PlanParamsIn = Field(default_factory=PlanParamsIn)
     trace: bool = Field(False, description="include the algorithm trace in the answer")
+    start_heading_deg: float | None = Field(
+        None, ge=-HEADING_MAX_DEG, le=HEADING_MAX_DEG, allow_inf_nan=False,
+        json_schema_extra=_unit("deg"),
+        description="the robot's heading at the start, degrees counter-clockwise from +x "
+        "(east), for a robot already under way: GPMP2's start state moves that way "
+        "(rrt-gpmp2, gpmp2); null: free",
+    )
+    warm_path: list[Point] | None = Field(
+        None, min_length=2, max_length=WARM_PATH_MAX_POINTS,
+        description="re-planning under way (rrt-gpmp2 only): an earlier path towards the "
+        "goal, [[x, y], ...] in metres inside the map (the rest still to sail), kept where "
+        "it is clear and re-planned by RRT where it collides; joined to start and goal",
+    )
 
     @model_validator(mode="after")
     def _one_maze(self) -> PlanRequest:
@@ -378,6 +393,8 @@ _PLAN_FIELD_LOCS: dict[str, Loc] = {
     "support_spacing": ("params", "support_spacing"),
     "safety_margin": ("params", "safety_margin"),
     "turning_radius": ("params", "turning_radius"),
+    "start_heading": ("start_heading_deg",),
+    "warm_path": ("warm_path",),
     "rrt.algorithm": ("params", "rrt_algorithm"),
     "rrt": ("params",),
     "gpmp2": ("params",),
@@ -447,13 +464,39 @@ def to_plan_job(
         detour_rounds=p.detour_rounds,
         final_pass=p.final_pass,
         trace=req.trace,
+        start_heading=None if req.start_heading_deg is None
+        else math.radians(req.start_heading_deg),
     )
     try:
         params.validate()
     except PlanError as exc:
         raise plan_error(exc, prefix) from None
+    warm = None if req.warm_path is None else warm_path(req.warm_path, maze, req.planner,
+                                                        (*prefix, "warm_path"))
     return PlanJob(maze, (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1])),
-                   params)
+                   params, warm_path=warm)
+
+
+def warm_path(points: list[list[float]], maze: Maze, planner: str,
+              loc: Loc) -> tuple[tuple[float, float], ...]:
+    """A request's ``warm_path`` for the engine, or a ``FieldError`` at ``loc``: only
+    ``rrt-gpmp2`` starts from one, every point lies inside the map, and the path is at most
+    twice the map's cells long (the engine samples it every cell: a path of 10 000 legs
+    across a large map would be tens of millions of samples)."""
+    if planner != "rrt-gpmp2":
+        raise FieldError(loc, f"only the rrt-gpmp2 planner starts from a warm path, not "
+                         f"{planner}")
+    w, h = maze.extent
+    for i, (x, y) in enumerate(points):
+        if not (0 <= x <= w and 0 <= y <= h):
+            raise FieldError((*loc, i), f"({x:g}, {y:g}) is outside the map [0, {w:g}] x "
+                             f"[0, {h:g}]")
+    length = sum(math.dist(a, b) for a, b in zip(points, points[1:]))
+    most = 2.0 * maze.blocked.size * maze.resolution
+    if length > most:
+        raise FieldError(loc, f"is {length:.6g} m long, over twice the map's cells "
+                         f"({most:.6g} m)")
+    return tuple((float(x), float(y)) for x, y in points)
 
 
 # ----------------------------------------------------------------------------- simulation
@@ -759,7 +802,7 @@ def planners_response(max_time_limit_s: float) -> PlannersResponse:
         planners=PLANNER_INFO,
         request=describe(
             PlanRequest, ["start", "goal", "robot_radius", "planner", "seed", "time_limit_s",
-                          "trace"],
+                          "trace", "start_heading_deg"],
             {"time_limit_s": {"description": f"wall-clock budget of the plan, s; this server "
                                              f"caps it at {limit:g}"},
              "planner": {"choices": list(PLANNERS)}},

@@ -10,6 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from app.timing import breakdown_text
+from app.warm import WarmPathError, read_warm_path
 from planner.export import ExportError
 from planner.georef import GeoError, GeoOrigin
 from planner.maze import MazeError, bundled_maze_names, bundled_maze_path, load_maze
@@ -155,15 +156,32 @@ def write_exports(targets: list, maze, path, radius: float, *, sailed=None,
     return lines
 
 
+def under_way_from_args(args: argparse.Namespace, maze, params: PlanParams):
+    """``(params, warm_path)`` of a re-plan under way: ``--start-heading`` (degrees) as
+    ``PlanParams.start_heading`` (radians), ``--warm-path FILE`` read and checked."""
+    import math
+
+    if args.start_heading is not None:
+        if not math.isfinite(args.start_heading):
+            raise WarmPathError(f"--start-heading {args.start_heading}: must be a finite angle "
+                                "in degrees")
+        params = replace(params, start_heading=math.radians(args.start_heading))
+    warm = None
+    if args.warm_path is not None:
+        warm = read_warm_path(args.warm_path, maze, params.planner)
+    return params, warm
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     from planner.pipeline import plan
 
     check_output_path(args.plot, "--plot")
     maze, start, goal, params = problem_from_args(args)
+    params, warm = under_way_from_args(args, maze, params)
     targets = check_exports(args, maze)
     if args.plot:
         params = replace(params, trace=True)
-    result = plan(maze, start, goal, params)
+    result = plan(maze, start, goal, params, warm_path=warm)
     if result.ok:
         for line in write_exports(targets, maze, result.path, params.robot_radius):
             print(line, file=sys.stderr if args.json else sys.stdout)
@@ -177,6 +195,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
               + (f" ({result.reason})" if result.reason else ""))
         if result.ok:
             print(f"  length {m['path_length_m']:.1f} m")
+            if warm is not None or params.start_heading is not None:
+                print(f"  {under_way_text(m, warm is not None)}")
         if breakdown_text(m):
             print(f"  {breakdown_text(m, decimals=1)}")
         if result.ok:
@@ -203,6 +223,18 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if not args.json:
             print(f"  figure written to {args.plot}")
     return 0 if result.ok else 1
+
+
+def under_way_text(m: dict, warm: bool) -> str:
+    """One line on a re-plan under way: which candidate was kept, the heading error."""
+    parts = []
+    if warm:
+        kept = m.get("candidate_kept")
+        parts.append(f"warm path kept, {m.get('replanned_parts', 0)} part(s) re-planned"
+                     if kept == "warm" else f"warm path not kept (the {kept} route instead)")
+    if "start_heading_error_deg" in m:
+        parts.append(f"start heading error {m['start_heading_error_deg']:.1f} deg")
+    return "; ".join(parts)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -233,6 +265,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help='print {"status", "reason", "path", "metrics"} as JSON on stdout')
     p.add_argument("--trace", action="store_true", help="include the trace in --json output")
     p.add_argument("--plot", metavar="OUT.png", help="draw the paper-style figure")
+    p.add_argument("--start-heading", type=float, default=None, metavar="DEG",
+                   help="re-planning under way: the robot's heading at the start, degrees "
+                   "counter-clockwise from +x (east); GPMP2's start state moves that way")
+    p.add_argument("--warm-path", default=None, metavar="FILE",
+                   help="re-planning under way (rrt-gpmp2): an earlier path towards the goal, "
+                   "a JSON list of [x, y] in metres (or a plan's --json output), kept where "
+                   "clear and re-planned by RRT where it collides")
     p.set_defaults(func=cmd_plan)
 
     s = sub.add_parser("simulate", help="plan, then sail the simulated WAM-V 20 along the path",
@@ -282,7 +321,7 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         return int(args.func(args) or 0)
-    except (MazeError, PlanError, GeoError, ExportError) as exc:
+    except (MazeError, PlanError, GeoError, ExportError, WarmPathError) as exc:
         print(f"rrt-gpmp2: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # e.g. the figure could not be written after all

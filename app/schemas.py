@@ -34,6 +34,8 @@ from planner.rrt import ALGORITHMS, RRTSettings
 
 from .jobs import PlanJob, SimJob
 from .store import NAME_PATTERN
+from .warm import MAX_POINTS as WARM_PATH_MAX_POINTS
+from .warm import WarmPathError, check_warm_path
 
 Loc = tuple[str | int, ...]
 
@@ -63,7 +65,6 @@ WIND_MAX = 40.0  # m/s per component
 SPEED_MAX = 5.0  # m/s cruise speed
 SIM_TIME_MAX = 3600.0  # s of simulated mission
 PATH_MAX_POINTS = 100_000
-WARM_PATH_MAX_POINTS = 10_000  # a re-plan's earlier path (the rest still to sail)
 HEADING_MAX_DEG = 360.0  # degrees either way
 # floors of the positive knobs: far below any useful value, far above the subnormal floats
 # (5e-324 ...) at which the engine's arithmetic over- or underflows (a support spacing of
@@ -471,32 +472,20 @@ def to_plan_job(
         params.validate()
     except PlanError as exc:
         raise plan_error(exc, prefix) from None
-    warm = None if req.warm_path is None else warm_path(req.warm_path, maze, req.planner,
-                                                        (*prefix, "warm_path"))
+    warm = None if req.warm_path is None else to_warm_path(
+        req.warm_path, maze, req.planner, (*prefix, "warm_path"))
     return PlanJob(maze, (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1])),
                    params, warm_path=warm)
 
 
-def warm_path(points: list[list[float]], maze: Maze, planner: str,
-              loc: Loc) -> tuple[tuple[float, float], ...]:
-    """A request's ``warm_path`` for the engine, or a ``FieldError`` at ``loc``: only
-    ``rrt-gpmp2`` starts from one, every point lies inside the map, and the path is at most
-    twice the map's cells long (the engine samples it every cell: a path of 10 000 legs
-    across a large map would be tens of millions of samples)."""
-    if planner != "rrt-gpmp2":
-        raise FieldError(loc, f"only the rrt-gpmp2 planner starts from a warm path, not "
-                         f"{planner}")
-    w, h = maze.extent
-    for i, (x, y) in enumerate(points):
-        if not (0 <= x <= w and 0 <= y <= h):
-            raise FieldError((*loc, i), f"({x:g}, {y:g}) is outside the map [0, {w:g}] x "
-                             f"[0, {h:g}]")
-    length = sum(math.dist(a, b) for a, b in zip(points, points[1:]))
-    most = 2.0 * maze.blocked.size * maze.resolution
-    if length > most:
-        raise FieldError(loc, f"is {length:.6g} m long, over twice the map's cells "
-                         f"({most:.6g} m)")
-    return tuple((float(x), float(y)) for x, y in points)
+def to_warm_path(points: list[list[float]], maze: Maze, planner: str,
+                 loc: Loc) -> tuple[tuple[float, float], ...]:
+    """A request's ``warm_path`` for the engine (``app.warm.check_warm_path``), or a
+    ``FieldError`` at ``loc`` (at the point, if one is at fault)."""
+    try:
+        return check_warm_path(points, maze, planner)
+    except WarmPathError as exc:
+        raise FieldError(loc if exc.index is None else (*loc, exc.index), exc.message) from None
 
 
 # ----------------------------------------------------------------------------- simulation

@@ -104,7 +104,8 @@ plan_bodies = st.fixed_dictionaries(
                   | anything, "start": points, "goal": points, "robot_radius": numbers,
                   "planner": st.sampled_from(["rrt", "gpmp2", "rrt-gpmp2", "x"]) | anything,
                   "seed": numbers, "time_limit_s": numbers, "params": params,
-                  "trace": anything, "extra": anything},
+                  "trace": anything, "extra": anything, "start_heading_deg": numbers,
+                  "warm_path": st.lists(points, max_size=4) | anything},
 )
 sim_bodies = st.fixed_dictionaries(
     {}, optional={"path": st.lists(points, max_size=4) | anything, "plan": plan_bodies | anything,
@@ -141,13 +142,18 @@ def problems(draw) -> dict:
         "obstacle_sigma": st.floats(0.01, 1), "support_spacing": st.none() | st.floats(0.2, 5),
     }
     params = draw(st.fixed_dictionaries({}, optional=knobs))
-    return {
+    body = {
         "maze": {"rows": grid, "resolution": res}, "start": point(), "goal": point(),
         "robot_radius": draw(st.floats(0, 0.45 * res)),
         "planner": draw(st.sampled_from(["rrt-gpmp2", "rrt", "gpmp2"])),
         "seed": draw(st.integers(0, 1000)), "time_limit_s": 0.5, "params": params,
         "trace": draw(st.booleans()),
     }
+    if draw(st.integers(0, 3)) == 0:  # re-planning under way: an earlier path, a heading
+        body["warm_path"] = [point() for _ in range(draw(st.integers(2, 6)))]
+    if draw(st.integers(0, 3)) == 0:
+        body["start_heading_deg"] = draw(st.floats(-360, 360))
+    return body
 
 
 @st.composite
@@ -200,6 +206,22 @@ def test_plan_random_problems(fuzz_client, body):
     assert code in (200, 422)
 
 
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+@given(body=problems(), data=st.data())
+def test_plan_random_warm_paths(fuzz_client, body, data):
+    """Re-plans from random earlier paths (through walls, off the map, doubling back, one
+    point repeated) and headings: a plan or a 422 naming the field, never an engine error."""
+    w = len(body["maze"]["rows"][0]) * body["maze"]["resolution"]
+    h = len(body["maze"]["rows"]) * body["maze"]["resolution"]
+    xy = st.tuples(st.floats(-0.5, w + 0.5), st.floats(-0.5, h + 0.5)).map(list)
+    body["planner"] = "rrt-gpmp2"
+    body["warm_path"] = data.draw(
+        st.lists(xy, min_size=2, max_size=8) | xy.map(lambda p: [p, p]), label="warm_path")
+    body["start_heading_deg"] = data.draw(st.none() | st.floats(-360, 360), label="heading")
+    code = _post(fuzz_client, "/api/plan", body)
+    assert code in (200, 422)
+
+
 @HYP
 @given(body=mutated(problems()))
 def test_plan_mutated_problems(fuzz_client, body):
@@ -211,7 +233,7 @@ EXTREMES = [5e-324, 1e-320, 1e-310, 2.2250738585072014e-308, 2.2e-308, 1e-300, 1
             math.nan]
 NUMERIC = {"params": ["step", "goal_bias", "safety_margin", "turning_radius",
                       "support_spacing", "obstacle_sigma", "qc"],
-           "maze": ["resolution"], "": ["robot_radius", "time_limit_s"]}
+           "maze": ["resolution"], "": ["robot_radius", "time_limit_s", "start_heading_deg"]}
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))

@@ -10,7 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from app.timing import breakdown_text
-from app.warm import WarmPathError, read_warm_path
+from app.warm import UnderWayError, heading_radians, read_warm_path
 from planner.export import ExportError
 from planner.georef import GeoError, GeoOrigin
 from planner.maze import MazeError, bundled_maze_names, bundled_maze_path, load_maze
@@ -159,13 +159,9 @@ def write_exports(targets: list, maze, path, radius: float, *, sailed=None,
 def under_way_from_args(args: argparse.Namespace, maze, params: PlanParams):
     """``(params, warm_path)`` of a re-plan under way: ``--start-heading`` (degrees) as
     ``PlanParams.start_heading`` (radians), ``--warm-path FILE`` read and checked."""
-    import math
-
     if args.start_heading is not None:
-        if not math.isfinite(args.start_heading):
-            raise WarmPathError(f"--start-heading {args.start_heading}: must be a finite angle "
-                                "in degrees")
-        params = replace(params, start_heading=math.radians(args.start_heading))
+        params = replace(params, start_heading=heading_radians(args.start_heading,
+                                                               "--start-heading"))
     warm = None
     if args.warm_path is not None:
         warm = read_warm_path(args.warm_path, maze, params.planner)
@@ -321,7 +317,7 @@ def main(argv: list[str] | None = None) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         return int(args.func(args) or 0)
-    except (MazeError, PlanError, GeoError, ExportError, WarmPathError) as exc:
+    except (MazeError, PlanError, GeoError, ExportError, UnderWayError) as exc:
         print(f"rrt-gpmp2: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:  # e.g. the figure could not be written after all

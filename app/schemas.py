@@ -35,7 +35,7 @@ from planner.rrt import ALGORITHMS, RRTSettings
 from .jobs import PlanJob, SimJob
 from .store import NAME_PATTERN
 from .warm import MAX_POINTS as WARM_PATH_MAX_POINTS
-from .warm import WarmPathError, check_warm_path
+from .warm import UnderWayError, check_warm_path
 
 Loc = tuple[str | int, ...]
 
@@ -484,7 +484,7 @@ def to_warm_path(points: list[list[float]], maze: Maze, planner: str,
     ``FieldError`` at ``loc`` (at the point, if one is at fault)."""
     try:
         return check_warm_path(points, maze, planner)
-    except WarmPathError as exc:
+    except UnderWayError as exc:
         raise FieldError(loc if exc.index is None else (*loc, exc.index), exc.message) from None
 
 

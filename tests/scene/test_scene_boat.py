@@ -7,6 +7,7 @@ import pytest
 from scene_helpers import wait_for
 
 from app.scene.boat import SailOptions, arrow_segments
+from planner.sdf import maze_key
 from planner.usv import PolylinePath
 
 
@@ -114,3 +115,20 @@ def test_the_sail_tab_says_when_the_plan_radius_is_under_the_hulls_reach():
     assert "3.23 m" in radius_advice(2.5, "vrx-classic") and need == pytest.approx(3.23, abs=0.01)
     assert radius_advice(need, "vrx-classic") == ""
     assert radius_advice(5.0, "vrx-2023") == ""
+
+
+def test_sailing_builds_the_sailed_mazes_world_here_for_the_re_plans(session) -> None:
+    """The plans ran in the pool (worker processes in the server); walls painted while the
+    boat sails are re-planned in the session's process, on an update of this World."""
+    from planner import world as world_mod
+
+    _planned(session)
+    with world_mod._CACHE_LOCK:
+        world_mod._CACHE.clear()  # as in a process that planned nothing itself
+    assert session.sail(SailOptions(), animate=False).result(timeout=120) is not None
+    _, maze, _, _, params = session._sailing
+    wait_for(lambda: (maze_key(maze), float(params.robot_radius)) in world_mod._CACHE,
+             what="the sailed maze's World")
+    world, built = world_mod.world_for(maze, params.robot_radius)
+    assert not built
+    wait_for(lambda: world._verifier is not None, what="its verifier")

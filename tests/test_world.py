@@ -246,3 +246,15 @@ def test_a_route_asked_twice_from_one_start_is_the_same_and_descends_once(monkey
     assert len(calls) == 1
     other = world.route(start + [3.0, 0.0], goal, 3.0)  # a new start descends anew
     assert len(calls) == 2 and not np.array_equal(other[:1], first[:1])
+
+
+@pytest.mark.parametrize("factor", [2, 3, 4, 8])
+def test_coarse_blocks_are_open_where_any_cell_is(factor):
+    from planner.world import _coarse_any
+
+    rng = np.random.default_rng(factor)
+    mask = rng.random((37, 53)) < 0.03  # ragged edges: the last blocks are partly padding
+    want = np.zeros((-(-37 // factor), -(-53 // factor)), bool)
+    for iy, ix in zip(*np.nonzero(mask)):
+        want[iy // factor, ix // factor] = True
+    np.testing.assert_array_equal(_coarse_any(mask, factor), want)

@@ -412,11 +412,14 @@ def _optimise_linear_graph(problem: _Problem, x0: np.ndarray, stop_at: float | N
 
 
 # ----------------------------------------------------------------------------- reference
-def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray, stop_at: float | None):
-    """gtsam's LevenbergMarquardtOptimizer on CustomFactors (reference, slower)."""
+def _gtsam_factors(problem: _Problem) -> list[tuple[str, gtsam.NonlinearFactor]]:
+    """The graph's factors as gtsam ``CustomFactor``s (and the two end priors), each tagged
+    ``start``, ``goal``, ``prior`` (the GP prior), ``obstacle`` (a support's or an
+    interpolated point's hinge) or ``curvature``: the reference solver's graph, and the one
+    an incremental solver (iSAM2) swaps the obstacle factors of when the map changes."""
     s, n = problem.s, problem.n
-    graph = gtsam.NonlinearFactorGraph()
     unit4, unit1 = _unit(4), _unit(1)
+    factors: list[tuple[str, gtsam.NonlinearFactor]] = []
 
     def prior_factor(this: gtsam.CustomFactor, values: gtsam.Values, H):
         k1, k2 = this.keys()
@@ -456,23 +459,34 @@ def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray, stop_at: float | None)
         return r[0]
 
     fix = gtsam.noiseModel.Isotropic.Sigma(4, s.fix_sigma)
-    graph.add(gtsam.PriorFactorVector(0, problem.start, fix))
-    graph.add(gtsam.PriorFactorVector(n - 1, problem.goal, fix))
+    factors.append(("start", gtsam.PriorFactorVector(0, problem.start, fix)))
+    factors.append(("goal", gtsam.PriorFactorVector(n - 1, problem.goal, fix)))
     support = np.zeros((2, 4))
     support[:, :2] = np.eye(2)
     for i in range(n):
         eps_i, sig_i = float(problem.eps_sup[i]), float(problem.sig_sup[i])
-        graph.add(gtsam.CustomFactor(unit1, [i], point_factor(support, support, eps_i, sig_i)))
+        factors.append(("obstacle", gtsam.CustomFactor(
+            unit1, [i], point_factor(support, support, eps_i, sig_i))))
         if i < n - 1:
-            graph.add(gtsam.CustomFactor(unit4, [i, i + 1], prior_factor))
+            factors.append(("prior", gtsam.CustomFactor(unit4, [i, i + 1], prior_factor)))
             eps_ij = min(eps_i, float(problem.eps_sup[i + 1]))
             sig_ij = min(sig_i, float(problem.sig_sup[i + 1]))
             for lam, psi in zip(problem.lam, problem.psi):
                 factor = point_factor(lam, psi, eps_ij, sig_ij)
-                graph.add(gtsam.CustomFactor(unit1, [i, i + 1], factor))
+                factors.append(("obstacle", gtsam.CustomFactor(unit1, [i, i + 1], factor)))
             if problem.curved:
                 rows = _unit(s.check_inter + 1)
-                graph.add(gtsam.CustomFactor(rows, [i, i + 1], curvature_factor))
+                factors.append(("curvature", gtsam.CustomFactor(rows, [i, i + 1],
+                                                                  curvature_factor)))
+    return factors
+
+
+def _optimise_gtsam_lm(problem: _Problem, x0: np.ndarray, stop_at: float | None):
+    """gtsam's LevenbergMarquardtOptimizer on CustomFactors (reference, slower)."""
+    s, n = problem.s, problem.n
+    graph = gtsam.NonlinearFactorGraph()
+    for _, factor in _gtsam_factors(problem):
+        graph.add(factor)
     values = gtsam.Values()
     for i in range(n):
         values.insert(i, x0[i])
@@ -582,6 +596,21 @@ def optimise(
         time_ms=elapsed,
         timed_out=timed_out,
     )
+
+
+def factor_graph(sdf: SignedDistanceField, states: np.ndarray,
+                 settings: GPMP2Settings = GPMP2Settings()
+                 ) -> list[tuple[str, gtsam.NonlinearFactor]]:
+    """``optimise``'s graph for support states ``(N, 4)`` (the first and last the start
+    and goal it holds), as tagged gtsam factors: ``start``, ``goal``, ``prior`` (the GP
+    prior), ``obstacle`` (a support's or an interpolated point's hinge on ``sdf``) and
+    ``curvature``. For gtsam's own solvers: the reference LM, and iSAM2, which a re-plan
+    would hand new ``obstacle`` factors when the map changes (``bench/bench_isam2.py``)."""
+    settings.validate()
+    x0 = with_heading(np.asarray(states, dtype=float), settings.start_heading)
+    problem = _Problem(sdf, x0[0].copy(), x0[-1].copy(), len(x0), settings, None,
+                       x0[:, :2].copy())
+    return _gtsam_factors(problem)
 
 
 def with_heading(states: np.ndarray, heading: float | None) -> np.ndarray:

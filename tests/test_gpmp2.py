@@ -10,7 +10,7 @@ import pytest
 
 from planner import gp
 from planner.collision import ClearanceChecker
-from planner.gpmp2 import GPMP2Settings, _Problem, cost, optimise
+from planner.gpmp2 import GPMP2Settings, _Problem, cost, factor_graph, optimise
 from planner.init import resample_keep_vertices, support_states
 from planner.maze import Maze
 from planner.metrics import smoothness
@@ -189,6 +189,29 @@ def test_fast_solver_matches_gtsam_lm_reference():
     assert sdf.distance(dense).min() > 1.5
     assert ClearanceChecker(block_maze(), 1.0).path_free(dense)
     assert fast.states[:, 1].max() > 36.0
+
+
+@pytest.mark.parametrize("curved", [False, True])
+def test_factor_graph_is_the_cost_as_gtsam_factors(curved):
+    """gtsam's error of the tagged factors is the solver's cost, and the obstacle factors
+    are one per support and ``check_inter`` per interval (what an iSAM2 re-plan swaps)."""
+    import gtsam
+
+    sdf = build_sdf(block_maze())
+    settings = replace(SETTINGS, max_curvature=0.2 if curved else 0.0)
+    x = line_states((10, 33), (50, 33))
+    x[3:6, 1] += 1.5  # a bend, for the curvature rows
+    factors = factor_graph(sdf, x, settings)
+    graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
+    for _, f in factors:
+        graph.add(f)
+    for i, state in enumerate(x):
+        values.insert(i, state)
+    assert graph.error(values) == pytest.approx(cost(sdf, x, settings), rel=1e-9)
+    kinds = [k for k, _ in factors]
+    assert kinds.count("obstacle") == N + (N - 1) * SETTINGS.check_inter
+    assert kinds.count("prior") == N - 1 and kinds.count("curvature") == (N - 1 if curved else 0)
+    assert kinds[:2] == ["start", "goal"]
 
 
 @pytest.mark.parametrize("solver", ["linear-graph", "gtsam-lm"])

@@ -263,7 +263,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="OUT.png", help="draw the paper-style figure")
     p.add_argument("--start-heading", type=float, default=None, metavar="DEG",
                    help="re-planning under way: the robot's heading at the start, degrees "
-                   "counter-clockwise from +x (east); GPMP2's start state moves that way")
+                   "counter-clockwise from +x (east), -360 to 360; GPMP2's start state moves "
+                   "that way")
     p.add_argument("--warm-path", default=None, metavar="FILE",
                    help="re-planning under way (rrt-gpmp2): an earlier path towards the goal, "
                    "a JSON list of [x, y] in metres (or a plan's --json output), kept where "

@@ -34,8 +34,8 @@ from planner.rrt import ALGORITHMS, RRTSettings
 
 from .jobs import PlanJob, SimJob
 from .store import NAME_PATTERN
+from .warm import HEADING_MAX_DEG, UnderWayError, check_warm_path
 from .warm import MAX_POINTS as WARM_PATH_MAX_POINTS
-from .warm import UnderWayError, check_warm_path
 
 Loc = tuple[str | int, ...]
 
@@ -65,7 +65,6 @@ WIND_MAX = 40.0  # m/s per component
 SPEED_MAX = 5.0  # m/s cruise speed
 SIM_TIME_MAX = 3600.0  # s of simulated mission
 PATH_MAX_POINTS = 100_000
-HEADING_MAX_DEG = 360.0  # degrees either way
 # floors of the positive knobs: far below any useful value, far above the subnormal floats
 # (5e-324 ...) at which the engine's arithmetic over- or underflows (a support spacing of
 # 5e-324 m asked for infinitely many support states, a qc of 1e-310 gave a singular GP

@@ -27,11 +27,15 @@ class UnderWayError(ValueError):
         self.index = index
 
 
+HEADING_MAX_DEG = 360.0  # either way, as the API's ``start_heading_deg``
+
+
 def heading_radians(degrees: float, where: str = "start_heading_deg") -> float:
     """A heading in degrees (counter-clockwise from +x) in radians, or an ``UnderWayError``
-    (whose message starts with ``where``) if it is not finite."""
-    if not math.isfinite(degrees):
-        raise UnderWayError(f"{where} {degrees}: must be a finite angle in degrees")
+    (whose message starts with ``where``) unless it is finite and within +/-360 degrees."""
+    if not math.isfinite(degrees) or abs(degrees) > HEADING_MAX_DEG:
+        raise UnderWayError(f"{where} {degrees}: must be an angle from -{HEADING_MAX_DEG:g} "
+                            f"to {HEADING_MAX_DEG:g} degrees")
     return math.radians(degrees)
 
 

@@ -116,12 +116,12 @@ def test_bad_warm_paths_are_one_line_and_exit_2(tmp_path, capsys, content, extra
     assert words in err, err
 
 
-@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
-def test_a_non_finite_start_heading_is_exit_2(capsys, value):
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", "400"])
+def test_a_start_heading_not_within_a_turn_is_exit_2(capsys, value):
     assert main(["plan", "--maze", "usv-demo", f"--start-heading={value}"]) == 2
     err = capsys.readouterr().err
-    assert err == f"rrt-gpmp2: error: --start-heading {float(value)}: must be a finite angle " \
-                  "in degrees\n"
+    assert err == f"rrt-gpmp2: error: --start-heading {float(value)}: must be an angle from " \
+                  "-360 to 360 degrees\n"
 
 
 def test_help_lists_the_options(capsys):

@@ -51,5 +51,8 @@ def test_parse_points_takes_a_plans_json():
 
 def test_heading_radians():
     assert heading_radians(90.0) == pytest.approx(math.pi / 2)
-    with pytest.raises(UnderWayError, match="--start-heading inf: must be a finite angle"):
-        heading_radians(math.inf, "--start-heading")
+    assert heading_radians(-360.0) == pytest.approx(-2 * math.pi)
+    for bad in (math.inf, math.nan, 360.5, -720.0):  # as the API's start_heading_deg
+        with pytest.raises(UnderWayError, match=f"--start-heading {bad}: must be an angle "
+                                                "from -360 to 360 degrees"):
+            heading_radians(bad, "--start-heading")

@@ -69,8 +69,13 @@ def radius_advice(radius: float, vessel_name: str) -> str:
 
 
 def hull_note(vessel_name: str, radius: float, form_radius: float) -> str:
-    """The Sail tab's line for a path re-planned for the hull (``radius``, m) because the
-    Plan form's robot (``form_radius``, m) is smaller."""
+    """The Sail tab's line for a path re-planned with the mission radius (``radius``, m:
+    the hull's reach plus the tracking margin, or the maze's own radius if larger) because
+    the Plan form's robot (``form_radius``, m) is smaller."""
+    hull = vessel(vessel_name).planning_radius
+    if radius > hull + 1e-9:  # the maze asks for more room than the hull
+        return (f"re-planned with the maze's robot radius {radius:.2f} m (the {vessel_name} "
+                f"hull needs {hull:.2f} m; the form has {form_radius:g} m)")
     return (f"re-planned for the {vessel_name} hull: robot radius {radius:.2f} m (the form's "
             f"{form_radius:g} m lets the hull touch walls)")
 

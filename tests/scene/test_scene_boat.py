@@ -132,3 +132,14 @@ def test_sailing_builds_the_sailed_mazes_world_here_for_the_re_plans(session) ->
     world, built = world_mod.world_for(maze, params.robot_radius)
     assert not built
     wait_for(lambda: world._verifier is not None, what="its verifier")
+
+
+def test_the_hull_note_names_the_maze_radius_when_that_is_the_larger():
+    from app.scene.session import hull_note
+
+    assert hull_note("vrx-classic", 3.228, 2.5) == (
+        "re-planned for the vrx-classic hull: robot radius 3.23 m (the form's 2.5 m lets the "
+        "hull touch walls)")
+    note = hull_note("vrx-classic", 4.0, 3.5)  # the maze's own 4 m: the form's is enough
+    assert note.startswith("re-planned with the maze's robot radius 4.00 m")
+    assert "hull needs 3.23 m" in note and "touch" not in note

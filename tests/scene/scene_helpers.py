@@ -122,3 +122,18 @@ def free_xy(session: Session) -> tuple[float, float]:
     clear = clearance_grid(session.grid, session.resolution)
     r, c = np.unravel_index(int(np.argmax(clear)), clear.shape)
     return tuple(session.maze().cell_center(np.array([r]), np.array([c]))[0])  # type: ignore[return-value]
+
+
+def paint_across_path(session, path: np.ndarray, fraction: float = 0.6,
+                      half_width: float = 6.0) -> None:
+    """Paint a wall across ``path`` ``fraction`` of the way along it, ``half_width`` m to
+    each side (and a metre beyond): the change that makes a sailing boat re-plan."""
+    from planner.usv import PolylinePath
+
+    poly = PolylinePath(path)
+    ahead = poly.point_at(fraction * poly.length)
+    d = poly.heading_at(fraction * poly.length)
+    normal = np.array([-np.sin(d), np.cos(d)])
+    a, b = ahead - half_width * normal, ahead + half_width * normal
+    session.fill_rect((float(min(a[0], b[0]) - 1), float(min(a[1], b[1]) - 1)),
+                      (float(max(a[0], b[0]) + 1), float(max(a[1], b[1]) + 1)), wall=True)

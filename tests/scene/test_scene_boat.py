@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scene_helpers import wait_for
+from scene_helpers import paint_across_path, wait_for
 
 from app.scene.boat import SailOptions, arrow_segments
 from planner.sdf import maze_key
-from planner.usv import PolylinePath
 
 
 def test_arrow_points_along_its_vector() -> None:
@@ -50,13 +49,7 @@ def test_walls_painted_while_sailing_make_the_boat_replan(session) -> None:
     mission = session.sail(SailOptions()).result(timeout=120)
     assert mission is not None and session.boat.sailing
     path = session.result.path  # the path sailed: planned for the hull
-    poly = PolylinePath(path)
-    ahead = poly.point_at(0.6 * poly.length)
-    d = poly.heading_at(0.6 * poly.length)
-    normal = np.array([-np.sin(d), np.cos(d)])
-    a, b = ahead - 6.0 * normal, ahead + 6.0 * normal  # a wall across the path ahead
-    session.fill_rect((float(min(a[0], b[0]) - 1), float(min(a[1], b[1]) - 1)),
-                      (float(max(a[0], b[0]) + 1), float(max(a[1], b[1]) + 1)), wall=True)
+    paint_across_path(session, path)  # a wall across the path ahead
     wait_for(lambda: session.mission is not mission and session.mission.replans,
              what="the re-simulated mission")
     rec = session.mission.replans[-1]

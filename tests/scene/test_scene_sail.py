@@ -8,12 +8,12 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from scene_helpers import wait_for
+from scene_helpers import paint_across_path, wait_for
 
 from app.scene.boat import SailOptions
 from planner.collision import ClearanceChecker
 from planner.maze import Maze
-from planner.usv import PolylinePath, vessel
+from planner.usv import vessel
 
 HULL = vessel("vrx-classic").planning_radius  # 3.23 m
 
@@ -86,13 +86,7 @@ def test_walls_painted_while_sailing_re_plan_with_the_hulls_radius(session, monk
     mission = session.sail(SailOptions()).result(timeout=120)
     assert mission is not None and session.boat.sailing
     path = session.result.path  # the hull's path
-    poly = PolylinePath(path)
-    ahead = poly.point_at(0.6 * poly.length)
-    d = poly.heading_at(0.6 * poly.length)
-    normal = np.array([-np.sin(d), np.cos(d)])
-    a, b = ahead - 6.0 * normal, ahead + 6.0 * normal  # a wall across the path ahead
-    session.fill_rect((float(min(a[0], b[0]) - 1), float(min(a[1], b[1]) - 1)),
-                      (float(max(a[0], b[0]) + 1), float(max(a[1], b[1]) + 1)), wall=True)
+    paint_across_path(session, path)  # a wall across the path ahead
     wait_for(lambda: session.mission is not mission and session.mission.replans,
              what="the re-simulated mission")
     session.boat.stop()

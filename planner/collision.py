@@ -93,7 +93,9 @@ class ClearanceChecker:
         Only wall cells with an open side can be nearest to a point outside the walls; their
         centres sit in a KD-tree. The distance to a square lies within ``res/sqrt2`` below the
         distance to its centre, so the nearest ``K`` centres decide the answer unless the K-th
-        is too close to rule out the rest: those few points get the full window.
+        is too close to rule out the rest: those few points get the full window. While the
+        tree is unbuilt, up to ``WINDOW_BUDGET`` wall squares' worth of points get their
+        windows at once instead (cheaper than building it).
         """
         k, res = self.k, self.res
         occ_pad = self._tables.occ

@@ -123,15 +123,23 @@ def descend(dist: np.ndarray, source: tuple[int, int]) -> list[tuple[int, int]]:
     raise GeodesicError("fast-marching descent did not reach the goal")
 
 
+def bounding_box(mask: np.ndarray) -> tuple[int, int, int, int] | None:
+    """``(r0, r1, c0, c1)``: the rows ``r0:r1`` and columns ``c0:c1`` holding every true cell
+    of ``mask`` (``None`` if it has none)."""
+    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+    if not len(rows):
+        return None
+    return int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+
+
 def descent_steps(dist: np.ndarray) -> np.ndarray:
     """For every cell, the flat index of the cell ``descend`` steps to from it (``-1``: none,
     at the field's zero or where it stalls): the same rule, for all cells at once, so a
     field that many starts descend (a cached goal field) pays for it once. Only the box of
     the field's finite cells is worked (a corridor's field is finite in the corridor)."""
-    finite = np.isfinite(dist)
-    rows, cols = np.flatnonzero(finite.any(axis=1)), np.flatnonzero(finite.any(axis=0))
-    if len(rows) and (len(rows) < dist.shape[0] or len(cols) < dist.shape[1]):
-        r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    box = bounding_box(np.isfinite(dist))
+    if box is not None and box != (0, dist.shape[0], 0, dist.shape[1]):
+        r0, r1, c0, c1 = box
         inner = descent_steps(dist[r0:r1, c0:c1])
         iy, ix = np.divmod(inner, c1 - c0)
         out = np.full(dist.shape, -1, dtype=np.intp)

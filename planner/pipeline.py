@@ -450,7 +450,6 @@ def _from_warm(world, s, g, params, deadline, warm, trace, metrics) -> PlanResul
     finder, RRT for each colliding part, trimmer and integrator as after the paper's GPMP2
     run, then GPMP2 over the whole spliced path (``refine.smoothing_pass``, warm-started:
     its supports lie on the path) and the independent check. A clear path is kept as it is."""
-    metrics.update(init_ms=0.0, gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, rrt_parts=0)
     trace.add(InitialPath("global", "warm", warm))
     # points on every leg at most a cell apart: the finder then cuts out a colliding part,
     # not a whole long leg
@@ -678,10 +677,6 @@ def _plan_gpmp2_family(world, s, g, params, deadline, trace, metrics, *,
                        "iteration(s)"))
     metrics["support_states"] = int(len(points))
     metrics["replanned_parts"] = len(parts)
-    metrics["initial_repaired_parts"] = 0
-    metrics["rrt_parts"] = 0
-    metrics["rrt_ms"] = 0.0
-    metrics["smoothing_ms"] = 0.0
     if not parts:
         metrics["paper_total_ms"] = metrics["gpmp2_ms"]
         return _finish(waypoints, world, trace, metrics, params)

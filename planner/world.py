@@ -32,7 +32,14 @@ from skimage.graph import MCP_Geometric
 
 from . import lattice
 from .collision import SQRT2, ClearanceChecker, Tables, patched_tables, tables_from_clearance
-from .geodesic import GeodesicError, descend, descent_steps, follow_steps, march
+from .geodesic import (
+    GeodesicError,
+    bounding_box,
+    descend,
+    descent_steps,
+    follow_steps,
+    march,
+)
 from .maze import Maze
 from .sdf import SignedDistanceField, maze_key
 
@@ -442,8 +449,7 @@ def _cropped_march(mask: np.ndarray, res: float, g: tuple[int, int]) -> np.ndarr
     """``march`` over the bounding box of ``mask``'s open cells only (a corridor's), the
     rest ``inf``: the same field, as everything outside the box is closed anyway, for the
     cost of the box instead of the map."""
-    rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
-    r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    r0, r1, c0, c1 = bounding_box(mask)
     out = np.full(mask.shape, np.inf)
     out[r0:r1, c0:c1] = march(mask[r0:r1, c0:c1], res, (g[0] - r0, g[1] - c0), np.inf)
     return out

@@ -29,6 +29,7 @@ from ..pipeline import heading_error
 from ..problem import PlanParams, PlanResult
 from ..sdf import maze_key
 from ..world import World, edits_between, world_for
+from .dynamics import wrap_angle
 
 # outcomes of an obstacle event
 PATH_CLEAR = "path_clear"  # the rest of the path keeps the robot radius: no re-plan
@@ -57,7 +58,7 @@ class ObstacleEvent:
             if not math.isfinite(value):
                 raise ValueError(f"obstacle {name} must be finite, got {value!r}")
             object.__setattr__(self, name, value)
-        _check_latency(self.latency)
+        check_latency(self.latency)
         if self.t < 0:
             raise ValueError(f"obstacle time must be >= 0 s, got {self.t!r}")
         if self.x0 == self.x1 or self.y0 == self.y1:
@@ -87,7 +88,7 @@ class MazeChange:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.t) and self.t >= 0):
             raise ValueError(f"change time must be >= 0 s, got {self.t!r}")
-        _check_latency(self.latency)
+        check_latency(self.latency)
         grid = np.asarray(self.blocked, dtype=bool)
         if grid.ndim != 2:
             raise ValueError("blocked must be a 2-D grid")
@@ -111,9 +112,10 @@ class MazeChange:
         return maze.with_blocked(np.asarray(maze.blocked) | self.blocked)
 
 
-def _check_latency(latency: float | None) -> None:
+def check_latency(latency: float | None, name: str = "re-plan latency") -> None:
+    """``ValueError`` (naming ``name``) unless ``latency`` is ``None`` or a number >= 0 s."""
     if latency is not None and not (math.isfinite(latency) and latency >= 0):
-        raise ValueError(f"re-plan latency must be a number >= 0 s, got {latency!r}")
+        raise ValueError(f"{name} must be a number >= 0 s, got {latency!r}")
 
 
 def paint_rectangle(maze: Maze, rect: tuple[float, float, float, float]) -> Maze:
@@ -344,8 +346,7 @@ class Replanner:
         away = np.hypot(*(route - np.asarray(position, dtype=float)).T)
         k = min(int(np.searchsorted(away, ahead)), len(route) - 1)
         d = route[k] - route[0]
-        off = abs(math.degrees(math.atan2(math.sin(math.atan2(d[1], d[0]) - heading),
-                                          math.cos(math.atan2(d[1], d[0]) - heading))))
+        off = abs(math.degrees(wrap_angle(math.atan2(d[1], d[0]) - heading)))
         if off > 90.0:
             return f"the way on leaves {off:.0f} deg off the course: no start heading"
         return None

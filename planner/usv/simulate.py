@@ -22,7 +22,14 @@ from .dynamics import Disturbance, _rk4, model_constants, wrap_angle
 from .guidance import PolylinePath, _los, nearest_ahead
 from .params import WAMV20, BoatParams, mission_radius
 from .profile import guidance_profile, wall_offset
-from .replan import REPLANNED, MazeChange, ObstacleEvent, Replanner, ReplanRecord
+from .replan import (
+    REPLANNED,
+    MazeChange,
+    ObstacleEvent,
+    Replanner,
+    ReplanRecord,
+    check_latency,
+)
 
 GUIDANCE_LAWS = ("ilos", "los")
 
@@ -120,10 +127,7 @@ class SimSettings:
             raise ValueError(f"record_every must be an integer >= 1, got {self.record_every!r}")
         if self.window is not None and not self.window > 0:
             raise ValueError(f"window must be > 0, got {self.window!r}")
-        if self.replan_latency is not None and not (
-                math.isfinite(self.replan_latency) and self.replan_latency >= 0):
-            raise ValueError(f"replan_latency must be a number >= 0 s, got "
-                             f"{self.replan_latency!r}")
+        check_latency(self.replan_latency, "replan_latency")
         if self.guidance not in GUIDANCE_LAWS:
             raise ValueError(f"guidance must be one of {', '.join(GUIDANCE_LAWS)}, "
                              f"got {self.guidance!r}")

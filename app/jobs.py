@@ -158,20 +158,6 @@ def _engine_failure(job: PlanJob, t0: float) -> PlanResult:
     return PlanResult("failure", ENGINE_FAILURE, np.zeros((0, 2)), metrics, Trace(enabled=False))
 
 
-def _with_world_time(result: PlanResult, world_ms: float, built: bool) -> PlanResult:
-    """Count the World this worker built or updated for the job (before ``plan``, which
-    then finds it ready) in the plan's total and its breakdown: the time the user waited."""
-    from planner.pipeline import time_breakdown
-
-    m = result.metrics
-    if "total_ms" in m:
-        m["world_ms"] = float(m.get("world_ms", 0.0) or 0.0) + world_ms
-        m["total_ms"] = float(m["total_ms"]) + world_ms
-        m["world_builds"] = int(m.get("world_builds", 0)) + int(built)
-        m["time_breakdown_ms"] = time_breakdown(m)
-    return result
-
-
 def run_plan(job: PlanJob) -> PlanResult:
     """Plan in this process (what a worker runs for ``submit_plan``).
 
@@ -182,16 +168,12 @@ def run_plan(job: PlanJob) -> PlanResult:
 
     from planner.pipeline import plan
     from planner.problem import PlanError
-    from planner.world import world_for
 
     t0 = time.perf_counter()
     try:
-        world, built = world_for(job.maze, job.params.robot_radius, since=job.edits)
-        world_ms = (time.perf_counter() - t0) * 1e3
         warm = None if job.warm_path is None else np.asarray(job.warm_path, dtype=float)
-        result = plan(job.maze, np.asarray(job.start), np.asarray(job.goal), job.params,
-                      world=world, warm_path=warm)
-        return _with_world_time(result, world_ms, built)
+        return plan(job.maze, np.asarray(job.start), np.asarray(job.goal), job.params,
+                    warm_path=warm, since=job.edits)
     except PlanError:
         raise
     except Exception:  # noqa: BLE001  (a defect must not reach the client as a 500)

@@ -139,12 +139,15 @@ def sdf_refine(radius: float, resolution: float) -> int:
 
 
 def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParams(), *,
-         world: World | None = None, warm_path: object | None = None) -> PlanResult:
+         world: World | None = None, warm_path: object | None = None,
+         since: tuple | None = None) -> PlanResult:
     """Plan a collision-free path from ``start`` to ``goal`` (world metres) in ``maze``.
 
     ``world``: the maze's ``World`` for the robot radius, if the caller keeps one (the scene
     after an edit); by default a recent one for the same maze content and radius is reused
-    (``world_for``), else one is built. ``warm_path``: an earlier path towards ``goal`` to
+    (``world_for``), else one is built, or updated from the World of the maze it was edited
+    from when ``since`` (``world_for``'s: that maze's key and the edits) names one at hand;
+    that time is the plan's ``world_ms``. ``warm_path``: an earlier path towards ``goal`` to
     start from (a re-plan while under way, the rest of the path still to sail, ``rrt-gpmp2``
     only): its first candidate is that path with its colliding parts re-planned by RRT and
     the whole smoothed by GPMP2, and the usual routes follow only if that fails
@@ -156,10 +159,12 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     params = params.resolved()
     t0 = time.perf_counter()
     _check_fits(maze, params)
-    built = False
+    built, world_ms = False, 0.0
     if world is None or world.radius != float(params.robot_radius) or (
             world.maze is not maze and world.key != maze_key(maze)):
-        world, built = world_for(maze, params.robot_radius)
+        t_world = time.perf_counter()
+        world, built = world_for(maze, params.robot_radius, since=since)
+        world_ms = (time.perf_counter() - t_world) * 1e3
     marches = world.stats.marches
     checker = world.checker
     s = check_endpoint(checker, start, "start")
@@ -168,8 +173,7 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     deadline = Deadline(params.time_limit_s)
     trace = Trace(enabled=params.trace)
     metrics: dict = {"planner": params.planner, "init": params.init,
-                     "world_builds": int(built),
-                     "world_ms": world.stats.build_ms if built else 0.0}
+                     "world_builds": int(built), "world_ms": world_ms}
     lm_runs = gpmp2_runs()
     if params.planner == "rrt":
         result = _plan_rrt_global(world, s, g, params, deadline, trace, metrics)

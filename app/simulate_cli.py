@@ -43,7 +43,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         obstacle_events,
         sim_settings,
     )
-    from planner.usv import mission_radius
+    from planner.usv import mission_radius, planning_radius
     from planner.usv import vessel as vessel_preset
 
     current = _check_pair(getattr(args, "current", (0.0, 0.0)), "current", CURRENT_MAX)
@@ -99,11 +99,12 @@ def run_simulate(args: argparse.Namespace) -> int:
             print(f"  current ({current[0]:g}, {current[1]:g}) m/s, wind ({wind[0]:g}, "
                   f"{wind[1]:g}) m/s, cruise {job.settings.cruise_speed:g} m/s, vessel "
                   f"{vessel}, guidance {guidance}")
-            reach = boat.hull_reach
+            need = planning_radius(boat)  # the hull's reach + the tracking margin
             print(f"  planned with robot radius {params.robot_radius:.2f} m (hull reach "
-                  f"{reach:.2f} m)" + ("" if params.robot_radius >= reach else
-                                      ": below the hull's reach, a path clear of walls for "
-                                      "the radius may not be for the hull"))
+                  f"{boat.hull_reach:.2f} m + tracking margin: {need:.2f} m)"
+                  + ("" if params.robot_radius >= need - 1e-9 else
+                     ": under it, a path clear of walls for the radius may not keep the hull "
+                     "off them"))
             for rec in mission.replans:
                 why = f" ({rec.reason})" if rec.reason else ""
                 line = f"  obstacle at {rec.t:g} s: {rec.status}{why}, {rec.latency_ms:.0f} ms"

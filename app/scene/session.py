@@ -58,8 +58,6 @@ def radius_advice(radius: float, vessel_name: str) -> str:
     """A line for the Sail tab when the path was planned with a robot radius under the
     vessel's hull reach plus its tracking margin (``planner.usv.planning_radius``): a path
     that keeps that radius from the walls does not keep the hull off them."""
-    from planner.usv import vessel
-
     need = vessel(vessel_name).planning_radius
     if radius >= need - 1e-9:
         return ""
@@ -197,6 +195,7 @@ class Session:
         # while it sails become MazeChange events and the mission is simulated again with
         # them, re-planned with ``params`` (those of the path sailed)
         self._sailing: tuple | None = None
+        self._world_warm_up: threading.Thread | None = None  # ``_warm_world``'s, if any
         self._sail_changed = False
         self.edited = False
         # live re-planning: a change marks the result stale and, after LIVE_DEBOUNCE_S
@@ -1150,7 +1149,7 @@ class Session:
             return
         self.mission = mission
         self._sailing = (path, maze, options, (), params)
-        self._warm_world(maze, params.robot_radius)
+        self._world_warm_up = self._warm_world(maze, params.robot_radius)
         self.boat.show_environment(options, self.extent)
         if animate:
             self.boat.start(mission)
@@ -1184,6 +1183,8 @@ class Session:
         they block the rest of the path, and go on replaying from now."""
         if self._sailing is None:
             return None
+        if self._world_warm_up is not None:  # its World, not a second build of it
+            self._world_warm_up.join()
         path, maze, options, changes, params = self._sailing
         t = float(self.boat.t)
         earlier = np.array(maze.blocked, dtype=bool)
@@ -1198,8 +1199,7 @@ class Session:
                         for ch, rec in zip(changes, done)) + changes[len(done):]
         changes = (*changes, MazeChange(t, new, self.resolution))
         try:
-            mission = simulate(path, maze, options, changes=changes, plan_params=params,
-                               planning_radius=params.robot_radius)
+            mission = simulate(path, maze, options, changes=changes, plan_params=params)
         except ValueError as exc:
             self.notify("Cannot re-plan", str(exc), error=True)
             return None

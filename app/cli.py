@@ -16,6 +16,7 @@ from planner.georef import GeoError, GeoOrigin
 from planner.maze import MazeError, bundled_maze_names, bundled_maze_path, load_maze
 from planner.problem import INITS, MODES, PLANNERS, PlanError, PlanParams
 from planner.rrt import ALGORITHMS
+from planner.usv.params import TRACKING_MARGIN, WAMV20
 
 log = logging.getLogger("rrt_gpmp2")
 
@@ -193,8 +194,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(f"  length {m['path_length_m']:.1f} m")
             if warm is not None or params.start_heading is not None:
                 print(f"  {under_way_text(m, warm is not None)}")
-        if breakdown_text(m):
-            print(f"  {breakdown_text(m, decimals=1)}")
+        text = breakdown_text(m, decimals=1)
+        if text:
+            print(f"  {text}")
         if result.ok:
             print(f"  smoothness {m['smoothness_deg_per_m']:.2f} deg/m, curvature p95 "
                   f"{m['curvature_p95_deg_per_m']:.1f} / max {m['curvature_max_deg_per_m']:.1f}"
@@ -273,8 +275,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("simulate", help="plan, then sail the simulated WAM-V 20 along the path",
                        description="Without --robot-radius the plan is made for the hull: the "
-                       "vessel's reach (2.73 m) + a 0.5 m tracking margin, or the maze's "
-                       "radius if larger.")
+                       f"vessel's reach ({WAMV20.hull_reach:.2f} m for the WAM-V 20) + a "
+                       f"{TRACKING_MARGIN:g} m tracking margin, or the maze's radius if larger.")
     add_problem_args(s)
     s.add_argument("--current", nargs=2, type=float, default=(0.0, 0.0), metavar=("VX", "VY"),
                    help="water current, m/s in the world frame")

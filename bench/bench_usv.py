@@ -280,7 +280,8 @@ def replan_table(repeats: int, seed: int, vessel_name: str, radius: float | None
         "warm-always": Replanner(params, detour_limit=math.inf),
     }
     header = (f"{'event':31} {'case':24} {'mode':11} {'status':9} {'kept':9} {'lat ms':>6} "
-              f"{'(min-max)':>11} {'cpu ms':>6} {'world/check/way/plan ms':>23} {'head':>5} {'len m':>5} "
+              f"{'(min-max)':>11} {'cpu ms':>6} {'world/check/way/plan ms':>23} {'head':>5} "
+              f"{'len m':>5} "
               f"{'sw deg':>6} {'sw m':>5} {'goal':4} {'hull':4} {'xt mean':>7} {'xt max':>6} "
               f"{'time s':>6}")
     print(header)
@@ -347,7 +348,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--speed", action="store_true", help="the wall-clock speed benchmark")
     ap.add_argument("--replan", action="store_true", help="cold vs warm re-plans under way")
-    ap.add_argument("--vessel", default="vrx-classic", help="vessel preset (guidance table)")
+    ap.add_argument("--vessel", default="vrx-classic",
+                    help="vessel preset (the guidance and --replan tables)")
     ap.add_argument("--robot-radius", type=float, default=None,
                     help="plan the usv-demo missions with this robot radius, m (default: the "
                          "vessel's hull reach + tracking margin, 3.23 m for the WAM-V; 2.5 is "

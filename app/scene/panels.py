@@ -27,8 +27,9 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-PLANNER_LABELS = {"RRT-GPMP2": "rrt-gpmp2", "RRT global": "rrt", "GPMP2 alone": "gpmp2",
-                  "RRTConnect global": "rrtconnect", "RRT* global": "rrtstar"}
+# the Plan tab's planners, in its dropdown's order, named as on the Compare tab
+PLANNER_LABELS = {compare.TITLES[k]: k for k in ("rrt-gpmp2", "rrt", "gpmp2", "rrtconnect",
+                                                  "rrtstar")}
 INIT_LABELS = {"geodesic": "geodesic", "straight (paper)": "straight"}
 STATUS_COLOURS = {"ok": "#1b7f3b", "error": "#c62828", "info": "#37474f", "busy": "#1565c0",
                   "stale": "#8a4b00"}
@@ -521,7 +522,7 @@ class Panels:
                 f"{m['curvature_max_deg_per_m']:.0f} deg/m · min clearance "
                 f"{m['min_clearance_m']:.2f} m"
             )
-        timing = breakdown_text(m, sep=" + ")
+        timing = breakdown_text(m)
         lines.append(
             (timing or f"total {ms('total_ms')} ms")
             + f" · re-planned parts {m.get('replanned_parts', 0)}"

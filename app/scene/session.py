@@ -131,7 +131,7 @@ class CompareRun:
     planners: tuple[str, ...]
     seeds: int
     tasks: list[tuple[str, int]]
-    runs: dict[str, list[Run]] = field(default_factory=dict)
+    runs: dict[str, list[Run]] = field(init=False)  # per planner, from __post_init__
     running: int = 0
     finished: threading.Event = field(default_factory=threading.Event)
 

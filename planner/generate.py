@@ -440,13 +440,15 @@ def _problem(
 
 
 def pick_endpoints(
-    blocked: np.ndarray, resolution: float, radius: float, *, centre_goal: bool = False
+    blocked: np.ndarray, resolution: float, radius: float, *, centre_goal: bool = False,
+    clear: np.ndarray | None = None,
 ) -> tuple[tuple[float, float], tuple[float, float]]:
     """Two points of the half-cell lattice in the largest region free for a disk of ``radius``,
     with at least half that region's best clearance: the start nearest the north-west corner,
-    the goal nearest the south-east corner (or the centre)."""
-    grid = np.asarray(blocked, dtype=bool)
-    clear = lattice_clearance(grid, resolution)
+    the goal nearest the south-east corner (or the centre). ``clear``: the maze's
+    ``lattice_clearance``, when the caller tries several radii."""
+    if clear is None:
+        clear = lattice_clearance(np.asarray(blocked, dtype=bool), resolution)
     labels, count = ndimage.label(clear > radius)
     if count == 0:
         raise ValueError(f"no free space with clearance above the robot radius {radius:g} m")

@@ -13,7 +13,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from planner.generate import pick_endpoints
+from planner.generate import lattice_clearance, pick_endpoints
 from planner.maze import (
     Maze,
     MazeError,
@@ -130,9 +130,10 @@ def spread_endpoints(
     floor = 0.4 * resolution
     tried = radius
     best: tuple | None = None
+    clear = lattice_clearance(np.asarray(blocked, dtype=bool), resolution)  # once for all radii
     while True:
         try:
-            start, goal = pick_endpoints(blocked, resolution, tried)
+            start, goal = pick_endpoints(blocked, resolution, tried, clear=clear)
         except ValueError:
             start = goal = None
         if start is not None:

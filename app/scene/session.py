@@ -441,8 +441,11 @@ class Session:
             self.ui.set_status(f"{maze.name}: " + ("planning..." if plan else "press Plan"),
                                "info")  # fmt: skip
             if self.form.robot_radius != radius_before and self._connected:
+                why = (f"{maze.name} sets the robot radius to" if maze.robot_radius is not None
+                       else f"{maze.name} brings no start and goal: they were placed apart "
+                       "at a robot radius that fits its doors,")
                 self.notify("Robot radius changed",
-                            f"{maze.name} sets the robot radius to {self.form.robot_radius:g} m "
+                            f"{why} {self.form.robot_radius:g} m "
                             f"(was {radius_before:g} m)")  # fmt: skip
         first, self._connected = not self._connected, True
         if not first:

@@ -514,7 +514,11 @@ class SimulateRequest(StrictModel):
     path: list[Point] | None = Field(
         None, min_length=2, max_length=PATH_MAX_POINTS, description="[[x, y], ...] in metres"
     )
-    plan: PlanRequest | None = Field(None, description="plan first, then sail the result")
+    plan: PlanRequest | None = Field(
+        None, description="plan first, then sail the result; without its robot_radius the "
+        "plan is for the hull: the vessel's reach + the tracking margin (3.23 m for the "
+        "WAM-V 20), or the maze's radius if larger",
+    )
     maze: MazeIn | None = Field(None, description="with path: the maze for collision checks")
     maze_id: MazeName | None = Field(None, description="with path: a library maze")
     current: Current = Field(

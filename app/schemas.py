@@ -34,7 +34,7 @@ from planner.rrt import ALGORITHMS, RRTSettings
 
 from .jobs import PlanJob, SimJob
 from .store import NAME_PATTERN
-from .warm import HEADING_MAX_DEG, UnderWayError, check_warm_path
+from .warm import HEADING_MAX_DEG, UnderWayError, check_warm_path, heading_radians
 from .warm import MAX_POINTS as WARM_PATH_MAX_POINTS
 
 Loc = tuple[str | int, ...]
@@ -465,7 +465,7 @@ def to_plan_job(
         final_pass=p.final_pass,
         trace=req.trace,
         start_heading=None if req.start_heading_deg is None
-        else math.radians(req.start_heading_deg),
+        else heading_radians(req.start_heading_deg),
     )
     try:
         params.validate()

@@ -159,6 +159,7 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     params = params.resolved()
     t0 = time.perf_counter()
     _check_fits(maze, params)
+    warm = None if warm_path is None else check_warm_path(warm_path, params, maze)
     built, world_ms = False, 0.0
     if world is None or world.radius != float(params.robot_radius) or (
             world.maze is not maze and world.key != maze_key(maze)):
@@ -169,7 +170,7 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     checker = world.checker
     s = check_endpoint(checker, start, "start")
     g = check_endpoint(checker, goal, "goal")
-    warm = None if warm_path is None else check_warm_path(warm_path, params, s, g)
+    warm = None if warm is None else _joined(warm, s, g)
     deadline = Deadline(params.time_limit_s)
     trace = Trace(enabled=params.trace)
     metrics: dict = {"planner": params.planner, "init": params.init,
@@ -189,10 +190,11 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     return result
 
 
-def check_warm_path(path: object, params: PlanParams, s: np.ndarray,
-                    g: np.ndarray) -> np.ndarray:
-    """A ``warm_path`` as an ``(M, 2)`` array from ``s`` to ``g`` (each end joined on if it
-    is elsewhere), or a ``PlanError`` naming what is wrong with it."""
+def check_warm_path(path: object, params: PlanParams, maze: Maze) -> np.ndarray:
+    """A ``warm_path`` as an ``(M, 2)`` array, or a ``PlanError`` naming what is wrong with
+    it: only ``rrt-gpmp2`` starts from one; at least two finite points, all in the map, and
+    at most twice the map's cells long (the finder samples it every cell). Checked before
+    the World is built."""
     if params.planner != "rrt-gpmp2":
         raise PlanError("warm_path", f"only the rrt-gpmp2 planner starts from one, not "
                         f"{params.planner}")
@@ -204,6 +206,21 @@ def check_warm_path(path: object, params: PlanParams, s: np.ndarray,
         raise PlanError("warm_path", "must be at least two [x, y] points")
     if not np.all(np.isfinite(p)):
         raise PlanError("warm_path", "must be finite numbers")
+    w, h = maze.extent
+    out = np.flatnonzero((p[:, 0] < 0) | (p[:, 0] > w) | (p[:, 1] < 0) | (p[:, 1] > h))
+    if len(out):
+        x, y = p[out[0]]
+        raise PlanError("warm_path", f"point {out[0]} ({x:g}, {y:g}) is outside the map "
+                        f"[0, {w:g}] x [0, {h:g}]")
+    most = 2.0 * maze.blocked.size * maze.resolution
+    if path_length(p) > most:
+        raise PlanError("warm_path", f"is {path_length(p):.6g} m long, over twice the map's "
+                        f"cells ({most:.6g} m)")
+    return p
+
+
+def _joined(p: np.ndarray, s: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """``p`` from ``s`` to ``g``: each end joined on if it is elsewhere."""
     if np.hypot(*(p[0] - s)) > 1e-9:
         p = np.vstack([s, p])
     if np.hypot(*(p[-1] - g)) > 1e-9:

@@ -830,8 +830,14 @@ def test_a_clear_warm_path_is_kept_as_it_is(brute):
     ([[1.0, np.nan], [3.0, 4.0]], PlanParams(robot_radius=0.5), "finite"),
     ("abc", PlanParams(robot_radius=0.5), "[x, y]"),
     ([[5.0, 5.0], [55.0, 5.0]], PlanParams(robot_radius=0.5, planner="rrt"), "rrt-gpmp2"),
+    ([[5.0, 5.0], [5.0, -1.0]], PlanParams(robot_radius=0.5), "point 1 (5, -1) is outside"),
+    ([[5.0, 5.0], [55.0, 5.0]] * 100, PlanParams(robot_radius=0.5), "over twice the map's"),
 ])
-def test_bad_warm_paths_name_the_field(warm, params, message):
+def test_bad_warm_paths_name_the_field_before_any_world_is_built(warm, params, message,
+                                                                 monkeypatch):
+    from planner import pipeline
+
+    monkeypatch.setattr(pipeline, "world_for", lambda *a, **k: pytest.fail("World built"))
     with pytest.raises(PlanError) as exc:
         plan(corridor_maze(), (5.0, 5.0), (55.0, 5.0), params, warm_path=warm)
     assert exc.value.field == "warm_path" and message in exc.value.message

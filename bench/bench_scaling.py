@@ -1,5 +1,6 @@
 """Cold plan cost against map size: one new generated map per run, in a fresh process, so
-the peak resident memory printed is the plan's own.
+the peak resident memory printed (read before the independent re-check) is the plan's own,
+with its time breakdown.
 
     python bench/bench_scaling.py --size 2000          # organic obstacles, radius 1 m
     for n in 500 1000 2000; do python bench/bench_scaling.py --size $n; done
@@ -40,13 +41,11 @@ def main() -> int:
     t, c = time.perf_counter(), time.process_time()
     res = plan(maze, start, goal, PlanParams(robot_radius=1.0, trace=False, time_limit_s=60))
     wall, cpu = (time.perf_counter() - t) * 1e3, (time.process_time() - c) * 1e3
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # before the re-check
     ok = res.ok and ClearanceChecker(maze, 1.0).path_free(res.path)
-    m = res.metrics
+    parts = ", ".join(f"{k} {v:.0f}" for k, v in res.metrics.get("time_breakdown_ms", {}).items())
     print(f"{args.family} {args.size} x {args.size}: {'verified' if ok else res.status}, "
-          f"wall {wall:.0f} ms, cpu {cpu:.0f} ms (World {m.get('world_ms', 0):.0f}, route "
-          f"{m.get('init_ms', 0):.0f}, GPMP2 {m.get('gpmp2_ms', 0):.0f}, verify "
-          f"{m.get('verify_ms', 0):.0f} ms), peak RSS "
-          f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+          f"wall {wall:.0f} ms, cpu {cpu:.0f} ms ({parts} ms), peak RSS {peak:.0f} MB")
     return 0 if ok else 1
 
 

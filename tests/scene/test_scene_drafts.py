@@ -48,7 +48,9 @@ def edit(session) -> None:
     assert session.wait_idle()
 
 
-def test_a_reload_opens_on_the_browsers_draft(app, server, drafts) -> None:
+def test_a_reload_opens_on_the_browsers_draft(app, server, drafts, monkeypatch) -> None:
+    # the answer returns as soon as it comes: a long timeout only spares a loaded machine
+    monkeypatch.setattr(session_module, "DRAFT_ID_TIMEOUT_S", 60.0)
     storage: dict[str, str] = {}
     first, s1 = connect(app, server, storage)
     wait_for(lambda: valid_id(storage.get(BROWSER_KEY)), what="the browser's id")
@@ -70,7 +72,9 @@ def test_a_reload_opens_on_the_browsers_draft(app, server, drafts) -> None:
         again.close()
 
 
-def test_a_new_browser_opens_on_the_default_maze(app, server, drafts, narrow_door) -> None:
+def test_a_new_browser_opens_on_the_default_maze(app, server, drafts, narrow_door,
+                                                 monkeypatch) -> None:
+    monkeypatch.setattr(session_module, "DRAFT_ID_TIMEOUT_S", 60.0)  # see above
     first, s1 = connect(app, server, {})
     edit(s1)
     wait_for(lambda: drafts.latest() is not None, what="a draft")

@@ -149,7 +149,14 @@ def test_the_result_panel_times_add_up_to_the_total(planned) -> None:
     assert list(parts) == ["World/SDF", "route", "GPMP2", "RRT", "smoothing", "verify", "other"]
     assert sum(float(v) for v in parts.values()) == float(total)
     assert abs(float(total) - result.metrics["total_ms"]) <= 0.5
-    assert float(parts["RRT"]) > 0  # the straight init's collision parts were re-planned
+    engine = result.metrics["time_breakdown_ms"]
+    labels = {"World/SDF": "world", "route": "route", "GPMP2": "gpmp2", "RRT": "rrt",
+              "smoothing": "smoothing", "verify": "verify", "other": "other"}
+    for label, key in labels.items():  # each shown part is the engine's, rounded
+        assert abs(float(parts[label]) - engine[key]) < 1.0, label
+    # the straight init's collision parts were re-planned (the engine's own number: an
+    # RRT under half a millisecond shows 0 on screen)
+    assert engine["rrt"] > 0
 
 
 def test_trace_player_steps_through_gpmp2_iterates(planned) -> None:
@@ -233,7 +240,9 @@ def test_compare_runs_each_planner_over_the_seeds(session, pool) -> None:
     assert len(chart.data) == 1 + 3 + 1  # x, a planner each, the medians
     lengths = sorted(r.metrics["path_length_m"] for _, r in session.compared["rrtconnect"])
     np.testing.assert_allclose(np.sort(chart.data[2][np.isfinite(chart.data[2])]), lengths)
-    assert np.nanmax(chart.data[4]) >= np.median(lengths) - 1e-9  # medians ringed
+    x = chart.data[0]  # RRTConnect is planner 1: its median ringed at x = 1, in its slot
+    assert chart.data[4][x == 1.0] == pytest.approx([np.median(lengths)])
+    assert np.isfinite(chart.data[4]).sum() == 3  # one median a planner, nothing else
     assert all(h.visible for k, h in session.compare_view.paths.items()
                if k in session.compared)  # fmt: skip
     assert not session.compare_view.paths["rrt"].visible

@@ -115,6 +115,18 @@ def wait_for(predicate, timeout: float = 15.0, what: str = "condition") -> None:
     raise AssertionError(f"timed out waiting for {what}")
 
 
+def plan_and_wait(session: Session, timeout: float = 60.0):
+    """Press Plan, wait for the result to be the session's shown one (player paused) and
+    return it; it must have succeeded."""
+    future = session.plan()
+    assert future is not None
+    result = future.result(timeout=timeout)
+    wait_for(lambda: session.result is result, timeout=30, what="the plan's result shown")
+    session.player.pause()
+    assert result.ok, result.reason
+    return result
+
+
 def free_xy(session: Session) -> tuple[float, float]:
     """The centre of a free cell far from walls."""
     from planner.generate import clearance_grid

@@ -9,7 +9,7 @@ from collections.abc import Iterator
 
 import numpy as np
 import pytest
-from scene_helpers import FakeBrowser, ThreadPlanPool, session_of, wait_for
+from scene_helpers import FakeBrowser, ThreadPlanPool, plan_and_wait, session_of, wait_for
 
 from app.scene import SceneApp, Session, style
 from planner.maze import Maze
@@ -30,16 +30,6 @@ def live(live_app: SceneApp, browser: FakeBrowser) -> Iterator[Session]:
     s.wait_idle()
 
 
-def _planned(session: Session):
-    future = session.plan()
-    assert future is not None
-    result = future.result(timeout=60)
-    wait_for(lambda: session.result is result, timeout=30, what="the first result")
-    session.player.pause()
-    assert result.ok, result.reason
-    return result
-
-
 def _new_result(session: Session, old, timeout: float = 60.0):
     wait_for(lambda: session.result is not old and session.result is not None
              and not session.stale, timeout=timeout, what="a new result")  # fmt: skip
@@ -47,7 +37,7 @@ def _new_result(session: Session, old, timeout: float = 60.0):
 
 
 def test_moving_the_goal_re_plans_without_pressing_plan(live: Session, pool) -> None:
-    old = _planned(live)
+    old = plan_and_wait(live)
     jobs = len(pool.jobs)
     goal = (45.5, 30.5)
     assert live.endpoint_problem(goal) is None
@@ -69,7 +59,7 @@ def test_moving_the_goal_re_plans_without_pressing_plan(live: Session, pool) -> 
 
 
 def test_a_newer_change_drops_an_older_plans_result(live: Session) -> None:
-    old = _planned(live)
+    old = plan_and_wait(live)
     first = live.plan()  # a plan for the current goal ...
     assert first is not None
     goal = (45.5, 12.5)
@@ -84,7 +74,7 @@ def test_a_newer_change_drops_an_older_plans_result(live: Session) -> None:
 
 
 def test_a_burst_of_drops_shows_the_last_ones_plan(live: Session, pool) -> None:
-    old = _planned(live)
+    old = plan_and_wait(live)
     jobs = len(pool.jobs)
     for y in (12.5, 14.5, 16.5):  # each drop plans at once; a newer one drops its result
         assert live.move_endpoint("goal", (45.5, y))
@@ -94,8 +84,8 @@ def test_a_burst_of_drops_shows_the_last_ones_plan(live: Session, pool) -> None:
 
 
 def test_a_burst_of_setting_changes_plans_once_for_the_last(live: Session, pool) -> None:
-    old = _planned(live)
-    live.debounce_s = 2.0  # the changes below come far closer together than this
+    old = plan_and_wait(live)
+    live.debounce_s = 10.0  # the changes below come far closer together than this
     jobs = len(pool.jobs)
     for radius in (0.35, 0.3, 0.25):  # as the radius field's handler does
         live.ui.radius.value = radius
@@ -106,7 +96,7 @@ def test_a_burst_of_setting_changes_plans_once_for_the_last(live: Session, pool)
 
 
 def test_a_stroke_across_the_path_re_plans_at_its_end(live: Session, pool) -> None:
-    old = _planned(live)
+    old = plan_and_wait(live)
     jobs = len(pool.jobs)
     live.brush = 1
     # a wall across the east room, from its north wall down to 15 m: the path from the door
@@ -157,7 +147,7 @@ def test_undo_and_redo_of_a_stroke(live: Session) -> None:
 
 
 def test_undo_of_clear_all_puts_the_walls_back_and_re_plans(live: Session, pool) -> None:
-    old = _planned(live)
+    old = plan_and_wait(live)
     before = live.grid.copy()
     live.clear_all()
     assert live.walls == 0
@@ -169,7 +159,7 @@ def test_undo_of_clear_all_puts_the_walls_back_and_re_plans(live: Session, pool)
 
 
 def test_with_live_off_a_change_only_marks_the_result_stale(live: Session, pool) -> None:
-    _planned(live)
+    plan_and_wait(live)
     live.set_live(False)
     jobs = len(pool.jobs)
     assert live.move_endpoint("goal", (45.5, 30.5))
@@ -231,14 +221,16 @@ def test_walls_painted_while_sailing_leave_the_re_plan_to_the_boat(live: Session
 
 def test_a_finished_gesture_plans_at_once_a_setting_after_the_debounce(live: Session,
                                                                       pool) -> None:
-    _planned(live)
+    plan_and_wait(live)
     live.debounce_s = 3600.0  # a debounce that never ends within the test
     jobs = len(pool.jobs)
     live.set_form(robot_radius=live.form.robot_radius * 0.9)  # a setting: debounced
     assert live.wait_idle()
     assert len(pool.jobs) == jobs and live.stale
+    walls = int(live.grid.sum())
     live.post(live.paint_at, (3.0, 3.0), True, 1)
     live.post(live.edit_done, "painted")  # the pointer went up: no debounce to wait for
     assert live.wait_idle()
     assert len(pool.jobs) == jobs + 1
-    assert live.pool.jobs[-1].maze.blocked.sum() == live.grid.sum()  # the painted maze
+    assert live.grid.sum() > walls  # the paint added walls
+    np.testing.assert_array_equal(live.pool.jobs[-1].maze.blocked, live.grid)  # the painted maze

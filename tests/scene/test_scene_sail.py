@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from scene_helpers import paint_across_path, wait_for
+from scene_helpers import paint_across_path, plan_and_wait, wait_for
 
 from app.scene.boat import SailOptions
 from planner.collision import ClearanceChecker
@@ -28,18 +28,10 @@ def gap_maze() -> Maze:
                 goal=(50.0, 20.0), robot_radius=2.5)  # fmt: skip
 
 
-def _plan(session) -> None:
-    future = session.plan()
-    assert future is not None
-    future.result(timeout=60)
-    wait_for(lambda: session.result is not None, what="the result")
-    assert session.result.ok, session.result.reason
-
-
 def test_sail_plans_for_the_hull_when_the_form_radius_is_smaller(session, pool) -> None:
     session.load_named("usv-demo")
     assert session.form.robot_radius == 2.5  # the bundled maze's robot
-    _plan(session)
+    plan_and_wait(session)
     form_job = pool.jobs[-1]
     assert form_job.params.robot_radius == 2.5
     mission = session.sail(SailOptions(), animate=False).result(timeout=120)
@@ -81,7 +73,7 @@ def test_walls_painted_while_sailing_re_plan_with_the_hulls_radius(session, monk
     monkeypatch.setattr(boat, "Replanner", Recording)
     session.load_named("open-field")
     session.set_form(robot_radius=2.5)
-    _plan(session)
+    plan_and_wait(session)
     session.boat.speedup = 2.0
     mission = session.sail(SailOptions()).result(timeout=120)
     assert mission is not None and session.boat.sailing
@@ -99,7 +91,7 @@ def test_walls_painted_while_sailing_re_plan_with_the_hulls_radius(session, monk
 
 def test_a_gap_too_narrow_for_the_hull_says_why_and_does_not_sail(session, pool) -> None:
     session.load_maze(gap_maze(), plan=False)
-    _plan(session)
+    plan_and_wait(session)
     thin = session.result.path
     assert ClearanceChecker(session.maze(), 2.5).path_free(thin)
     assert session.sail(SailOptions(), animate=False).result(timeout=120) is None

@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from test_hybrid import two_walls_maze  # the same maze as the splice tests
 
 from planner import refine as refine_module
 from planner.collision import ClearanceChecker
@@ -27,14 +28,6 @@ def wall_tip_maze() -> Maze:
     """120 x 60 m, a wall along y in [29, 30] from x = 0 to its tip at x = 80."""
     blocked = np.zeros((60, 120), bool)
     blocked[30, :80] = True
-    return Maze(blocked=blocked)
-
-
-def two_walls_maze() -> Maze:
-    """40 x 20 m; walls at x in [10, 11] and x in [25, 26], from y = 4 to y = 16."""
-    blocked = np.zeros((20, 40), bool)
-    blocked[4:16, 10] = True
-    blocked[4:16, 25] = True
     return Maze(blocked=blocked)
 
 

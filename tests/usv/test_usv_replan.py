@@ -273,11 +273,10 @@ def test_the_warm_replan_round_the_lane_block_on_usv_demo_keeps_the_hull_clear()
     import json
     from pathlib import Path
 
-    from planner.maze import load_maze
+    from planner.maze import bundled_maze_path, load_maze
 
-    root = Path(__file__).resolve().parents[2]
     data = json.loads((Path(__file__).parent / "data" / "usv_demo_lane_block.json").read_text())
-    maze = load_maze(root / "mazes" / "usv-demo.json")
+    maze = load_maze(bundled_maze_path("usv-demo"))
     warm = np.array(data["warm_replan"])
 
     def stored(maze, start, goal, params, **kw):

@@ -272,9 +272,10 @@ def test_path_mask_with_known_collisions():
     assert p1.tolist() == [True] and s1.shape == (0,)
 
 
-def test_a_path_clear_of_the_walls_needs_no_kd_tree(brute):
+def test_a_path_clear_of_the_walls_needs_no_kd_tree(brute, monkeypatch):
     """The bounds decide a path that keeps its distance, so the boundary tree (3 ms on a
     500 x 500 maze) is never built; one that grazes a wall gets the exact answer."""
+    monkeypatch.setattr(collision, "WINDOW_BUDGET", 0)  # no window fallback to hide a tree
     maze = load_maze(bundled_maze_path("open-field"))
     checker = ClearanceChecker(maze, 0.5)
     checker._tables = collision.Tables(
@@ -287,6 +288,20 @@ def test_a_path_clear_of_the_walls_needs_no_kd_tree(brute):
     far = np.array([centre - [span, 0.0], centre, centre + [0.0, span]])
     assert brute.clearance(maze, densify(far, checker.step)).min() >= 1.0
     assert checker.path_free(far)
+
+    # grazing the map's west wall (x in [0, 1]; open from y = 99 to 198): the exact answer,
+    # on a fresh checker that may build its tree
+    fresh = ClearanceChecker(maze, 0.5)
+    answers = []
+    for gap in (0.45, 0.49, 0.51, 0.55):  # clearance at the closest point
+        x = 1.0 + gap
+        along = np.array([[x, 130.0], [x, 170.0]])  # parallel: this close all the way
+        dip = np.array([[3.0, 130.0], [x, 150.0], [3.0, 170.0]])  # only at one vertex
+        for p in (along, dip):
+            want = brute.path_clearance(maze, p, fresh.radius) >= fresh.radius
+            assert fresh.path_free(p) == want, (gap, p.tolist())
+            answers.append(want)
+    assert answers.count(True) == answers.count(False) == 4  # both answers occur
 
 
 def test_the_window_fallback_is_exact(brute):

@@ -61,11 +61,21 @@ def test_a_real_plans_text_adds_up(planner: str) -> None:
 
 def test_a_workers_plan_counts_the_world_it_built() -> None:
     from app.jobs import PlanJob, run_plan
+    from planner import world as world_module
     from planner.generate import generate, pick_endpoints
 
-    maze = generate("perfect", seed=11, size=41)  # a maze no other test built a World for
+    maze = generate("perfect", seed=11, size=41)
     start, goal = pick_endpoints(maze.blocked, maze.resolution, 0.3)
-    result = run_plan(PlanJob(maze, start, goal, PlanParams(robot_radius=0.3, time_limit_s=5)))
+    with world_module._CACHE_LOCK:  # no World from another test: this plan builds its own
+        kept = world_module._CACHE.copy()
+        world_module._CACHE.clear()
+    try:
+        result = run_plan(PlanJob(maze, start, goal, PlanParams(robot_radius=0.3,
+                                                                time_limit_s=5)))
+    finally:
+        with world_module._CACHE_LOCK:  # the cache as the other tests left it
+            world_module._CACHE.clear()
+            world_module._CACHE.update(kept)
     m = result.metrics
     assert m["world_builds"] == 1 and m["time_breakdown_ms"]["world"] > 0
     assert sum(m["time_breakdown_ms"].values()) == pytest.approx(m["total_ms"], abs=0.01)

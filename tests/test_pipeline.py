@@ -822,7 +822,8 @@ def test_a_clear_warm_path_is_kept_as_it_is(brute):
     r = plan(m, s, g, PlanParams(robot_radius=0.5), warm_path=first.path)
     assert_verified(r, m, s, g, 0.5, brute)
     assert r.metrics["replanned_parts"] == 0 and r.metrics["lm_runs"] == 0
-    assert r.path.shape[0] >= first.path.shape[0]
+    assert r.metrics["candidate_kept"] == "warm"
+    np.testing.assert_allclose(r.path, first.path)  # kept as it is, point for point
 
 
 @pytest.mark.parametrize("warm, params, message", [

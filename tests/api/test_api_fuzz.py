@@ -173,13 +173,19 @@ def mutated(draw, base: st.SearchStrategy) -> dict:
 
 
 def _post(client, url: str, body) -> int:
+    return _post_response(client, url, body).status_code
+
+
+def _post_response(client, url: str, body):
+    """The response to ``body`` (JSON, NaN allowed): never a 5xx, always strict JSON, no
+    engine error."""
     text = json.dumps(body, allow_nan=True)
     r = client.post(url, content=text, headers={"content-type": "application/json"})
     SEEN[(url, r.status_code)] += 1
     assert r.status_code < 500, (url, text[:300], r.text[:300])
     json.loads(r.text)  # always strict JSON
     _no_engine_error(r.text, text)
-    return r.status_code
+    return r
 
 
 @pytest.fixture(scope="module")
@@ -218,8 +224,18 @@ def test_plan_random_warm_paths(fuzz_client, body, data):
     body["warm_path"] = data.draw(
         st.lists(xy, min_size=2, max_size=8) | xy.map(lambda p: [p, p]), label="warm_path")
     body["start_heading_deg"] = data.draw(st.none() | st.floats(-360, 360), label="heading")
-    code = _post(fuzz_client, "/api/plan", body)
-    assert code in (200, 422)
+    r = _post_response(fuzz_client, "/api/plan", body)
+    assert r.status_code in (200, 422)
+    if r.status_code == 422:  # the field named: the warm path or the heading ...
+        warm = {"warm_path", "start_heading_deg"}
+        errors = r.json()["detail"]
+        assert errors
+        other = [e for e in errors if not warm & set(map(str, e["loc"]))]
+        if other:  # ... or the problem's own field, rejected without them just the same
+            bare = _post_response(fuzz_client, "/api/plan",
+                                  {k: v for k, v in body.items() if k not in warm})
+            assert bare.status_code == 422, (other, bare.text[:300])
+            assert all(e in bare.json()["detail"] for e in other), (other, bare.text[:300])
 
 
 @HYP

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from api_helpers import open_rows, small_problem
 
 from app.cli import main as cli_main
+from planner.collision import ClearanceChecker
+from planner.maze import bundled_maze_path, load_maze
 
 MISSION_KEYS = {"desired_path", "times", "states", "thrusts", "real_path", "cross_track",
                 "cross_track_mean", "cross_track_max", "reached_goal", "time_to_goal",
@@ -47,6 +50,11 @@ def test_a_plan_without_a_radius_is_planned_for_the_hull(client):
     assert data["status"] == "success"
     assert data["mission"]["planning_radius_m"] == pytest.approx(3.228, abs=1e-3)
     assert data["mission"]["hull_reach_m"] == pytest.approx(2.728, abs=1e-3)
+    # the path sailed keeps that radius from every wall (the independent checker)
+    maze = load_maze(bundled_maze_path("open-field"))
+    path = np.asarray(data["path"], dtype=float)
+    assert data["plan"]["path"] == data["path"] and len(path) >= 2
+    assert ClearanceChecker(maze, data["mission"]["planning_radius_m"]).path_free(path)
     body = {"plan": {"maze_id": "open-field", "robot_radius": 3.0}}
     data = client.post("/api/simulate", json=body).json()
     assert data["mission"]["planning_radius_m"] == 3.0  # a radius asked for is kept

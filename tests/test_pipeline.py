@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -151,18 +152,32 @@ def test_rrt_gpmp2_geodesic_on_every_bundled_maze(name, bundled, brute):
     assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
 
 
+# the straight start's time limit by maze: 10 s where it finds a path in 1-6 s here (so the
+# brute-force check runs on them), 1.5 s where even 10 s is not enough (random-clutter,
+# small-perfect: only the clean failure is checked); narrow-door and open-field take 0.2 s
+STRAIGHT_LIMIT_S = {"random-clutter": 1.5, "small-perfect": 1.5}
+STRAIGHT_SURE = ("narrow-door", "open-field")  # 0.2 s of their 10 s: they must succeed
+# how a plan that ran out of time says so (an RRT run's share spent, or the limit itself)
+OUT_OF_TIME = re.compile(r"reached no path to the goal in its [0-9.]+ s budget"
+                         r"|time limit reached")
+
+
 @pytest.mark.parametrize("name", bundled_maze_names())
 def test_rrt_gpmp2_straight_on_every_bundled_maze(name, bundled, brute):
-    """The paper's straight start may not finish in a short limit; it must never collide."""
+    """The paper's straight start may not finish in its limit; it must never collide, and
+    when it fails it is for want of time. Where it succeeds, the path is checked by brute
+    force: on this machine 9 of the 11 mazes; whatever the machine, the two easy ones."""
     m = bundled[name]
-    params = PlanParams(robot_radius=m.robot_radius, init="straight", time_limit_s=0.5)
+    limit = STRAIGHT_LIMIT_S.get(name, 10.0)
+    params = PlanParams(robot_radius=m.robot_radius, init="straight", time_limit_s=limit)
     t0 = time.perf_counter()
     result = plan(m, m.start, m.goal, params)
-    assert time.perf_counter() - t0 < 60.0  # it stops (0.5 s limit; slack for load)
-    if result.ok:
+    assert time.perf_counter() - t0 < limit + 60.0  # it stops (slack for load)
+    if result.ok or name in STRAIGHT_SURE:
         assert_verified(result, m, m.start, m.goal, m.robot_radius, brute)
     else:
         assert_clean_failure(result)
+        assert OUT_OF_TIME.search(result.reason), result.reason
 
 
 def test_straight_succeeds_on_an_easy_maze(bundled, brute):

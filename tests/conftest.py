@@ -76,3 +76,26 @@ def brute():
         squares = staticmethod(wall_squares)
 
     return Brute
+
+
+def usv_demo_under_way(path) -> tuple:
+    """A re-plan under way on usv-demo: ``(maze, changed, here, rest, heading_deg)``, the
+    maze with a 12 x 12 m block halfway along ``path``, the boat a fifth of the way along
+    heading along it (degrees), and the rest of the path from there."""
+    from planner.maze import bundled_maze_path, load_maze
+    from planner.usv.replan import paint_rectangle
+
+    path = np.asarray(path, dtype=float)
+    maze = load_maze(bundled_maze_path("usv-demo"))
+    c = path[len(path) // 2]
+    changed = paint_rectangle(maze, (c[0] - 6, c[1] - 6, c[0] + 6, c[1] + 6))
+    k = len(path) // 5
+    d = path[k + 3] - path[k]
+    heading_deg = float(np.degrees(np.arctan2(d[1], d[0])))
+    return maze, changed, path[k], path[k:], heading_deg
+
+
+@pytest.fixture
+def under_way():
+    """:func:`usv_demo_under_way`, for the API and CLI warm re-plan tests."""
+    return usv_demo_under_way

@@ -12,9 +12,7 @@ import pytest
 
 from app.cli import main
 from planner.collision import ClearanceChecker
-from planner.maze import bundled_maze_path, load_maze
 from planner.pipeline import heading_error
-from planner.usv.replan import paint_rectangle
 
 RADIUS = 2.5
 
@@ -31,24 +29,18 @@ def first_plan(tmp_path_factory) -> tuple[dict, object]:
     return json.loads(out.getvalue()), tmp_path_factory.mktemp("warm")
 
 
-def _under_way(first: dict, folder) -> tuple:
-    """The maze with a 12 x 12 m block halfway along the first path (saved to a file), the
-    boat a fifth of the way along heading along it, and the rest of the path (a file)."""
-    maze = load_maze(bundled_maze_path("usv-demo"))
-    path = np.asarray(first["path"])
-    c = path[len(path) // 2]
-    changed = paint_rectangle(maze, (c[0] - 6, c[1] - 6, c[0] + 6, c[1] + 6))
+def _under_way(under_way, first: dict, folder) -> tuple:
+    """The conftest's usv-demo scenario along the first path, its changed maze and the rest
+    of the path saved to files."""
+    _, changed, here, rest, heading = under_way(first["path"])
     changed.save(folder / "changed.json")
-    k = len(path) // 5
-    d = path[k + 3] - path[k]
-    heading = math.degrees(math.atan2(d[1], d[0]))
-    (folder / "rest.json").write_text(json.dumps(path[k:].tolist()))
-    return changed, path[k], path[k:], heading
+    (folder / "rest.json").write_text(json.dumps(rest.tolist()))
+    return changed, here, rest, heading
 
 
-def test_a_warm_replan_from_the_command_line(first_plan, capsys):
+def test_a_warm_replan_from_the_command_line(first_plan, capsys, under_way):
     first, folder = first_plan
-    changed, here, rest, heading = _under_way(first, folder)
+    changed, here, rest, heading = _under_way(under_way, first, folder)
     checker = ClearanceChecker(changed, RADIUS)
     assert not checker.path_free(rest)  # the new block cuts the old path
     capsys.readouterr()
@@ -68,9 +60,9 @@ def test_a_warm_replan_from_the_command_line(first_plan, capsys):
         heading_error(path, math.radians(heading)), abs=0.1)
 
 
-def test_the_text_output_says_what_was_kept(first_plan, capsys):
+def test_the_text_output_says_what_was_kept(first_plan, capsys, under_way):
     first, folder = first_plan
-    _, here, _, heading = _under_way(first, folder)
+    _, here, _, heading = _under_way(under_way, first, folder)
     capsys.readouterr()
     code = main(["plan", "--maze", str(folder / "changed.json"), "--start", *map(str, here),
                  "--goal", "400", "400", "--robot-radius", str(RADIUS),

@@ -11,9 +11,7 @@ import pytest
 from api_helpers import small_problem
 
 from planner.collision import ClearanceChecker
-from planner.maze import bundled_maze_path, load_maze
 from planner.pipeline import heading_error
-from planner.usv.replan import paint_rectangle
 
 RADIUS = 2.5
 
@@ -26,20 +24,8 @@ def usv_first(client) -> np.ndarray:
     return np.asarray(r.json()["path"], dtype=float)
 
 
-def _changed(path: np.ndarray):
-    """usv-demo with a 12 x 12 m block on the path halfway along it; the boat a fifth of
-    the way along, heading along the path; the rest of the path from there."""
-    maze = load_maze(bundled_maze_path("usv-demo"))
-    c = path[len(path) // 2]
-    changed = paint_rectangle(maze, (c[0] - 6, c[1] - 6, c[0] + 6, c[1] + 6))
-    k = len(path) // 5
-    d = path[k + 3] - path[k]
-    heading_deg = math.degrees(math.atan2(d[1], d[0]))
-    return maze, changed, path[k], path[k:], heading_deg
-
-
-def test_a_warm_replan_goes_round_the_new_wall(client, usv_first):
-    maze, changed, here, rest, heading_deg = _changed(usv_first)
+def test_a_warm_replan_goes_round_the_new_wall(client, usv_first, under_way):
+    maze, changed, here, rest, heading_deg = under_way(usv_first)
     checker = ClearanceChecker(changed, RADIUS)
     assert not checker.path_free(rest)  # the new wall cuts the old path
     body = {"maze": {"resolution": changed.resolution, "rows": changed.to_rows()},
@@ -61,10 +47,10 @@ def test_a_warm_replan_goes_round_the_new_wall(client, usv_first):
         heading_error(path, math.radians(heading_deg)), abs=0.1)
 
 
-def test_a_stored_maze_and_a_heading_alone(client, usv_first):
+def test_a_stored_maze_and_a_heading_alone(client, usv_first, under_way):
     """The changed maze saved first and planned by ``maze_id``; a heading without a warm
     path goes to GPMP2 and is reported too."""
-    maze, changed, here, _, heading_deg = _changed(usv_first)
+    maze, changed, here, _, heading_deg = under_way(usv_first)
     saved = client.put("/api/mazes/usv-demo-walled", json={
         "resolution": changed.resolution, "rows": changed.to_rows()})
     assert saved.status_code in (200, 201), saved.text[:300]

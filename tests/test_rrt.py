@@ -154,6 +154,18 @@ def test_simplify_shortens(checker):
     assert length(simple.path) < length(raw.path)
 
 
+def test_simplify_keeps_the_raw_path_and_the_tree_as_grown(checker):
+    raw = run(checker, seed=4)
+    simple = plan_rrt(checker, START, GOAL,
+                      RRTSettings(step=STEP, seed=4, time_limit=2.0, simplify=True))
+    np.testing.assert_array_equal(raw.raw_path, raw.path)
+    np.testing.assert_array_equal(simple.raw_path, raw.path)  # the same seed, the same RRT
+    assert not np.array_equal(simple.path, simple.raw_path)
+    # the simplifier's motion checks add nothing to the tree
+    np.testing.assert_array_equal(simple.vertices, raw.vertices)
+    np.testing.assert_array_equal(simple.parents, raw.parents)
+
+
 def test_no_path_reason_never_reads_as_found():
     from planner.repair.rrt import no_path_reason
 

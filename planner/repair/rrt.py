@@ -45,7 +45,8 @@ class RRTResult:
     """The solution ``path (K, 2)`` (empty if unsolved) and the tree in insertion order.
 
     ``vertices[k]`` was added with parent ``vertices[parents[k]]`` (``-1`` for roots); for
-    RRTConnect the two trees share the arrays and each has a root.
+    RRTConnect the two trees share the arrays and each has a root. ``raw_path (R, 2)``: the
+    path as the planner found it, before OMPL's simplifier (``path`` itself without it).
     """
 
     solved: bool
@@ -56,6 +57,7 @@ class RRTResult:
     bounds: tuple[float, float, float, float]
     reason: str | None = None
     motion_checks: int = field(default=0)
+    raw_path: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
 
 class _RecordingMotionValidator(ob.MotionValidator):
@@ -155,22 +157,19 @@ def plan_rrt(
     planner.setup()
     status = planner.solve(ob.timedPlannerTerminationCondition(settings.time_limit))
     exact = bool(pdef.hasExactSolution())
-    path = np.zeros((0, 2))
+    path = raw = np.zeros((0, 2))
     reason = None
+    grown = list(validator.accepted)  # the tree: the simplifier's checks are not in it
     if exact:
         geometric = pdef.getSolutionPath()
+        path = raw = _points(geometric)
         if settings.simplify:
             og.PathSimplifier(si).simplifyMax(geometric)
-        path = np.array(
-            [
-                [geometric.getState(i)[0], geometric.getState(i)[1]]
-                for i in range(geometric.getStateCount())
-            ]
-        )
+            path = _points(geometric)
     else:
         reason = no_path_reason(settings.algorithm, settings.time_limit, str(status))
     roots = [start, goal] if settings.algorithm == "rrtconnect" else [start]
-    vertices, parents = _tree_from_motions(validator.accepted, roots)
+    vertices, parents = _tree_from_motions(grown, roots)
     elapsed = (time.perf_counter() - t0) * 1e3
     return RRTResult(
         solved=exact,
@@ -181,4 +180,11 @@ def plan_rrt(
         bounds=box,
         reason=reason,
         motion_checks=validator.checks,
+        raw_path=raw,
     )
+
+
+def _points(geometric: og.PathGeometric) -> np.ndarray:
+    """An OMPL path's states as ``(K, 2)`` metres."""
+    return np.array([[geometric.getState(i)[0], geometric.getState(i)[1]]
+                     for i in range(geometric.getStateCount())]).reshape(-1, 2)

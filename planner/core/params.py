@@ -19,12 +19,7 @@ from typing import Any
 import numpy as np
 
 from planner.core.errors import PlanError
-
-RRT_ALGORITHMS = ("rrt", "rrtconnect", "rrtstar")  # OMPL planners (planner.repair.rrt)
-
-
-PLANNERS = ("rrt-gpmp2", "rrt", "gpmp2")  # planner.pipeline.PLANNERS by these names
-
+from planner.core.planners import PLANNERS, RRT_ALGORITHMS, SPECS, canonical, planners_help
 
 #: what each ``mode`` sets, whatever the other knobs say: ``paper`` is the paper's exact
 #: method (a straight-line start, one plain GPMP2 run, RRT for every colliding part, no
@@ -225,8 +220,10 @@ class RRTSettings:
     """RRT parameters; ``step`` is OMPL's ``range`` (the paper: 10 m)."""
 
     algorithm: str = knob("rrt", choices=RRT_ALGORITHMS,
-                          help="OMPL planner of the RRT stages (the paper: rrt)",
-                          why="the paper's; rrtconnect and rrtstar are baselines")
+                          help="OMPL planner of rrt-gpmp2's local re-planning (the paper: rrt); "
+                          "with planner rrt, rrtconnect or rrtstar is the old spelling of "
+                          "planner rrtconnect or rrtstar",
+                          why="the paper's; the baselines rrtconnect and rrtstar fix their own")
     step: float = knob(10.0, "m", lo=POSITIVE_MIN, hi=10_000, help="RRT step length (OMPL range)",
                        why="the paper's 10 m")
     goal_bias: float = knob(0.05, lo=0, hi=1, help="RRT goal sampling bias",
@@ -352,9 +349,9 @@ class PlanParams:
     (``GPMP2Settings.start_heading``); RRT and the routes do not use it. ``None``: free.
     """
 
-    planner: str = knob("rrt-gpmp2", choices=PLANNERS, help="rrt-gpmp2 (GPMP2, RRT re-plans "
-                        "the colliding parts), or RRT or GPMP2 alone",
-                        why="the paper's method; rrt and gpmp2 alone are its baselines")
+    planner: str = knob("rrt-gpmp2", choices=PLANNERS, help=planners_help(),
+                        why="the paper's method; rrt and gpmp2 alone are its baselines, "
+                        "rrtconnect and rrtstar more (planner.core.planners)")
     mode: str = knob(
         "default", choices=MODES, help="paper: the paper's exact method (straight-line start, "
         "one plain GPMP2 run, RRT for every colliding part, no smoothing, no curvature factors, "
@@ -423,15 +420,27 @@ class PlanParams:
         return self.init != "straight"
 
     def resolved(self) -> PlanParams:
-        """The params a ``mode`` stands for (its ``PRESETS``)."""
+        """The params a ``mode`` stands for (its ``PRESETS``), the planner by its own name
+        (``planners.canonical``: ``rrt`` with ``rrt.algorithm`` ``rrtconnect`` is
+        ``rrtconnect``) and an OMPL baseline's ``rrt.algorithm`` its own."""
         preset = PRESETS.get(self.mode)  # an unknown mode is validate's to name
-        return replace(self, **preset) if preset else self
+        params = replace(self, **preset) if preset else self
+        name = canonical(params.planner, params.rrt.algorithm)
+        algorithm = SPECS[name].algorithm if name in SPECS else None
+        if name == params.planner and algorithm in (None, params.rrt.algorithm):
+            return params
+        return replace(params, planner=name,
+                       rrt=replace(params.rrt, algorithm=algorithm or params.rrt.algorithm))
 
     def validate(self) -> None:
         if self.mode not in MODES:
             raise PlanError("mode", f"unknown mode {self.mode!r}; one of {MODES}")
         if self.planner not in PLANNERS:
             raise PlanError("planner", f"unknown planner {self.planner!r}; one of {PLANNERS}")
+        fixed = SPECS[self.planner].algorithm
+        if fixed not in (None, "rrt") and self.rrt.algorithm not in ("rrt", fixed):
+            raise PlanError("rrt.algorithm", f"planner {self.planner} runs OMPL's {fixed}, not "
+                            f"{self.rrt.algorithm} (planner {self.rrt.algorithm} does)")
         if self.init not in INITS:
             raise PlanError("init", f"unknown initialisation {self.init!r}; one of {INITS}")
         # the ranges a caller may choose: the knobs', which the API's schemas, the CLI and

@@ -97,6 +97,15 @@ class RRTPath(Event):
 
 
 @dataclass(frozen=True)
+class SimplifiedPath(Event):
+    """OMPL's path simplifier over the global RRT path before it (the ``rrt_path`` event:
+    the raw path, which a viewer keeps faint under this one)."""
+
+    kind = "simplified_path"
+    points: np.ndarray
+
+
+@dataclass(frozen=True)
 class RepairPath(Event):
     """A colliding part repaired without RRT: the verified initial path put back in."""
 

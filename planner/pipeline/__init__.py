@@ -1,4 +1,5 @@
-"""The front door: ``plan(maze, start, goal, params)`` for RRT-GPMP2, RRT global and GPMP2.
+"""The front door: ``plan(maze, start, goal, params)`` for RRT-GPMP2, GPMP2 alone and the
+OMPL baselines over the whole map (RRT, RRTConnect simplified, RRT*; ``planner.core.planners``).
 
 ``plan`` checks the problem, gets the World and hands the plan to its planner in
 ``PLANNERS`` (``planner.pipeline.planners``); the GPMP2 planners search candidate routes
@@ -15,6 +16,7 @@ from typing import Protocol
 
 from planner.core.deadline import Deadline
 from planner.core.params import TUNING, PlanParams, Tuning
+from planner.core.planners import SPECS
 from planner.core.resolved import (
     Resolved,
     curvature_settings,
@@ -52,13 +54,15 @@ class Planner(Protocol):
     def plan(self, problem: Problem) -> PlanResult: ...
 
 
-#: every planner by its name (``PlanParams.planner``; ``planner.core.params.PLANNERS``)
+#: every planner by its name, in ``planner.core.planners.PLANNERS``' order
+#: (``PlanParams.planner``); the OMPL baselines as their table says (algorithm, simplifier)
 PLANNERS: dict[str, Planner] = {
     "rrt-gpmp2": GPMP2Planner("rrt-gpmp2", repair=True, polish_turns=True, variations=True,
                               warm_start=True),
-    "rrt": RRTGlobal(),
     "gpmp2": GPMP2Planner("gpmp2", repair=False, polish_turns=False, variations=False,
                           warm_start=False),
+    **{name: RRTGlobal(name, spec.algorithm, spec.simplify)
+       for name, spec in SPECS.items() if spec.algorithm is not None},
 }
 
 WARM_PLANNERS = tuple(name for name, p in PLANNERS.items() if p.warm_start)

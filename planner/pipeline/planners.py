@@ -1,6 +1,7 @@
 """The planners ``plan`` dispatches to (``planner.pipeline.PLANNERS``), each a small object
-with one ``plan(problem)``, as nav2 plugs in its planners: RRT global (the paper's baseline),
-and the GPMP2 family, plain GPMP2 and RRT-GPMP2, which differ by what they do beyond the
+with one ``plan(problem)``, as nav2 plugs in its planners: the OMPL planners over the whole
+map (``RRTGlobal``: RRT, the paper's baseline; RRTConnect, simplified; RRT*), and the GPMP2
+family, plain GPMP2 and RRT-GPMP2, which differ by what they do beyond the
 global run (``GPMP2Planner``'s flags). The paper's exact method is a preset of the
 parameters (``mode="paper"``, ``PlanParams.resolved``), not a planner of its own.
 
@@ -16,11 +17,19 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from planner.core.result import PlanResult
-from planner.core.trace import InitialPath, Note, RRTPath, RRTTree, SmoothedPath, Trace
+from planner.core.trace import (
+    InitialPath,
+    Note,
+    RRTPath,
+    RRTTree,
+    SimplifiedPath,
+    SmoothedPath,
+    Trace,
+)
 from planner.pipeline import steps
 from planner.pipeline.candidates import CandidateSearch, Route, RouteKind
 from planner.pipeline.problem import Problem
-from planner.pipeline.report import StageMetrics
+from planner.pipeline.report import StageMetrics, raw_path_metrics
 from planner.pipeline.steps import NoPathError, Run
 from planner.repair.rrt import plan_rrt
 from planner.world.collision import densify
@@ -29,9 +38,14 @@ from planner.world.geodesic import Avoid
 
 @dataclass(frozen=True)
 class RRTGlobal:
-    """RRT over the whole map, start to goal, then the independent check."""
+    """OMPL's ``algorithm`` over the whole map, start to goal, then the independent check.
+    ``simplify`` (or ``rrt.simplify``): OMPL's path simplifier runs on the solution, and the
+    simplified path is the one checked and returned; the raw path is in the trace (the
+    ``rrt_path`` event) and measured in the metrics (``raw_path_metrics``)."""
 
     name: str = "rrt"
+    algorithm: str = "rrt"
+    simplify: bool = False
     warm_start: bool = False
 
     def plan(self, problem: Problem) -> PlanResult:
@@ -40,13 +54,14 @@ class RRTGlobal:
                   problem.metrics)
         return run.outcome(self.solve)
 
-    @staticmethod
-    def solve(run: Run) -> PlanResult:
+    def solve(self, run: Run) -> PlanResult:
         if run.deadline.remaining() <= 1e-3:  # the World took the whole budget (a huge map)
             run.report.update(gpmp2_ms=0.0, rrt_ms=0.0, smoothing_ms=0.0, paper_total_ms=0.0,
                               replanned_parts=0, rrt_vertices=0)
             raise NoPathError("time limit reached before RRT could start")
-        settings = replace(run.settings.rrt, time_limit=run.deadline.remaining())
+        rrt = run.settings.rrt
+        settings = replace(rrt, algorithm=self.algorithm, simplify=self.simplify or rrt.simplify,
+                           time_limit=run.deadline.remaining())
         result = plan_rrt(run.world.checker, run.start, run.goal, settings)
         run.trace.add(RRTTree(-1, 0, result.bounds, result.vertices, result.parents,
                               result.solved))
@@ -60,7 +75,10 @@ class RRTGlobal:
         )
         if not result.solved:
             raise NoPathError(result.reason or "RRT found no path")
-        run.trace.add(RRTPath(-1, result.path))
+        run.trace.add(RRTPath(-1, result.raw_path))
+        if settings.simplify:
+            run.report.update(raw_path_metrics(result.raw_path, run.settings.sharp_limit))
+            run.trace.add(SimplifiedPath(result.path))
         return steps.verify(run, result.path)
 
 

@@ -64,6 +64,15 @@ def path_metrics(path: np.ndarray, checker: ClearanceChecker, limit: float | Non
     return out
 
 
+def raw_path_metrics(path: np.ndarray, limit: float) -> dict:
+    """The raw path's figures, before OMPL's simplifier (``raw_length_m``, ``raw_sharp_turns``
+    over the sharp-turn ``limit`` rad/m, ``raw_waypoints``), measured as ``path_metrics``."""
+    points, turns = turns_at(path)
+    return {"raw_length_m": path_length(path),
+            "raw_sharp_turns": int(len(sharp_places(points, turns, limit)[0])),
+            "raw_waypoints": int(len(path))}
+
+
 def heading_error(path: np.ndarray, heading: float, reach: float = 1.0) -> float:
     """Degrees between ``heading`` and the path's direction over its first ``reach`` m."""
     legs = np.hypot(*np.diff(path, axis=0).T)

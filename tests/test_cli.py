@@ -177,6 +177,35 @@ def test_help(capsys):
         assert option in out
 
 
+def test_the_old_spelling_of_rrtconnect_plans_as_rrtconnect(capsys):
+    """``--planner rrt --rrt rrtconnect`` is ``--planner rrtconnect``: the same path for the
+    same seed, named so; the text gives the raw path's figures beside the simplified one."""
+    def ask(*args: str) -> dict:
+        assert main(["plan", "--maze", "small-perfect", "--seed", "3", "--json", *args]) == 0
+        return json.loads(capsys.readouterr().out)
+
+    old = ask("--planner", "rrt", "--rrt", "rrtconnect")
+    new = ask("--planner", "rrtconnect")
+    assert old["path"] == new["path"]
+    assert old["metrics"]["planner"] == new["metrics"]["planner"] == "rrtconnect"
+    assert new["metrics"]["raw_length_m"] >= new["metrics"]["path_length_m"]
+    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt", "--rrt",
+                 "rrtconnect"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("rrtconnect on small-perfect: success")
+    assert re.search(r"\n  simplified from the raw path: \d+ m, \d+ sharp turns, \d+ "
+                     r"waypoints\n", out)
+
+
+def test_the_help_names_the_planners_and_what_rrtstar_costs(capsys):
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps the lines
+    assert "{rrt-gpmp2,gpmp2,rrt,rrtconnect,rrtstar}" in out
+    assert "RRT* refines its path until the time limit: every plan takes all of it" in out
+    assert "old spelling of planner rrtconnect" in out
+
+
 def test_parser_defaults():
     args = build_parser().parse_args(["plan", "--maze", "paper-1"])
     assert args.planner == "rrt-gpmp2" and args.rrt == "rrt" and args.step == 10.0

@@ -27,6 +27,16 @@ def test_plan_exports_every_format(tmp_path, capsys):
     np.testing.assert_allclose(home, result["path"][0], atol=1e-3)
 
 
+def test_plan_prints_the_summary_before_the_files_written(tmp_path, capsys):
+    target = tmp_path / "p.mcap"
+    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt",
+                 "--export", str(target)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("rrt on small-perfect: success")
+    written = [i for i, line in enumerate(lines) if "written to" in line]
+    assert written == [len(lines) - 1] and str(target) in lines[-1]
+
+
 def test_simulate_gpx_has_the_sailed_track(tmp_path, capsys):
     import gpxpy
 
@@ -39,7 +49,9 @@ def test_simulate_gpx_has_the_sailed_track(tmp_path, capsys):
     assert len(gpx.routes) == 1 and len(gpx.tracks) == 1
     points = gpx.tracks[0].segments[0].points
     assert len(points) > 10 and points[-1].time > points[0].time
-    assert "GPX 1.1 route and track written to" in capsys.readouterr().out
+    lines = capsys.readouterr().out.splitlines()
+    assert "GPX 1.1 route and track written to" in lines[-1]  # after the summary
+    assert lines[0].startswith("rrt-gpmp2 on small-perfect: plan success")
 
 
 @pytest.mark.parametrize("args, message", [

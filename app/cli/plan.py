@@ -64,15 +64,15 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.plot:
         params = replace(params, trace=True)
     result = plan(maze, start, goal, params, warm_path=warm)
-    if result.ok:
-        for line in write_exports(targets, maze, result.path, params.robot_radius):
-            print(line, file=sys.stderr if args.json else sys.stdout)
-    elif targets:
-        print(f"  no path, so nothing exported ({', '.join(targets)})", file=sys.stderr)
     if args.json:
         print(json.dumps(result.to_dict(include_trace=args.trace)))
     else:
         print_summary(result, params, maze.name, warm is not None)
+    if result.ok:  # the summary first, then the files written
+        for line in write_exports(targets, maze, result.path, params.robot_radius):
+            print(line, file=sys.stderr if args.json else sys.stdout)
+    elif targets:
+        print(f"  no path, so nothing exported ({', '.join(targets)})", file=sys.stderr)
     if args.plot:
         from planner.plot import save_figure
 
@@ -100,8 +100,9 @@ def print_summary(result, params: PlanParams, maze_name: str, warm: bool) -> Non
               f" deg/m, min clearance {m['min_clearance_m']:.2f} m, "
               f"re-planned parts {m.get('replanned_parts', 0)}"
               + (", turns polished" if m.get("turns_polished") else ""))
-        for line in (result.sharp_turns_text(), result.margin_round_text(),
-                     result.detour_text(), result.final_pass_text()):
+        for line in (result.raw_path_text(), result.sharp_turns_text(),
+                     result.margin_round_text(), result.detour_text(),
+                     result.final_pass_text()):
             if line:
                 print(f"  {line}")
     if m.get("gpmp2_timed_out"):

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from planner.core.errors import PlanError
 from planner.core.params import Knob, PlanParams, RRTSettings, knob_of, problem_radius
+from planner.core.planners import canonical
 from planner.world.georef import GeoError, GeoOrigin
 from planner.world.maze import MazeError, load_maze_arg
 
@@ -142,7 +143,7 @@ def problem_from_args(args: argparse.Namespace):
                         "not given and the maze file has no default")
     base = PlanParams()
     params = replace(
-        base, planner=args.planner, mode=args.mode, init=args.init,
+        base, planner=canonical(args.planner, args.rrt), mode=args.mode, init=args.init,
         robot_radius=problem_radius(args.robot_radius, maze.robot_radius), seed=args.seed,
         time_limit_s=args.time_limit, smooth=not args.no_smooth,
         turning_radius=args.turning_radius, detour_rounds=args.detour_rounds,

@@ -32,9 +32,9 @@ class PlannerSpec:
     simplify: bool = False
 
     @property
-    def help(self) -> str:
-        """``name: description`` and the note, for an option's or a field's help."""
-        return f"{self.name}: {self.description}" + (f" ({self.note})" if self.note else "")
+    def text(self) -> str:
+        """The description, and the note in brackets."""
+        return self.description + (f" ({self.note})" if self.note else "")
 
 
 RRTSTAR_NOTE = "RRT* refines its path until the time limit: every plan takes all of it"
@@ -43,7 +43,7 @@ SPECS: dict[str, PlannerSpec] = {s.name: s for s in (
     PlannerSpec("rrt-gpmp2", "RRT-GPMP2", "RRT-GPMP2",
                 "GPMP2 global plan, RRT re-plans the colliding parts, then a smoothing pass"),
     PlannerSpec("gpmp2", "GPMP2 alone", "GPMP2",
-                "GPMP2 alone: fails if the optimised path collides"),
+                "GPMP2 alone, a failure where the optimised path collides"),
     PlannerSpec("rrt", "RRT global", "RRT",
                 "OMPL's RRT over the whole map, its path as found (the paper's baseline)",
                 algorithm="rrt"),
@@ -71,4 +71,4 @@ def canonical(planner: str, algorithm: str) -> str:
 
 def planners_help() -> str:
     """Every planner's ``name: description``, for the CLI's ``--planner`` and the API."""
-    return "; ".join(s.help for s in SPECS.values())
+    return "; ".join(f"{s.name}: {s.text}" for s in SPECS.values())

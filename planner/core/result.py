@@ -68,6 +68,15 @@ class PlanResult:
         verdict = "kept" if self.metrics.get("final_pass") else "not kept, nothing better"
         return f"final smoothing pass {verdict} ({ms / 1e3:.1f} s)"
 
+    def raw_path_text(self) -> str:
+        """``simplified from the raw path: 753 m, 19 sharp turns, 78 waypoints``, or ``""``
+        when no simplifier ran (``rrtconnect``: OMPL's)."""
+        m = self.metrics
+        if "raw_length_m" not in m:
+            return ""
+        return (f"simplified from the raw path: {m['raw_length_m']:.0f} m, "
+                f"{m['raw_sharp_turns']} sharp turns, {m['raw_waypoints']} waypoints")
+
     def to_dict(self, *, include_trace: bool = True) -> dict:
         return {
             "status": self.status,

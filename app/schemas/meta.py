@@ -10,6 +10,7 @@ import annotated_types as at
 from pydantic import BaseModel, Field
 
 from planner.core.params import PLANNERS
+from planner.core.planners import SPECS
 
 from .common import TIME_LIMIT_MAX
 from .plan import PlanParamsIn, PlanRequest
@@ -42,6 +43,7 @@ class ParamSpec(BaseModel):
 
 class PlannerInfo(BaseModel):
     name: str
+    title: str = Field(description="what the scene and the docs call it")
     description: str
     params: list[str] = Field(description="the params this planner uses")
 
@@ -57,17 +59,18 @@ class PlannersResponse(BaseModel):
 _GPMP2_KNOBS = ["init", "n_support", "support_spacing", "check_inter", "obstacle_sigma", "qc",
                 "max_iterations", "safety_margin", "turning_radius"]
 _RRT_KNOBS = ["step", "rrt_algorithm", "goal_bias"]
+_PLANNER_KNOBS = {
+    "rrt-gpmp2": [*_GPMP2_KNOBS, *_RRT_KNOBS, "smooth", "detour_rounds", "final_pass"],
+    "gpmp2": list(_GPMP2_KNOBS),
+    "rrt": _RRT_KNOBS,  # its rrt_algorithm: the old spelling of rrtconnect and rrtstar
+    "rrtconnect": ["step", "goal_bias"],
+    "rrtstar": ["step", "goal_bias"],
+}
 PLANNER_INFO = [
-    PlannerInfo(
-        name="rrt-gpmp2",
-        description="GPMP2 global plan; RRT re-plans the colliding parts, then a smoothing pass",
-        params=[*_GPMP2_KNOBS, *_RRT_KNOBS, "smooth", "detour_rounds", "final_pass"],
-    ),
-    PlannerInfo(name="rrt", description="OMPL RRT over the whole map", params=_RRT_KNOBS),
-    PlannerInfo(
-        name="gpmp2", description="GPMP2 alone: fails if the optimised path collides",
-        params=list(_GPMP2_KNOBS),
-    ),
+    PlannerInfo(name=name, title=spec.title,
+                description=spec.text,
+                params=_PLANNER_KNOBS[name])
+    for name, spec in SPECS.items()
 ]
 
 

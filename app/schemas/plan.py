@@ -20,6 +20,7 @@ from planner.core.params import (
     knob_of,
     problem_radius,
 )
+from planner.core.planners import canonical
 from planner.world import budget
 from planner.world.maze import Maze
 
@@ -91,7 +92,9 @@ class PlanRequest(StrictModel):
         f"{_RADIUS.default:g})", json_schema_extra=unit_extra(_RADIUS.unit),
     )
     planner: Literal[PLANNERS] = knob_field(  # type: ignore[valid-type]
-        PlanParams, "planner", description=None)
+        PlanParams, "planner", description=knob_of(PlanParams, "planner").help
+        + "; planner rrt with params.rrt_algorithm rrtconnect or rrtstar is the old spelling "
+        "of that planner")
     seed: int = knob_field(PlanParams, "seed")
     # the API's floor (TIME_LIMIT_MIN) over the engine's > 0, and where the server's cap is
     time_limit_s: float = knob_field(
@@ -195,7 +198,7 @@ def to_plan_job(
     p = req.params
     params = replace(
         _PLAN,
-        planner=req.planner,
+        planner=canonical(req.planner, p.rrt_algorithm),
         mode=p.mode,
         init=p.init,
         robot_radius=float(radius),

@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 
 from app.jobs import ENGINE_FAILURE, SIM_FAILURE
 from app.main import create_app
+from planner.core.planners import PLANNERS
 
 FUZZ_SETTINGS = make_settings(
     Path(tempfile.mkdtemp(prefix="rrt-gpmp2-fuzz-")), workers=1, queue_size=16,
@@ -102,7 +103,7 @@ params = st.fixed_dictionaries(
 plan_bodies = st.fixed_dictionaries(
     {}, optional={"maze": mazes, "maze_id": st.sampled_from(["small-perfect", "nope", "..", ""])
                   | anything, "start": points, "goal": points, "robot_radius": numbers,
-                  "planner": st.sampled_from(["rrt", "gpmp2", "rrt-gpmp2", "x"]) | anything,
+                  "planner": st.sampled_from([*PLANNERS, "x"]) | anything,
                   "seed": numbers, "time_limit_s": numbers, "params": params,
                   "trace": anything, "extra": anything, "start_heading_deg": numbers,
                   "warm_path": st.lists(points, max_size=4) | anything},
@@ -145,7 +146,7 @@ def problems(draw) -> dict:
     body = {
         "maze": {"rows": grid, "resolution": res}, "start": point(), "goal": point(),
         "robot_radius": draw(st.floats(0, 0.45 * res)),
-        "planner": draw(st.sampled_from(["rrt-gpmp2", "rrt", "gpmp2"])),
+        "planner": draw(st.sampled_from(PLANNERS)),
         "seed": draw(st.integers(0, 1000)), "time_limit_s": 0.5, "params": params,
         "trace": draw(st.booleans()),
     }

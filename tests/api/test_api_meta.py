@@ -11,6 +11,7 @@ from pydantic import ValidationError
 
 from app.main import create_app
 from app.schemas import PlanParamsIn, PlanRequest, SimulateRequest
+from planner.core.planners import PLANNERS, SPECS, TITLES
 
 
 def test_health(client):
@@ -22,7 +23,14 @@ def test_health(client):
 
 def test_planners_lists_every_planner_and_knob(client):
     data = client.get("/api/planners").json()
-    assert [p["name"] for p in data["planners"]] == ["rrt-gpmp2", "rrt", "gpmp2"]
+    assert [p["name"] for p in data["planners"]] == list(PLANNERS)
+    assert [p["title"] for p in data["planners"]] == [TITLES[n] for n in PLANNERS]
+    star = next(p for p in data["planners"] if p["name"] == "rrtstar")
+    assert SPECS["rrtstar"].note in star["description"]
+    planner = next(p for p in data["request"] if p["name"] == "planner")
+    assert planner["choices"] == list(PLANNERS)
+    assert all(f"{name}: " in planner["description"] for name in PLANNERS)
+    assert "old spelling" in planner["description"]
     knobs = {p["name"]: p for p in data["params"]}
     assert set(knobs) == set(PlanParamsIn.model_fields)
     for planner in data["planners"]:

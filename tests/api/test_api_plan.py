@@ -12,15 +12,18 @@ from api_helpers import open_rows, small_problem, split_rows
 from app.cli import main as cli_main
 
 KEYS = {"status", "reason", "path", "metrics", "trace"}
+# 20 x 12: a wall up column 10 with a gap along the top three rows, for RRT to wind round
+WALL_WITH_GAP = ["." * 20] * 3 + ["." * 10 + "@" + "." * 9] * 9
 
 
 def _close(a, b, tol=1e-6) -> bool:
     return math.dist(a, b) <= tol
 
 
-@pytest.mark.parametrize("planner", ["rrt-gpmp2", "rrt", "gpmp2"])
+@pytest.mark.parametrize("planner", ["rrt-gpmp2", "gpmp2", "rrt", "rrtconnect", "rrtstar"])
 def test_inline_maze_every_planner(client, planner):
-    r = client.post("/api/plan", json=small_problem(planner=planner))
+    time_limit = 0.3 if planner == "rrtstar" else 5.0  # RRT* spends all of it
+    r = client.post("/api/plan", json=small_problem(planner=planner, time_limit_s=time_limit))
     assert r.status_code == 200, r.text
     data = r.json()
     assert set(data) == KEYS
@@ -90,6 +93,45 @@ def test_maze_id_open_field_with_overrides(client):
     assert data["status"] == "success"
     assert _close(data["path"][0], [30, 30], 1e-3)
     assert data["metrics"]["min_clearance_m"] >= 1.5
+
+
+@pytest.mark.parametrize("algorithm", ["rrtconnect", "rrtstar"])
+def test_the_old_spelling_of_a_baseline_is_that_planner(client, algorithm):
+    """``planner rrt`` with ``rrt_algorithm`` rrtconnect (rrtstar) is planner rrtconnect
+    (rrtstar): the same path for the same seed, reported by its own name."""
+    def ask(**changes):
+        return client.post("/api/plan", json=small_problem(
+            maze={"resolution": 1.0, "rows": WALL_WITH_GAP}, seed=2, time_limit_s=0.3,
+            **changes)).json()
+
+    old = ask(planner="rrt", params={"rrt_algorithm": algorithm})
+    new = ask(planner=algorithm)
+    assert old["status"] == new["status"] == "success"
+    assert old["path"] == new["path"]
+    assert old["metrics"]["planner"] == new["metrics"]["planner"] == algorithm
+    assert ("raw_length_m" in new["metrics"]) == (algorithm == "rrtconnect")
+
+
+def test_rrtconnect_reports_its_raw_path_beside_the_simplified_one(client):
+    body = small_problem(maze={"resolution": 1.0, "rows": WALL_WITH_GAP}, planner="rrtconnect",
+                         seed=2, trace=True)
+    data = client.post("/api/plan", json=body).json()
+    m = data["metrics"]
+    assert data["status"] == "success"
+    assert m["raw_length_m"] >= m["path_length_m"] and m["raw_sharp_turns"] >= m["sharp_turns"]
+    kinds = [e["kind"] for e in data["trace"]["events"]]
+    assert kinds.index("rrt_path") < kinds.index("simplified_path") < kinds.index("final_path")
+    raw = next(e for e in data["trace"]["events"] if e["kind"] == "rrt_path")
+    assert len(raw["points"]) == m["raw_waypoints"]
+
+
+def test_a_baseline_with_another_baselines_algorithm_is_a_422(client):
+    r = client.post("/api/plan", json=small_problem(planner="rrtconnect",
+                                                    params={"rrt_algorithm": "rrtstar"}))
+    assert r.status_code == 422
+    (error,) = r.json()["detail"]
+    assert error["loc"] == ["body", "params", "rrt_algorithm"]
+    assert "runs OMPL's rrtconnect" in error["msg"]
 
 
 def test_moving_ai_map_text(client):

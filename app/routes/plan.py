@@ -79,16 +79,16 @@ async def post_plan(body: PlanRequest, request: Request) -> Response:
     except PlanError as exc:
         raise plan_error(exc) from None
     except JobTimeoutError:
-        data = failure(body.planner, "time limit reached", _ms(t0), timed_out=True)
+        data = failure(job.params.planner, "time limit reached", _ms(t0), timed_out=True)
     except WorkerCrashError as exc:
         log.error("plan crashed its worker: %s", exc)
-        data = failure(body.planner, f"the planner crashed ({exc}); the worker was restarted",
-                       _ms(t0), crashed=True)
+        data = failure(job.params.planner, f"the planner crashed ({exc}); the worker was "
+                       "restarted", _ms(t0), crashed=True)
     except OverloadedError:
         raise
     except Exception:  # the job runner answers engine defects itself; this is the last net
         log.exception("the engine raised on a plan request")
-        data = failure(body.planner, ENGINE_FAILURE, _ms(t0), engine_error=True)
+        data = failure(job.params.planner, ENGINE_FAILURE, _ms(t0), engine_error=True)
     else:
         if body.trace:
             payload = await run_in_threadpool(lambda: render(result.to_dict(include_trace=True)))

@@ -16,19 +16,16 @@ import numpy as np
 import viser
 
 from app.timing import breakdown_text
+from planner.core.planners import PLANNERS, SPECS
+from planner.core.planners import TITLES as PLANNER_TITLES
 from planner.core.result import PlanResult
 
 from . import budget, style
 
-# the Compare tab's planners: the engine's three, and RRT global with OMPL's RRTConnect or
-# RRT* (``planner="rrt"``, ``params.rrt.algorithm``)
-KEYS = ("rrt-gpmp2", "gpmp2", "rrt", "rrtconnect", "rrtstar")
-TITLES = {"rrt-gpmp2": "RRT-GPMP2", "gpmp2": "GPMP2 alone", "rrt": "RRT global",
-          "rrtconnect": "RRTConnect global", "rrtstar": "RRT* global"}  # fmt: skip
-SHORT = {"rrt-gpmp2": "RRT-GPMP2", "gpmp2": "GPMP2", "rrt": "RRT", "rrtconnect": "RRTConnect",
-         "rrtstar": "RRT*"}  # fmt: skip
-ENGINE = {"rrt-gpmp2": ("rrt-gpmp2", None), "gpmp2": ("gpmp2", None), "rrt": ("rrt", "rrt"),
-          "rrtconnect": ("rrt", "rrtconnect"), "rrtstar": ("rrt", "rrtstar")}  # fmt: skip
+# the Compare tab's planners: the engine's, by their names and titles (planner.core.planners)
+KEYS = PLANNERS
+TITLES = PLANNER_TITLES
+SHORT = {name: spec.short for name, spec in SPECS.items()}
 # RRT* refines its path until the time limit: off by default, it makes a comparison slow
 DEFAULT_CHOSEN = ("rrt-gpmp2", "gpmp2", "rrt", "rrtconnect")
 DEFAULT_SEEDS = 5

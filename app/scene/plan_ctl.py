@@ -19,12 +19,11 @@ from app.jobs import PlanJob, QueueFull
 from app.settings import PLAN_GRACE_S as SERVER_PLAN_GRACE_S
 from planner.core.errors import PlanError
 from planner.core.params import PlanParams
+from planner.core.planners import SPECS, TITLES
 from planner.core.result import PlanResult
 from planner.world.maze import Maze
 from planner.world.sdf import maze_key
 from planner.world.world import edits_between
-
-from .compare import ENGINE
 
 if TYPE_CHECKING:
     from .boat import BoatView
@@ -66,18 +65,17 @@ class PlanForm:
     final_pass: bool = _PLAN.final_pass
 
     def params(self, planner: str | None = None, seed: int | None = None) -> PlanParams:
-        """The engine's parameters; ``planner`` may be a Compare key (``"rrtconnect"``,
-        ``"rrtstar"``: RRT global with that OMPL planner)."""
+        """The engine's parameters; ``planner``: another planner than the form's (a
+        Compare key)."""
         base = PlanParams()
-        engine, algorithm = ENGINE.get(planner or self.planner, (planner or self.planner, None))
         return replace(
-            base, planner=engine, init=self.init,
+            base, planner=planner or self.planner, init=self.init,
             seed=int(self.seed if seed is None else seed),
             robot_radius=float(self.robot_radius), safety_margin=self.safety_margin,
             turning_radius=self.turning_radius,
             n_support=int(self.n_support), time_limit_s=float(self.time_limit_s),
             detour_rounds=int(self.detour_rounds), final_pass=bool(self.final_pass),
-            rrt=replace(base.rrt, step=float(self.step), algorithm=algorithm or base.rrt.algorithm),
+            rrt=replace(base.rrt, step=float(self.step)),
         )
 
 
@@ -290,10 +288,9 @@ class PlanController:
             future = self.submit(params)
             if future is None:
                 return None
-            doing = f"planning with {planner}..."
-            if params.rrt.algorithm == "rrtstar" and params.planner == "rrt":
-                doing = (f"planning with RRT*: it refines its path for the whole "
-                         f"{params.time_limit_s:g} s time limit...")
+            note = SPECS[planner].note  # RRT*: it spends the whole time limit
+            doing = (f"planning with {TITLES[planner]}"
+                     + (f": {note} ({params.time_limit_s:g} s)..." if note else "..."))
             self.ui.set_busy("re-planning..." if live and self.stale else doing,
                              stale=self.stale)  # fmt: skip
             changed_at = self.changed_at if live else None

@@ -67,6 +67,9 @@ def _label(event: Event) -> str:
         return f"RRT path ({where})"
     if kind == "repair_path":
         return f"part {event.part}: the verified initial path put back in"  # type: ignore[attr-defined]
+    if kind == "simplified_path":
+        return (f"OMPL's simplifier: {len(event.points)} waypoints, the raw RRT path "  # type: ignore[attr-defined]
+                "faint under it")
     if kind == "spliced_path":
         return "spliced: GPMP2 waypoints with the local paths put in"
     if kind == "smoothed_path":
@@ -177,6 +180,7 @@ class Frame:
     sharp: np.ndarray | None = None  # the final path's sharp turns
     avoided: np.ndarray | None = None  # the places the current detour round keeps away from
     avoided_radius: float = 0.0
+    raw_faint: bool = False  # the RRT path is the raw one under its simplified path
 
 
 def frame_at(events: Sequence[Event], step: Step) -> Frame:
@@ -216,6 +220,8 @@ def frame_at(events: Sequence[Event], step: Step) -> Frame:
             f.solved_parts.add(e.part)  # type: ignore[attr-defined]
         elif kind == "spliced_path":
             f.spliced = e.points  # type: ignore[attr-defined]
+        elif kind == "simplified_path":
+            f.raw_faint = True
         elif kind == "final_path":
             f.final = e.points  # type: ignore[attr-defined]
         elif kind == "sharp_turns":
@@ -372,6 +378,8 @@ class TracePlayer:
         stride = max(self._tree_strides.values(), default=1)
         if stride > 1:  # the legend says the trees are thinned, and how much at most
             notes["trees"] = f"1 in {stride} edges drawn"
+        if any(e.kind == "simplified_path" for e in self.events):
+            notes["rrt"] = "the raw path, faint under the simplified one"
         self.on_layers(keys, notes)
 
     def set_stale(self, stale: bool, *, redraw: bool = True) -> None:
@@ -452,6 +460,7 @@ class TracePlayer:
         self._set("parts", np.concatenate(parts) if parts else None)
         rrt = [style.polyline_segments(p, style.Z_RRT) for p in f.rrt_paths or []]
         self._set("rrt", np.concatenate(rrt) if rrt else None)
+        self._fade_raw(f.raw_faint)
         self._set("spliced", poly(f.spliced, style.Z_SPLICED, dashed=True))
         self._set("smoothing", poly(f.smoothing, style.Z_SMOOTHING))
         self._draw_final(f.final)
@@ -460,6 +469,14 @@ class TracePlayer:
             self.avoided.point_size = 2.0 * f.avoided_radius  # the disk the route keeps out of
         _show_points(self.avoided, f.avoided, style.Z_AVOIDED)
         self._draw_trees(f)
+
+    def _fade_raw(self, faint: bool) -> None:
+        """The RRT path faint (the raw path under its simplified one) or in full; sent only
+        when that changes."""
+        colour = style.faded(style.RRT, 0.45) if faint else style.RRT
+        if self.layer_colours["rrt"] != colour:
+            self.layer_colours["rrt"] = colour
+            self.layers["rrt"].colors = np.array(self._colour(colour), np.uint8)
 
     def _draw_final(self, final: np.ndarray | None) -> None:
         """The final path once the replay reached it, else the result's path, faint (the

@@ -153,14 +153,16 @@ def test_the_last_tilted_planner_name_has_room_in_the_chart() -> None:
     assert right - (len(KEYS) - 1) >= 0.4 + RIGHT_ROOM_PER_CHAR * longest
 
 
-@pytest.mark.parametrize(("key", "planner", "algorithm"), [
-    ("rrt-gpmp2", "rrt-gpmp2", "rrt"), ("gpmp2", "gpmp2", "rrt"), ("rrt", "rrt", "rrt"),
-    ("rrtconnect", "rrt", "rrtconnect"), ("rrtstar", "rrt", "rrtstar")])  # fmt: skip
-def test_every_planner_choice_reaches_the_engine(key: str, planner: str, algorithm: str) -> None:
+@pytest.mark.parametrize(("key", "algorithm"), [
+    ("rrt-gpmp2", "rrt"), ("gpmp2", "rrt"), ("rrt", "rrt"), ("rrtconnect", "rrtconnect"),
+    ("rrtstar", "rrtstar")])  # fmt: skip
+def test_every_planner_choice_reaches_the_engine(key: str, algorithm: str) -> None:
+    """A Compare key is the engine's planner name (its OMPL planner once resolved)."""
     from app.scene.plan_ctl import PlanForm
     from app.scene.tabs.plan import PLANNER_LABELS
 
     assert key in PLANNER_LABELS.values()  # the Plan tab offers it too
     params = PlanForm(planner=key, seed=3).params(seed=7)
-    assert (params.planner, params.rrt.algorithm, params.seed) == (planner, algorithm, 7)
+    assert (params.planner, params.seed) == (key, 7)
     params.validate()
+    assert params.resolved().rrt.algorithm == algorithm

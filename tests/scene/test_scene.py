@@ -237,8 +237,8 @@ def test_compare_runs_each_planner_over_the_seeds(session, pool) -> None:
     assert run.finished.wait(60) and session.ui.compare.charts["total_ms"].visible
     assert {k: [s for s, _ in v] for k, v in session.compared.items()} == {
         "rrt-gpmp2": [4, 5, 6], "rrtconnect": [4, 5, 6], "gpmp2": [4, 5, 6]}
-    jobs = [(j.params.planner, j.params.rrt.algorithm, j.params.seed) for j in pool.jobs]
-    assert ("rrt", "rrtconnect", 5) in jobs and ("rrt-gpmp2", "rrt", 6) in jobs
+    jobs = [(j.params.planner, j.params.seed) for j in pool.jobs]
+    assert ("rrtconnect", 5) in jobs and ("rrt-gpmp2", 6) in jobs
     rows = {r[0]: r for r in cells(session.ui.compare.table.content)}
     assert rows["RRTConnect"][1] == "3/3" and rows["GPMP2"][1] == "3/3"
     chart = session.ui.compare.charts["path_length_m"]

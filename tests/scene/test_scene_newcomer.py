@@ -17,6 +17,7 @@ from app.scene import budget, download
 from app.scene.editor import MazeEditor, outer_wall
 from app.scene.layers import BY_KEY, PATH_ONLY
 from app.scene.trace_player import build_steps
+from planner.core.planners import PLANNERS, SPECS, TITLES
 from planner.core.trace import FinalPath, RRTTree
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -351,18 +352,62 @@ def test_the_formats_offered_are_those_planner_export_writes_here(session, monke
     assert tuple(session.ui.plan.export_format.options) == ("mcap",)  # narrow-door: no origin
 
 
+def test_the_planner_selectors_show_the_shared_titles(session, browser) -> None:
+    """The browser gets the Plan tab's dropdown and the Compare tab's boxes labelled with
+    planner.core.planners' titles, in its order; the RRT* box's hint is its note."""
+    synced(session, browser)
+    messages = list(browser.messages)
+    dropdown = next(m for m in messages if m.get("type") == "GuiDropdownMessage"
+                    and m["props"]["label"] == "Planner")  # fmt: skip
+    assert dropdown["props"]["options"] == [TITLES[name] for name in PLANNERS]
+    assert "RRTConnect global (simplified)" in dropdown["props"]["options"]
+    boxes = {m["props"]["label"]: m["props"] for m in messages
+             if m.get("type") == "GuiCheckboxMessage"}  # fmt: skip
+    assert set(TITLES.values()) <= set(boxes)
+    assert boxes["RRT* global"]["hint"] == SPECS["rrtstar"].note
+    assert not boxes["RRTConnect global (simplified)"]["hint"]
+
+
+def test_rrtconnect_draws_its_raw_path_faint_under_the_simplified_one(session) -> None:
+    from app.scene import style
+
+    def colour(handle) -> tuple[int, ...]:
+        return tuple(int(c) for c in np.asarray(handle.colors).reshape(-1, 3)[0])
+
+    session.load_named("open-field")  # (RRTConnect finds no way through narrow-door's door)
+    session.set_form(planner="rrtconnect", seed=1)
+    result = plan_and_wait(session)
+    assert result.ok and result.metrics["planner"] == "rrtconnect"
+    assert result.metrics["raw_length_m"] >= result.metrics["path_length_m"]
+    player = session.player
+    wait_for(lambda: not player.playing, timeout=30, what="the replay's end")
+    player.show(player.n_steps - 1)
+    rrt, final = player.layers["rrt"], player.layers["final"]
+    raw = result.trace.of_kind("rrt_path")[0].points
+    assert rrt.visible and len(rrt.points) == len(raw) - 1  # the raw path, a segment a leg
+    assert colour(rrt) == style.faded(style.RRT, 0.45)
+    assert len(final.points) == len(result.path) - 1 and colour(final) == style.FINAL
+    kinds = [e.kind for e in player.events]
+    player.show(next(k for k, st in enumerate(player.steps)
+                     if kinds[st.event] == "rrt_path"))  # before the simplifier: in full
+    assert colour(rrt) == style.RRT
+    wait_for(lambda: "rrt" in session.ui.legend.buttons, what="the legend's RRT entry")
+    assert "raw path, faint" in session.ui.legend.buttons["rrt"].label
+
+
 def test_rrt_star_says_it_spends_the_whole_time_limit(session) -> None:
     plan = session.ui.plan
     assert not plan.planner_note.visible
     plan.planner.value = "RRT* global"
-    assert plan.planner_note.visible and "whole **10 s**" in plan.planner_note.content
+    note = SPECS["rrtstar"].note  # planner.core.planners: the CLI and the API say it too
+    assert plan.planner_note.visible and f"{note}: **10 s**" in plan.planner_note.content
     plan.time_limit.value = 4.0
-    assert "whole **4 s**" in plan.planner_note.content
+    assert f"{note}: **4 s**" in plan.planner_note.content
     plan.planner.value = "RRT-GPMP2"
     assert not plan.planner_note.visible
     session.set_form(planner="rrtstar", time_limit_s=1.0)
     future = session.plan()
-    assert "the whole 1 s time limit" in session.ui.status.content  # while it plans
+    assert f"RRT* global: {note} (1 s)" in session.ui.status.content  # while it plans
     future.result(timeout=60)
     compare = session.ui.compare
     assert not compare.rrtstar_note.visible

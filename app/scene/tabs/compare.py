@@ -8,6 +8,8 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import viser
 
+from planner.core.planners import SPECS
+
 from .. import compare
 from ..actions import CompareActions
 
@@ -22,16 +24,13 @@ class CompareTab:
         gui.add_markdown("Runs each chosen planner on the same problem and Plan settings, "
                          "once per seed (from the Plan tab's seed up).")  # fmt: skip
         self.compare_pick = {
-            key: gui.add_checkbox(
-                compare.TITLES[key], key in compare.DEFAULT_CHOSEN,
-                hint="refines its path until the time limit: each run takes all of it"
-                if key == "rrtstar" else None,
-            )
+            key: gui.add_checkbox(compare.TITLES[key], key in compare.DEFAULT_CHOSEN,
+                                  hint=SPECS[key].note or None)
             for key in compare.KEYS
         }
         self.rrtstar_note = gui.add_markdown(
-            "RRT* refines its path until the Plan tab's *Time limit*: each of its runs takes "
-            "all of it", visible="rrtstar" in compare.DEFAULT_CHOSEN)
+            f"{SPECS['rrtstar'].note} (the Plan tab's *Time limit*)",
+            visible="rrtstar" in compare.DEFAULT_CHOSEN)
         self.compare_seeds = gui.add_number("Seeds", compare.DEFAULT_SEEDS, min=1, max=50,
                                             step=1)  # fmt: skip
         self.compare_button = gui.add_button("Compare", icon=viser.Icon.SCALE)

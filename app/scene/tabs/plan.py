@@ -13,6 +13,7 @@ import viser
 from app.timing import breakdown_text
 from planner.core.params import PlanParams, RRTSettings
 from planner.core.params import knob_of as _knob
+from planner.core.planners import SPECS
 from planner.core.resolved import safety_margin, turning_radius
 from planner.core.result import PlanResult
 
@@ -20,9 +21,8 @@ from .. import compare
 from ..actions import PlanActions
 from ..download import DEFAULT_FORMAT, FORMAT_CHOICES, geographic
 
-# the Plan tab's planners, in its dropdown's order, named as on the Compare tab
-PLANNER_LABELS = {compare.TITLES[k]: k for k in ("rrt-gpmp2", "rrt", "gpmp2", "rrtconnect",
-                                                  "rrtstar")}
+# the Plan tab's planners, by their titles (planner.core.planners), as on the Compare tab
+PLANNER_LABELS = {compare.TITLES[k]: k for k in compare.KEYS}
 INIT_LABELS = {"geodesic": "geodesic", "straight (paper)": "straight"}
 
 
@@ -160,13 +160,14 @@ class PlanTab:
             a.change_radius(radius)
 
     def _planner_note(self) -> None:
-        """RRT* picked: say that it spends the whole time limit on every plan."""
-        rrtstar = PLANNER_LABELS[self.planner.value] == "rrtstar"
-        if rrtstar:
+        """A planner with a note picked (RRT*: it spends the whole time limit): the note,
+        with the time limit it will take."""
+        note = SPECS[PLANNER_LABELS[self.planner.value]].note
+        if note:
             self.planner_note.content = (
-                f"RRT* refines its path until the time limit: every plan takes the whole "
-                f"**{float(self.time_limit.value):g} s** (*Time limit* below)")
-        self.planner_note.visible = rrtstar
+                f"{note}: **{float(self.time_limit.value):g} s** here (*Time limit* "
+                "below)")
+        self.planner_note.visible = bool(note)
 
     def _margin_field(self) -> dict[str, Any]:
         return {"safety_margin": None if self.auto_margin.value else float(self.margin.value)}

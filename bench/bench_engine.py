@@ -148,8 +148,7 @@ def run_problem(prob: Problem, seed: int, time_limit: float) -> dict:
                                               replace(base, planner="rrt")))
     w, _ = world.world_for(prob.maze, prob.radius)
     for label, params in (("rrt", replace(base, planner="rrt")),
-                          ("rrtconnect", replace(base, planner="rrt", rrt=replace(
-                              base.rrt, algorithm="rrtconnect", simplify=True)))):
+                          ("rrtconnect", replace(base, planner="rrtconnect"))):
         res, out[label] = timed(lambda params=params: plan(prob.maze, prob.start, prob.goal,
                                                            params, world=w))
         out[f"{label}_ok"] = res.ok and verify.path_free(res.path)

@@ -168,9 +168,7 @@ def planners(time_limit: float, margin: float | None = None) -> dict[str, PlanPa
         "rrt-gpmp2 (paper)": replace(base, init="straight", smooth=False),
         "rrt-gpmp2 (paper+smooth)": replace(base, init="straight", smooth=True),
         "rrt global": replace(base, planner="rrt"),
-        "rrtconnect+simplify": replace(
-            base, planner="rrt", rrt=replace(base.rrt, algorithm="rrtconnect", simplify=True)
-        ),
+        "rrtconnect+simplify": replace(base, planner="rrtconnect"),  # simplified (its spec)
     }
 
 

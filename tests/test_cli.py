@@ -202,7 +202,7 @@ def test_the_help_names_the_planners_and_what_rrtstar_costs(capsys):
         main(["plan", "--help"])
     out = " ".join(capsys.readouterr().out.split())  # argparse wraps the lines
     assert "{rrt-gpmp2,gpmp2,rrt,rrtconnect,rrtstar}" in out
-    assert "RRT* refines its path until the time limit: every plan takes all of it" in out
+    assert "RRT* refines its path until the time limit, so every plan takes all of it" in out
     assert "old spelling of planner rrtconnect" in out
 
 

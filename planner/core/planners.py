@@ -37,7 +37,7 @@ class PlannerSpec:
         return self.description + (f" ({self.note})" if self.note else "")
 
 
-RRTSTAR_NOTE = "RRT* refines its path until the time limit: every plan takes all of it"
+RRTSTAR_NOTE = "RRT* refines its path until the time limit, so every plan takes all of it"
 
 SPECS: dict[str, PlannerSpec] = {s.name: s for s in (
     PlannerSpec("rrt-gpmp2", "RRT-GPMP2", "RRT-GPMP2",

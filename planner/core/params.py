@@ -231,7 +231,7 @@ class RRTSettings:
     time_limit: float = knob(5.0, "s", help="OMPL's solve time of an RRT run",
                              why="a plan sets it: the time left of its own limit")
     seed: int = knob(0, help="OMPL's random seed", why="a plan sets it from its own seed")
-    simplify: bool = knob(False, help="OMPL's PathSimplifier after solving",
+    simplify: bool = knob(False, help="OMPL's PathSimplifier after solving, within the time limit",
                           why="off for the paper: GPMP2 smooths the path instead")
 
     def validate(self) -> None:

@@ -163,8 +163,9 @@ def plan_rrt(
     if exact:
         geometric = pdef.getSolutionPath()
         path = raw = _points(geometric)
-        if settings.simplify:
-            og.PathSimplifier(si).simplifyMax(geometric)
+        if settings.simplify:  # within the solve's time limit: a plan keeps its deadline
+            left = settings.time_limit - (time.perf_counter() - t0)
+            og.PathSimplifier(si).simplify(geometric, max(left, 0.0), False)
             path = _points(geometric)
     else:
         reason = no_path_reason(settings.algorithm, settings.time_limit, str(status))

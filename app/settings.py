@@ -56,6 +56,30 @@ class Settings(BaseSettings):
         16 * 1024 * 1024, ge=1024, description="largest request body accepted (bytes)"
     )
     max_user_mazes: int = Field(1000, ge=0, description="how many user mazes may be saved")
+    charts_dir: Path | None = Field(
+        None, description="stored chart folder (default: <data_dir>/charts)")
+    max_stored_charts: int = Field(100, ge=0, description="how many charts may be stored")
+    max_chart_bytes: int = Field(
+        16 * 1024 * 1024, ge=1024, description="largest chart upload (bytes; the request "
+        "body cap max_request_bytes applies too)",
+    )
+    max_chart_unzipped_bytes: int = Field(
+        128 * 1024 * 1024, ge=1024, description="what an uploaded zip may unpack to, in all "
+        "(bytes), checked before anything is extracted",
+    )
+    max_chart_member_bytes: int = Field(
+        64 * 1024 * 1024, ge=1024, description="what one member of an uploaded zip may "
+        "unpack to (bytes)",
+    )
+    max_chart_members: int = Field(256, ge=1, description="members an uploaded zip may have")
+    max_chart_ratio: float = Field(
+        200.0, ge=1, description="how much a zip member (or the zip) over 1 MiB may be "
+        "compressed, uncompressed / compressed: a zip bomb is refused before it unpacks",
+    )
+    chart_load_s: float = Field(
+        60.0, gt=0, le=3600, description="added to a chart plan's hard timeout: reading the "
+        "chart and rasterising its window (once per worker, then cached)",
+    )
     worker_max_rss_mb: int = Field(
         2048, ge=64, description="a worker above this resident memory is replaced"
     )
@@ -99,6 +123,11 @@ class Settings(BaseSettings):
         header takes (the loopback names are always trusted: a page on the machine itself
         needs no rebinding)."""
         return trusted_names([*LOOPBACK_HOSTS, *self.trusted_hosts], self.host)
+
+    @property
+    def chart_dir(self) -> Path:
+        """Where uploaded charts are stored: ``charts_dir``, else ``<data_dir>/charts``."""
+        return self.charts_dir if self.charts_dir is not None else self.data_dir / "charts"
 
     @property
     def cell_cap(self) -> int:

@@ -30,16 +30,22 @@ import signal
 import threading
 import time
 import traceback
+from collections.abc import Callable
 from concurrent.futures import Future
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from planner.usv.run import SimJob, run_simulation
 
 if TYPE_CHECKING:
+    import numpy as np
+
+    from planner.charts_mission import ChartPlan
     from planner.core.params import PlanParams
     from planner.core.result import PlanResult
+    from planner.world.charts import ChartVessel, ChartWorld
     from planner.world.maze import Maze
 
 log = logging.getLogger(__name__)
@@ -146,16 +152,16 @@ def run_plan(job: PlanJob) -> PlanResult:
         return _engine_failure(job, t0)
 
 
-def simulate_to_dict(job: SimJob) -> dict:
+def simulate_to_dict(job: SimJob, plan_fn: Callable[[Any], PlanResult] | None = None) -> dict:
     """``planner.usv.run.run_simulation`` as plain JSON data (built in the worker, not in the
-    server), planning with :func:`run_plan`.
+    server), planning with ``plan_fn`` (default :func:`run_plan`).
 
     As in ``run_plan``, an exception other than ``PlanError`` is logged and answered as a
     ``failure`` with the generic ``SIM_FAILURE``."""
     from planner.core.errors import PlanError
 
     try:
-        return run_simulation(job, run_plan).to_dict()
+        return run_simulation(job, plan_fn or run_plan).to_dict()
     except PlanError:
         raise
     except Exception:  # noqa: BLE001
@@ -176,6 +182,212 @@ def export_file(fmt_name: str, maze: Maze, path: Any, robot_radius: float, origi
         return export.render(export.FORMATS[fmt_name], data), data.name
     except MemoryError as exc:
         raise out_of_memory() from exc
+
+
+# ----------------------------------------------------------------------------- charts
+@dataclass(frozen=True)
+class ChartJob:
+    """A chart window for a worker: the chart's file, the window (``bbox`` ``(lon_min,
+    lat_min, lon_max, lat_max)``, ``None``: the whole chart; ``resolution`` m per cell) and
+    the vessel whose hazards it keeps."""
+
+    path: str
+    bbox: tuple[float, float, float, float] | None
+    resolution: float
+    preset: str  # the boat preset (planner.usv.VESSELS) whose draft, air draft, radius...
+    vessel: tuple[tuple[str, Any], ...] = ()  # ...the request replaces (chart_vessel's kwargs)
+
+    def chart_vessel(self) -> ChartVessel:
+        from planner.charts_mission import chart_vessel
+
+        return chart_vessel(self.preset, **dict(self.vessel))
+
+
+@dataclass(frozen=True)
+class ChartPlanJob:
+    """A plan on a chart: ``start`` and ``goal`` as ``[lat, lon]`` (``frame`` ``geo``) or in
+    metres of the window's frame (``local``: a nav2 map's only frame)."""
+
+    chart: ChartJob
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    params: PlanParams
+    frame: str = "geo"
+
+
+def size_window(chart: ChartJob, radius: float) -> None:
+    """Before the chart is read: a ``PlanError`` at ``bbox`` when the window's raster is over
+    the cell cap at its resolution (the message says which resolution would fit), at
+    ``robot_radius`` when the radius's tables over it are over the work budget."""
+    from planner.core.errors import PlanError
+    from planner.world import budget
+    from planner.world.charts import ChartError
+    from planner.world.charts.frame import Window
+
+    if chart.bbox is None:  # the whole chart: sized by load_chart once its bounds are read
+        return
+    try:
+        window = Window.of(chart.bbox, chart.resolution)
+    except ChartError as exc:
+        raise PlanError("bbox", str(exc)) from None
+    budget.check_radius(window.width, window.height, chart.resolution, radius)
+
+
+def chart_world(chart: ChartJob) -> ChartWorld:
+    """The window, sized (:func:`size_window`), then loaded or from this worker's cache
+    (``planner.chart_worlds``). A stored chart was proven readable when it was stored, so
+    what fails here is the window (outside the chart, too large at the resolution, no area):
+    a ``PlanError`` at ``bbox``; a bad vessel field at that field."""
+    from planner.chart_worlds import chart_world as cached
+    from planner.core.errors import PlanError
+    from planner.world.charts import ChartError
+
+    try:
+        vessel = chart.chart_vessel()
+    except ChartError as exc:  # the schema's ranges make this unreachable; kept for safety
+        raise PlanError("draft", str(exc)) from None
+    size_window(chart, vessel.radius)
+    try:
+        return cached(chart.path, vessel=vessel, bbox=chart.bbox, resolution=chart.resolution)
+    except ChartError as exc:
+        raise PlanError("bbox", str(exc)) from None
+    except MemoryError as exc:
+        raise out_of_memory("bbox") from exc
+
+
+def chart_points(world: ChartWorld, points: Any, frame: str, field: str) -> np.ndarray:
+    """``(N, 2)`` points (``[lat, lon]`` for ``geo``) in the window's metres; a
+    ``PlanError`` at ``field`` when the chart has no geo-reference (a nav2 map)."""
+    import numpy as np
+
+    from planner.core.errors import PlanError
+    from planner.world.charts import ChartError
+
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    if frame != "geo":
+        return p
+    try:
+        return world.to_local(p)
+    except ChartError as exc:
+        raise PlanError(field, str(exc)) from None
+
+
+def chart_endpoints(world: ChartWorld, job: ChartPlanJob) -> tuple[tuple, tuple]:
+    """Start and goal in the window's metres, each where the vessel can be: else a
+    ``PlanError`` at ``start_geo`` / ``goal_geo`` (``start`` / ``goal`` for local points)
+    with the library's message (which says how far the nearest navigable water is)."""
+    from planner.core.errors import PlanError
+    from planner.world.charts import ChartError
+
+    out = []
+    for name, point in (("start", job.start), ("goal", job.goal)):
+        field = f"{name}_geo" if job.frame == "geo" else name
+        local = chart_points(world, point, job.frame, field)[0]
+        try:
+            world.check_endpoint(local, name)
+        except ChartError as exc:
+            raise PlanError(field, str(exc)) from None
+        out.append((float(local[0]), float(local[1])))
+    return out[0], out[1]
+
+
+def geo_path(world: ChartWorld, path: Any) -> list:
+    """``path`` (the window's metres) as ``[lat, lon]`` pairs; empty without a point or a
+    geo-reference (a nav2 map)."""
+    import numpy as np
+
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    return world.to_lat_lon(p).round(7).tolist() if world.window is not None and len(p) else []
+
+
+def chart_answer(world: ChartWorld, path: Any) -> dict:
+    """What a chart adds to an answer: ``path_geo`` (:func:`geo_path`), the chart's
+    ``provenance`` and the ``notice``."""
+    from planner.world.charts import NOT_FOR_NAVIGATION
+
+    return {"path_geo": geo_path(world, path), "provenance": world.provenance,
+            "notice": NOT_FOR_NAVIGATION}
+
+
+def _plan_on(world: ChartWorld, start: tuple, goal: tuple, params: PlanParams) -> ChartPlan:
+    from planner.charts_mission import plan_on_chart
+
+    return plan_on_chart(world, start, goal, params=params, frame="local")
+
+
+def run_chart_plan(job: ChartPlanJob) -> dict:
+    """``POST /api/plan`` on a chart, in a worker: the window (cached), the endpoints
+    checked, ``plan_on_chart`` (the raster plan, then the check against the vectors); the
+    plan's JSON with :func:`chart_answer`'s fields. Errors as in :func:`run_plan`."""
+    from planner.core.errors import PlanError
+
+    t0 = time.perf_counter()
+    world = chart_world(job.chart)
+    start, goal = chart_endpoints(world, job)
+    try:
+        result = _plan_on(world, start, goal, job.params).result
+    except PlanError:
+        raise
+    except MemoryError as exc:
+        raise out_of_memory() from exc
+    except Exception:  # noqa: BLE001  (a defect must not reach the client as a 500)
+        result = _engine_failure(PlanJob(world.maze, start, goal, job.params), t0)
+    return {**result.to_dict(include_trace=job.params.trace), **chart_answer(world, result.path)}
+
+
+def simulate_chart(job: SimJob, chart: ChartPlanJob) -> dict:
+    """``POST /api/simulate`` of a plan on a chart, in a worker: plan as
+    :func:`run_chart_plan` does, sail it on the window's raster; the answer adds
+    :func:`chart_answer`'s fields for the path and ``sailed_geo``, the boat's track."""
+    from dataclasses import replace
+
+    world = chart_world(chart.chart)
+    start, goal = chart_endpoints(world, chart)
+    params = replace(chart.params, robot_radius=world.radius)
+
+    def plan_fn(problem: PlanJob) -> PlanResult:
+        return _plan_on(world, problem.start, problem.goal, problem.params).result
+
+    out = simulate_to_dict(replace(job, plan=PlanJob(world.maze, start, goal, params)), plan_fn)
+    sailed = (out.get("mission") or {}).get("real_path") or []
+    return {**out, **chart_answer(world, out.get("path") or []),
+            "sailed_geo": geo_path(world, sailed)}
+
+
+UNREADABLE = "chart"  # the PlanError field of a chart file that does not read
+
+
+def describe_chart_file(path: str, vessel: tuple = ()) -> dict:
+    """``planner.chart_worlds.describe_chart`` in a worker (``vessel``: ``chart_vessel``'s
+    keywords, for a cell's hazard counts). A ``ChartError`` comes back as a ``PlanError`` at
+    :data:`UNREADABLE`: the server never unpickles the chart library's exceptions (which
+    would load GDAL into it)."""
+    from planner.chart_worlds import describe_chart
+    from planner.charts_mission import chart_vessel
+    from planner.core.errors import PlanError
+    from planner.world.charts import ChartError
+
+    try:
+        return describe_chart(path, chart_vessel(**dict(vessel)))
+    except ChartError as exc:
+        raise PlanError(UNREADABLE, str(exc)) from None
+    except MemoryError as exc:
+        raise out_of_memory() from exc
+    except Exception:  # noqa: BLE001  (a reader's defect on odd bytes: not a 500)
+        log.exception("the chart library raised on %s", path)
+        raise PlanError(UNREADABLE, f"{Path(path).name} cannot be read (the error is logged "
+                        "on the server)") from None
+
+
+def export_chart_file(fmt_name: str, chart: ChartJob, path: Any, frame: str, sailed: Any,
+                      sailed_times: Any, name: str | None) -> tuple[bytes | str, str]:
+    """``POST /api/export`` on a chart, in a worker: ``path`` (``[lat, lon]`` for ``geo``,
+    else the window's metres) checked and rendered by :func:`export_file` on the window,
+    geo-referenced by the chart."""
+    world = chart_world(chart)
+    local = chart_points(world, path, frame, "path_geo")
+    return export_file(fmt_name, world.maze, local, world.radius, world.maze.origin, sailed,
+                       sailed_times, name or world.maze.name)
 
 
 # ----------------------------------------------------------------------------- worker side

@@ -96,8 +96,9 @@ class StrictModel(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid")
 
 
-def exactly_one(a: str, a_type: str, b: str, b_type: str) -> dict:
-    """JSON schema of "exactly one of ``a`` and ``b`` is given (not null)", which the models
-    check in a validator: documented, so that clients and fuzzers know it too."""
-    return {"oneOf": [{"required": [a], "properties": {a: {"type": a_type}}},
-                      {"required": [b], "properties": {b: {"type": b_type}}}]}
+def exactly_one(*names_and_types: str) -> dict:
+    """JSON schema of "exactly one of these fields is given (not null)", for
+    ``(name, type, name, type, ...)``, which the models check in a validator: documented, so
+    that clients and fuzzers know it too."""
+    pairs = zip(names_and_types[::2], names_and_types[1::2], strict=True)
+    return {"oneOf": [{"required": [n], "properties": {n: {"type": t}}} for n, t in pairs]}

@@ -20,12 +20,15 @@ from planner.core.params import (
     knob_of,
     problem_radius,
 )
+from planner.usv.params import DEFAULT_VESSEL
 from planner.world import budget
 from planner.world.maze import Maze
 
-from ..jobs import PlanJob
+from ..chart_store import ChartEntry
+from ..jobs import ChartPlanJob, PlanJob
 from ..warm import HEADING_MAX_DEG, UnderWayError, check_warm_path, heading_radians
 from ..warm import MAX_POINTS as WARM_PATH_MAX_POINTS
+from .chart import ChartFieldsIn, LatLon, chart_radius, to_chart_job
 from .common import (
     TIME_LIMIT_MIN,
     FieldError,
@@ -72,23 +75,35 @@ class PlanParamsIn(StrictModel):
     max_iterations: int = knob_field(GPMP2Settings, "max_iterations")
 
 
-class PlanRequest(StrictModel):
-    """A planning problem: an inline ``maze`` or a library ``maze_id``, start, goal, knobs.
+class PlanRequest(ChartFieldsIn):
+    """A planning problem: an inline ``maze``, a library ``maze_id`` or a ``chart_id``, start,
+    goal, knobs.
 
     ``start``, ``goal`` and ``robot_radius`` default to the maze's own (else radius 2.5 m).
+    On a chart: ``start_geo`` and ``goal_geo`` (or ``start`` and ``goal`` in metres of the
+    window, a nav2 map's only frame), the window (``bbox``, ``resolution``) and the vessel
+    (``draft``, ``ukc``, ``air_draft``, ``robot_radius``). NOT FOR NAVIGATION.
     """
 
-    model_config = ConfigDict(
-        json_schema_extra=exactly_one("maze", "object", "maze_id", "string")
-    )
+    model_config = ConfigDict(json_schema_extra=exactly_one(
+        "maze", "object", "maze_id", "string", "chart_id", "string"))
 
     maze: MazeIn | None = Field(None, description="inline maze (instead of maze_id)")
     maze_id: MazeName | None = Field(None, description="a maze from the library (GET /api/mazes)")
-    start: Point | None = Field(None, description="start [x, y], m (default: the maze's)")
-    goal: Point | None = Field(None, description="goal [x, y], m (default: the maze's)")
+    start: Point | None = Field(None, description="start [x, y], m (default: the maze's; on a "
+                                "chart, metres in the window's frame)")
+    goal: Point | None = Field(None, description="goal [x, y], m (default: the maze's; on a "
+                               "chart, metres in the window's frame)")
+    start_geo: LatLon | None = Field(
+        None, description="with chart_id: the start, [lat, lon] degrees; on land, too "
+        "shallow or too near a hazard it is a 422 here saying how far the nearest navigable "
+        "water is")
+    goal_geo: LatLon | None = Field(None, description="with chart_id: the goal, [lat, lon] "
+                                    "degrees (checked as start_geo is)")
     robot_radius: Radius | None = Field(
         None, description=f"{_RADIUS.help}, {_RADIUS.unit} (default: the maze's, else "
-        f"{_RADIUS.default:g})", json_schema_extra=unit_extra(_RADIUS.unit),
+        f"{_RADIUS.default:g}; on a chart, the vessel's mission radius: the hull's reach plus "
+        "the tracking margin)", json_schema_extra=unit_extra(_RADIUS.unit),
     )
     planner: Literal[PLANNERS] = knob_field(  # type: ignore[valid-type]
         PlanParams, "planner", description=None)
@@ -115,19 +130,51 @@ class PlanRequest(StrictModel):
 
     @model_validator(mode="after")
     def _one_maze(self) -> PlanRequest:
-        if (self.maze is None) == (self.maze_id is None):
-            raise ValueError("give exactly one of 'maze' (inline) or 'maze_id' (library)")
+        given = [n for n in ("maze", "maze_id", "chart_id") if getattr(self, n) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of 'maze' (inline), 'maze_id' (library) or "
+                             "'chart_id' (a chart)")
+        problem = self._chart_problem() if self.chart_id else self._maze_problem()
+        if problem:
+            raise ValueError(problem)
         return self
+
+    def _maze_problem(self) -> str | None:
+        extra = self.chart_only_fields() + [n for n in ("start_geo", "goal_geo")
+                                            if getattr(self, n) is not None]
+        return f"{', '.join(extra)} apply to a chart (chart_id) only" if extra else None
+
+    def _chart_problem(self) -> str | None:
+        geo = (self.start_geo is not None, self.goal_geo is not None)
+        local = (self.start is not None, self.goal is not None)
+        if self.warm_path is not None:
+            return "warm_path applies to a maze, not to a chart"
+        if any(geo) and any(local):
+            return ("give start_geo and goal_geo ([lat, lon]) or start and goal (metres in "
+                    "the chart's window), not both")
+        if not all(geo) and not all(local):
+            return "a plan on a chart needs start_geo and goal_geo ([lat, lon] degrees)"
+        return None
 
 
 class PlanResponse(BaseModel):
-    """The same object ``rrt-gpmp2 plan --json`` prints. ``failure`` is an answer, not an error."""
+    """The same object ``rrt-gpmp2 plan --json`` prints. ``failure`` is an answer, not an error.
+
+    A plan on a chart adds ``path_geo``, ``provenance`` and ``notice`` (and its ``metrics``
+    the check against the chart's vectors: ``vector_clear``, ``vector_clearance_m``)."""
 
     status: Literal["success", "failure"]
     reason: str | None = Field(description="why it failed (null on success)")
     path: list[list[float]] = Field(description="[[x, y], ...] in metres; empty on failure")
     metrics: dict[str, Any]
     trace: dict[str, Any] | None
+    path_geo: list[list[float]] | None = Field(
+        None, description="on a chart: the path as [[lat, lon], ...] degrees (empty on failure "
+        "or on a nav2 map); absent for a maze")
+    provenance: dict[str, Any] | None = Field(
+        None, description="on a chart: where it comes from (S-57: cell, edition, update, issue "
+        "date, scale...); absent for a maze")
+    notice: str | None = Field(None, description="on a chart: NOT FOR NAVIGATION")
 
 
 # where an engine PlanError's field lives in a PlanRequest
@@ -192,6 +239,35 @@ def to_plan_job(
         raise FieldError((*prefix, "start"), f"({start[0]:g}, {start[1]:g}) is inside an "
                          "obstacle: the maze has no free cell")
     radius = problem_radius(req.robot_radius, maze.robot_radius)
+    params = plan_params(req, float(radius), max_time_limit_s, prefix)
+    try:
+        # the work it implies, before a worker allocates any of it (planner.world.budget)
+        budget.check_maze_radius(maze, params.robot_radius, margin=params.safety_margin)
+    except PlanError as exc:
+        raise plan_error(exc, prefix) from None
+    warm = None if req.warm_path is None else to_warm_path(
+        req.warm_path, maze, req.planner, (*prefix, "warm_path"))
+    return PlanJob(maze, (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1])),
+                   params, warm_path=warm)
+
+
+def to_chart_plan_job(req: PlanRequest, entry: ChartEntry, *, max_time_limit_s: float,
+                      preset: str | None = None, prefix: Loc = ("body",)) -> ChartPlanJob:
+    """The worker's job for a plan on the chart ``entry`` (``req.chart_id``): the window
+    sized here (``to_chart_job``), the vessel of boat ``preset`` (default the WAM-V 20)."""
+    preset = preset or DEFAULT_VESSEL
+    radius = chart_radius(req.robot_radius, preset)
+    chart = to_chart_job(req, entry, radius=radius, preset=preset, prefix=prefix)
+    params = plan_params(req, radius, max_time_limit_s, prefix)
+    if req.start_geo is not None and req.goal_geo is not None:
+        return ChartPlanJob(chart, tuple(req.start_geo), tuple(req.goal_geo), params, "geo")
+    return ChartPlanJob(chart, tuple(req.start or ()), tuple(req.goal or ()), params, "local")
+
+
+def plan_params(req: PlanRequest, radius: float, max_time_limit_s: float,
+                prefix: Loc = ("body",)) -> PlanParams:
+    """The engine's ``PlanParams`` for the request's knobs and ``radius``, validated (a
+    ``FieldError`` at the knob at fault); the time limit capped by the server's."""
     p = req.params
     params = replace(
         _PLAN,
@@ -219,14 +295,9 @@ def to_plan_job(
     )
     try:
         params.validate()
-        # the work it implies, before a worker allocates any of it (planner.world.budget)
-        budget.check_maze_radius(maze, params.robot_radius, margin=params.safety_margin)
     except PlanError as exc:
         raise plan_error(exc, prefix) from None
-    warm = None if req.warm_path is None else to_warm_path(
-        req.warm_path, maze, req.planner, (*prefix, "warm_path"))
-    return PlanJob(maze, (float(start[0]), float(start[1])), (float(goal[0]), float(goal[1])),
-                   params, warm_path=warm)
+    return params
 
 
 def to_warm_path(points: list[list[float]], maze: Maze, planner: str,

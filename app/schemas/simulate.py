@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, Field, field_validator, model_validator
@@ -24,10 +25,11 @@ from planner.usv.params import DEFAULT_VESSEL, VESSELS
 from planner.usv.run import disturbance, obstacle_events, sim_settings
 from planner.world import budget
 
-from ..jobs import SimJob
+from ..chart_store import ChartEntry
+from ..jobs import ChartPlanJob, SimJob
 from .common import PATH_MAX_POINTS, FieldError, MazeName, Point, StrictModel, unit_extra
 from .maze import MazeIn, to_maze
-from .plan import PlanRequest, Resolver, to_plan_job
+from .plan import PlanRequest, Resolver, to_chart_plan_job, to_plan_job
 
 Current = Annotated[
     list[Annotated[float, Field(ge=-CURRENT_MAX, le=CURRENT_MAX, allow_inf_nan=False)]],
@@ -57,7 +59,8 @@ class SimulateRequest(StrictModel):
     plan: PlanRequest | None = Field(
         None, description="plan first, then sail the result; without its robot_radius the "
         "plan is for the hull: the vessel's reach + the tracking margin (3.23 m for the "
-        "WAM-V 20), or the maze's radius if larger",
+        "WAM-V 20), or the maze's radius if larger. A plan on a chart (chart_id) is for this "
+        "vessel's draft and air draft unless it gives its own",
     )
     maze: MazeIn | None = Field(None, description="with path: the maze for collision checks")
     maze_id: MazeName | None = Field(None, description="with path: a library maze")
@@ -123,13 +126,23 @@ class SimulateRequest(StrictModel):
 
 
 class SimulateResponse(BaseModel):
-    """``status`` is ``success`` when a mission was simulated (see ``mission.reached_goal``)."""
+    """``status`` is ``success`` when a mission was simulated (see ``mission.reached_goal``).
+
+    A plan on a chart adds ``path_geo``, ``sailed_geo``, ``provenance`` and ``notice``."""
 
     status: Literal["success", "failure"]
     reason: str | None
     path: list[list[float]] = Field(description="the path sailed, m")
     plan: dict[str, Any] | None = Field(description="the plan result (without trace), if planned")
     mission: dict[str, Any] | None = Field(description="MissionResult.to_dict()")
+    path_geo: list[list[float]] | None = Field(
+        None, description="on a chart: path as [[lat, lon], ...] degrees; absent for a maze")
+    sailed_geo: list[list[float]] | None = Field(
+        None, description="on a chart: the boat's track (mission.real_path) as [[lat, lon], "
+        "...] degrees; absent for a maze")
+    provenance: dict[str, Any] | None = Field(
+        None, description="on a chart: where it comes from; absent for a maze")
+    notice: str | None = Field(None, description="on a chart: NOT FOR NAVIGATION")
 
 
 def to_sim_job(
@@ -155,6 +168,18 @@ def to_sim_job(
     if maze is not None and maze.blocked.all():
         raise FieldError(("body", "maze" if req.maze is not None else "maze_id"),
                          "the maze has no free cell to sail in")
+    path = None if req.path is None else tuple((float(x), float(y)) for x, y in req.path)
+    if path is not None and maze is not None:
+        try:
+            budget.check_path(path, maze.resolution)
+        except PlanError as exc:
+            raise FieldError(("body", "path"), exc.message) from None
+    return replace(sim_job(req), path=path, plan=plan, maze=maze)
+
+
+def sim_job(req: SimulateRequest) -> SimJob:
+    """The simulation's own settings (speed, time, guidance, vessel, disturbance, obstacles)
+    as a ``SimJob`` with nothing to sail yet; ``FieldError`` at the field at fault."""
     try:
         settings = sim_settings(req.speed, req.max_time_s, req.guidance, req.vessel,
                                 req.replan_latency_s)
@@ -164,11 +189,21 @@ def to_sim_job(
         obstacles = obstacle_events(req.obstacles)
     except ValueError as exc:
         raise FieldError(("body", "obstacles"), str(exc)) from None
-    path = None if req.path is None else tuple((float(x), float(y)) for x, y in req.path)
-    if path is not None and maze is not None:
-        try:
-            budget.check_path(path, maze.resolution)
-        except PlanError as exc:
-            raise FieldError(("body", "path"), exc.message) from None
-    return SimJob(settings, disturbance(req.current, req.wind), path, plan, maze,
-                  vessel=req.vessel, obstacles=obstacles)
+    return SimJob(settings, disturbance(req.current, req.wind), vessel=req.vessel,
+                  obstacles=obstacles)
+
+
+def to_chart_sim_job(req: SimulateRequest, entry: ChartEntry, *, max_time_limit_s: float
+                     ) -> tuple[SimJob, ChartPlanJob]:
+    """A simulation of a plan on the chart ``entry`` (``req.plan.chart_id``): the
+    simulation's settings, and the plan the worker makes on the chart first (for the
+    request's ``vessel``: its draft, air draft and mission radius by default)."""
+    if req.plan is None:
+        raise ValueError("to_chart_sim_job needs a request with a plan")
+    plan = to_chart_plan_job(req.plan, entry, max_time_limit_s=max_time_limit_s,
+                             preset=req.vessel, prefix=("body", "plan"))
+    if plan.start == plan.goal:
+        field = "goal_geo" if plan.frame == "geo" else "goal"
+        raise FieldError(("body", "plan", field), "the goal is the start: there is nothing "
+                         "to sail")
+    return sim_job(req), plan

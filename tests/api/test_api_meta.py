@@ -162,6 +162,7 @@ def test_405_lists_every_method_of_the_path(client, method, url, allow):
 
 def test_the_exactly_one_rules_are_in_the_schema(client):
     schemas = client.get("/openapi.json").json()["components"]["schemas"]
-    for model, (a, b) in {"MazeIn": ("rows", "map"), "PlanRequest": ("maze", "maze_id")}.items():
+    rules = {"MazeIn": ("rows", "map"), "PlanRequest": ("maze", "maze_id", "chart_id")}
+    for model, names in rules.items():
         one_of = schemas[model]["oneOf"]
-        assert [branch["required"] for branch in one_of] == [[a], [b]]
+        assert [branch["required"] for branch in one_of] == [[n] for n in names]

@@ -27,8 +27,10 @@ from planner import __version__
 from planner.core.errors import PlanError
 from planner.world.maze import MazeError
 
+from .chart_store import ChartStore
 from .jobs import JobPool, QueueFull
 from .routes import ROUTERS
+from .routes import charts as chart_routes
 from .routes import export as export_routes
 from .routes.common import OverloadedError, SafeJSONResponse
 from .schemas import FieldError, plan_error
@@ -301,6 +303,7 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         app.state.store.remove_stale_temp_files()  # a crash mid-write left them
+        app.state.charts.remove_stale_temp_dirs()  # ... or mid-upload
         own = pool is None
         app.state.pool = pool or JobPool(
             settings.workers, settings.queue_size, max_rss_mb=settings.worker_max_rss_mb,
@@ -323,6 +326,7 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
     )
     app.state.settings = settings
     app.state.store = MazeStore(settings.data_dir, max_user_mazes=settings.max_user_mazes)
+    app.state.charts = ChartStore(settings.chart_dir, max_charts=settings.max_stored_charts)
     app.state.pool = None
     app.add_middleware(BodyTimeout, settings=settings)
     app.add_middleware(BodyLimit, settings=settings)
@@ -331,6 +335,7 @@ def create_app(settings: Settings | None = None, *, pool: JobPool | None = None)
     for router in ROUTERS:
         app.include_router(router, prefix="/api")
     app.include_router(export_routes.router, prefix="/api")
+    app.include_router(chart_routes.router, prefix="/api")
     _install_pages(app, settings)
     return app
 

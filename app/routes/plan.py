@@ -11,7 +11,7 @@ from fastapi.responses import Response
 
 from planner.core.errors import PlanError
 
-from ..jobs import ENGINE_FAILURE, JobTimeoutError, WorkerCrashError
+from ..jobs import ENGINE_FAILURE, JobTimeoutError, WorkerCrashError, run_chart_plan
 from ..schemas import (
     MessageOut,
     PlanRequest,
@@ -20,6 +20,8 @@ from ..schemas import (
     plan_error,
     to_plan_job,
 )
+from ..schemas.plan import to_chart_plan_job
+from .charts import chart_entry
 from .common import (
     ClientGone,
     OverloadedError,
@@ -60,17 +62,26 @@ async def post_plan(body: PlanRequest, request: Request) -> Response:
     """Plan from ``start`` to ``goal``; ``status: failure`` (with ``reason``) is a valid answer.
 
     Runs in a worker process: the time limit is capped by the server, and a plan that overruns
-    it by more than the grace is stopped and answered as ``time limit reached``.
+    it by more than the grace is stopped and answered as ``time limit reached``. On a chart
+    (``chart_id``) the worker also reads the chart's window (cached per worker; its time is
+    ``chart_load_s`` on top of the limit), and the answer adds ``path_geo``, ``provenance``
+    and the NOT FOR NAVIGATION ``notice``.
     """
     settings = settings_of(request)
     t0 = time.perf_counter()
-    job = await run_in_threadpool(
-        to_plan_job, body, resolver(store_of(request)), cap=settings.cell_cap,
-        max_time_limit_s=settings.max_time_limit_s,
-    )
+    if body.chart_id is not None:
+        entry = chart_entry(request, body.chart_id, ("body", "chart_id"))
+        job = to_chart_plan_job(body, entry, max_time_limit_s=settings.max_time_limit_s)
+        hard = job.params.time_limit_s + settings.plan_grace_s + settings.chart_load_s
+        future = pool_of(request).submit(run_chart_plan, job, timeout=hard)
+    else:
+        job = await run_in_threadpool(
+            to_plan_job, body, resolver(store_of(request)), cap=settings.cell_cap,
+            max_time_limit_s=settings.max_time_limit_s,
+        )
+        hard = job.params.time_limit_s + settings.plan_grace_s
+        future = pool_of(request).submit_plan(job, timeout=hard)
     pool = pool_of(request)
-    hard = job.params.time_limit_s + settings.plan_grace_s
-    future = pool.submit_plan(job, timeout=hard)
     try:
         result = await await_job(future, settings, hard, request, pool)
     except ClientGone:
@@ -90,11 +101,15 @@ async def post_plan(body: PlanRequest, request: Request) -> Response:
         log.exception("the engine raised on a plan request")
         data = failure(body.planner, ENGINE_FAILURE, _ms(t0), engine_error=True)
     else:
-        if body.trace:
+        if isinstance(result, dict):  # a chart plan's answer, made in the worker
+            payload = await run_in_threadpool(render, result)
+            metrics = result["metrics"]
+        elif body.trace:
             payload = await run_in_threadpool(lambda: render(result.to_dict(include_trace=True)))
+            metrics = result.metrics
         else:
-            payload = render(result.to_dict(include_trace=False))
-        return json_response(payload, headers=_timing(t0, result.metrics.get("total_ms")))
+            payload, metrics = render(result.to_dict(include_trace=False)), result.metrics
+        return json_response(payload, headers=_timing(t0, metrics.get("total_ms")))
     return json_response(render(data), headers=_timing(t0, None))
 
 

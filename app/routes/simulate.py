@@ -12,8 +12,10 @@ from fastapi.responses import Response
 
 from planner.core.errors import PlanError
 
-from ..jobs import SIM_FAILURE, JobTimeoutError, PlanJob, SimJob, WorkerCrashError
+from ..jobs import SIM_FAILURE, JobTimeoutError, PlanJob, SimJob, WorkerCrashError, simulate_chart
 from ..schemas import SimulateRequest, SimulateResponse, plan_error, to_sim_job
+from ..schemas.simulate import to_chart_sim_job
+from .charts import chart_entry
 from .common import (
     ClientGone,
     OverloadedError,
@@ -57,21 +59,29 @@ async def post_simulate(body: SimulateRequest, request: Request) -> Response:
     ``mission`` is ``MissionResult.to_dict()``: times, states, thrusts, real path, cross-track
     error, reached goal, hull collision and the wayfinding score. ``status: failure`` means
     no mission was sailed (the plan failed, or the run overran its time budget). A ``plan``
-    that names no ``robot_radius`` plans with the vessel's (``for_the_hull``).
+    that names no ``robot_radius`` plans with the vessel's (``for_the_hull``). A ``plan`` on a
+    chart (``chart_id``) is made on the chart in the worker, and the answer adds
+    ``path_geo``, ``sailed_geo``, ``provenance`` and the NOT FOR NAVIGATION ``notice``.
     """
     settings = settings_of(request)
     t0 = time.perf_counter()
-    job = await run_in_threadpool(
-        to_sim_job, body, resolver(store_of(request)), cap=settings.cell_cap,
-        max_time_limit_s=settings.max_time_limit_s,
-    )
-    if job.plan is not None and body.plan is not None and body.plan.robot_radius is None:
-        job = for_the_hull(job, job.plan)
-    pool = pool_of(request)
     hard = settings.sim_time_limit_s + settings.plan_grace_s
-    if job.plan is not None:
-        hard += job.plan.params.time_limit_s
-    future = pool.submit_simulation(job, timeout=hard)
+    if body.plan is not None and body.plan.chart_id is not None:
+        entry = chart_entry(request, body.plan.chart_id, ("body", "plan", "chart_id"))
+        job, chart = to_chart_sim_job(body, entry, max_time_limit_s=settings.max_time_limit_s)
+        hard += chart.params.time_limit_s + settings.chart_load_s
+        future = pool_of(request).submit(simulate_chart, job, chart, timeout=hard)
+    else:
+        job = await run_in_threadpool(
+            to_sim_job, body, resolver(store_of(request)), cap=settings.cell_cap,
+            max_time_limit_s=settings.max_time_limit_s,
+        )
+        if job.plan is not None and body.plan is not None and body.plan.robot_radius is None:
+            job = for_the_hull(job, job.plan)
+        if job.plan is not None:
+            hard += job.plan.params.time_limit_s
+        future = pool_of(request).submit_simulation(job, timeout=hard)
+    pool = pool_of(request)
     try:
         data = await await_job(future, settings, hard, request, pool)
     except ClientGone:

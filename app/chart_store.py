@@ -29,18 +29,12 @@ import shutil
 import stat
 import threading
 import zipfile
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-try:
-    import fcntl
-except ImportError:  # not POSIX: the thread lock alone
-    fcntl = None  # type: ignore[assignment]
-
 from planner.world.maze import BUNDLED_DIR
 
-from .store import NAME_PATTERN, StoreError, valid_name
+from .store import NAME_PATTERN, StoreError, folder_lock, valid_name
 
 log = logging.getLogger(__name__)
 
@@ -167,22 +161,9 @@ class ChartStore:
         return chart_id in self._bundled()
 
     # ------------------------------------------------------------------ changes
-    @contextlib.contextmanager
-    def _writing(self) -> Iterator[None]:
+    def _writing(self) -> contextlib.AbstractContextManager[None]:
         """One writer at a time: threads of this process, and other processes (``flock``)."""
-        with self._write_lock:
-            try:
-                self.root.mkdir(parents=True, exist_ok=True)
-                fd = os.open(self.root, os.O_RDONLY)
-            except OSError as exc:
-                raise StoreError(507, f"the chart folder is not usable: "
-                                      f"{exc.strerror or exc}") from None
-            try:
-                if fcntl is not None:
-                    fcntl.flock(fd, fcntl.LOCK_EX)
-                yield
-            finally:
-                os.close(fd)
+        return folder_lock(self.root, self._write_lock, "chart")
 
     def _read_only(self, chart_id: str) -> None:
         if not valid_name(chart_id):

@@ -57,7 +57,8 @@ class Settings(BaseSettings):
     )
     max_user_mazes: int = Field(1000, ge=0, description="how many user mazes may be saved")
     charts_dir: Path | None = Field(
-        None, description="stored chart folder (default: <data_dir>/charts)")
+        None, description="stored chart folder (default: 'charts' beside data_dir, "
+        "<user data dir>/rrt-gpmp2/charts by default)")
     max_stored_charts: int = Field(100, ge=0, description="how many charts may be stored")
     max_chart_bytes: int = Field(
         16 * 1024 * 1024, ge=1024, description="largest chart upload (bytes; the request "
@@ -126,8 +127,9 @@ class Settings(BaseSettings):
 
     @property
     def chart_dir(self) -> Path:
-        """Where uploaded charts are stored: ``charts_dir``, else ``<data_dir>/charts``."""
-        return self.charts_dir if self.charts_dir is not None else self.data_dir / "charts"
+        """Where uploaded charts are stored: ``charts_dir``, else ``charts`` beside the maze
+        folder (which holds maze files only)."""
+        return self.charts_dir if self.charts_dir is not None else self.data_dir.parent / "charts"
 
     @property
     def cell_cap(self) -> int:

@@ -164,6 +164,27 @@ def _info(maze: Maze, name: str, source: str) -> MazeInfo:
     )
 
 
+@contextlib.contextmanager
+def folder_lock(folder: Path, lock: threading.Lock, what: str) -> Iterator[None]:
+    """Hold ``lock`` (this process's threads) and ``flock`` on ``folder`` itself (other
+    processes; no lock file), creating the folder; ``StoreError`` 507 if it is not usable.
+    ``what`` names the folder in the message (``maze``, ``chart``)."""
+    with lock:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            fd = os.open(folder, os.O_RDONLY)
+        except OSError as exc:
+            log.error("cannot open the %s folder %s: %s", what, folder, exc)
+            raise StoreError(507, f"the {what} folder is not usable: "
+                                  f"{exc.strerror or exc}") from None
+        try:
+            if fcntl is not None:
+                fcntl.flock(fd, fcntl.LOCK_EX)
+            yield
+        finally:
+            os.close(fd)  # releases the flock
+
+
 class MazeStore:
     """Bundled plus user mazes, with a cache of parsed files keyed on (mtime, size) and
     bounded by bytes."""
@@ -185,23 +206,9 @@ class MazeStore:
         self._lock = threading.Lock()  # the cache
         self._write_lock = threading.Lock()  # puts and deletes of this process
 
-    @contextlib.contextmanager
-    def _writing(self) -> Iterator[None]:
+    def _writing(self) -> contextlib.AbstractContextManager[None]:
         """One writer at a time: threads of this process, and other processes (``flock``)."""
-        with self._write_lock:
-            try:
-                self.data_dir.mkdir(parents=True, exist_ok=True)
-                fd = os.open(self.data_dir, os.O_RDONLY)  # the folder itself: no lock file
-            except OSError as exc:
-                log.error("cannot open the maze folder %s: %s", self.data_dir, exc)
-                raise StoreError(507, f"the maze folder is not usable: "
-                                      f"{exc.strerror or exc}") from None
-            try:
-                if fcntl is not None:
-                    fcntl.flock(fd, fcntl.LOCK_EX)
-                yield
-            finally:
-                os.close(fd)  # releases the flock
+        return folder_lock(self.data_dir, self._write_lock, "maze")
 
     def remove_stale_temp_files(self) -> int:
         """Remove temp files a crash left mid-write (``.<name>.json.*.tmp``); how many.

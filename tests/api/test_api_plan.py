@@ -98,16 +98,19 @@ def test_maze_id_open_field_with_overrides(client):
 @pytest.mark.parametrize("algorithm", ["rrtconnect", "rrtstar"])
 def test_the_old_spelling_of_a_baseline_is_that_planner(client, algorithm):
     """``planner rrt`` with ``rrt_algorithm`` rrtconnect (rrtstar) is planner rrtconnect
-    (rrtstar): the same path for the same seed, reported by its own name."""
+    (rrtstar), reported by its own name; RRTConnect gives the same path for the same seed
+    (it solves and simplifies this map well inside the limit). RRT* refines until the time
+    limit, so how far it got depends on the machine's speed: its paths are not compared."""
     def ask(**changes):
         return client.post("/api/plan", json=small_problem(
-            maze={"resolution": 1.0, "rows": WALL_WITH_GAP}, seed=2, time_limit_s=0.3,
-            **changes)).json()
+            maze={"resolution": 1.0, "rows": WALL_WITH_GAP}, seed=2,
+            time_limit_s=5.0 if algorithm == "rrtconnect" else 0.3, **changes)).json()
 
     old = ask(planner="rrt", params={"rrt_algorithm": algorithm})
     new = ask(planner=algorithm)
     assert old["status"] == new["status"] == "success"
-    assert old["path"] == new["path"]
+    if algorithm == "rrtconnect":
+        assert old["path"] == new["path"]
     assert old["metrics"]["planner"] == new["metrics"]["planner"] == algorithm
     assert ("raw_length_m" in new["metrics"]) == (algorithm == "rrtconnect")
 

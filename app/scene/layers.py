@@ -32,7 +32,7 @@ LAYERS: tuple[Layer, ...] = (
     Layer("gpmp2", "GPMP2 path", style.GPMP2, "/trace/gpmp2"),
     Layer("parts", "collision parts", style.PART, "/trace/parts"),
     Layer("trees", "RRT tree", style.TREE, "/trace/trees"),
-    Layer("rrt", "local re-plan", style.RRT, "/trace/rrt_paths"),
+    Layer("rrt", "RRT path", style.RRT, "/trace/rrt_paths"),
     Layer("spliced", "spliced path", style.SPLICED, "/trace/spliced"),
     Layer("smoothing", "smoothing pass", style.SMOOTHING, "/trace/smoothing"),
     Layer("final", "final path", style.FINAL, "/trace/final"),

@@ -379,7 +379,7 @@ class TracePlayer:
         if stride > 1:  # the legend says the trees are thinned, and how much at most
             notes["trees"] = f"1 in {stride} edges drawn"
         if any(e.kind == "simplified_path" for e in self.events):
-            notes["rrt"] = "the raw path, faint under the simplified one"
+            notes["rrt"] = "as found, faint under the simplified path"
         self.on_layers(keys, notes)
 
     def set_stale(self, stale: bool, *, redraw: bool = True) -> None:

@@ -392,7 +392,7 @@ def test_rrtconnect_draws_its_raw_path_faint_under_the_simplified_one(session) -
                      if kinds[st.event] == "rrt_path"))  # before the simplifier: in full
     assert colour(rrt) == style.RRT
     wait_for(lambda: "rrt" in session.ui.legend.buttons, what="the legend's RRT entry")
-    assert "raw path, faint" in session.ui.legend.buttons["rrt"].label
+    assert "as found, faint under the simplified path" in session.ui.legend.buttons["rrt"].label
 
 
 def test_rrt_star_says_it_spends_the_whole_time_limit(session) -> None:

@@ -97,20 +97,64 @@ def _point(value: object, name: str) -> np.ndarray:
     return p
 
 
-def plan_on_chart(chart: ChartWorld | str | Path, start: object, goal: object, *,
-                  params: PlanParams | None = None, frame: str = "geo",
-                  **load: object) -> ChartPlan:
-    """Plan from ``start`` to ``goal`` on a chart world (or a chart file, loaded with
-    ``load``'s keywords: ``bbox``, ``resolution``, ``vessel``...).
+@dataclass(frozen=True)
+class ChartProblem:
+    """A mission on a chart before it is planned: the ``world`` and the ``start`` and
+    ``goal`` in its local metres, both checked navigable for the vessel.
 
-    ``frame``: ``geo`` (points are ``[lat, lon]``) or ``local`` (metres in the world's frame).
-    The robot radius is the vessel's (``params.robot_radius`` is replaced by it). A start or
-    goal the vessel cannot be at (on land, too shallow for the draft, on or too near a hazard)
-    is a ``ChartError`` that says which and how far the nearest navigable water is. A path
-    the pipeline returns is checked against the vector hazards; one that comes closer to
-    them than the radius is returned as a failure (the raster is conservative, so this is a
-    safety net, not a step that is expected to act)."""
-    world = chart if isinstance(chart, ChartWorld) else load_chart(chart, **load)  # type: ignore[arg-type]
+    Whatever plans it (``plan_on_chart``, the command line's ``plan`` and ``simulate``) plans
+    on ``world.maze`` with :meth:`params`, then hands the result to :meth:`checked`."""
+
+    world: ChartWorld
+    start: np.ndarray
+    goal: np.ndarray
+
+    def params(self, params: PlanParams | None = None) -> PlanParams:
+        """``params`` with the vessel's robot radius (the world was built for it)."""
+        return replace(params or PlanParams(), robot_radius=self.world.radius)
+
+    def checked(self, result: PlanResult) -> tuple[PlanResult, PathCheck | None, float]:
+        """``(result, check, seconds)``: a path checked against the vector hazards, its
+        clearance added to the metrics; one closer to them than the radius is returned as
+        a failure (the raster is conservative, so this is a safety net, not a step that is
+        expected to act). A result without a path passes through unchecked."""
+        if not result.ok:
+            return result, None, 0.0
+        world = self.world
+        t0 = time.perf_counter()
+        check = world.check_path(result.path)
+        seconds = time.perf_counter() - t0
+        metrics = {**result.metrics, "vector_clearance_m": check.min_clearance,
+                   "vector_clear": check.clear, "vector_hazards": check.hazards}
+        if check.clear:
+            return replace(result, metrics=metrics), check, seconds
+        where = world.describe_point(np.array(check.at))
+        reason = (f"the path comes {check.min_clearance:.2f} m from {check.hazard_class} at "
+                  f"{where}, closer than the robot radius {check.radius:g} m: refused by the "
+                  "check against the chart's vectors")
+        return (replace(result, status="failure", reason=reason, path=np.zeros((0, 2)),
+                        metrics=metrics), check, seconds)
+
+    def path_geo(self, path: np.ndarray | None) -> np.ndarray:
+        """``(N, 2)`` ``[lat, lon]`` of a local path; empty without a path or a
+        geo-reference (a nav2 map)."""
+        if path is None or not len(path) or self.world.window is None:
+            return np.zeros((0, 2))
+        return self.world.to_lat_lon(np.asarray(path, dtype=float))
+
+    def to_dict(self, path: np.ndarray | None) -> dict:
+        """What a plan's JSON adds on a chart: ``path_geo`` (``[lat, lon]`` pairs, 7
+        decimals: about 1 cm), the chart's ``provenance`` and the ``notice``."""
+        return {"path_geo": self.path_geo(path).round(7).tolist(),
+                "provenance": self.world.provenance, "notice": NOT_FOR_NAVIGATION}
+
+
+def chart_problem(world: ChartWorld, start: object, goal: object, *,
+                  frame: str = "geo") -> ChartProblem:
+    """The problem from ``start`` to ``goal`` on ``world``. ``frame``: ``geo`` (points are
+    ``[lat, lon]``) or ``local`` (metres in the world's frame). A start or goal the vessel
+    cannot be at (on land, too shallow for the draft, on or too near a hazard) is a
+    ``ChartError`` that says which and how far the nearest navigable water is."""
     if frame not in ("geo", "local"):
         raise ChartError(f"frame must be 'geo' or 'local', got {frame!r}")
     s, g = _point(start, "start"), _point(goal, "goal")
@@ -118,30 +162,27 @@ def plan_on_chart(chart: ChartWorld | str | Path, start: object, goal: object, *
         s, g = world.to_local(s[None, :])[0], world.to_local(g[None, :])[0]
     world.check_endpoint(s, "start")
     world.check_endpoint(g, "goal")
-    params = replace(params or PlanParams(), robot_radius=world.radius)
+    return ChartProblem(world, s, g)
+
+
+def plan_on_chart(chart: ChartWorld | str | Path, start: object, goal: object, *,
+                  params: PlanParams | None = None, frame: str = "geo",
+                  **load: object) -> ChartPlan:
+    """Plan from ``start`` to ``goal`` on a chart world (or a chart file, loaded with
+    ``load``'s keywords: ``bbox``, ``resolution``, ``vessel``...): :func:`chart_problem`,
+    ``plan()`` on the raster with the vessel's radius (``params.robot_radius`` is replaced
+    by it), then :meth:`ChartProblem.checked` against the vector hazards."""
+    world = chart if isinstance(chart, ChartWorld) else load_chart(chart, **load)  # type: ignore[arg-type]
+    problem = chart_problem(world, start, goal, frame=frame)
     t0 = time.perf_counter()
-    result = plan(world.maze, s, g, params)
+    result = plan(world.maze, problem.start, problem.goal, problem.params(params))
     timings = {"plan_s": time.perf_counter() - t0}
-    check = None
-    if result.ok:
-        t1 = time.perf_counter()
-        check = world.check_path(result.path)
-        timings["verify_s"] = time.perf_counter() - t1
-        metrics = {**result.metrics, "vector_clearance_m": check.min_clearance,
-                   "vector_clear": check.clear, "vector_hazards": check.hazards}
-        if check.clear:
-            result = replace(result, metrics=metrics)
-        else:
-            where = world.describe_point(np.array(check.at))
-            reason = (f"the path comes {check.min_clearance:.2f} m from {check.hazard_class} at "
-                      f"{where}, closer than the robot radius {check.radius:g} m: refused by the "
-                      "check against the chart's vectors")
-            result = replace(result, status="failure", reason=reason,
-                             path=np.zeros((0, 2)), metrics=metrics)
-    path_geo = np.zeros((0, 2))
-    if result.ok and world.window is not None:
-        path_geo = world.to_lat_lon(result.path)
-    return ChartPlan(result, path_geo, check, world.provenance, world, timings)
+    result, check, seconds = problem.checked(result)
+    if check is not None:
+        timings["verify_s"] = seconds
+    return ChartPlan(result, problem.path_geo(result.path if result.ok else None), check,
+                     world.provenance, world, timings)
 
 
-__all__ = ["ChartPlan", "chart_info", "chart_vessel", "load_chart", "plan_on_chart"]
+__all__ = ["ChartPlan", "ChartProblem", "chart_info", "chart_problem", "chart_vessel",
+           "load_chart", "plan_on_chart"]

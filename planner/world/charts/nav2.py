@@ -16,10 +16,11 @@ The planner's grid blocks every cell whose nav2 value is not 0 (occupied, unknow
 value in between): unknown is not traversable.
 
 The writer writes ``trinary`` maps as nav2's map_saver does: occupied 0, free 254, unknown
-205. Its thresholds are 0.65 / 0.196, not map_saver's 0.65 / 0.25: with a free threshold of
-0.25, nav2 reads the unknown value 205 back as free (``p = 50 / 255 = 0.196 < 0.25``); 0.196
-(ROS 1 map_server's default) keeps it unknown. A free threshold that would read 205 as free
-is refused when the map has unknown cells.
+205, thresholds 0.65 / 0.25. One exception keeps unknown not traversable: with a free
+threshold of 0.25, nav2 reads the unknown value 205 back as free (``p = 50 / 255 = 0.196 <
+0.25``), so a map with unknown cells gets 0.196 (ROS 1 map_server's default), which keeps it
+unknown, and a free threshold given that would read 205 as free is refused for it. A map of
+occupied and free cells only (every maze and chart world) is written with 0.65 / 0.25.
 """
 
 from __future__ import annotations
@@ -43,7 +44,8 @@ MODES = ("trinary", "scale", "raw")
 OCCUPIED, FREE, UNKNOWN = 100, 0, -1  # nav_msgs/OccupancyGrid values
 WRITE_OCCUPIED, WRITE_FREE, WRITE_UNKNOWN = 0, 254, 205  # map_saver's trinary pixels
 WRITE_OCCUPIED_THRESH = 0.65
-WRITE_FREE_THRESH = 0.196
+WRITE_FREE_THRESH = 0.25  # map_saver's
+UNKNOWN_FREE_THRESH = 0.196  # below p(205) = 50 / 255: 205 stays unknown (module doc)
 IMAGE_SUFFIXES = (".pgm", ".png")
 
 
@@ -253,11 +255,14 @@ def write_nav2(path: str | os.PathLike, blocked: np.ndarray | Maze, *,
                resolution: float | None = None,
                origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
                unknown: np.ndarray | None = None, image_format: str = "pgm",
-               free_thresh: float = WRITE_FREE_THRESH,
-               occupied_thresh: float = WRITE_OCCUPIED_THRESH) -> Path:
+               free_thresh: float | None = None,
+               occupied_thresh: float = WRITE_OCCUPIED_THRESH,
+               comment: str | None = None) -> Path:
     """Write a trinary nav2 map: ``path`` the YAML, the image beside it (same stem,
     ``.pgm`` or ``.png``). ``blocked`` a text-order bool grid (row 0 the highest y) or a
     :class:`Maze` (its resolution then the default); ``unknown`` cells are written unknown.
+    ``free_thresh`` defaults to 0.25, or 0.196 when there are unknown cells (module doc);
+    ``comment``: a line put at the YAML's top as a comment (e.g. "not for navigation").
     Returns the image's path. Both files are written atomically, the image first."""
     from PIL import Image
 
@@ -273,14 +278,16 @@ def write_nav2(path: str | os.PathLike, blocked: np.ndarray | Maze, *,
         raise ValueError(f"resolution must be a positive number of metres, got {resolution!r}")
     if image_format not in ("pgm", "png"):
         raise ValueError(f"image_format must be 'pgm' or 'png', got {image_format!r}")
+    unknown = np.asarray(np.zeros(grid.shape) if unknown is None else unknown, dtype=bool)
+    if unknown.shape != grid.shape:
+        raise ValueError("unknown must have the shape of blocked")
+    if free_thresh is None:
+        free_thresh = UNKNOWN_FREE_THRESH if unknown.any() else WRITE_FREE_THRESH
     if not 0.0 <= free_thresh < occupied_thresh <= 1.0:
         raise ValueError("thresholds must satisfy 0 <= free_thresh < occupied_thresh <= 1")
     pixels = np.where(grid, WRITE_OCCUPIED, WRITE_FREE).astype(np.uint8)
-    if unknown is not None:
-        unknown = np.asarray(unknown, dtype=bool)
-        if unknown.shape != grid.shape:
-            raise ValueError("unknown must have the shape of blocked")
-        if unknown.any() and not free_thresh <= (1.0 - WRITE_UNKNOWN / 255.0):
+    if unknown.any():
+        if not free_thresh <= (1.0 - WRITE_UNKNOWN / 255.0):
             raise ValueError(f"free_thresh {free_thresh:g} would read the unknown value "
                              f"{WRITE_UNKNOWN} back as free")
         pixels[unknown] = WRITE_UNKNOWN
@@ -290,7 +297,8 @@ def write_nav2(path: str | os.PathLike, blocked: np.ndarray | Maze, *,
                                            else "PNG")
     _write_bytes_atomic(image_path, buf.getvalue())
     x, y, yaw = (float(v) for v in origin)
-    text = (f"image: {image_path.name}\n"
+    header = "" if comment is None else f"# {one_line(comment, 200)}\n"
+    text = (f"{header}image: {image_path.name}\n"
             "mode: trinary\n"
             f"resolution: {float(resolution)!r}\n"
             f"origin: [{x!r}, {y!r}, {yaw!r}]\n"

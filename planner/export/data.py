@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 
 import numpy as np
@@ -20,7 +20,8 @@ class MissionData:
 
     ``path`` ``(N, 2)`` local metres as planned; ``waypoints`` ``(K, 2)`` its thinned vertices
     (first and last kept); ``sailed`` ``(T, 2)`` metres and ``sailed_times`` ``(T,)`` seconds
-    from ``start_time``, the boat's simulated track, if any.
+    from ``start_time``, the boat's simulated track, if any. ``maze``: the world the path
+    was planned on (the map formats write it).
     """
 
     path: np.ndarray
@@ -33,6 +34,13 @@ class MissionData:
     start_time: datetime = datetime(2000, 1, 1, tzinfo=timezone.utc)
     altitude_m: float = 0.0
     cruise_speed: float = 2.0
+    maze: Maze | None = field(default=None, repr=False, compare=False)
+
+    def require_world(self, fmt: str) -> Maze:
+        if self.maze is None:
+            raise ValueError(f"the {fmt} format writes the world planned on: build the data "
+                             "with mission_data(maze, ...)")
+        return self.maze
 
     def require_origin(self, fmt: str) -> GeoOrigin:
         if self.origin is None:
@@ -85,4 +93,5 @@ def mission_data(
         sailed_times=sailed_times,
         start_time=start_time or datetime.now(timezone.utc).replace(microsecond=0),
         cruise_speed=2.0 if cruise_speed is None else float(cruise_speed),
+        maze=maze,
     )

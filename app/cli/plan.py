@@ -11,6 +11,7 @@ import json
 import sys
 from dataclasses import replace
 
+from app.cli.chart_args import chart_lines, chart_problem_from_args, with_chart
 from app.cli.problem import (
     add_problem_args,
     check_exports,
@@ -25,9 +26,16 @@ from planner.core.params import PlanParams
 
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("plan", help="plan a path and print or plot it")
-    add_problem_args(p)
+    add_plan_args(p)
+    return p
+
+
+def add_plan_args(p: argparse.ArgumentParser, *, chart_file: bool = False) -> None:
+    """``plan``'s options (``chart plan`` takes them too, with the chart as its FILE)."""
+    add_problem_args(p, chart_file=chart_file)
     p.add_argument("--json", action="store_true",
-                   help='print {"status", "reason", "path", "metrics"} as JSON on stdout')
+                   help='print {"status", "reason", "path", "metrics"} as JSON on stdout '
+                   '(and "path_geo", "provenance", "notice" on a chart)')
     p.add_argument("--trace", action="store_true", help="include the trace in --json output")
     p.add_argument("--plot", metavar="OUT.png", help="draw the paper-style figure")
     p.add_argument("--start-heading", type=float, default=None, metavar="DEG",
@@ -39,7 +47,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    "a JSON list of [x, y] in metres (or a plan's --json output), kept where "
                    "clear and re-planned by RRT where it collides")
     p.set_defaults(func=cmd_plan)
-    return p
 
 
 def under_way_from_args(args: argparse.Namespace, maze, params: PlanParams):
@@ -58,21 +65,27 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from planner.pipeline import plan
 
     check_plot_path(args.plot, "--plot")
-    maze, start, goal, params = problem_from_args(args)
+    chart = chart_problem_from_args(args)  # None on a maze
+    maze, start, goal, params = problem_from_args(args, chart)
     params, warm = under_way_from_args(args, maze, params)
     targets = check_exports(args, maze)
     if args.plot:
         params = replace(params, trace=True)
     result = plan(maze, start, goal, params, warm_path=warm)
+    if chart is not None:  # the path against the chart's vector hazards
+        result = chart.checked(result)[0]
     if result.ok:
         for line in write_exports(targets, maze, result.path, params.robot_radius):
             print(line, file=sys.stderr if args.json else sys.stdout)
     elif targets:
         print(f"  no path, so nothing exported ({', '.join(targets)})", file=sys.stderr)
     if args.json:
-        print(json.dumps(result.to_dict(include_trace=args.trace)))
+        print(json.dumps(with_chart(result.to_dict(include_trace=args.trace), chart,
+                                    result.path)))
     else:
         print_summary(result, params, maze.name, warm is not None)
+        for line in chart_lines(chart, result):
+            print(line)
     if args.plot:
         from planner.plot import save_figure
 

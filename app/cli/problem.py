@@ -1,5 +1,6 @@
-"""The problem arguments ``plan`` and ``simulate`` share (maze, start, goal, the plan's knobs,
-the origin and the exports), and the checks of the files they write.
+"""The problem arguments ``plan`` and ``simulate`` share (maze or chart, start, goal, the
+plan's knobs, the origin and the exports), and the checks of the files they write. The chart
+and vessel options are ``app.cli.chart_args``'.
 
 Each knob's option takes its default, choices and help from the engine's knob of that
 name (``planner.core.params.knob_of``), as the API's schemas and the scene's form do.
@@ -11,10 +12,16 @@ import argparse
 from dataclasses import replace
 from pathlib import Path
 
+from app.cli.chart_args import (
+    RESOLUTION_DEFAULT,
+    add_chart_args,
+    check_world_choice,
+    robot_radius_text,
+)
 from planner.core.errors import PlanError
 from planner.core.params import Knob, PlanParams, RRTSettings, knob_of, problem_radius
 from planner.world.georef import GeoError, GeoOrigin
-from planner.world.maze import MazeError, load_maze_arg
+from planner.world.maze import Maze, MazeError, load_maze_arg
 
 
 def knob_help(k: Knob, default: str | None = "%(default)s") -> str:
@@ -77,23 +84,30 @@ def check_plot_path(value: str | None, option: str = "--plot") -> None:
                             "is not installed")
 
 
-def add_problem_args(p: argparse.ArgumentParser) -> None:
+def add_problem_args(p: argparse.ArgumentParser, *, chart_file: bool = False) -> None:
+    """The problem's options; with ``chart_file`` (``chart plan FILE``) the chart is the
+    command's FILE and there is no ``--maze``."""
     plan = {name: knob_of(PlanParams, name) for name in (
         "robot_radius", "planner", "mode", "init", "seed", "time_limit_s", "smooth",
         "turning_radius", "detour_rounds", "final_pass")}
     rrt, step = knob_of(RRTSettings, "algorithm"), knob_of(RRTSettings, "step")
     radius = plan["robot_radius"]
-    p.add_argument("--maze", required=True,
-                   help="maze file (.json, Moving AI .map, .png) or a bundled name, e.g. paper-1")
+    if chart_file:
+        p.set_defaults(maze=None)
+    else:
+        p.add_argument("--maze", help="maze file (.json, Moving AI .map, .png, nav2 map .yaml) "
+                       "or a bundled name, e.g. paper-1")
+    add_chart_args(p, chart_file=chart_file)
     p.add_argument("--resolution", type=float, default=None,
-                   help="metres per cell (overrides the file; .map/.png default 1.0)")
+                   help="metres per cell (overrides the file; .map/.png default 1.0; the "
+                   f"chart's raster: default {RESOLUTION_DEFAULT:g})")
     p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"),
                    help="start in metres (default: the maze file's)")
     p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"),
                    help="goal in metres (default: the maze file's)")
     p.add_argument("--robot-radius", type=float, default=None,
                    help=f"{radius.help} in metres (default: the maze file's, else "
-                   f"{radius.default:g})")
+                   f"{radius.default:g}; on a chart: {robot_radius_text()})")
     for name in ("planner", "mode", "init"):
         k = plan[name]  # mode's help says what its default does
         p.add_argument(f"--{name}", choices=k.choices, default=k.default,
@@ -119,13 +133,30 @@ def add_problem_args(p: argparse.ArgumentParser) -> None:
                    "maze file's origin")
     p.add_argument("--export", action="append", default=[], metavar="FILE",
                    help="write the path to FILE, format by suffix: .plan (QGroundControl), "
-                   ".waypoints (QGC WPL 110), .geojson, .gpx, .mcap (ROS 2 nav_msgs/Path); "
-                   "repeatable; all but .mcap need an origin")
+                   ".waypoints (QGC WPL 110), .geojson, .gpx, .mcap (ROS 2 nav_msgs/Path), "
+                   "or the world planned on as a nav2 map .yaml (its .pgm beside it); "
+                   "repeatable; all but .mcap and .yaml need an origin (a chart has one)")
 
 
-def problem_from_args(args: argparse.Namespace):
-    """``(maze, start, goal, params)`` of the problem arguments."""
-    maze = load_maze_arg(args.maze)
+def maze_from_arg(value: str) -> Maze:
+    """``--maze``: a nav2 map (``.yaml`` / ``.yml``: occupied and unknown cells blocked, its
+    own resolution), else what ``load_maze_arg`` reads. The nav2 reader is in
+    ``planner.world.charts``, above ``planner.world.maze`` (it imports the maze), hence here."""
+    if Path(value).suffix.lower() in (".yaml", ".yml") and Path(value).is_file():
+        from planner.world.charts import read_nav2
+
+        try:
+            return read_nav2(value).to_maze()
+        except MazeError as exc:  # a ChartError: the file's problem, after the option
+            raise MazeError(f"--maze {value}: {exc}") from None
+    return load_maze_arg(value)
+
+
+def _maze_problem(args: argparse.Namespace):
+    """``(maze, start, goal)`` of ``--maze`` with ``--resolution``, ``--origin``, ``--start``
+    and ``--goal``."""
+    check_world_choice(args)
+    maze = maze_from_arg(args.maze)
     if args.resolution is not None:
         try:
             maze = replace(maze, resolution=args.resolution)
@@ -140,27 +171,55 @@ def problem_from_args(args: argparse.Namespace):
     if start is None or goal is None:
         raise PlanError("start" if start is None else "goal",
                         "not given and the maze file has no default")
+    return maze, start, goal
+
+
+def problem_from_args(args: argparse.Namespace, chart=None):
+    """``(maze, start, goal, params)`` of the problem arguments; on a chart
+    (``chart_args.chart_problem_from_args``), its raster, endpoints and vessel radius."""
+    if chart is not None:
+        maze, start, goal = chart.world.maze, chart.start, chart.goal
+        robot_radius = chart.world.radius
+    else:
+        maze, start, goal = _maze_problem(args)
+        robot_radius = problem_radius(args.robot_radius, maze.robot_radius)
     base = PlanParams()
     params = replace(
         base, planner=args.planner, mode=args.mode, init=args.init,
-        robot_radius=problem_radius(args.robot_radius, maze.robot_radius), seed=args.seed,
+        robot_radius=robot_radius, seed=args.seed,
         time_limit_s=args.time_limit, smooth=not args.no_smooth,
         turning_radius=args.turning_radius, detour_rounds=args.detour_rounds,
         final_pass=not args.no_final_pass,
         rrt=replace(base.rrt, algorithm=args.rrt, step=args.step),
     )
-    return maze, tuple(start), tuple(goal), params
+    return maze, tuple(float(v) for v in start), tuple(float(v) for v in goal), params
 
 
 def check_exports(args: argparse.Namespace, maze) -> list:
-    """The ``--export`` targets, checked before planning (format, origin, libraries)."""
+    """The ``--export`` targets, checked before planning (a writable place, the format, the
+    origin, the libraries)."""
     targets = list(getattr(args, "export", None) or [])
     if targets:
         from planner import export
 
         for target in targets:
+            check_output_path(target, "--export")
             export.check_format(export.format_of(target), has_origin=maze.origin is not None)
     return targets
+
+
+def _written(fmt, data, target: str) -> str:
+    """What a written file holds, for its line."""
+    if fmt.name in ("plan", "waypoints", "gpx"):
+        return f"{len(data.waypoints)} waypoints"
+    if fmt.name == "mcap":
+        return f"{len(data.path)} poses"
+    if fmt.companions:
+        from planner.export import written_files
+
+        others = ", ".join(p.name for p in written_files(fmt, target)[1:])
+        return f"{data.maze.width} x {data.maze.height} cells, with {others}"
+    return "the path"
 
 
 def write_exports(targets: list, maze, path, radius: float, *, sailed=None,
@@ -176,7 +235,5 @@ def write_exports(targets: list, maze, path, radius: float, *, sailed=None,
     for target in targets:
         fmt = export.format_of(target)
         export.write(target, data)
-        what = (f"{len(data.waypoints)} waypoints" if fmt.name in ("plan", "waypoints", "gpx")
-                else f"{len(data.path)} poses" if fmt.name == "mcap" else "the path")
-        lines.append(f"  {fmt.title} written to {target} ({what})")
+        lines.append(f"  {fmt.title} written to {target} ({_written(fmt, data, target)})")
     return lines

@@ -3,6 +3,8 @@
 Exit code 0 when the boat reached the goal without a hull collision, 1 otherwise (or when no
 path was found), 2 for bad input (printed by ``app.cli.main``). The options' ranges and
 defaults are the simulation limits (``planner.usv.limits``) and presets (``planner.usv.params``).
+On a ``--chart`` the boat sails the chart's raster, its path checked against the chart's vector
+hazards first (not for navigation).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+from app.cli.chart_args import chart_lines, chart_problem_from_args, with_chart
 from app.cli.problem import (
     add_problem_args,
     check_exports,
@@ -39,7 +42,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="plan, then sail the simulated WAM-V 20 along the path",
                        description="Without --robot-radius the plan is made for the hull: the "
                        f"vessel's reach ({WAMV20.hull_reach:.2f} m for the WAM-V 20) + a "
-                       f"{TRACKING_MARGIN:g} m tracking margin, or the maze's radius if larger.")
+                       f"{TRACKING_MARGIN:g} m tracking margin, or the maze's radius if larger; "
+                       "on a --chart, the draft and air draft are the --vessel preset's too.")
     add_problem_args(s)
     s.add_argument("--current", nargs=2, type=float, default=(0.0, 0.0), metavar=("VX", "VY"),
                    help=f"water current, m/s in the world frame (each within +-{CURRENT_MAX:g})")
@@ -89,11 +93,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise PlanError("obstacle", str(exc)) from None
 
-    maze, start, goal, params = problem_from_args(args)
+    chart = chart_problem_from_args(args, vessel)  # None on a maze
+    maze, start, goal, params = problem_from_args(args, chart)
     targets = check_exports(args, maze)
     params = replace(params, trace=False)
     boat = vessel_preset(vessel).params
-    if getattr(args, "robot_radius", None) is None:  # plan for the hull, not the maze's robot
+    # plan for the hull, not the maze's robot (a chart's world is the vessel's already)
+    if chart is None and getattr(args, "robot_radius", None) is None:
         params = replace(params, robot_radius=mission_radius(boat, maze.robot_radius))
     job = SimJob(
         settings=sim_settings(speed, guidance=guidance, vessel_name=vessel,
@@ -103,11 +109,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         vessel=vessel,
         obstacles=obstacles,
     )
-    outcome = run_simulation(job, run_plan)
+    outcome = run_simulation(job, run_plan if chart is None else chart_planner(chart, run_plan))
     mission = outcome.mission
 
     if getattr(args, "json", False):
-        print(json.dumps(outcome.to_dict()))
+        print(json.dumps(with_chart(outcome.to_dict(), chart, outcome.path)))
     else:
         plan_status = outcome.plan.status if outcome.plan else "-"
         print(f"{params.planner} on {maze.name}: plan {plan_status}"
@@ -140,6 +146,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                              + ("" if err is None else f", heading error {err:.1f} deg")
                              + f", switched at {rec.t_switch:g} s")
                 print(line)
+        for line in chart_lines(chart, outcome.plan):
+            print(line)
 
     if mission is not None and outcome.path is not None and len(outcome.path):
         lines = write_exports(targets, maze, outcome.path, params.robot_radius,
@@ -156,6 +164,16 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if mission is None:
         return 1
     return 0 if mission.reached_goal and not mission.hull_collision else 1
+
+
+def chart_planner(chart, run_plan):
+    """``run_plan`` followed by the check of its path against the chart's vector hazards
+    (a path that comes too near one is a failed plan, which the boat does not sail)."""
+
+    def plan_and_check(job):
+        return chart.checked(run_plan(job))[0]
+
+    return plan_and_check
 
 
 def save_mission_figure(path: str | Path, maze, outcome, start, goal) -> None:

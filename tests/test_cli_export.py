@@ -9,6 +9,7 @@ import pytest
 
 from app.cli import main
 from planner.world.georef import GeoOrigin, to_local
+from planner.world.maze import load_maze_arg
 
 
 def test_plan_exports_every_format(tmp_path, capsys):
@@ -62,6 +63,21 @@ def test_mcap_needs_no_origin(tmp_path, capsys):
     assert main(["plan", "--maze", "small-perfect", "--planner", "rrt",
                  "--export", str(target)]) == 0
     assert target.stat().st_size > 0
+
+
+def test_a_maze_exports_its_nav2_map_without_an_origin(tmp_path, capsys):
+    from nav2_reader import read_trinary
+
+    target = tmp_path / "world.yaml"
+    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt",
+                 "--export", str(target)]) == 0
+    assert "nav2 map (map_server YAML + PGM) written to" in capsys.readouterr().out
+    values, doc = read_trinary(target)
+    assert doc["free_thresh"] == 0.25
+    assert (values == np.where(load_maze_arg("small-perfect").blocked, 100, 0)).all()
+    # and --maze plans on it again (a nav2 map has no start or goal: the maze file's here)
+    assert main(["plan", "--maze", str(target), "--start", "3", "61", "--goal", "60", "4",
+                 "--robot-radius", "0.5", "--planner", "rrt"]) == 0
 
 
 def test_no_path_no_file(tmp_path, capsys):

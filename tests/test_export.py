@@ -165,6 +165,42 @@ def test_mcap_nav_msgs_path_through_rosbags(tmp_path, data):
     assert len(msgs["/sailed"].poses) == len(data.sailed)
 
 
+def test_nav2_map_of_the_world_read_by_a_second_reader(tmp_path, data, maze):
+    """The world (not the path) as nav2's map_server reads it: PyYAML, Pillow and nav2's
+    rules restated in tests/nav2_reader.py; no origin needed."""
+    from dataclasses import replace
+
+    from nav2_reader import cell_values, read_trinary
+
+    local = export.mission_data(replace(maze, origin=None), detour(), 1.0)
+    target = export.write(tmp_path / "world.yaml", local)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["world.pgm", "world.yaml"]
+    values, doc = read_trinary(target)
+    assert doc == {"image": "world.pgm", "mode": "trinary", "resolution": 1.0,
+                   "origin": [0.0, 0.0, 0.0], "negate": 0, "occupied_thresh": 0.65,
+                   "free_thresh": 0.25}
+    assert (values == np.where(maze.blocked, 100, 0)).all()
+    # the map's frame is the path's (and the .mcap's): the block's cells are occupied
+    assert (cell_values(values, doc, np.array([[10.5, 10.5], [29.5, 29.5]])) == 100).all()
+    assert (cell_values(values, doc, detour()) == 0).all()
+
+
+def test_nav2_renders_as_a_zip_of_the_yaml_and_its_image(tmp_path, data):
+    import io
+    import zipfile
+
+    from nav2_reader import read_trinary
+
+    fmt = export.format_of("x.yaml")
+    assert fmt is export.format_named("nav2") and fmt.filename("block") == "block.zip"
+    assert export.format_named("gpx").filename("block") == "block.gpx"
+    with zipfile.ZipFile(io.BytesIO(export.render(fmt, data))) as archive:
+        assert sorted(archive.namelist()) == ["block.pgm", "block.yaml"]
+        archive.extractall(tmp_path)
+    values, doc = read_trinary(tmp_path / "block.yaml")
+    assert doc["image"] == "block.pgm" and (values == 100).sum() == 400
+
+
 # --------------------------------------------------------------------------- errors
 def test_a_geographic_format_needs_an_origin(tmp_path, maze):
     from dataclasses import replace
@@ -180,14 +216,18 @@ def test_a_geographic_format_needs_an_origin(tmp_path, maze):
 def test_unknown_suffix(tmp_path, data):
     with pytest.raises(export.ExportError, match="unknown export format '.kml'"):
         export.write(tmp_path / "x.kml", data)
+    with pytest.raises(export.ExportError, match="unknown export format 'kml'"):
+        export.format_named("kml")
 
 
 def test_the_export_libraries_are_in_the_base_install():
     """A fresh `pip install -e .` writes every format: no test here skips for want of one."""
     import importlib.util
 
-    missing = [m for m in ("pyproj", "pymavlink", "geojson", "gpxpy", "rosbags")
-               if importlib.util.find_spec(m) is None]
+    formats = (*export.FORMATS.values(), *export.BUNDLES.values())
+    modules = {m for f in formats for m in f.modules}
+    assert {"pyproj", "pymavlink", "geojson", "gpxpy", "rosbags", "yaml", "PIL"} <= modules
+    missing = [m for m in sorted(modules) if importlib.util.find_spec(m) is None]
     assert not missing
 
 

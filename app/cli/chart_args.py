@@ -28,6 +28,7 @@ MAZE_ONLY = {"start": "on a chart give --start-geo LAT LON",
              "goal": "on a chart give --goal-geo LAT LON",
              "origin": "a chart is geo-referenced already"}
 
+
 def _option(dest: str) -> str:
     return "--" + dest.replace("_", "-")
 

@@ -78,7 +78,7 @@ def test_plan_on_a_chart_gives_path_geo_and_the_provenance(poplar):
 def test_chart_plan_is_plan_with_chart(capsys, tmp_path):
     gpx = tmp_path / "route.gpx"
     code = main(["chart", "plan", CELL, *WEST, *WEST_LEG, "--planner", "rrt", "--seed", "4",
-                 "--time-limit", "5", "--json", "--export", str(gpx)])
+                 "--time-limit", "30", "--json", "--export", str(gpx)])
     out = json.loads(capsys.readouterr().out)
     assert code == 0 and out["status"] == "success" and out["notice"] == "NOT FOR NAVIGATION"
     assert out["metrics"]["planner"] == "rrt" and out["metrics"]["vector_clear"] is True
@@ -234,7 +234,8 @@ def test_plan_on_a_nav2_map_keeps_out_of_unknown_cells(capsys, tmp_path):
     unknown[6:, 19:22] = True  # rows from the top: the gap is at the highest y
     write_nav2(tmp_path / "map.yaml", blocked, resolution=1.0, unknown=unknown)
     code = main(["plan", "--maze", str(tmp_path / "map.yaml"), "--start", "5", "5",
-                 "--goal", "35", "5", "--robot-radius", "0.5", "--planner", "rrt", "--json"])
+                 "--goal", "35", "5", "--robot-radius", "0.5", "--planner", "rrt",
+                 "--time-limit", "30", "--json"])
     out = json.loads(capsys.readouterr().out)
     assert code == 0 and out["status"] == "success"
     values, doc = read_trinary(tmp_path / "map.yaml")

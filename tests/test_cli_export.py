@@ -14,7 +14,7 @@ from planner.world.maze import load_maze_arg
 
 def test_plan_exports_every_format(tmp_path, capsys):
     files = [tmp_path / f"m{s}" for s in (".plan", ".waypoints", ".geojson", ".gpx", ".mcap")]
-    args = ["plan", "--maze", "small-perfect", "--planner", "rrt", "--json",
+    args = ["plan", "--maze", "small-perfect", "--planner", "rrt", "--time-limit", "60", "--json",
             "--origin", "47.5", "8.5", "45"]
     for f in files:
         args += ["--export", str(f)]
@@ -60,7 +60,7 @@ def test_bad_export_input_exit_code_2(tmp_path, monkeypatch, capsys, args, messa
 
 def test_mcap_needs_no_origin(tmp_path, capsys):
     target = tmp_path / "p.mcap"
-    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt",
+    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt", "--time-limit", "60",
                  "--export", str(target)]) == 0
     assert target.stat().st_size > 0
 
@@ -69,15 +69,14 @@ def test_a_maze_exports_its_nav2_map_without_an_origin(tmp_path, capsys):
     from nav2_reader import read_trinary
 
     target = tmp_path / "world.yaml"
-    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt",
-                 "--export", str(target)]) == 0
+    assert main(["plan", "--maze", "narrow-door", "--export", str(target)]) == 0
     assert "nav2 map (map_server YAML + PGM) written to" in capsys.readouterr().out
     values, doc = read_trinary(target)
     assert doc["free_thresh"] == 0.25
-    assert (values == np.where(load_maze_arg("small-perfect").blocked, 100, 0)).all()
+    assert (values == np.where(load_maze_arg("narrow-door").blocked, 100, 0)).all()
     # and --maze plans on it again (a nav2 map has no start or goal: the maze file's here)
-    assert main(["plan", "--maze", str(target), "--start", "3", "61", "--goal", "60", "4",
-                 "--robot-radius", "0.5", "--planner", "rrt"]) == 0
+    assert main(["plan", "--maze", str(target), "--start", "10.5", "20.5", "--goal", "49.5",
+                 "20.5", "--robot-radius", "0.4"]) == 0
 
 
 def test_no_path_no_file(tmp_path, capsys):

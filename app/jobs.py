@@ -179,7 +179,7 @@ def export_file(fmt_name: str, maze: Maze, path: Any, robot_radius: float, origi
     try:
         data = export.mission_data(maze, path, robot_radius, origin=origin, sailed=sailed,
                                    sailed_times=sailed_times, name=name)
-        return export.render(export.FORMATS[fmt_name], data), data.name
+        return export.render(export.format_named(fmt_name), data), data.name
     except MemoryError as exc:
         raise out_of_memory() from exc
 

@@ -52,11 +52,12 @@ Seconds = Annotated[float, Field(ge=0, le=1e7, allow_inf_nan=False)]
 
 
 def _formats() -> dict:
-    """The planner's format registry (``planner.export.FORMATS``): every format it writes is
-    offered here, with no list of our own (read on first use: the API starts without it)."""
+    """The planner's format registries (``planner.export.FORMATS`` and ``BUNDLES``, the nav2
+    map as a zip of its YAML and image): every format it writes is offered here, with no list
+    of our own (read on first use: the API starts without it)."""
     from planner import export
 
-    return export.FORMATS
+    return {**export.FORMATS, **export.BUNDLES}
 
 
 def _format_schema(schema: dict) -> None:
@@ -156,7 +157,7 @@ async def post_export(body: ExportRequest, request: Request) -> Response:
     the worker loads its window (as the plan did) and the file is geo-referenced by it."""
     from planner import export
 
-    fmt = export.FORMATS[body.format]
+    fmt = export.format_named(body.format)
     missing = export.missing_modules(fmt)
     if missing:
         return SafeJSONResponse(
@@ -173,7 +174,7 @@ async def post_export(body: ExportRequest, request: Request) -> Response:
     except ValueError as exc:
         raise FieldError(("body", "path" if body.path is not None else "path_geo"),
                          str(exc)) from None
-    filename = (_SAFE_NAME.sub("_", name).strip("._") or "path") + fmt.suffix
+    filename = fmt.filename(_SAFE_NAME.sub("_", name).strip("._") or "path")
     headers = {"Content-Disposition": f'attachment; filename="{filename}"'}
     if body.chart_id:
         headers["X-Notice"] = NOT_FOR_NAVIGATION

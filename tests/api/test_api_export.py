@@ -101,3 +101,31 @@ def test_a_missing_library_is_501_naming_it(client, monkeypatch):
     assert r.status_code == 501
     assert "gpxpy" in r.json()["detail"] and "pip install -e ." in r.json()["detail"]
     assert json.loads(r.text)  # still JSON
+
+
+def test_nav2_world_is_a_zip_of_its_yaml_and_image(client, tmp_path):
+    """``format: nav2``: the maze as a map_server map, a zip of the YAML and its PGM, read back
+    by the second reader (PyYAML, Pillow, nav2's trinary rules): the block is occupied, the
+    path's cells free."""
+    import io
+    import zipfile
+
+    from tests.nav2_reader import cell_values, read_trinary
+
+    r = client.post("/api/export", json=body(format="nav2"))
+    assert r.status_code == 200, r.text
+    assert r.headers["content-type"].startswith("application/zip")
+    assert r.headers["content-disposition"] == 'attachment; filename="inline.zip"'
+    with zipfile.ZipFile(io.BytesIO(r.content)) as z:
+        names = sorted(z.namelist())
+        assert [n.rsplit(".", 1)[1] for n in names] == ["pgm", "yaml"]
+        z.extractall(tmp_path)
+    values, doc = read_trinary(tmp_path / next(n for n in names if n.endswith(".yaml")))
+    assert values.shape == (40, 40) and doc["resolution"] == 1.0
+    assert (cell_values(values, doc, np.array([[20.5, 20.5]])) == 100).all()  # in the block
+    assert (cell_values(values, doc, np.array(PATH)) == 0).all()
+
+
+def test_the_format_field_lists_nav2(client):
+    schema = client.get("/openapi.json").json()["components"]["schemas"]["ExportRequest"]
+    assert "nav2" in schema["properties"]["format"]["enum"]

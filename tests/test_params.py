@@ -99,7 +99,7 @@ def test_the_api_fields_are_the_knobs():
     radius = knob_of(PlanParams, "robot_radius")
     assert (request["robot_radius"].minimum, request["robot_radius"].maximum) == (radius.lo,
                                                                                    radius.hi)
-    assert request["robot_radius"].description.endswith(f"else {radius.default:g})")
+    assert f"else {radius.default:g}" in request["robot_radius"].description
 
 
 def test_the_cli_defaults_are_the_knobs():

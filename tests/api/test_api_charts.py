@@ -191,7 +191,7 @@ def test_export_offers_every_format_of_the_planners_registry(client):
     from planner import export
 
     schema = client.get("/openapi.json").json()["components"]["schemas"]["ExportRequest"]
-    assert schema["properties"]["format"]["enum"] == list(export.FORMATS)
+    assert schema["properties"]["format"]["enum"] == [*export.FORMATS, *export.BUNDLES]
     r = client.post("/api/export", json={**WINDOW, "format": "kml", "path_geo": [START, GOAL]})
     assert r.status_code == 422 and _loc(r) == ["body", "format"]
 

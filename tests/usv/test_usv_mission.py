@@ -2,7 +2,6 @@
 
 import json
 import math
-import time
 
 import numpy as np
 import pytest
@@ -206,11 +205,11 @@ def test_to_dict_is_json():
     assert isinstance(data["score"], float) and isinstance(data["cross_track_max"], float)
 
 
-def test_ten_minute_mission_is_fast():
+def test_a_ten_minute_mission_sails_to_the_goal():
+    """A 1.43 km mission of eight legs (about 12 min at 2 m/s) reaches its goal; its speed
+    (1 s of wall time per 10 simulated minutes at most) is bench/bench_usv.py's to measure,
+    not a test's."""
     legs = [[0, 0], [250, 0], [250, 60], [0, 60], [0, 120], [250, 120], [250, 180], [0, 180]]
-    path = np.array(legs, dtype=float)  # 1.43 km: about 12 min at 2 m/s
-    t0 = time.perf_counter()
+    path = np.array(legs, dtype=float)
     r = simulate_mission(path, maze=open_water(270, 200), settings=SimSettings(max_time=900))
-    wall = time.perf_counter() - t0
     assert r.reached_goal and r.mission_time > 600.0
-    assert wall < 2.0  # target 1 s per 10 min on 2 cores; measured ~0.2 s

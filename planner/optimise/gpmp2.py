@@ -23,13 +23,13 @@ from __future__ import annotations
 import threading
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import gtsam
 import numpy as np
 
 from planner.core.params import GPMP2Settings
-from planner.optimise import gp
+from planner.optimise import gp, kernels
 from planner.world.sdf import SignedDistanceField
 
 
@@ -64,7 +64,7 @@ def _rows(g: np.ndarray, mats: np.ndarray) -> np.ndarray:
     return np.matmul(g.transpose(1, 0, 2), mats).transpose(1, 0, 2)
 
 
-SPEED_FLOOR = 1e-3  # m/s: below it a curvature Jacobian treats the speed as this
+SPEED_FLOOR = kernels.SPEED_FLOOR  # m/s: below it a curvature Jacobian treats the speed as this
 
 
 class _Problem:
@@ -196,14 +196,38 @@ class _Problem:
         ends = (((x[0] - self.start) * w) ** 2).sum() + (((x[-1] - self.goal) * w) ** 2).sum()
         return 0.5 * float((res**2).sum() + r_last**2 + ends)
 
+    @property
+    def rows(self) -> int:
+        """Rows per interval of ``linear_blocks``."""
+        k = self.s.check_inter
+        return 4 + k + 3 + (k + 1 if self.curved else 0)
+
+    @cached_property
+    def _kernel_inputs(self) -> tuple:
+        """The problem's fixed arrays and scalars as ``kernels.linearise`` takes them."""
+        arr = lambda a: np.array(a, dtype=np.float64, order="C")  # noqa: E731  (a copy)
+        return (kernels.read_only(self.sdf.values), float(self.sdf.origin[0]),
+                float(self.sdf.origin[1]), float(self.sdf.cell), arr(self.prior_a1),
+                arr(self.prior_a2), arr(self.phi), arr(self.L), arr(self.lam), arr(self.psi),
+                arr(self.eps_int), arr(self.sig_int), arr(self.eps_sup), arr(self.sig_sup),
+                arr(self.anchor_w), arr(self.anchor_pos), arr(self.lam_full),
+                arr(self.psi_full), arr(self.curv_w), float(self.s.max_curvature),
+                bool(self.curved))
+
     def linear_blocks(self, x: np.ndarray):
-        """Per-interval Jacobian blocks ``A1, A2 (N-1, m, 4)`` and residuals ``(N-1, m)``.
+        """Per-interval Jacobian blocks ``A1, A2 (N-1, m, 4)`` and residuals ``(N-1, m)``,
+        compiled (``kernels.linearise``); ``numpy_blocks`` is the same in numpy.
 
         Rows of interval i: 4 prior, K interpolated obstacle, 1 support obstacle of x_i,
         2 anchor rows of x_i (zero weight where it is not anchored), and with a curvature
         bound K+1 curvature rows.
         The last support's obstacle row and the goal prior come back separately.
         """
+        a1, a2, res, last = kernels.linearise(x, self.rows, self._kernel_inputs)
+        return a1, a2, res, (last[0], last[1:])
+
+    def numpy_blocks(self, x: np.ndarray):
+        """``linear_blocks`` in numpy: the reference the kernel is tested against."""
         n, k = self.n, self.s.check_inter
         prior_r = (x[1:] - x[:-1] @ self.phi.T) @ self.L.T  # (N-1, 4)
         inter = self.obstacle_points(x)  # (N-1, K, 2)
@@ -211,7 +235,7 @@ class _Problem:
         r_int = r_int.reshape(n - 1, k)
         g_int = g_int.reshape(n - 1, k, 2)
         r_sup, g_sup = self.hinge(x[:, :2], self.eps_sup, self.sig_sup)
-        m = 4 + k + 3 + (k + 1 if self.curved else 0)
+        m = self.rows
         a1 = np.zeros((n - 1, m, 4))
         a2 = np.zeros((n - 1, m, 4))
         a1[:, :4] = self.prior_a1
@@ -267,9 +291,9 @@ def _solve_damped(problem: _Problem, x: np.ndarray, lam: float, blocks) -> np.nd
     b[:, :m] = -res
     graph = gtsam.GaussianFactorGraph()
     unit_m = _unit(m + 4)
-    factor = gtsam.JacobianFactor
+    add = graph.add  # the graph makes each JacobianFactor itself: one call, not two
     for i in range(n - 1):
-        graph.add(factor(i, A1[i], i + 1, A2[i], b[i], unit_m))
+        add(i, A1[i], i + 1, A2[i], b[i], unit_m)
     w = 1.0 / s.fix_sigma
     A = np.zeros((9, 4))
     A[0, :2] = g_last
@@ -278,8 +302,8 @@ def _solve_damped(problem: _Problem, x: np.ndarray, lam: float, blocks) -> np.nd
     b_last = np.zeros(9)
     b_last[0] = -r_last
     b_last[1:5] = -(x[-1] - problem.goal) * w
-    graph.add(factor(n - 1, A, b_last, _unit(9)))
-    graph.add(factor(0, w * np.eye(4), -(x[0] - problem.start) * w, _unit(4)))
+    add(n - 1, A, b_last, _unit(9))
+    add(0, w * np.eye(4), -(x[0] - problem.start) * w, _unit(4))
     bayes_net = graph.eliminateSequential(_chain_ordering(n))
     return np.asarray(bayes_net.optimize().vector()).reshape(n, 4)
 

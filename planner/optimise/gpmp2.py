@@ -214,6 +214,18 @@ class _Problem:
                 arr(self.psi_full), arr(self.curv_w), float(self.s.max_curvature),
                 bool(self.curved))
 
+    @cached_property
+    def damped_buffers(self) -> tuple[np.ndarray, ...]:
+        """``_solve_damped``'s arrays, made once per problem (gtsam copies what it is given):
+        per interval ``A1, A2 (N-1, m+4, 4)`` and ``b (N-1, m+4)``, the last key's ``A (9, 4)``
+        and ``b (9,)``; zero but for the goal prior's rows."""
+        rows = self.rows + 4
+        w = 1.0 / self.s.fix_sigma
+        last = np.zeros((9, 4))
+        last[1:5] = w * np.eye(4)
+        return (np.zeros((self.n - 1, rows, 4)), np.zeros((self.n - 1, rows, 4)),
+                np.zeros((self.n - 1, rows)), last, np.zeros(9))
+
     def linear_blocks(self, x: np.ndarray):
         """Per-interval Jacobian blocks ``A1, A2 (N-1, m, 4)`` and residuals ``(N-1, m)``,
         compiled (``kernels.linearise``); ``numpy_blocks`` is the same in numpy.
@@ -282,24 +294,19 @@ def _solve_damped(problem: _Problem, x: np.ndarray, lam: float, blocks) -> np.nd
     n, s = problem.n, problem.s
     sq = np.sqrt(lam)
     m = a1.shape[1]
-    A1 = np.zeros((n - 1, m + 4, 4))
+    A1, A2, b, A, b_last = problem.damped_buffers
     A1[:, :m] = a1
     A1[:, m:] = sq * np.eye(4)
-    A2 = np.zeros((n - 1, m + 4, 4))
     A2[:, :m] = a2
-    b = np.zeros((n - 1, m + 4))
-    b[:, :m] = -res
+    np.negative(res, out=b[:, :m])
     graph = gtsam.GaussianFactorGraph()
     unit_m = _unit(m + 4)
     add = graph.add  # the graph makes each JacobianFactor itself: one call, not two
     for i in range(n - 1):
         add(i, A1[i], i + 1, A2[i], b[i], unit_m)
     w = 1.0 / s.fix_sigma
-    A = np.zeros((9, 4))
     A[0, :2] = g_last
-    A[1:5] = w * np.eye(4)
     A[5:] = sq * np.eye(4)
-    b_last = np.zeros(9)
     b_last[0] = -r_last
     b_last[1:5] = -(x[-1] - problem.goal) * w
     add(n - 1, A, b_last, _unit(9))

@@ -54,9 +54,10 @@ def free_port() -> int:
 
 
 class Server:
-    """``uvicorn app.main:app`` in a subprocess with a temporary data dir."""
+    """``uvicorn app.main:app`` in a subprocess with a temporary data dir, run from ``root``
+    (another checkout serves its own code)."""
 
-    def __init__(self, workers: int, queue_size: int) -> None:
+    def __init__(self, workers: int, queue_size: int, root: Path = ROOT) -> None:
         self.port = free_port()
         self.base = f"http://127.0.0.1:{self.port}"
         self._tmp = tempfile.TemporaryDirectory(prefix="rrt-gpmp2-bench-")
@@ -65,7 +66,7 @@ class Server:
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1",
              "--port", str(self.port), "--log-level", "warning", "--no-access-log"],
-            cwd=ROOT, env=env,
+            cwd=root, env=env,
         )
 
     def wait(self, timeout: float = 60.0) -> None:

@@ -204,15 +204,16 @@ class _Problem:
 
     @cached_property
     def _kernel_inputs(self) -> tuple:
-        """The problem's fixed arrays and scalars as ``kernels.linearise`` takes them."""
+        """The problem's fixed arrays and scalars as ``kernels.linearise`` takes them, and
+        its scratch space."""
         arr = lambda a: np.array(a, dtype=np.float64, order="C")  # noqa: E731  (a copy)
         return (kernels.read_only(self.sdf.values), float(self.sdf.origin[0]),
                 float(self.sdf.origin[1]), float(self.sdf.cell), arr(self.prior_a1),
-                arr(self.prior_a2), arr(self.phi), arr(self.L), arr(self.lam), arr(self.psi),
-                arr(self.eps_int), arr(self.sig_int), arr(self.eps_sup), arr(self.sig_sup),
-                arr(self.anchor_w), arr(self.anchor_pos), arr(self.lam_full),
-                arr(self.psi_full), arr(self.curv_w), float(self.s.max_curvature),
-                bool(self.curved))
+                arr(self.prior_a2), arr(self.phi), arr(self.L), arr(self.eps_int),
+                arr(self.sig_int), arr(self.eps_sup), arr(self.sig_sup), arr(self.anchor_w),
+                arr(self.anchor_pos), arr(self.lam_full), arr(self.psi_full), arr(self.curv_w),
+                float(self.s.max_curvature), bool(self.curved),
+                np.empty((self.s.check_inter + 3, 4)))
 
     @cached_property
     def damped_buffers(self) -> tuple[np.ndarray, ...]:

@@ -1,14 +1,16 @@
 """Compiled kernels for GPMP2's inner loop (numba, cached on disk).
 
-``linearise`` computes at once what ``gpmp2._Problem.linear_blocks`` computes in numpy
+``linearise`` computes at once what ``gpmp2._Problem.numpy_blocks`` computes in numpy
 (the reference, which the tests hold this to 1e-9): every factor's whitened residual and
 Jacobian blocks per support interval: the GP prior, the obstacle hinges at the supports and
 the interpolated checks (the SDF read bilinearly, as ``SignedDistanceField.query``), the
 anchors and the curvature hinges. In numpy that is some sixty small array operations per
 linearisation, whose dispatch was most of the time on a map like paper-1 (80 supports).
 
-The kernel has one explicit signature and is compiled on first use, not at import
-(``cache=True``: a process after the first loads the machine code from ``__pycache__``).
+The kernel has one explicit signature and is compiled on first use, not at import: about
+5 s of CPU the first time on a clone (measured 4.7-6 s on the shared 2-core machine), then
+``cache=True`` has every later process load the machine code from ``__pycache__`` (about
+0.5 s with numba's import).
 """
 
 from __future__ import annotations

@@ -119,6 +119,18 @@ class SailActions(Protocol):
     def press_stop(self) -> None: ...
 
 
+class ChartActions(Protocol):
+    """The Chart tab (not for navigation)."""
+
+    def open_chart(self, chart_id: str, bbox: str | None, resolution: float | None) -> None:
+        """Open a chart (``app.scene.charts.list_charts``' id) cut to ``bbox`` (text
+        ``LON_MIN LAT_MIN LON_MAX LAT_MAX``) at ``resolution`` m; ``None``: its harbour's."""
+
+    def change_vessel(self, *, draft: float, ukc: float, air_draft: float | None) -> None:
+        """The vessel's figures (m; ``air_draft`` ``None``: unknown) changed: the chart open
+        is opened again for them and a live session plans again."""
+
+
 class LegendActions(Protocol):
     """The legend: its entries hide and show their layers (``app.scene.layers``)."""
 
@@ -131,5 +143,5 @@ class LegendActions(Protocol):
 
 
 class Actions(PlanActions, WatchActions, DrawActions, CompareActions, SailActions,
-              LegendActions, Protocol):
+              ChartActions, LegendActions, Protocol):
     """Everything the panel may ask: what a session offers."""

@@ -9,7 +9,10 @@ stroke take 25 s).
 - the boat's wake: sent in pieces of ``WAKE_PIECE`` states that are never sent again (only
   the piece being sailed is resent each frame), and the Sail tab's text at most
   ``SAIL_TEXT_HZ`` times a second of replay;
-- compared paths: each planner's median run drawn in full, its other runs thin.
+- compared paths: each planner's median run drawn in full, its other runs thin;
+- a chart: one picture of at most ``CHART_MAX_PX`` pixels a side (a PNG of ~100-250 kB),
+  at most ``CHART_MAX_POINTS`` hazard points and ``CHART_MAX_EDGE_SEGMENTS`` segments of
+  its coverage edge (more are thinned to every k-th), sent once per window and vessel.
 
 ``THINNING = False`` draws everything as before issue 31 (bench/bench_scene_volume.py's
 ``--no-thinning``, to measure the difference side by side). Read at the time of drawing.
@@ -26,6 +29,9 @@ TREE_GROWTH_STEPS = 8  # a tree grows over at most this many replay steps (25 un
 UNTHINNED_GROWTH_STEPS = 25
 WAKE_PIECE = 120  # boat states per wake piece sent once
 SAIL_TEXT_HZ = 4.0  # Sail tab text updates per second of replay
+CHART_MAX_PX = 2048  # a chart picture's longer side
+CHART_MAX_POINTS = 3000  # hazard points drawn
+CHART_MAX_EDGE_SEGMENTS = 2000  # coverage edge segments drawn
 
 
 def tree_share(n_trees: int) -> int | None:

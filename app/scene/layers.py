@@ -43,6 +43,9 @@ LAYERS: tuple[Layer, ...] = (
     Layer("wake", "boat wake", style.WAKE, "/sail/wake"),
     Layer("replanned", "re-planned under way", style.REPLANNED, "/sail/replanned"),
     Layer("left", "path left (faded)", style.LEFT, "/sail/left"),
+    Layer("chart", "chart (not for navigation)", style.CHART, "/chart/map"),
+    Layer("chart_hazards", "chart hazard points", style.CHART_HAZARDS, "/chart/hazards"),
+    Layer("chart_edge", "chart coverage edge", style.CHART_EDGE, "/chart/edge"),
 )
 BY_KEY = {layer.key: layer for layer in LAYERS}
 PATH_ONLY = ("final", "sharp")  # the Legend's "Path only": a clean last frame
@@ -83,8 +86,9 @@ class Layers:
 
     def show(self, source: str, keys: Iterable[str],
              notes: Mapping[str, str] | None = None) -> None:
-        """``source`` (``"trace"``, ``"compare"``, ``"sail"``) has drawn ``keys`` now (and no
-        other of its layers); ``notes``: what the legend adds to an entry."""
+        """``source`` (``"trace"``, ``"compare"``, ``"sail"``, ``"chart"``) has drawn
+        ``keys`` now (and no other of its layers); ``notes``: what the legend adds to an
+        entry."""
         wanted = set(keys)
         new = (tuple(k for k in BY_KEY if k in wanted), dict(notes or {}))
         with self._lock:

@@ -153,6 +153,13 @@ class MazeView:
             self.tiles[tile.key] = self._add_tile(tile, blocked)
         self._draw_grid()
 
+    def set_cells_visible(self, visible: bool) -> None:
+        """Show or hide the cells' tiles and the metre grid (a chart's picture covers them);
+        the scale bar stays."""
+        for handle in (*self.tiles.values(), self.grid):
+            if handle is not None:
+                handle.visible = visible
+
     def refresh(self, blocked: np.ndarray, rows: slice, cols: slice) -> int:
         """Re-encode the tiles overlapping ``blocked[rows, cols]``; returns how many."""
         r0, r1 = rows.start or 0, rows.stop if rows.stop is not None else self.shape[0]

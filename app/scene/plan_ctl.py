@@ -114,6 +114,8 @@ class PlanController:
         self.boat = boat
         self.held = held
         self.form = PlanForm()
+        # what the status adds of a result (a chart's vector check: app.scene.chart_ctl)
+        self.annotate: Callable[[PlanResult], str] = lambda result: ""
         self.result: PlanResult | None = None
         self.result_params: PlanParams | None = None  # what ``result`` was planned with
         # live re-planning: a change marks the result stale and, after ``debounce_s``
@@ -327,7 +329,7 @@ class PlanController:
             self.player.load(result.trace.events, scale=max(host.extent),
                              autoplay=changed_at is None,
                              path=result.path if result.ok else None)  # fmt: skip
-            text = summary(result)
+            text = summary(result) + self.annotate(result)
             if changed_at is not None:
                 text += self._live_latency(result, changed_at, done_at)
             self.ui.set_status(text, "ok" if result.ok else "error")

@@ -28,6 +28,7 @@ import viser
 
 from planner.core.result import PlanResult
 from planner.usv import MissionResult
+from planner.world.charts import ChartError
 from planner.world.generate import generate
 from planner.world.grid_checks import clearance_at
 from planner.world.maze import Maze, MazeError
@@ -35,6 +36,9 @@ from planner.world.maze import Maze, MazeError
 from . import camera, style
 from .actions import MazeInfo
 from .boat import BoatView, SailOptions
+from .chart_ctl import ChartController
+from .chart_view import ChartView
+from .charts import list_charts, parse_bbox
 from .compare import CompareView, Run
 from .compare_ctl import CompareController, CompareRun
 from .download import download_path, writable
@@ -102,7 +106,8 @@ class Session:
         )
 
         scene = client.scene
-        self.ui = Panel(client.gui, self, names=self.library.names(), atomic=client.atomic)
+        self.ui = Panel(client.gui, self, names=self.library.names(), atomic=client.atomic,
+                        charts=list_charts())
         self._flush()  # the panel (saying "loading the maze...") first, before the tiles
         # the legend's layers: their group frames come before anything drawn under them
         self.layers = Layers(scene, on_change=lambda: self.ui.show_legend(self.layers.entries()))
@@ -139,6 +144,12 @@ class Session:
                                       drafts_changed=lambda: self.drafts.changed(),
                                       loads=self._load_history, step_load=self._step_load,
                                       edited=self._unloads.clear)  # fmt: skip
+        # a chart as the world (not for navigation): its picture over the raster's tiles
+        self.charts = ChartController(
+            self, ChartView(scene), self.ui,
+            layers=lambda keys: self.layers.show("chart", keys),
+            hide_maze=lambda hidden: self.view.set_cells_visible(not hidden))
+        self.plans.annotate = self.charts.annotate
         self.markers = {
             name: Endpoint(
                 scene, name, colour, validate=self.endpoint_problem,
@@ -327,10 +338,12 @@ class Session:
     def extent(self) -> tuple[float, float]:
         return self.editor.extent
 
-    def load_maze(self, maze: Maze, *, plan: bool | None = None, undoable: bool = True) -> None:
-        """Show ``maze`` (its start, goal and robot radius when it has them) and fit the view;
-        ``plan`` (default: when live re-planning is on) plans it at once. Undo (``undoable``)
-        brings back the maze shown before, with its edits and their history."""
+    def load_maze(self, maze: Maze, *, plan: bool | None = None, undoable: bool = True,
+                  fit: bool = True) -> None:
+        """Show ``maze`` (its start, goal and robot radius when it has them) and fit the view
+        (``fit``); ``plan`` (default: when live re-planning is on) plans it at once. Undo
+        (``undoable``) brings back the maze shown before, with its edits and their history.
+        A maze the chart controller did not open closes the chart shown."""
         plan = self.live if plan is None else plan
         with self.lock:
             if undoable and self._connected:
@@ -352,6 +365,7 @@ class Session:
             self.player.load([])
             self.compare_view.hide()
             self.boat.hide()
+            self.charts.maze_loaded(maze)
             with self.client.atomic():
                 self.view.show(self.grid, self.resolution)
                 start, goal = maze.start, maze.goal
@@ -366,7 +380,8 @@ class Session:
                 self.start, self.goal = tuple(start), tuple(goal)  # type: ignore[assignment]
                 self._place_markers()
                 self.boat.set_scale(max(self.extent))
-            self.fit_camera()
+            if fit:
+                self.fit_camera()
             self._show_maze_loaded()
             self.ui.set_status(f"{maze.name}: " + ("planning..." if plan else "press Plan"),
                                "info")  # fmt: skip
@@ -446,16 +461,21 @@ class Session:
         return self.drawing.paint_at(xy, wall, brush)
 
     def click(self, xy: XY) -> int:
+        """Paint (or erase) under a click; on a chart, show where it is instead."""
+        if self.charts.active:
+            self.charts.click(xy)
+            return 0
         return self.drawing.click(xy)
 
     def stroke(self, phase: str, xy: XY) -> int:
-        return self.drawing.stroke(phase, xy)
+        return 0 if self.charts.active else self.drawing.stroke(phase, xy)
 
     def fill_rect(self, a: XY, b: XY, wall: bool | None = None) -> int:
         return self.drawing.fill_rect(a, b, wall)
 
     def rect_gesture(self, phase: str, a: XY, b: XY) -> None:
-        self.drawing.rect_gesture(phase, a, b)
+        if not self.charts.active:
+            self.drawing.rect_gesture(phase, a, b)
 
     def clear_all(self) -> int:
         return self.drawing.clear_all()
@@ -523,7 +543,10 @@ class Session:
 
     # ---------------------------------------------------------------- start and goal
     def endpoint_problem(self, xy: XY) -> str | None:
-        """Why ``xy`` cannot be a start or goal (``None`` if it can)."""
+        """Why ``xy`` cannot be a start or goal (``None`` if it can); on a chart, in the
+        chart's words (on land, too shallow for the draft...)."""
+        if self.charts.active:
+            return self.charts.endpoint_problem(xy)
         w, h = self.extent
         if not (0 <= xy[0] <= w and 0 <= xy[1] <= h):
             return "outside the map"
@@ -544,11 +567,12 @@ class Session:
             setattr(self, which, xy)
             self.changed(f"{which} moved to ({xy[0]:.1f}, {xy[1]:.1f})", done=True)
             self.drafts.changed()
+            self.charts.show_readout()
 
     def _endpoint_refused(self, which: str, xy: XY, reason: str) -> None:
         self.ui.set_status(f"{which} refused at ({xy[0]:.1f}, {xy[1]:.1f}): {reason}", "error")
-        self.notify(f"{which.capitalize()} refused", f"({xy[0]:.1f}, {xy[1]:.1f}) is {reason}",
-                    error=True)  # fmt: skip
+        message = self.charts.refusal(which, xy) or f"({xy[0]:.1f}, {xy[1]:.1f}) is {reason}"
+        self.notify(f"{which.capitalize()} refused", message, error=True)
 
     def set_form(self, **changes: Any) -> None:
         with self.lock:
@@ -562,8 +586,14 @@ class Session:
 
     # ---------------------------------------------------------------- planning
     def problem_error(self) -> str | None:
-        """Why the start or goal cannot be planned from (``None``: they can)."""
+        """Why the start or goal cannot be planned from (``None``: they can); on a chart, the
+        chart's whole message (with the nearest navigable water)."""
         for name in ("start", "goal"):
+            if self.charts.active:
+                message = self.charts.refusal(name, getattr(self, name))
+                if message:
+                    return message
+                continue
             reason = self.endpoint_problem(getattr(self, name))
             if reason:
                 return f"{name} is {reason}"
@@ -631,6 +661,21 @@ class Session:
             self.set_form(**fields)
             if by_user and self.live:
                 self.changed("settings changed")
+
+    def open_chart(self, chart_id: str, bbox: str | None, resolution: float | None) -> None:
+        self.post(self._open_chart, chart_id, bbox, resolution)
+
+    def _open_chart(self, chart_id: str, bbox: str | None, resolution: float | None) -> None:
+        try:
+            window = None if bbox is None else parse_bbox(bbox)
+        except ChartError as exc:
+            self.notify("Cannot open the chart", str(exc), error=True)
+            return
+        self.ui.set_status(f"opening {chart_id}...", "busy")
+        self.charts.open(chart_id, window, resolution)
+
+    def change_vessel(self, *, draft: float, ukc: float, air_draft: float | None) -> None:
+        self.post(self.charts.set_vessel, draft=draft, ukc=ukc, air_draft=air_draft)
 
     def change_radius(self, robot_radius: float) -> None:
         self.post(self.set_form, robot_radius=robot_radius)

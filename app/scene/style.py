@@ -28,6 +28,11 @@ BRUSH: Rgb = (255, 120, 0)
 SHARP: Rgb = (200, 0, 40)
 AVOIDED: Rgb = (165, 115, 65)  # places a detour round keeps away from, closed like walls
 REPLANNED: Rgb = (0, 170, 170)  # the path the sailing boat re-planned under way
+# a chart (planner.world.charts.picture draws its colours): the legend's chart layers
+CHART: Rgb = (222, 200, 150)  # its land
+CHART_HAZARDS: Rgb = (170, 0, 170)  # its hazard points
+CHART_EDGE: Rgb = (60, 60, 60)  # its coverage edge
+NOT_FOR_NAVIGATION: Rgb = (198, 40, 40)
 
 # The compared planners' paths (Compare tab): colour-blind-safe hues (Okabe-Ito), none of
 # them the GPMP2 path's purple, the local re-plan's blue, the goal's red or the start's green.
@@ -40,7 +45,10 @@ COMPARE: dict[str, Rgb] = {
 }
 
 # Heights above the maze plane (z = 0), so later layers draw on top.
+Z_CHART = 0.01  # a chart's picture, over the (hidden) raster's tiles
 Z_GRID = 0.05
+Z_CHART_EDGE = 0.12
+Z_CHART_POINTS = 0.15
 Z_AVOIDED = 0.1
 Z_TREE = 0.2
 Z_INITIAL = 0.3

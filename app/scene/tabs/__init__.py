@@ -20,7 +20,10 @@ from planner.core.result import PlanResult
 
 from .. import compare
 from ..actions import Actions, MazeInfo
+from ..chart_ctl import ChartShown
+from ..charts import ChartSource
 from ..layers import Entry
+from .chart import ChartTab, notice_html
 from .compare import CompareTab
 from .draw import DrawTab, mode_html
 from .legend import LegendTab
@@ -71,10 +74,11 @@ def maze_line(info: MazeInfo) -> str:
 
 class Panel:
     """Builds the GUI in ``gui`` (a client's ``GuiApi``): ``names`` are the mazes the
-    pickers offer, ``atomic`` the client's ``atomic()``."""
+    pickers offer, ``charts`` the charts the Chart tab offers, ``atomic`` the client's
+    ``atomic()``."""
 
     def __init__(self, gui: viser.GuiApi, actions: Actions, *, names: Sequence[str],
-                 atomic: Callable[[], object]) -> None:
+                 atomic: Callable[[], object], charts: Sequence[ChartSource] = ()) -> None:
         self.gui = gui
         self.closed = False
         gui.configure_theme(control_width="large", show_share_button=False,
@@ -86,6 +90,7 @@ class Panel:
         self.status = gui.add_html(status_html("loading the maze...", "busy"))
         self.maze_info = gui.add_markdown("")
         self.paint_mode = gui.add_html(mode_html(True))  # painting works on every tab
+        self.chart_notice = gui.add_html("", visible=False)  # NOT FOR NAVIGATION, on a chart
         self.step_label = gui.add_markdown("")
         self.progress = gui.add_progress_bar(100.0, animated=True, visible=False)
         tabs = gui.add_tab_group()
@@ -93,6 +98,8 @@ class Panel:
             self.plan = PlanTab(gui, actions, names)
         with tabs.add_tab("Watch", icon=viser.Icon.EYE):
             self.watch = WatchTab(gui, actions)
+        with tabs.add_tab("Chart", icon=viser.Icon.MAP):
+            self.chart = ChartTab(gui, actions, charts)
         with tabs.add_tab("Draw", icon=viser.Icon.PENCIL):
             self.draw = DrawTab(gui, actions, names)
         with tabs.add_tab("Compare", icon=viser.Icon.CHART_BAR):
@@ -170,6 +177,26 @@ class Panel:
         self.maze_info.content = maze_line(info)
         self.paint_mode.content = mode_html(info.wall_mode)
         self.draw.maze_edited(info)
+
+    # ---------------------------------------------------------------- a chart
+    @_live
+    def chart_opened(self, shown: ChartShown) -> None:
+        """A chart is the world: the header says NOT FOR NAVIGATION (and that a click reads,
+        not paints), the Chart tab shows its window, legend and provenance."""
+        self.chart_notice.content = notice_html(shown.name)
+        self.chart_notice.visible = True
+        self.paint_mode.visible = False
+        self.chart.opened(shown)
+
+    @_live
+    def chart_closed(self) -> None:
+        self.chart_notice.visible = False
+        self.paint_mode.visible = True
+        self.chart.closed()
+
+    @_live
+    def show_readout(self, text: str) -> None:
+        self.chart.show_readout(text)
 
     @_live
     def show_legend(self, entries: Sequence[Entry]) -> None:

@@ -1,0 +1,276 @@
+"""A chart as the session's world (not for navigation): open a chart window for the vessel
+(``app.scene.charts``), make its conservative raster the maze the session plans, sails and
+exports on, draw its picture (``ChartView``), judge start and goal by the chart's own words
+(on land, too shallow for the draft...), say where a click is in latitude and longitude,
+check each plan's path against the chart's vectors, and re-open the window when the draft,
+under-keel clearance or air draft change (live re-planning then plans again).
+
+viser 1.x reports pointer clicks and rectangle selections, not hover
+(``SceneApi.on_pointer_event`` takes ``"click"`` or ``"rect-select"``): the readout gives
+the latitude and longitude of the last point clicked and of the start and goal markers.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from contextlib import AbstractContextManager
+from dataclasses import dataclass, replace
+from typing import Any, Protocol
+
+import numpy as np
+
+from planner.charts_mission import chart_vessel
+from planner.core.result import PlanResult
+from planner.world.charts import NOT_FOR_NAVIGATION, ChartError, ChartVessel
+from planner.world.charts.picture import LegendEntry
+from planner.world.maze import Maze
+
+from .chart_view import ChartView
+from .charts import Bbox, ChartSource, OpenChart, find_chart, harbour, open_chart
+from .library import spread_endpoints
+
+log = logging.getLogger(__name__)
+
+XY = tuple[float, float]
+
+
+class ChartHost(Protocol):
+    """The session as the chart controller sees it."""
+
+    lock: AbstractContextManager[Any]
+    start: XY
+    goal: XY
+
+    def load_maze(self, maze: Maze, *, plan: bool | None = None, undoable: bool = True,
+                  fit: bool = True) -> None: ...
+
+    def notify(self, title: str, body: str, *, error: bool = False) -> None: ...
+
+
+@dataclass(frozen=True)
+class ChartShown:
+    """What the panel shows of the chart open: its name, window, vessel, legend and
+    provenance."""
+
+    name: str
+    bbox: Bbox
+    resolution: float
+    vessel: ChartVessel
+    legend: tuple[LegendEntry, ...]
+    provenance: str
+
+
+class ChartPanel(Protocol):
+    def chart_opened(self, shown: ChartShown) -> None: ...
+
+    def chart_closed(self) -> None: ...
+
+    def show_readout(self, text: str) -> None: ...
+
+    def set_status(self, text: str, kind: str = "info") -> None: ...
+
+
+def provenance_text(prov: dict) -> str:
+    """``US4MD81M: edition 3, update 3, issued 2024-...; scale 1:40000 · S-57 ENC``."""
+    if prov.get("source") != "S-57 ENC":
+        return str(prov.get("source", "chart"))
+    return (f"{prov.get('cell')}: edition {prov.get('edition')}, update {prov.get('update')}, "
+            f"issued {prov.get('issue_date')}; scale 1:{prov.get('scale')} · S-57 ENC")
+
+
+class ChartController:
+    """One session's chart. ``layers(keys)`` tells the legend which chart layers are drawn;
+    ``hide_maze(hidden)`` hides the raster's own tiles and grid under the picture."""
+
+    def __init__(self, host: ChartHost, view: ChartView, ui: ChartPanel, *,
+                 layers: Callable[[tuple[str, ...]], None],
+                 hide_maze: Callable[[bool], None]) -> None:
+        self.host = host
+        self.view = view
+        self.ui = ui
+        self.layers = layers
+        self.hide_maze = hide_maze
+        self.vessel = chart_vessel()  # the Chart tab's draft, ukc and air draft
+        self.opened: OpenChart | None = None
+        self.last_click: XY | None = None
+        self._opening = False
+
+    @property
+    def active(self) -> bool:
+        return self.opened is not None
+
+    # ---------------------------------------------------------------- opening
+    def open(self, chart_id: str, bbox: Bbox | None = None,
+             resolution: float | None = None) -> OpenChart | None:
+        """Open ``chart_id`` cut to ``bbox`` at ``resolution`` (default: its harbour
+        window) as the session's world, start and goal at the harbour's (or kept, when they
+        lie in the new window), and plan it when live."""
+        try:
+            entry = find_chart(chart_id)
+            home = harbour(entry)
+            bbox = home.bbox if bbox is None else bbox
+            resolution = home.resolution if resolution is None else resolution
+            opened = open_chart(entry, bbox, resolution, self.vessel)
+        except (ChartError, OSError) as exc:
+            self.host.notify("Cannot open the chart", str(exc), error=True)
+            return None
+        ends = self._endpoints(opened, entry, bbox)
+        self._show(opened, ends, fit=True, undoable=not self.active)
+        return opened
+
+    def set_vessel(self, *, draft: float, ukc: float, air_draft: float | None) -> bool:
+        """New vessel figures: the open window is opened again for them (the hazards and the
+        raster depend on them; cached), start and goal kept, and a live session plans
+        again. A start or goal the new vessel cannot be at is a notification."""
+        try:
+            vessel = replace(self.vessel, draft=draft, ukc=ukc, air_draft=air_draft)
+        except ChartError as exc:
+            self.host.notify("Cannot use these vessel figures", str(exc), error=True)
+            return False
+        if vessel == self.vessel:
+            return False
+        self.vessel = vessel
+        if self.opened is None:
+            return True
+        o = self.opened
+        window = o.world.window
+        assert window is not None
+        try:
+            again = open_chart(o.source, window.bbox, window.resolution, vessel)
+        except ChartError as exc:
+            self.host.notify("Cannot open the chart", str(exc), error=True)
+            return False
+        with self.host.lock:
+            ends = (self.host.start, self.host.goal)
+        self._show(again, ends, fit=False, undoable=False)
+        for name, xy in zip(("start", "goal"), ends):
+            message = self.refusal(name, xy)
+            if message:
+                self.host.notify(f"{name.capitalize()} not navigable for this vessel", message,
+                                 error=True)
+        return True
+
+    def _endpoints(self, opened: OpenChart, entry: ChartSource, bbox: Bbox
+                   ) -> tuple[XY, XY] | None:
+        """The harbour's start and goal for its own window; the current ones when the new
+        window holds them; else ``None`` (the session spreads them apart)."""
+        world = opened.world
+        home = harbour(entry)
+        if home.start is not None and home.goal is not None and tuple(bbox) == home.bbox:
+            s, g = world.to_local(np.array([home.start, home.goal]))
+            return (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
+        if self.opened is None or self.opened.world.window is None:
+            return self._apart(opened)
+        with self.host.lock:
+            ends = np.array([self.host.start, self.host.goal], dtype=float)
+        moved = world.to_local(self.opened.world.to_lat_lon(ends))
+        if all(world.why_not_navigable(p) is None for p in moved):
+            return (float(moved[0, 0]), float(moved[0, 1])), (float(moved[1, 0]),
+                                                              float(moved[1, 1]))
+        return self._apart(opened)
+
+    @staticmethod
+    def _apart(opened: OpenChart) -> tuple[XY, XY] | None:
+        """A start and a goal far apart in the window's water, at the vessel's radius (never
+        a smaller one, as a maze without endpoints may get)."""
+        maze = opened.world.maze
+        try:
+            start, goal, _ = spread_endpoints(maze.blocked, maze.resolution,
+                                              opened.world.radius, min_fraction=0.0)
+        except ValueError:
+            return None
+        return tuple(start), tuple(goal)  # type: ignore[return-value]
+
+    def _show(self, opened: OpenChart, ends: tuple[XY, XY] | None, *, fit: bool,
+              undoable: bool) -> None:
+        world = opened.world
+        maze = world.maze if ends is None else replace(world.maze, start=ends[0], goal=ends[1])
+        self._opening = True
+        try:
+            self.opened = opened
+            self.host.load_maze(maze, undoable=undoable, fit=fit)
+        finally:
+            self._opening = False
+        self.hide_maze(True)
+        self.layers(self.view.show(opened.picture, world.maze.name))
+        window = world.window
+        assert window is not None
+        self.ui.chart_opened(ChartShown(world.maze.name, window.bbox, window.resolution,
+                                        world.vessel, opened.picture.legend,
+                                        provenance_text(world.provenance)))
+        self.show_readout()
+
+    def maze_loaded(self, maze: Maze) -> None:
+        """The session loaded a maze: one not opened here (a maze picked, an undo) closes the
+        chart."""
+        if self._opening or self.opened is None:
+            return
+        self.opened = None
+        self.last_click = None
+        self.view.hide()
+        self.hide_maze(False)
+        self.layers(())
+        self.ui.chart_closed()
+
+    # ---------------------------------------------------------------- start, goal, pointer
+    def endpoint_problem(self, xy: XY) -> str | None:
+        """Why the vessel cannot be at ``xy`` on the chart (``None``: it can), in the
+        chart's words."""
+        assert self.opened is not None
+        why = self.opened.world.why_not_navigable(np.asarray(xy, dtype=float))
+        if why is None:
+            return None
+        return why[3:] if why.startswith("is ") else why
+
+    def refusal(self, name: str, xy: XY) -> str | None:
+        """The library's whole message for a start or goal the vessel cannot be at: what is
+        there and how far the nearest navigable water is (``None``: it can be there)."""
+        if self.opened is None:
+            return None
+        try:
+            self.opened.world.check_endpoint(np.asarray(xy, dtype=float), name)
+        except ChartError as exc:
+            return str(exc)
+        return None
+
+    def click(self, xy: XY) -> str:
+        """A click on the chart: its latitude and longitude, and whether the vessel may be
+        there, in the readout."""
+        self.last_click = (float(xy[0]), float(xy[1]))
+        return self.show_readout()
+
+    def describe(self, xy: XY) -> str:
+        assert self.opened is not None
+        world = self.opened.world
+        problem = self.endpoint_problem(xy)
+        where = world.describe_point(np.asarray(xy, dtype=float))
+        return f"{where}: " + ("navigable for this vessel" if problem is None else problem)
+
+    def show_readout(self) -> str:
+        """The readout: the last click's and the markers' latitude and longitude."""
+        if self.opened is None:
+            return ""
+        with self.host.lock:
+            ends = (("start", self.host.start), ("goal", self.host.goal))
+        lines = ["**last click** " + (self.describe(self.last_click) if self.last_click
+                                      else "(click the chart: viser reports clicks, not "
+                                      "hover)")]
+        lines += [f"**{name}** {self.describe(xy)}" for name, xy in ends]
+        text = "\n\n".join(lines)
+        self.ui.show_readout(text)
+        return text
+
+    # ---------------------------------------------------------------- results
+    def annotate(self, result: PlanResult) -> str:
+        """What the status adds of a path on the chart: its exact clearance against the
+        chart's vector hazards (the raster is conservative; this is the check)."""
+        if self.opened is None or not result.ok:
+            return ""
+        check = self.opened.world.check_path(result.path)
+        if check.clear:
+            return (f" · clear of the chart's hazards by {check.min_clearance:.1f} m "
+                    f"({NOT_FOR_NAVIGATION.lower()})")
+        where = self.opened.world.describe_point(np.array(check.at))
+        return (f" · NOT CLEAR: {check.min_clearance:.1f} m from {check.hazard_class} at "
+                f"{where}, under the radius {check.radius:g} m")

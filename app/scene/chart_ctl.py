@@ -238,6 +238,9 @@ class ChartController:
         """A click on the chart: its latitude and longitude, and whether the vessel may be
         there, in the readout."""
         self.last_click = (float(xy[0]), float(xy[1]))
+        if self.opened is not None:
+            self.view.show_click(self.last_click, "+ " + self.opened.world.describe_point(
+                np.asarray(xy, dtype=float)))
         return self.show_readout()
 
     def describe(self, xy: XY) -> str:

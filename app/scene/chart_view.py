@@ -30,6 +30,7 @@ class ChartView:
         self.points: viser.PointCloudHandle | None = None
         self.edge: viser.LineSegmentsHandle | None = None
         self.notice: viser.LabelHandle | None = None
+        self.clicked: viser.LabelHandle | None = None
 
     @property
     def shown(self) -> bool:
@@ -54,7 +55,7 @@ class ChartView:
             xyz[:, 2] = style.Z_CHART_POINTS
             self.points = self.scene.add_point_cloud(
                 "/chart/hazards/points", xyz, picture.point_colours[keep],
-                point_size=max(w, h) / 300, point_shape="circle", precision="float32")
+                point_size=max(w, h) / 160, point_shape="circle", precision="float32")
             layers.append("chart_hazards")
         edge = thinned(picture.edge, budget.CHART_MAX_EDGE_SEGMENTS)
         if len(edge):
@@ -67,8 +68,19 @@ class ChartView:
             layers.append("chart_edge")
         return tuple(layers)
 
+    def show_click(self, xy: tuple[float, float], text: str) -> None:
+        """A label at the point last clicked: its latitude and longitude."""
+        if self.image is None:
+            return
+        position = (float(xy[0]), float(xy[1]), style.Z_MARKER)
+        if self.clicked is None:
+            self.clicked = self.scene.add_label("/chart/map/clicked", text, position=position,
+                                                anchor="bottom-left")
+        else:
+            self.clicked.text, self.clicked.position = text, position
+
     def hide(self) -> None:
-        for handle in (self.image, self.points, self.edge, self.notice):
+        for handle in (self.image, self.points, self.edge, self.notice, self.clicked):
             if handle is not None:
                 handle.remove()
-        self.image = self.points = self.edge = self.notice = None
+        self.image = self.points = self.edge = self.notice = self.clicked = None

@@ -88,6 +88,8 @@ def test_a_click_reads_latitude_and_longitude_and_paints_nothing(chart_session) 
     assert s.click(xy) == 0 and s.walls == walls
     text = s.ui.chart.readout.content
     assert "38.79000 N, 76.22000 W" in text and "navigable for this vessel" in text
+    label = s.charts.view.clicked  # and on the map, at the point
+    assert "38.79000 N" in label.text and tuple(label.position[:2]) == pytest.approx(xy)
     assert s.stroke("start", xy) == 0 and s.walls == walls
     s.click(_local(s, LAND_AT))
     assert "on land" in s.ui.chart.readout.content

@@ -74,6 +74,10 @@ class ChartTab:
                                       hint="the chart's default window")
         self.open_button = gui.add_button("Open chart", icon=viser.Icon.MAP,
                                           disabled=not charts, color="violet")
+        self.readout = gui.add_markdown("")
+        with gui.add_folder("Chart legend", expand_by_default=True):
+            self.legend = gui.add_html("")
+            self.provenance = gui.add_markdown("")
         v = chart_vessel()
         with gui.add_folder("Vessel", expand_by_default=True):
             self.draft = gui.add_number("Draft (m)", v.draft, min=0.0, max=30.0, step=0.1,
@@ -85,9 +89,6 @@ class ChartTab:
                 "Air draft (m)", v.air_draft if v.air_draft is not None else 0.0, min=0.0,
                 max=100.0, step=0.1, hint="the highest point above the waterline: bridges "
                 "and overhead cables lower than this are hazards (0: unknown, all are)")
-        self.readout = gui.add_markdown("")
-        self.provenance = gui.add_markdown("")
-        self.legend = gui.add_html("")
         self._bind()
 
     def _bind(self) -> None:

@@ -38,7 +38,8 @@ DEEP_FROM_M = 30.0  # depths from here on are DEEP
 NO_DEPTH: Rgb = (236, 239, 242)  # covered water without a depth area
 OUTSIDE: Rgb = (190, 190, 190)  # outside the cell's coverage
 UNSAFE: Rgb = (205, 45, 45)  # the hatch over depths too shallow for the vessel
-HATCH_PX = 9  # the hatch's period (pixels), one in three of them red
+HATCH_PX = 9  # the hatch's least period (pixels), one in three of them red ...
+HATCH_PER_SIDE = 90  # ... and at most this many periods across the picture's longer side
 HATCH_KEEP = 0.7  # of the red in a stripe (the rest: the band under it)
 HAZARD_AREA: Rgb = (120, 40, 130)  # obstruction and wreck areas, pontoons, hulks...
 CONSTRUCTION: Rgb = (95, 80, 70)  # shoreline constructions, dykes, causeways
@@ -237,7 +238,8 @@ def chart_picture(records: Sequence[Record], window: Window, vessel: ChartVessel
     image = lut[codes]
     if unsafe.any():
         rows, cols = np.indices(shape)
-        stripe = ((rows + cols) % HATCH_PX) < max(1, HATCH_PX // 3)
+        period = max(HATCH_PX, max(shape) // HATCH_PER_SIDE)  # seen whole in a fitted view
+        stripe = ((rows + cols) % period) < max(1, period // 3)
         mark = stripe & unsafe.astype(bool) & np.isin(codes, sorted(water))
         image[mark] = hatch_colour(image[mark])
         legend.append(LegendEntry(f"too shallow for the vessel (under {vessel.min_depth:g} "

@@ -281,6 +281,7 @@ def serve(
     from app.hosts import guarded_viser
     from app.jobs import JobPool
     from app.scene import SceneApp
+    from app.scene.charts import list_charts, store_charts
     from app.scene.drafts import DraftStore
     from app.scene.library import BundledLibrary, StoreLibrary
 
@@ -305,7 +306,10 @@ def serve(
     store = getattr(app.state, "store", None)
     library = StoreLibrary(store) if store is not None else BundledLibrary()
     drafts = DraftStore(Path(settings.data_dir) / "drafts")  # the store lists only *.json
-    scene = SceneApp(scene_server, pool, maze=first, library=library, drafts=drafts)
+    chart_store = getattr(app.state, "charts", None)  # uploaded charts open in the scene too
+    charts = store_charts(chart_store) if chart_store is not None else list_charts
+    scene = SceneApp(scene_server, pool, maze=first, library=library, drafts=drafts,
+                     charts=charts)
     server = _Server(uvicorn.Config(
         app, log_level="info", lifespan="on", timeout_keep_alive=settings.keep_alive_s,
         limit_concurrency=settings.max_connections,

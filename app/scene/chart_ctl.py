@@ -27,7 +27,15 @@ from planner.world.charts.picture import LegendEntry
 from planner.world.maze import Maze
 
 from .chart_view import ChartView
-from .charts import Bbox, ChartSource, OpenChart, find_chart, harbour, open_chart
+from .charts import (
+    Bbox,
+    ChartSource,
+    OpenChart,
+    find_chart,
+    harbour,
+    list_charts,
+    open_chart,
+)
 from .library import spread_endpoints
 
 log = logging.getLogger(__name__)
@@ -85,8 +93,10 @@ class ChartController:
 
     def __init__(self, host: ChartHost, view: ChartView, ui: ChartPanel, *,
                  layers: Callable[[tuple[str, ...]], None],
-                 hide_maze: Callable[[bool], None]) -> None:
+                 hide_maze: Callable[[bool], None],
+                 listing: Callable[[], list[ChartSource]] = list_charts) -> None:
         self.host = host
+        self.listing = listing  # the charts there are (charts.list_charts / store_charts)
         self.view = view
         self.ui = ui
         self.layers = layers
@@ -107,7 +117,7 @@ class ChartController:
         window) as the session's world, start and goal at the harbour's (or kept, when they
         lie in the new window), and plan it when live."""
         try:
-            entry = find_chart(chart_id)
+            entry = find_chart(chart_id, self.listing())
             home = harbour(entry)
             bbox = home.bbox if bbox is None else bbox
             resolution = home.resolution if resolution is None else resolution

@@ -1,18 +1,20 @@
 """The charts the scene can open (not for navigation), their default windows, and the worlds
 and pictures opened from them, kept for the next tab or the next draft (no viser here).
 
-:func:`list_charts` is the one place the scene learns which charts exist: today the bundled
-ENC cells (every ``mazes/charts/*/*.000``); the chart store's listing
-(``app.chart_store.list_charts()``, entries with ``id``, ``name``, ``kind``, ``source``,
-``path``) replaces its body.
+:func:`list_charts` lists the bundled ENC cells (every ``mazes/charts/*/*.000``);
+``serve`` gives the scene :func:`store_charts` instead, the REST API's chart store's listing
+(``app.chart_store.ChartStore``: bundled and uploaded), so a chart ``PUT /api/charts/{id}``
+stored opens in the scene.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from planner.charts_mission import load_chart
 from planner.world.charts import ChartError, ChartVessel, ChartWorld
@@ -59,19 +61,32 @@ HARBOURS: dict[str, Harbour] = {
 }
 
 
+DRAWN_KINDS = ("s57",)  # what the scene opens (harbour): ENC cells
+
+
 def list_charts() -> list[ChartSource]:
-    """Every chart the scene offers, bundled first. (Wire ``app.chart_store.list_charts()``
-    in here.)"""
+    """The bundled charts (the scene's listing without a chart store)."""
     return [ChartSource(p.stem, p.stem, "s57", "bundled", p)
             for p in sorted(CHARTS_DIR.glob("*/*.000"))]
 
 
-def find_chart(chart_id: str) -> ChartSource:
-    for entry in list_charts():
+def store_charts(store: Any) -> Callable[[], list[ChartSource]]:
+    """The listing of ``store`` (an ``app.chart_store.ChartStore``: bundled, then uploaded),
+    read afresh each time, of the kinds the scene draws."""
+    def listing() -> list[ChartSource]:
+        return [ChartSource(e.id, e.name, e.kind, e.source, Path(e.path))
+                for e in store.list_charts() if e.kind in DRAWN_KINDS]
+    return listing
+
+
+def find_chart(chart_id: str, charts: Iterable[ChartSource]) -> ChartSource:
+    """The chart ``chart_id`` of a listing; a ``ChartError`` naming the ones there are."""
+    charts = list(charts)
+    for entry in charts:
         if entry.id == chart_id:
             return entry
     raise ChartError(f"no chart {chart_id!r}; the scene has "
-                     f"{', '.join(e.id for e in list_charts()) or 'none'}")
+                     f"{', '.join(e.id for e in charts) or 'none'}")
 
 
 def _records(path: Path) -> tuple:
@@ -88,7 +103,7 @@ def _records(path: Path) -> tuple:
 def harbour(entry: ChartSource) -> Harbour:
     """The window a chart opens on: its known harbour, else a square of
     :data:`DEFAULT_SPAN_M` at the middle of its coverage (``DEFAULT_RESOLUTION``)."""
-    known = HARBOURS.get(entry.id)
+    known = HARBOURS.get(entry.id) or HARBOURS.get(entry.name)  # an uploaded copy: its cell
     if known is not None:
         return known
     if entry.path.suffix.lower() != ".000":

@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import logging
 import threading
+from collections.abc import Callable
 
 import viser
 
 from planner.world.maze import Maze, bundled_maze_path, load_maze
 
+from .charts import ChartSource, list_charts
 from .drafts import DraftStore
 from .library import BundledLibrary, MazeLibrary
 from .plan_ctl import PlanPool
@@ -32,6 +34,7 @@ class SceneApp:
         plan_on_connect: bool = True,
         live: bool = True,
         drafts: DraftStore | None = None,
+        charts: Callable[[], list[ChartSource]] = list_charts,
     ) -> None:
         self.server = server
         self.pool = pool
@@ -40,6 +43,7 @@ class SceneApp:
         self.plan_on_connect = plan_on_connect
         self.live = live  # new tabs re-plan by themselves after every change
         self.drafts = drafts  # unsaved edits kept across a reload (None: not kept)
+        self.charts = charts  # the charts the Chart tab lists (app.scene.charts)
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
         self._ready = threading.Condition(self._lock)
@@ -51,7 +55,7 @@ class SceneApp:
         log.info("scene: client %s connected", client.client_id)
         session = Session(client, self.pool, self.maze, library=self.library,
                           plan_on_connect=self.plan_on_connect, live=self.live,
-                          drafts=self.drafts)  # fmt: skip
+                          drafts=self.drafts, charts=self.charts)  # fmt: skip
         with self._ready:
             self.sessions[client.client_id] = session
             self._ready.notify_all()

@@ -38,7 +38,7 @@ from .actions import MazeInfo
 from .boat import BoatView, SailOptions
 from .chart_ctl import ChartController
 from .chart_view import ChartView
-from .charts import list_charts, parse_bbox
+from .charts import ChartSource, list_charts, parse_bbox
 from .compare import CompareView, Run
 from .compare_ctl import CompareController, CompareRun
 from .download import download_path, writable
@@ -86,6 +86,7 @@ class Session:
         plan_on_connect: bool = True,
         live: bool = True,
         drafts: DraftStore | None = None,
+        charts: Callable[[], list[ChartSource]] = list_charts,
     ) -> None:
         self.client = client
         self.library: MazeLibrary = library or BundledLibrary()
@@ -107,7 +108,7 @@ class Session:
 
         scene = client.scene
         self.ui = Panel(client.gui, self, names=self.library.names(), atomic=client.atomic,
-                        charts=list_charts())
+                        charts=charts())
         self._flush()  # the panel (saying "loading the maze...") first, before the tiles
         # the legend's layers: their group frames come before anything drawn under them
         self.layers = Layers(scene, on_change=lambda: self.ui.show_legend(self.layers.entries()))
@@ -148,7 +149,7 @@ class Session:
         self.charts = ChartController(
             self, ChartView(scene), self.ui,
             layers=lambda keys: self.layers.show("chart", keys),
-            hide_maze=lambda hidden: self.view.set_cells_visible(not hidden))
+            hide_maze=lambda hidden: self.view.set_cells_visible(not hidden), listing=charts)
         self.plans.annotate = self.charts.annotate
         self.markers = {
             name: Endpoint(

@@ -194,3 +194,34 @@ def test_the_session_and_panel_meet_the_chart_interfaces(chart_session) -> None:
     # the listing and its cache know nothing of viser
     code = "import sys, app.scene.charts; assert 'viser' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+def test_a_chart_in_the_store_is_listed_and_opens(server, pool, narrow_door, browser,
+                                                   tmp_path) -> None:
+    """The scene lists the REST API's chart store (``serve`` wires ``store_charts``): a cell
+    stored under its own id (as ``PUT /api/charts/{id}`` leaves it) opens on its cell's
+    harbour; a nav2 map of the store, which has no latitudes, is not offered."""
+    import shutil
+
+    from app.chart_store import ChartStore
+    from app.scene.charts import CHARTS_DIR, store_charts
+
+    root = tmp_path / "charts"
+    shutil.copytree(CHARTS_DIR / CELL, root / "my-copy")
+    (root / "a-map").mkdir()
+    (root / "a-map" / "map.yaml").write_text("image: map.pgm\nresolution: 1.0\n")
+    listing = store_charts(ChartStore(root, CHARTS_DIR))
+    assert [(e.id, e.source) for e in listing()] == [(CELL, "bundled"), ("my-copy", "stored")]
+    app = SceneApp(server, pool, maze=narrow_door, plan_on_connect=False, live=False,
+                   charts=listing)
+    try:
+        s = session_of(app)
+        assert s.charts.open("my-copy") is not None and s.charts.active
+        assert s.charts.opened.world.window is not None
+        bbox = HARBOURS[CELL].bbox
+        lat, lon = s.charts.opened.world.to_lat_lon(np.array([[0.0, 0.0]]))[0]
+        assert bbox[0] - 0.01 <= lon <= bbox[2] + 0.01 and bbox[1] - 0.01 <= lat <= bbox[3] + 0.01
+        assert s.charts.open("a-map") is None  # not listed: a notification, nothing opened
+        s.wait_idle()
+    finally:
+        app.close()

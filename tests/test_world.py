@@ -250,7 +250,7 @@ def test_a_route_asked_twice_from_one_start_is_the_same_and_descends_once(monkey
 
 @pytest.mark.parametrize("factor", [2, 3, 4, 8])
 def test_coarse_blocks_are_open_where_any_cell_is(factor):
-    from planner.world.world import _coarse_any
+    from planner.world.coarse import coarse_any as _coarse_any
 
     rng = np.random.default_rng(factor)
     mask = rng.random((37, 53)) < 0.03  # ragged edges: the last blocks are partly padding

@@ -59,6 +59,16 @@ class ClearanceChecker:
         self._ox = ox.ravel()
         self._oy = oy.ravel()
 
+    def _ensure(self, p: np.ndarray, *, margin: int = 1) -> None:
+        """Tiled tables: compute the tiles within ``margin`` cells of points ``(N, 2)``
+        before their cells (and nearest lattice points) are read."""
+        ensure = self._tables.ensure
+        if ensure is None or not len(p):
+            return
+        ix = np.floor(p[:, 0] / self.res).astype(np.intp)
+        iy = np.floor(p[:, 1] / self.res).astype(np.intp)
+        ensure(iy, ix, margin)
+
     @property
     def _lower_rows(self) -> list:
         return self._tables.lower_rows
@@ -74,6 +84,7 @@ class ClearanceChecker:
         Exact up to ``self.reach``; beyond it a lower bound >= reach. Zero inside walls.
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
+        self._ensure(p)
         far = self._tables.lower
         k = self.k
         ix = np.floor(p[:, 0] / self.res).astype(np.intp)
@@ -108,7 +119,8 @@ class ClearanceChecker:
         sel = np.flatnonzero(~inside_wall)
         if not len(sel):
             return out
-        if not self._tables.has_tree and len(sel) * len(self._ox) <= WINDOW_BUDGET:
+        if self._tables.windows_only or (not self._tables.has_tree
+                                         and len(sel) * len(self._ox) <= WINDOW_BUDGET):
             # a few points and no tree yet: their windows cost less than building it
             out[sel] = self._window(p[sel], ix[sel], iy[sel])
             return out
@@ -158,6 +170,7 @@ class ClearanceChecker:
         without further work; the others get the exact window computation.
         """
         p = np.asarray(points, dtype=float).reshape(-1, 2)
+        self._ensure(p)
         lower = self._tables.lower
         k = self.k
         ix = np.floor(p[:, 0] / self.res).astype(np.intp)
@@ -216,6 +229,8 @@ class ClearanceChecker:
         when that fails are the fine samples (``self.step`` apart) checked exactly.
         """
         ax, ay, bx, by = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+        if self._tables.ensure is not None:
+            self._ensure(densify(np.array([[ax, ay], [bx, by]]), 4.0 * self.res), margin=3)
         length = ((bx - ax) ** 2 + (by - ay) ** 2) ** 0.5
         n = int(length / self.res) + 1
         need = self.radius + 0.5 * length / n
@@ -309,6 +324,7 @@ class ClearanceChecker:
         path = np.asarray(path, dtype=float).reshape(-1, 2)
         coarse = max(0.25 * self.res, self.step)
         pts = densify(path, coarse)
+        self._ensure(pts)
         open_ = self._coarse_open(pts, self.radius + 0.5 * coarse)
         if open_ is None:
             return False  # a sample itself collides
@@ -329,6 +345,7 @@ class ClearanceChecker:
     def min_clearance(self, path: np.ndarray) -> float:
         """Smallest clearance along the densified path (metres, capped at ``reach``)."""
         pts = self.densify(path)
+        self._ensure(pts)
         if self._tables.lattice is None:
             return float(self.clearance(pts).min())
         # exact work only where the lattice's bounds leave the minimum undecided
@@ -362,15 +379,23 @@ class Tables:
     callbacks: RRT's motion checks) are made on first use, and so is the tree when it is
     given as a function that builds it: the exact clearance is needed only for points the
     bounds leave undecided, and a re-plan on an edited World often has none (a tree of a
-    500 x 500 maze's wall boundary takes 3 ms)."""
+    500 x 500 maze's wall boundary takes 3 ms).
+
+    Tiled tables (a big map's, ``planner.world.tiles``) are filled where ``ensure`` is asked
+    for (``ensure(rows, cols, margin)``: map cells the caller is about to read, and
+    how many cells round them), and have no
+    tree (``tree`` None): the exact clearance takes the window round each point."""
 
     def __init__(self, occ: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                 tree: cKDTree | Callable[[], cKDTree], k: int,
+                 tree: cKDTree | Callable[[], cKDTree] | None, k: int,
                  lattice: np.ndarray | None = None, lattice_pad: int = 0,
-                 centre: np.ndarray | None = None) -> None:
-        for a in (occ, lower, upper):
-            a.setflags(write=False)
+                 centre: np.ndarray | None = None,
+                 ensure: Callable[[np.ndarray, np.ndarray, int], None] | None = None) -> None:
+        if ensure is None:
+            for a in (occ, lower, upper):
+                a.setflags(write=False)
         self.occ, self.lower, self.upper, self.k = occ, lower, upper, k
+        self.ensure = ensure
         self._tree, self._make_tree = (tree, None) if isinstance(tree, cKDTree) else (None, tree)
         # optional: exact clearance at every half-cell lattice point (``planner.world.lattice``),
         # padded by ``lattice_pad`` cells; it decides most points near walls without the
@@ -384,6 +409,18 @@ class Tables:
     def has_tree(self) -> bool:
         """Whether the boundary KD-tree is built."""
         return self._tree is not None
+
+    @property
+    def windows_only(self) -> bool:
+        """Whether the exact clearance always takes the windows (tiled tables: no tree)."""
+        return self._tree is None and self._make_tree is None
+
+    def refresh_rows(self, r0: int, r1: int) -> None:
+        """Forget the Python rows ``r0:r1`` (padded frame) made so far: a tile wrote them."""
+        for name in ("lower_rows", "upper_rows"):
+            rows = self.__dict__.get(name)
+            if rows is not None:
+                rows.forget(r0, r1)
 
     @property
     def tree(self) -> cKDTree:
@@ -419,6 +456,10 @@ class Rows:
             row = self._rows[iy] = self._table[iy].tolist()
         return row
 
+    def forget(self, r0: int, r1: int) -> None:
+        """Rows ``r0:r1`` are converted again on their next use (their table changed)."""
+        self._rows[max(r0, 0) : max(r1, 0)] = [None] * len(self._rows[max(r0, 0) : max(r1, 0)])
+
 
 def boundary_tree(blocked_yx: np.ndarray, res: float) -> cKDTree:
     """A KD-tree of the world centres of the wall cells ``[iy, ix]`` with an open side."""
@@ -451,13 +492,32 @@ def tables_from_clearance(occ_yx: np.ndarray, clearance_yx: np.ndarray, res: flo
     1-Lipschitz, so every point of a cell is within ``res/sqrt2`` of its centre's."""
     occ = np.pad(occ_yx, k, constant_values=True)
     centre = np.pad(clearance_yx, k, constant_values=0.0)
-    slack = res / SQRT2 + FLOAT32_TOL * (1.0 + centre)
-    lower = np.where(occ, 0.0, np.maximum(centre - slack, 0.0))
-    upper = np.where(occ, -1.0, centre + slack)
+    lower, upper = bounds_from_clearance(occ, centre, res)
     if tree is None:
         return Tables(occ, lower, upper, partial(shifted_boundary_tree, occ_yx, res, 1, 1),
                       k, lattice, lattice_pad)
     return Tables(occ, lower, upper, tree, k, lattice, lattice_pad)
+
+
+def bounds_from_clearance(occ: np.ndarray, centre: np.ndarray, res: float
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """Clearance lower and upper bounds for every point of each cell, from the exact
+    clearance of its centre (a World's tables): within ``res/sqrt2`` of it, plus the
+    float32 transform's slack."""
+    slack = res / SQRT2 + FLOAT32_TOL * (1.0 + centre)
+    return np.where(occ, 0.0, np.maximum(centre - slack, 0.0)), np.where(occ, -1.0, centre + slack)
+
+
+def bounds_from_centres(occ: np.ndarray, centre: np.ndarray, res: float
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """Clearance lower and upper bounds for every point of each cell, from the distance
+    between its centre and the nearest wall cell's centre (the independent checker's
+    tables). Any point of the cell is within res/sqrt2 of the centre, and any wall square
+    within res/sqrt2 of its centre: clearance >= centre distance - res*sqrt2; and the wall
+    square nearest the centre is within centre distance + res/sqrt2 of any point in the
+    cell: an upper bound that proves collisions without exact work."""
+    lower = np.where(occ, 0.0, np.maximum(centre - res * SQRT2, 0.0))
+    return lower, np.where(occ, -1.0, centre + res / SQRT2)
 
 
 @byte_cached(TABLES_CACHE_BYTES)
@@ -466,13 +526,7 @@ def _tables(keyed: _Keyed, k: int) -> Tables:
     maze = keyed.maze
     occ = np.pad(maze.occupancy.T, k + 1, constant_values=True)
     centre = ndimage.distance_transform_edt(~occ) * maze.resolution
-    # any point in the cell is within res/sqrt2 of the centre, and any wall square is within
-    # res/sqrt2 of its centre: clearance >= centre distance - res*sqrt2
-    lower = np.maximum(centre - maze.resolution * SQRT2, 0.0)
-    lower[occ] = 0.0
-    # and the wall square nearest the centre is within centre distance + res/sqrt2 of any
-    # point in the cell: an upper bound that proves collisions without exact work
-    upper = np.where(occ, -1.0, centre + maze.resolution / SQRT2)
+    lower, upper = bounds_from_centres(occ, centre, maze.resolution)
     occ = occ[1:-1, 1:-1]
     lower = lower[1:-1, 1:-1]
     upper = upper[1:-1, 1:-1]
@@ -517,9 +571,8 @@ def patched_tables(old: Tables, maze: Maze, box: tuple[int, int, int, int]) -> T
     # the bounds change only where the centre distances did: the old ones elsewhere
     lower = np.pad(old.lower, 1, constant_values=0.0)
     upper = np.pad(old.upper, 1, constant_values=-1.0)
-    c, o = centre[iy0:iy1, ix0:ix1], occ[iy0:iy1, ix0:ix1]
-    lower[iy0:iy1, ix0:ix1] = np.where(o, 0.0, np.maximum(c - res * SQRT2, 0.0))
-    upper[iy0:iy1, ix0:ix1] = np.where(o, -1.0, c + res / SQRT2)
+    lower[iy0:iy1, ix0:ix1], upper[iy0:iy1, ix0:ix1] = bounds_from_centres(
+        occ[iy0:iy1, ix0:ix1], centre[iy0:iy1, ix0:ix1], res)
     occ, lower, upper = occ[1:-1, 1:-1], lower[1:-1, 1:-1], upper[1:-1, 1:-1]
     return Tables(occ, lower, upper, partial(shifted_boundary_tree, occ, res, k), k,
                   centre=centre[1:-1, 1:-1])

@@ -301,6 +301,7 @@ class LatticeVisibility:
         if tables.lattice is None:
             raise ValueError("the checker has no lattice (a World's checkers have)")
         self.lattice = tables.lattice
+        self.ensure = tables.ensure  # tiled tables: the tiles a segment reads, first
         self.off = 2 * tables.lattice_pad
         self.h = 0.5 * checker.res
         self.step = float(step)
@@ -320,6 +321,9 @@ class LatticeVisibility:
         y = (ay + (by - ay) * t) / self.h
         i = np.rint(x)
         j = np.rint(y)
+        if self.ensure is not None:  # samples 4 cells apart, and the cells round them
+            pick = np.r_[0 : n + 1 : max(int(8.0 * self.h / self.step), 1), n]
+            self.ensure((j[pick] // 2).astype(np.intp), (i[pick] // 2).astype(np.intp), 3)
         d = self.lattice[j.astype(np.intp) + self.off, i.astype(np.intp) + self.off]
         gap = np.hypot(x - i, y - j) * self.h
         return bool((d - gap).min() >= self.need)

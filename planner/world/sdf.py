@@ -8,6 +8,7 @@ nothing outside the map ever reads as free space.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -31,10 +32,15 @@ class SignedDistanceField:
     values: np.ndarray
     origin: tuple[float, float]
     cell: float
+    # a big map's field is computed in tiles (``planner.world.tiles``): the tiles round
+    # world points ``(N, 2)``, computed before they are read
+    ensure: Callable[[np.ndarray], None] | None = None
 
     def query(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Signed distance ``(N,)`` and gradient ``(N, 2)`` at world points ``(N, 2)``."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
+        if self.ensure is not None:
+            self.ensure(p)
         h, w = self.values.shape
         # continuous index of the point relative to cell centres
         fx = (p[:, 0] - self.origin[0]) / self.cell - 0.5

@@ -17,6 +17,14 @@ maze and radius and then serves every plan on it:
 ``update`` paints or erases a rectangle of cells and returns the new World, recomputing the
 fields only in a window round the rectangle. ``world_for`` keeps recent Worlds per maze
 content and radius, so every request and the scene share them.
+
+**Coarse to fine** (maps of ``TILED_CELLS`` or more, ``World.tiled``): nothing is computed
+over the whole map but the exact traversable masks (``coarse.clear_mask``, a dilation of
+the walls) and a coarse level of blocks over them. The route's fine march runs in the
+corridor of blocks the coarse level bounds (``_tiled_field``: widened until the bound
+holds), and the fine fields (lattice distance, SDF, centre clearance, checker tables) and
+the verifier's own tables are computed in tiles where they are read, capped at ``cap``
+(``planner.world.tiles``). Smaller maps are built whole, as before.
 """
 
 from __future__ import annotations
@@ -31,7 +39,8 @@ from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
 from planner.core.cache import MB, ByteLRU
-from planner.world import budget, lattice
+from planner.world import budget, lattice, tiles
+from planner.world.coarse import clear_mask, coarse_any, coarse_route
 from planner.world.collision import (
     SQRT2,
     ClearanceChecker,
@@ -52,6 +61,21 @@ from planner.world.sdf import SignedDistanceField, maze_key
 
 PAD = 4  # wall cells round the map in the SDF: GPMP2 reads a wall beyond the border
 CORRIDOR_CELLS = 40_000  # maps this large march a coarse corridor first (``World._corridor``)
+# maps this large are coarse to fine: fields in tiles, the route in a bounded corridor (a
+# 1000 x 1000 map built whole took 0.4 s; every bundled and Moving AI map is smaller)
+TILED_CELLS = 1_000_000
+COARSE_BLOCKS = 65_536  # the coarse level's blocks, about (a march of them: ~10 ms)
+# the corridor holds every route within this of the optimum: the longest path a plan keeps
+# (bench/regression.py's 1.05 x), and the coarse optimum's usual shortfall below the fine
+CORRIDOR_SLACK = 0.05
+COARSE_SHORTFALL = 0.03
+
+
+def field_cap(radius: float, res: float) -> float:
+    """How far (m) a tiled World's distances are exact (beyond: the cap): every distance the
+    planner compares with, GPMP2's safety distance and the corridor room it probes (about
+    twice it) and the support spacing's room (up to 8 cells), with room to spare."""
+    return float(np.ceil(max(8.0 * res, 4.0 * radius + 2.0 * res) / res) * res)
 
 
 @dataclass
@@ -85,18 +109,24 @@ class World:
         self.res = maze.resolution
         self.key = maze_key(maze)
         self.blocked = maze.occupancy.T  # [iy, ix], iy = 0 south
-        if _fields is None:
+        self.tiled = _fields is None and self.blocked.size >= TILED_CELLS
+        self.cap = field_cap(self.radius, self.res) if self.tiled else np.inf
+        self._grid_tiles: tiles.TileGrid | None = None
+        if self.tiled:
+            outside, signed = self._tiled_fields()
+        elif _fields is None:
             outside = lattice.wall_distance(self.blocked, self.res, PAD)
             signed = lattice.signed_distance(self.blocked, self.res, PAD, outside)
         else:
             outside, signed = _fields
-        for a in (outside, signed):
-            a.setflags(write=False)
+        if not self.tiled:
+            for a in (outside, signed):
+                a.setflags(write=False)
         self._outside = outside
         self._signed = signed
         h = 0.5 * self.res
         self.sdf = SignedDistanceField(values=signed, origin=(-PAD * self.res - 0.5 * h,) * 2,
-                                       cell=h)
+                                       cell=h, ensure=self._ensure_points if self.tiled else None)
         self.clearance = lattice.centres(outside, PAD)  # [iy, ix], exact, m
         self._tables: dict[int, Tables] = {}
         self._checkers: dict[float, ClearanceChecker] = {}
@@ -108,19 +138,66 @@ class World:
         self._lock = threading.Lock()
         self.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3)
 
+    # ------------------------------------------------------------------ tiles
+    def _tiled_fields(self) -> tuple[np.ndarray, np.ndarray]:
+        """The lattice fields of a tiled World: whole-map arrays no tile has written yet."""
+        grid = np.pad(self.blocked, PAD, constant_values=True)
+        self._grid = grid
+        self._halo = int(round(self.cap / self.res)) + 1
+        shape = (2 * grid.shape[0] + 1, 2 * grid.shape[1] + 1)
+        outside = np.zeros(shape, dtype=np.float32)
+        signed = np.zeros(shape, dtype=np.float32)
+        self._grid_tiles = tiles.TileGrid(grid.shape, self._fill_tile)
+        return outside, signed
+
+    def _fill_tile(self, box: tiles.Box) -> None:
+        """Compute one tile (``box``: cells of the map padded by ``PAD``) of the lattice
+        fields, and of the checker tables made so far."""
+        where, out, signed = tiles.lattice_tile(self._grid, self.res, box, self._halo)
+        self._outside[where] = out
+        self._signed[where] = signed
+        for t in self._tables.values():
+            tiles.fill_world_table(t, self._outside, self.res, box, PAD)
+
+    def _ensure_cells(self, rows: np.ndarray, cols: np.ndarray, margin: int = 1) -> None:
+        """The tiles within ``margin`` of map cells ``[rows, cols]``, computed now."""
+        self._grid_tiles.ensure_cells(np.asarray(rows) + PAD, np.asarray(cols) + PAD, margin)
+
+    def _ensure_points(self, p: np.ndarray) -> None:
+        """The tiles round world points ``(N, 2)`` (the SDF reads the lattice round them)."""
+        p = np.asarray(p, dtype=float).reshape(-1, 2)
+        self._ensure_cells(np.floor(p[:, 1] / self.res).astype(np.intp),
+                           np.floor(p[:, 0] / self.res).astype(np.intp), 2)
+
+    @property
+    def tiles_done(self) -> int:
+        """How many fine tiles a tiled World has computed (0 when built whole)."""
+        return 0 if self._grid_tiles is None else self._grid_tiles.filled
+
     # ------------------------------------------------------------------ checks
     @property
     def max_clearance(self) -> float:
-        """The largest clearance of any cell centre (m)."""
+        """The largest clearance of any cell centre (m); a tiled World's clearances are
+        known up to its ``cap``, which it answers."""
+        if self.tiled:
+            return float(self.cap)
         return float(self.clearance.max(initial=0.0))
 
     def tables(self, k: int) -> Tables:
-        """Checker tables padded by ``k`` cells, from the exact centre clearance."""
+        """Checker tables padded by ``k`` cells, from the exact centre clearance (a tiled
+        World's: filled with its tiles)."""
         with self._lock:
             if k not in self._tables:
-                self._tables[k] = tables_from_clearance(
-                    self.blocked, self.clearance, self.res, k, lattice=self._outside,
-                    lattice_pad=PAD)
+                if self.tiled:
+                    t = tiles.world_tables(self.blocked, self.res, k, self._outside, PAD,
+                                           self._ensure_cells)
+                    for box in self._grid_tiles.tiles():
+                        tiles.fill_world_table(t, self._outside, self.res, box, PAD)
+                    self._tables[k] = t
+                else:
+                    self._tables[k] = tables_from_clearance(
+                        self.blocked, self.clearance, self.res, k, lattice=self._outside,
+                        lattice_pad=PAD)
             return self._tables[k]
 
     def checker_at(self, radius: float, *, step: float | None = None) -> ClearanceChecker:
@@ -128,6 +205,9 @@ class World:
         key = (float(radius), step)
         if key not in self._checkers:
             budget.check_tables(self.maze.width, self.maze.height, self.res, radius)
+            if float(radius) + self.res > self.cap:
+                raise ValueError(f"a clearance of {radius:g} m is beyond what this World's "
+                                 f"tiles know ({self.cap:g} m)")
             k = int(np.ceil(float(radius) / self.res)) + 1
             self._checkers[key] = ClearanceChecker(self.maze, radius, step=step,
                                                    tables=self.tables(k))
@@ -143,7 +223,8 @@ class World:
         """The independent checker at the robot radius: its own tables, nothing of the
         World's fields (made on first use)."""
         if self._verifier is None:
-            self._verifier = ClearanceChecker(self.maze, self.radius)
+            tables = tiles.own_tables(self.maze, self.radius) if self.tiled else None
+            self._verifier = ClearanceChecker(self.maze, self.radius, tables=tables)
         return self._verifier
 
     def traversable(self, clearance: float) -> np.ndarray:
@@ -151,7 +232,10 @@ class World:
         the map's outside (a wall cell's centre is never traversable)."""
         c = float(clearance)
         if c not in self._masks:
-            mask = (self.clearance >= c) & (self.clearance > 0)
+            if self.tiled:  # the same mask, exact, without the distances
+                mask = clear_mask(self.blocked, self.res, c)
+            else:
+                mask = (self.clearance >= c) & (self.clearance > 0)
             mask.setflags(write=False)
             self._masks[c] = mask
         return self._masks[c]
@@ -195,6 +279,11 @@ class World:
         mask[g] = True
         if s is not None:
             mask[s] = True
+        if self.tiled:
+            dist = self._tiled_field(mask, g, s)
+            if blocked is None:
+                self._keep(key, _Field(dist, np.inf if s is None else 0.0))
+            return dist
         if s is not None and mask.size >= CORRIDOR_CELLS:
             corridor = self._corridor(mask, g, s)
             if corridor is not None:
@@ -241,21 +330,52 @@ class World:
         from the goal and from the start add up to within ``slack`` of the coarse route's
         length, plus a coarse cell round them: every route near the shortest, whatever way
         round the obstacles it goes. ``None`` when the coarse grid finds no route."""
-        h, w = mask.shape
-        coarse = _coarse_any(mask, factor)
-        cg, cs = (g[0] // factor, g[1] // factor), (s[0] // factor, s[1] // factor)
-        cell = factor * self.res
         t = time.perf_counter()
-        from_g = march(coarse, cell, cg, np.inf)
-        if not np.isfinite(from_g[cs]):
-            return None
-        from_s = march(coarse, cell, cs, np.inf)
+        coarse = coarse_route(mask, self.res, g, s, factor)
         self.stats.march_ms += (time.perf_counter() - t) * 1e3
-        total = from_g[cs]
-        near = from_g + from_s <= (1.0 + slack) * total + 2.0 * cell
-        near = ndimage.binary_dilation(near, structure=np.ones((3, 3), dtype=bool))
-        fine = np.repeat(np.repeat(near, factor, axis=0), factor, axis=1)[:h, :w]
-        return fine
+        if coarse is None:
+            return None
+        return coarse.corridor((1.0 + slack) * coarse.optimum + 2.0 * coarse.cell)
+
+    def _tiled_field(self, mask: np.ndarray, g: tuple[int, int],
+                     s: tuple[int, int] | None) -> np.ndarray:
+        """A tiled World's goal field: the fine march inside the corridor of blocks whose
+        coarse distances from the goal and the start add up to at most a bound ``B``,
+        widened until the route found proves it held the optimum (docs/architecture.md):
+        with ``L`` the fine route's length inside it and ``m`` the blocks' offsets, every
+        path within ``CORRIDOR_SLACK`` of the optimum lies inside once
+        ``(1 + CORRIDOR_SLACK) L + m <= B``. The coarse level never says "no path": the
+        march then runs over every block it reaches (all the fine cells that can be)."""
+        t = time.perf_counter()
+        if s is None:
+            dist = march(mask, self.res, g, np.inf)
+            self.stats.marches += 1
+            self.stats.march_ms += (time.perf_counter() - t) * 1e3
+            return dist
+        factor = max(2, int(np.ceil(np.sqrt(mask.size / COARSE_BLOCKS))))
+        coarse = coarse_route(mask, self.res, g, s, factor)
+        if coarse is None:  # not even the blocks connect them: the fine march says so
+            dist = march(mask, self.res, g, np.inf)
+            self.stats.marches += 1
+            self.stats.march_ms += (time.perf_counter() - t) * 1e3
+            return dist
+        margin = 4.0 * coarse.cell  # two blocks' offsets at each end
+        bound = (1.0 + CORRIDOR_SLACK) * (1.0 + COARSE_SHORTFALL) * coarse.optimum + margin
+        rounds = 0
+        while True:
+            rounds += 1
+            dist = _cropped_march(mask & coarse.corridor(bound), self.res, g)
+            self.stats.marches += 1
+            length = float(dist[s])
+            if np.isfinite(length) and (1.0 + CORRIDOR_SLACK) * length + margin <= bound:
+                break
+            if coarse.covers_all(bound):
+                break  # the whole component: nothing left outside
+            bound = max(bound * (1.0 + 4.0 * CORRIDOR_SLACK),
+                        (1.0 + CORRIDOR_SLACK) * length + margin if np.isfinite(length) else 0.0)
+        self.stats.march_ms += (time.perf_counter() - t) * 1e3
+        self.corridor_log = (coarse.optimum, bound, rounds)
+        return dist
 
     def route(self, start: np.ndarray, goal: np.ndarray, clearance: float, *,
               blocked: np.ndarray | None = None) -> np.ndarray:
@@ -315,6 +435,8 @@ class World:
         narrowest passage and how much it leaves beyond the radius.
         """
         h = 0.5 * self.res
+        if self.tiled:  # (rare: no cell route) every tile
+            self._grid_tiles.ensure_all()
         lat = self._outside[2 * PAD : self._outside.shape[0] - 2 * PAD,
                             2 * PAD : self._outside.shape[1] - 2 * PAD]
         closed = np.zeros(lat.shape, dtype=bool)
@@ -435,22 +557,6 @@ class World:
             self._memo.clear()
             self._descents.clear()
             self._verifier = None
-
-
-def _coarse_any(mask: np.ndarray, factor: int) -> np.ndarray:
-    """``[iy, ix]`` of the ``factor`` x ``factor`` blocks of ``mask`` (padded with closed
-    cells) that hold an open cell. A block row of 2, 4 or 8 bools is read as one unsigned
-    integer, non-zero when any is open: 40 x faster than numpy's ``any`` over two axes
-    (1.1 ms on 500 x 500 cells)."""
-    h, w = mask.shape
-    hc, wc = -(-h // factor), -(-w // factor)
-    padded = np.zeros((hc * factor, wc * factor), dtype=bool)
-    padded[:h, :w] = mask
-    word = {2: np.uint16, 4: np.uint32, 8: np.uint64}.get(factor)
-    if word is None:
-        return padded.reshape(hc, factor, wc, factor).any(axis=(1, 3))
-    cols = padded.view(word) != 0  # (hc * factor, wc)
-    return np.logical_or.reduce(cols.reshape(hc, factor, wc), axis=1)
 
 
 def _cropped_march(mask: np.ndarray, res: float, g: tuple[int, int]) -> np.ndarray:

@@ -37,10 +37,10 @@ class TileGrid:
     """Which tiles of a ``shape`` grid of cells are done; ``fill(box)`` computes one."""
 
     def __init__(self, shape: tuple[int, int], fill: Callable[[Box], None],
-                 tile: int = TILE) -> None:
+                 tile: int | None = None) -> None:
         self.shape = shape
-        self.tile = tile
-        self.done = np.zeros((-(-shape[0] // tile), -(-shape[1] // tile)), dtype=bool)
+        self.tile = tile or TILE
+        self.done = np.zeros((-(-shape[0] // self.tile), -(-shape[1] // self.tile)), dtype=bool)
         self._fill = fill
         self._lock = threading.Lock()
         self.filled = 0  # tiles computed
@@ -84,7 +84,6 @@ class TileGrid:
 
     def tiles(self) -> Iterable[Box]:
         """The boxes of the tiles done."""
-        t = self.tile
         for ty, tx in zip(*np.nonzero(self.done)):
             yield self.box(int(ty), int(tx))
 
@@ -122,13 +121,17 @@ def lattice_tile(grid: np.ndarray, res: float, box: Box, halo: int
     # deep in a wall the window may hold no free cell: the signed transform reads 0 there
     deep = (signed == 0) & (out == 0) & ~lattice.cover(~g)
     signed = np.clip(np.where(deep, -cap, signed), -cap, cap)
+    rows, cols = lattice_slices(box, grid.shape)
+    local = (slice(rows.start - 2 * wr0, rows.stop - 2 * wr0),
+             slice(cols.start - 2 * wc0, cols.stop - 2 * wc0))
+    return (rows, cols), np.minimum(out[local], cap), signed[local]
+
+
+def lattice_slices(box: Box, shape: tuple[int, int]) -> tuple[slice, slice]:
+    """The lattice points a tile of cells ``box`` owns in a grid of ``shape`` cells: rows
+    ``2 r0 : 2 r1`` and columns ``2 c0 : 2 c1``, and the last row or column at the edge."""
     r0, r1, c0, c1 = box
-    e0 = 1 if r1 == grid.shape[0] else 0
-    e1 = 1 if c1 == grid.shape[1] else 0
-    rows = slice(2 * (r0 - wr0), 2 * (r1 - wr0) + e0)
-    cols = slice(2 * (c0 - wc0), 2 * (c1 - wc0) + e1)
-    where = (slice(2 * r0, 2 * r1 + e0), slice(2 * c0, 2 * c1 + e1))
-    return where, np.minimum(out[rows, cols], cap), signed[rows, cols]
+    return (slice(2 * r0, 2 * r1 + (r1 == shape[0])), slice(2 * c0, 2 * c1 + (c1 == shape[1])))
 
 
 def centre_tile(occ: np.ndarray, res: float, box: Box, halo: int) -> np.ndarray:
@@ -163,7 +166,8 @@ def fill_world_table(t: Tables, outside: np.ndarray, res: float, box: Box, pad: 
     r0, r1, c0, c1 = box
     shift = t.k - pad  # table index = padded cell index + shift
     h, w = t.occ.shape
-    tr0, tr1, tc0, tc1 = max(r0 + shift, 0), min(r1 + shift, h), max(c0 + shift, 0), min(c1 + shift, w)
+    tr0, tr1 = max(r0 + shift, 0), min(r1 + shift, h)
+    tc0, tc1 = max(c0 + shift, 0), min(c1 + shift, w)
     if tr0 >= tr1 or tc0 >= tc1:
         return
     centre = outside[2 * (tr0 - shift) + 1 : 2 * (tr1 - shift) : 2,

@@ -40,7 +40,7 @@ from skimage.graph import MCP_Geometric
 
 from planner.core.cache import MB, ByteLRU
 from planner.world import budget, lattice, tiles
-from planner.world.coarse import clear_mask, coarse_any, coarse_route
+from planner.world.coarse import clear_mask, coarse_route
 from planner.world.collision import (
     SQRT2,
     ClearanceChecker,
@@ -516,8 +516,11 @@ class World:
         t = time.perf_counter()
         h, w = self.blocked.shape
         blocked = self.blocked.copy()
-        outside = self._outside.copy()
-        signed = self._signed.copy()
+        if self.tiled:  # the tiles are copied, not the whole arrays
+            outside = signed = self._outside
+        else:
+            outside = self._outside.copy()
+            signed = self._signed.copy()
         done = 0
         box = [w, h, 0, 0]  # the changed cells' bounding box: one window round all of them
         for x0, y0, x1, y1, value in edits:
@@ -528,6 +531,16 @@ class World:
             blocked[y0:y1, x0:x1] = bool(value)
             box = [min(box[0], x0), min(box[1], y0), max(box[2], x1), max(box[3], y1)]
             done += 1
+        if done and self.tiled:
+            if maze is None:
+                maze = self.maze.with_blocked(blocked[::-1].copy())
+            elif not np.array_equal(maze.occupancy.T, blocked):
+                raise ValueError("the edits do not make the maze given")
+            new = World(maze, self.radius)
+            new._adopt(self, tuple(box))
+            new.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3,
+                                   updates=self.stats.updates + done)
+            return new
         if done:
             # cells: no distance of either sign changes farther from the changes than this
             reach = int(np.ceil(np.abs(signed).max() / self.res)) + 2
@@ -546,6 +559,22 @@ class World:
         new.stats = WorldStats(build_ms=(time.perf_counter() - t) * 1e3,
                                updates=self.stats.updates + done)
         return new
+
+    def _adopt(self, old: World, box: tuple[int, int, int, int]) -> None:
+        """Take the tiles of ``old`` (a tiled World of the same map before edits within
+        ``box``: cells ``x0, y0, x1, y1``) that no edit can change: a tile's capped values
+        change only if a changed cell lies within its halo, the window it was computed in."""
+        x0, y0, x1, y1 = box
+        r0, r1, c0, c1 = y0 + PAD, y1 + PAD, x0 + PAD, x1 + PAD
+        for tile in old._grid_tiles.tiles():
+            wr0, wr1, wc0, wc1 = tiles.window(tile, self._halo, self._grid.shape)
+            if wr0 < r1 and r0 < wr1 and wc0 < c1 and c0 < wc1:
+                continue  # recomputed when read
+            rows, cols = tiles.lattice_slices(tile, self._grid.shape)
+            self._outside[rows, cols] = old._outside[rows, cols]
+            self._signed[rows, cols] = old._signed[rows, cols]
+            t = self._grid_tiles.tile
+            self._grid_tiles.done[tile[0] // t, tile[2] // t] = True
 
     def clear(self) -> None:
         """Drop the cached fields, checkers and masks (the grids stay)."""

@@ -66,9 +66,8 @@ CORRIDOR_CELLS = 40_000  # maps this large march a coarse corridor first (``Worl
 TILED_CELLS = 1_000_000
 COARSE_BLOCKS = 65_536  # the coarse level's blocks, about (a march of them: ~10 ms)
 # the corridor holds every route within this of the optimum: the longest path a plan keeps
-# (bench/regression.py's 1.05 x), and the coarse optimum's usual shortfall below the fine
+# (bench/regression.py's 1.05 x)
 CORRIDOR_SLACK = 0.05
-COARSE_SHORTFALL = 0.03
 
 
 def field_cap(radius: float, res: float) -> float:
@@ -360,7 +359,7 @@ class World:
             self.stats.march_ms += (time.perf_counter() - t) * 1e3
             return dist
         margin = 4.0 * coarse.cell  # two blocks' offsets at each end
-        bound = (1.0 + CORRIDOR_SLACK) * (1.0 + COARSE_SHORTFALL) * coarse.optimum + margin
+        bound = (1.0 + CORRIDOR_SLACK) * coarse.optimum + margin
         rounds = 0
         while True:
             rounds += 1

@@ -20,10 +20,10 @@ from planner.world.world import World
 
 @pytest.fixture
 def tiled(monkeypatch):
-    """Worlds of any size are tiled, in tiles of 16 cells, over coarse blocks of 4."""
+    """Worlds of any size are tiled, in tiles of 8 x 32 cells, over coarse blocks of 4."""
     monkeypatch.setattr(world_mod, "TILED_CELLS", 1)
     monkeypatch.setattr(world_mod, "COARSE_BLOCKS", 2000)
-    monkeypatch.setattr(tiles, "TILE", 16)
+    monkeypatch.setattr(tiles, "TILE", (8, 32))
 
 
 def organic(seed: int, shape=(160, 200)) -> np.ndarray:

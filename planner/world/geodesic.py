@@ -79,7 +79,7 @@ def march(mask: np.ndarray, cell: float, target: tuple[int, int], reach: float =
         out = np.full(mask.shape, np.inf)
         out[target] = 0.0
         return out
-    out = np.ma.filled(dist.astype(float), np.inf)
+    out = np.ma.filled(dist.astype(float, copy=False), np.inf)
     if narrow:
         out[np.abs(out) >= narrow] = np.inf  # skfmm marks points beyond the band with it
     out[target] = 0.0

@@ -28,7 +28,10 @@ from planner.world import lattice
 from planner.world.collision import Tables, bounds_from_centres, bounds_from_clearance
 from planner.world.maze import Maze
 
-TILE = 64  # cells on a tile's side
+# a tile's rows and columns: a row of a tile touches one page of each whole-map array (the
+# tables' 8-byte cells, the lattice's two 4-byte points a cell), so a wide tile holds more
+# cells for the pages it makes resident (64 x 64: 2 MB a tile; 32 x 128: 1 MB)
+TILE = (32, 128)
 
 Box = tuple[int, int, int, int]  # r0, r1, c0, c1: cells of a tile grid's frame, end exclusive
 
@@ -37,10 +40,11 @@ class TileGrid:
     """Which tiles of a ``shape`` grid of cells are done; ``fill(box)`` computes one."""
 
     def __init__(self, shape: tuple[int, int], fill: Callable[[Box], None],
-                 tile: int | None = None) -> None:
+                 tile: tuple[int, int] | None = None) -> None:
         self.shape = shape
         self.tile = tile or TILE
-        self.done = np.zeros((-(-shape[0] // self.tile), -(-shape[1] // self.tile)), dtype=bool)
+        th, tw = self.tile
+        self.done = np.zeros((-(-shape[0] // th), -(-shape[1] // tw)), dtype=bool)
         self._fill = fill
         self._lock = threading.Lock()
         self.filled = 0  # tiles computed
@@ -48,12 +52,12 @@ class TileGrid:
     def ensure(self, r0: int, r1: int, c0: int, c1: int) -> None:
         """Compute every tile not yet done that holds a cell of rows ``r0:r1``, columns
         ``c0:c1`` (clipped to the grid)."""
-        t = self.tile
-        ty0, ty1 = max(r0, 0) // t, min(max(r1, 1), self.shape[0]) - 1
-        tx0, tx1 = max(c0, 0) // t, min(max(c1, 1), self.shape[1]) - 1
+        th, tw = self.tile
+        ty0, ty1 = max(r0, 0) // th, min(max(r1, 1), self.shape[0]) - 1
+        tx0, tx1 = max(c0, 0) // tw, min(max(c1, 1), self.shape[1]) - 1
         if ty1 < 0 or tx1 < 0:
             return
-        ty1, tx1 = ty1 // t + 1, tx1 // t + 1
+        ty1, tx1 = ty1 // th + 1, tx1 // tw + 1
         if self.done[ty0:ty1, tx0:tx1].all():
             return
         with self._lock:
@@ -64,10 +68,10 @@ class TileGrid:
         """``ensure`` every tile within ``margin`` cells of the cells ``(rows, cols)``."""
         if not len(rows):
             return
-        t, (nty, ntx) = self.tile, self.done.shape
+        (th, tw), (nty, ntx) = self.tile, self.done.shape
         rows, cols = np.asarray(rows), np.asarray(cols)
-        ty = np.concatenate([(rows - margin) // t, (rows + margin) // t])
-        tx = np.concatenate([(cols - margin) // t, (cols + margin) // t])
+        ty = np.concatenate([(rows - margin) // th, (rows + margin) // th])
+        tx = np.concatenate([(cols - margin) // tw, (cols + margin) // tw])
         ty = np.minimum(np.maximum(ty, 0), nty - 1)
         tx = np.minimum(np.maximum(tx, 0), ntx - 1)
         n = len(rows)
@@ -88,9 +92,9 @@ class TileGrid:
             yield self.box(int(ty), int(tx))
 
     def box(self, ty: int, tx: int) -> Box:
-        t = self.tile
-        return (ty * t, min((ty + 1) * t, self.shape[0]), tx * t,
-                min((tx + 1) * t, self.shape[1]))
+        th, tw = self.tile
+        return (ty * th, min((ty + 1) * th, self.shape[0]), tx * tw,
+                min((tx + 1) * tw, self.shape[1]))
 
     def _one(self, ty: int, tx: int) -> None:
         if not self.done[ty, tx]:  # (under the lock)

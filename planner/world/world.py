@@ -572,8 +572,8 @@ class World:
             rows, cols = tiles.lattice_slices(tile, self._grid.shape)
             self._outside[rows, cols] = old._outside[rows, cols]
             self._signed[rows, cols] = old._signed[rows, cols]
-            t = self._grid_tiles.tile
-            self._grid_tiles.done[tile[0] // t, tile[2] // t] = True
+            th, tw = self._grid_tiles.tile
+            self._grid_tiles.done[tile[0] // th, tile[2] // tw] = True
 
     def clear(self) -> None:
         """Drop the cached fields, checkers and masks (the grids stay)."""

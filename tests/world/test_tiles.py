@@ -23,9 +23,9 @@ def organic(seed: int, shape=(150, 170), density=0.45) -> np.ndarray:
 
 @pytest.fixture
 def tiled(monkeypatch):
-    """Worlds of any size are tiled, in tiles of 16 cells."""
+    """Worlds of any size are tiled, in tiles of 8 x 32 cells."""
     monkeypatch.setattr(world_mod, "TILED_CELLS", 1)
-    monkeypatch.setattr(tiles, "TILE", 16)
+    monkeypatch.setattr(tiles, "TILE", (8, 32))
 
 
 @pytest.mark.parametrize("seed", range(4))

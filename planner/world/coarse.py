@@ -50,14 +50,16 @@ def clear_mask(blocked: np.ndarray, res: float, clearance: float) -> np.ndarray:
     square and the map's outside: exact, as ``World.traversable`` from the lattice is."""
     offs = square_offsets(clearance, res)
     m = max(max(offs), max(offs.values()))
-    walls = np.pad(blocked, m, constant_values=True).view(np.uint8)
-    runs = {r: ndimage.maximum_filter1d(walls, 2 * r + 1, axis=1, mode="nearest")
-            for r in set(offs.values())}
+    walls = np.pad(blocked, m, constant_values=True)
     h, w = blocked.shape
+    # runs[r]: the walls dilated by r cells along the rows (shifted ORs: faster than a filter)
+    runs = {0: walls[:, m : m + w]}
+    for r in range(1, max(offs.values()) + 1):
+        runs[r] = runs[r - 1] | walls[:, m - r : m - r + w] | walls[:, m + r : m + r + w]
     near = np.zeros((h, w), dtype=bool)
     for dy, r in offs.items():
         for sy in {dy, -dy}:
-            near |= runs[r][m + sy : m + sy + h, m : m + w].astype(bool)
+            near |= runs[r][m + sy : m + sy + h]
     return ~near
 
 

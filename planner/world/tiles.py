@@ -46,7 +46,7 @@ class TileGrid:
         th, tw = self.tile
         self.done = np.zeros((-(-shape[0] // th), -(-shape[1] // tw)), dtype=bool)
         self._fill = fill
-        self._lock = threading.Lock()
+        self.lock = threading.Lock()  # held while a tile is filled
         self.filled = 0  # tiles computed
 
     def ensure(self, r0: int, r1: int, c0: int, c1: int) -> None:
@@ -60,7 +60,7 @@ class TileGrid:
         ty1, tx1 = ty1 // th + 1, tx1 // tw + 1
         if self.done[ty0:ty1, tx0:tx1].all():
             return
-        with self._lock:
+        with self.lock:
             for ty, tx in zip(*np.nonzero(~self.done[ty0:ty1, tx0:tx1])):
                 self._one(int(ty) + ty0, int(tx) + tx0)
 
@@ -78,7 +78,7 @@ class TileGrid:
         keys = np.concatenate([ty * ntx + tx, ty * ntx + np.roll(tx, n)])  # all 4 corners
         todo = keys[~self.done.ravel()[keys]]
         if len(todo):
-            with self._lock:
+            with self.lock:
                 for key in np.unique(todo).tolist():
                     self._one(*divmod(key, ntx))
 

@@ -65,9 +65,10 @@ CORRIDOR_CELLS = 40_000  # maps this large march a coarse corridor first (``Worl
 # 1000 x 1000 map built whole took 0.4 s; every bundled and Moving AI map is smaller)
 TILED_CELLS = 1_000_000
 COARSE_BLOCKS = 65_536  # the coarse level's blocks, about (a march of them: ~10 ms)
-# the corridor holds every route within this of the optimum: the longest path a plan keeps
-# (bench/regression.py's 1.05 x)
-CORRIDOR_SLACK = 0.05
+# the corridor holds every route within this of the optimum (the optimum itself is proved
+# inside for any slack, docs/architecture.md); each candidate route marches a corridor of
+# its own. The regression's cap of 1.05 x costs the 2000 x 2000 march 0.25 s, not 0.14 s
+CORRIDOR_SLACK = 0.01
 
 
 def field_cap(radius: float, res: float) -> float:
@@ -190,9 +191,10 @@ class World:
                 if self.tiled:
                     t = tiles.world_tables(self.blocked, self.res, k, self._outside, PAD,
                                            self._ensure_cells)
-                    for box in self._grid_tiles.tiles():
-                        tiles.fill_world_table(t, self._outside, self.res, box, PAD)
-                    self._tables[k] = t
+                    with self._grid_tiles.lock:  # no tile is filled meanwhile
+                        for box in self._grid_tiles.tiles():
+                            tiles.fill_world_table(t, self._outside, self.res, box, PAD)
+                        self._tables[k] = t
                 else:
                     self._tables[k] = tables_from_clearance(
                         self.blocked, self.clearance, self.res, k, lattice=self._outside,

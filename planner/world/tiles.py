@@ -70,17 +70,23 @@ class TileGrid:
             return
         (th, tw), (nty, ntx) = self.tile, self.done.shape
         rows, cols = np.asarray(rows), np.asarray(cols)
-        ty = np.concatenate([(rows - margin) // th, (rows + margin) // th])
-        tx = np.concatenate([(cols - margin) // tw, (cols + margin) // tw])
-        ty = np.minimum(np.maximum(ty, 0), nty - 1)
-        tx = np.minimum(np.maximum(tx, 0), ntx - 1)
-        n = len(rows)
-        keys = np.concatenate([ty * ntx + tx, ty * ntx + np.roll(tx, n)])  # all 4 corners
-        todo = keys[~self.done.ravel()[keys]]
-        if len(todo):
-            with self.lock:
-                for key in np.unique(todo).tolist():
-                    self._one(*divmod(key, ntx))
+        r_lo = np.maximum((rows - margin) // th, 0)
+        r_hi = np.minimum((rows + margin) // th, nty - 1)
+        c_lo = np.maximum((cols - margin) // tw, 0)
+        c_hi = np.minimum((cols + margin) // tw, ntx - 1)
+        r_lo, c_lo = np.minimum(r_lo, nty - 1), np.minimum(c_lo, ntx - 1)
+        r_hi, c_hi = np.maximum(r_hi, 0), np.maximum(c_hi, 0)
+        done = self.done
+        todo = ~(done[r_lo, c_lo] & done[r_lo, c_hi] & done[r_hi, c_lo] & done[r_hi, c_hi])
+        if not todo.any():
+            return
+        keys = set()
+        for r in (r_lo[todo], r_hi[todo]):
+            for c in (c_lo[todo], c_hi[todo]):
+                keys.update(zip(r.tolist(), c.tolist()))
+        with self.lock:
+            for ty, tx in sorted(keys):
+                self._one(ty, tx)
 
     def ensure_all(self) -> None:
         """Every tile (a whole-map question, such as the lattice route's)."""

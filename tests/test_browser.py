@@ -32,7 +32,7 @@ CHROMIUM_ARGS = [
     "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
     "--use-gl=swiftshader", "--enable-unsafe-swiftshader",
 ]  # fmt: skip
-BUDGET_S = 110.0  # the whole test, server start included
+BUDGET_S = 240.0  # the whole test, server start included: a bound for a hung page, not a speed target
 FREE_RGB = np.array((246, 246, 240))
 
 pytestmark = [

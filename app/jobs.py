@@ -450,6 +450,10 @@ def _worker_main(conn: Connection, max_rss_mb: float, max_memory_mb: float | Non
 
     with contextlib.suppress(Exception):  # if it fails, simulation jobs will report it
         import planner.usv  # noqa: F401
+    with contextlib.suppress(Exception):  # if it fails, the first plan compiles it and says why
+        from planner.optimise import kernels
+
+        kernels.preload()  # GPMP2's compiled kernel, before the first plan needs it
 
     limit_memory(max_memory_mb)
     conn.send(("ready",))

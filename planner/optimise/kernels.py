@@ -172,6 +172,12 @@ def _compiled() -> Callable:
         return _COMPILED["linearise"]
 
 
+def preload() -> None:
+    """Compile (or load from the on-disk cache) every kernel now: a worker process does it
+    at its start, so its first plan does not pay it."""
+    _compiled()
+
+
 def read_only(values: np.ndarray) -> np.ndarray:
     """``values`` as the kernel takes a field: float64, C-contiguous, read-only (a view where
     it already is float64 and contiguous)."""

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planner.core.metrics import path_length
 from planner.core.params import PlanParams
 from planner.core.result import PlanResult
 from planner.pipeline import plan
@@ -29,6 +30,7 @@ from planner.world.charts import (
 )
 from planner.world.charts import chart_info as _chart_info
 from planner.world.charts import load_chart as _load_chart
+from planner.world.charts.corridor import Corridor, chart_corridor
 from planner.world.charts.frame import DEFAULT_RESOLUTION
 from planner.world.charts.hazards import DEFAULT_UKC
 
@@ -103,11 +105,19 @@ class ChartProblem:
     ``goal`` in its local metres, both checked navigable for the vessel.
 
     Whatever plans it (``plan_on_chart``, the command line's ``plan`` and ``simulate``) plans
-    on ``world.maze`` with :meth:`params`, then hands the result to :meth:`checked`."""
+    on ``world.maze`` with :meth:`params`, then hands the result to :meth:`checked`.
+
+    On a window too large to rasterise whole (``parent``), ``world`` is the window of the
+    route's ``corridor`` cut from it (a frame of its own: ``start``, ``goal`` and the path are
+    in its metres, ``path_geo`` in latitude and longitude). ``seconds``: what the problem
+    cost before the plan (the chart's load, once, and the corridor's window)."""
 
     world: ChartWorld
     start: np.ndarray
     goal: np.ndarray
+    parent: ChartWorld | None = None
+    corridor: Corridor | None = None
+    seconds: float = 0.0
 
     def params(self, params: PlanParams | None = None) -> PlanParams:
         """``params`` with the vessel's robot radius (the world was built for it)."""
@@ -117,15 +127,21 @@ class ChartProblem:
         """``(result, check, seconds)``: a path checked against the vector hazards, its
         clearance added to the metrics; one closer to them than the radius is returned as
         a failure (the raster is conservative, so this is a safety net, not a step that is
-        expected to act). A result without a path passes through unchecked."""
+        expected to act). A result without a path passes through unchecked. ``total_ms``
+        then covers the whole mission: the chart's load (:meth:`ChartWorld.load_seconds`),
+        the corridor's window, the plan and this check (``chart_ms``: the first two)."""
+        before = self.seconds * 1e3
+        metrics = {**result.metrics, "chart_ms": before,
+                   "total_ms": before + float(result.metrics.get("total_ms", 0.0))}
         if not result.ok:
-            return result, None, 0.0
+            return replace(result, metrics=metrics), None, 0.0
         world = self.world
         t0 = time.perf_counter()
         check = world.check_path(result.path)
         seconds = time.perf_counter() - t0
-        metrics = {**result.metrics, "vector_clearance_m": check.min_clearance,
-                   "vector_clear": check.clear, "vector_hazards": check.hazards}
+        metrics.update(vector_clearance_m=check.min_clearance, vector_clear=check.clear,
+                       vector_hazards=check.hazards, vector_check_ms=seconds * 1e3,
+                       total_ms=metrics["total_ms"] + seconds * 1e3)
         if check.clear:
             return replace(result, metrics=metrics), check, seconds
         where = world.describe_point(np.array(check.at))
@@ -158,11 +174,41 @@ def chart_problem(world: ChartWorld, start: object, goal: object, *,
     if frame not in ("geo", "local"):
         raise ChartError(f"frame must be 'geo' or 'local', got {frame!r}")
     s, g = _point(start, "start"), _point(goal, "goal")
+    t0 = time.perf_counter()
     if frame == "geo":
         s, g = world.to_local(s[None, :])[0], world.to_local(g[None, :])[0]
     world.check_endpoint(s, "start")
     world.check_endpoint(g, "goal")
-    return ChartProblem(world, s, g)
+    if world.whole:
+        return ChartProblem(world, s, g, seconds=_since(t0) + world.load_seconds())
+    coarse = world.coarse
+    corridor = chart_corridor(coarse.classes, coarse.cell, s, g)
+    return in_corridor(ChartProblem(world, s, g, seconds=world.load_seconds()), corridor, t0)
+
+
+def _since(t0: float) -> float:
+    return time.perf_counter() - t0
+
+
+def in_corridor(problem: ChartProblem, corridor: Corridor, t0: float) -> ChartProblem:
+    """``problem`` (on a large window: its ``world``, or its ``parent`` once cut) planned in
+    the window of ``corridor``: cut, its endpoints carried over by latitude and longitude
+    and checked there too (its cells lie otherwise). ``t0``: when the problem began."""
+    parent = problem.parent or problem.world
+    start, goal = problem.start, problem.goal
+    if problem.parent is not None:  # back to the parent's frame
+        start, goal = _carried(problem.world, parent, np.array([start, goal]))
+    world = parent.cut(*corridor.rect(parent.extent))
+    s, g = _carried(parent, world, np.array([start, goal]))
+    world.check_endpoint(s, "start")
+    world.check_endpoint(g, "goal")
+    return ChartProblem(world, s, g, parent, corridor, problem.seconds + _since(t0))
+
+
+def _carried(a: ChartWorld, b: ChartWorld, points: np.ndarray) -> np.ndarray:
+    """Local points ``(N, 2)`` of ``a`` in the frame of ``b`` (through latitude and
+    longitude: the frames are projections of their own)."""
+    return b.to_local(a.to_lat_lon(points))
 
 
 def plan_on_chart(chart: ChartWorld | str | Path, start: object, goal: object, *,
@@ -175,14 +221,34 @@ def plan_on_chart(chart: ChartWorld | str | Path, start: object, goal: object, *
     world = chart if isinstance(chart, ChartWorld) else load_chart(chart, **load)  # type: ignore[arg-type]
     problem = chart_problem(world, start, goal, frame=frame)
     t0 = time.perf_counter()
-    result = plan(world.maze, problem.start, problem.goal, problem.params(params))
-    timings = {"plan_s": time.perf_counter() - t0}
+    result = plan(problem.world.maze, problem.start, problem.goal, problem.params(params))
+    rounds = 1
+    while problem.corridor is not None and not problem.corridor.holds(_length(result)):
+        t1 = time.perf_counter()  # the corridor may have missed the optimum: widen it
+        wider = problem.corridor.widened(_length(result))
+        extent = problem.parent.extent
+        if wider.rect(extent) == problem.corridor.rect(extent):
+            problem = replace(problem, corridor=wider)  # the same window held it all along
+            continue
+        spent = problem.seconds + float(result.metrics.get("total_ms", 0.0)) / 1e3
+        problem = in_corridor(replace(problem, seconds=spent), wider, t1)
+        result = plan(problem.world.maze, problem.start, problem.goal, problem.params(params))
+        rounds += 1
+    timings = {"plan_s": time.perf_counter() - t0, "corridor_rounds": rounds}
+    if problem.parent is not None:
+        timings["corridor_window"] = list(problem.world.size)
     result, check, seconds = problem.checked(result)
     if check is not None:
         timings["verify_s"] = seconds
-    return ChartPlan(result, problem.path_geo(result.path if result.ok else None), check,
-                     world.provenance, world, timings)
+    geo = problem.path_geo(result.path if result.ok else None)
+    if problem.parent is not None and result.ok:  # the path in the caller's frame
+        result = replace(result, path=world.to_local(geo))
+    return ChartPlan(result, geo, check, world.provenance, world, timings)
+
+
+def _length(result: PlanResult) -> float | None:
+    return path_length(result.path) if result.ok else None
 
 
 __all__ = ["ChartPlan", "ChartProblem", "chart_info", "chart_problem", "chart_vessel",
-           "load_chart", "plan_on_chart"]
+           "in_corridor", "load_chart", "plan_on_chart"]

@@ -41,9 +41,9 @@ def padded_cells(width: int, height: int, resolution: float, radius: float) -> i
 
 def check_radius(width: int, height: int, resolution: float, radius: float, *,
                  field: str = "robot_radius", margin: float | None = None,
-                 margin_field: str = "safety_margin") -> None:
+                 margin_field: str = "safety_margin", whole: bool = True) -> None:
     """A ``BudgetError`` unless a robot of ``radius`` (plus ``margin``) fits the map and its
-    tables fit the budget.
+    tables fit the budget (``whole=False``: only their reach, the map is never whole).
 
     - No point of the map is farther than half its shorter side from its edges, so a larger
       radius has no problem to solve (and built clearance tables of 0.5 GB before the start
@@ -67,7 +67,26 @@ def check_radius(width: int, height: int, resolution: float, radius: float, *,
                               f"{radius:g} m: no point of the {w_m:g} x {h_m:g} m map is that "
                               "far from its edges")
         name = margin_field if margin else field
-    check_tables(width, height, resolution, total, field=name)
+    if whole:
+        check_tables(width, height, resolution, total, field=name)
+    else:
+        check_reach(total, resolution, field=name)
+
+
+def check_reach(radius: float, resolution: float, *, field: str = "robot_radius") -> None:
+    """A ``BudgetError`` when ``radius`` reaches over ``MAX_REACH_CELLS`` cells."""
+    k = reach_cells(radius, resolution)
+    if k > MAX_REACH_CELLS:
+        raise BudgetError(field, f"{radius:g} m is {k} cells at {resolution:g} m per cell, over "
+                          f"the limit of {MAX_REACH_CELLS} cells: use a coarser resolution")
+
+
+def check_chart_window(width: int, height: int, resolution: float, radius: float) -> None:
+    """A chart window's budget before it is read (``check_radius`` without the padded
+    map's cap): its cells are not capped, as a window over the cells rasterised whole is
+    planned in the window of the route's corridor, which must fit ``MAX_WORK_CELLS``
+    (``planner.world.charts.world.ChartWorld.cut``: a ``BudgetError`` at ``bbox``)."""
+    check_radius(width, height, resolution, radius, whole=False)
 
 
 def check_tables(width: int, height: int, resolution: float, radius: float, *,
@@ -75,10 +94,7 @@ def check_tables(width: int, height: int, resolution: float, radius: float, *,
     """A ``BudgetError`` when the tables for ``radius`` are over the budget: a reach of more
     than ``MAX_REACH_CELLS`` cells, or a padded map of more than ``MAX_WORK_CELLS``. The
     checkers and the World call it themselves, whoever made them."""
-    k = reach_cells(radius, resolution)
-    if k > MAX_REACH_CELLS:
-        raise BudgetError(field, f"{radius:g} m is {k} cells at {resolution:g} m per cell, over "
-                          f"the limit of {MAX_REACH_CELLS} cells: use a coarser resolution")
+    check_reach(radius, resolution, field=field)
     cells = padded_cells(width, height, resolution, radius)
     if cells > MAX_WORK_CELLS:
         raise BudgetError(field, f"{radius:g} m pads the {width} x {height} map to {cells} "

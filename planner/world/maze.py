@@ -20,6 +20,7 @@ import warnings
 import zlib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -55,6 +56,8 @@ class Maze:
     robot_radius: float | None = None
     meta: dict = field(default_factory=dict)
     origin: GeoOrigin | None = None  # where (0, 0) is on the Earth (planner.world.georef)
+    # the largest grid (cells) of this kind of maze (a chart's corridor window is larger)
+    max_cells: ClassVar[int] = MAX_CELLS
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -65,8 +68,8 @@ class Maze:
             raise MazeError("maze grid must be a 2-D array of cells") from None
         if grid.ndim != 2 or grid.size == 0 or 0 in grid.shape:
             raise MazeError("maze grid is empty")
-        if grid.size > MAX_CELLS:
-            raise MazeError(f"maze has {grid.size} cells, over the limit of {MAX_CELLS}")
+        if grid.size > self.max_cells:
+            raise MazeError(f"maze has {grid.size} cells, over the limit of {self.max_cells}")
         res = _real(self.resolution, "resolution")
         if not math.isfinite(res) or res <= 0:
             raise MazeError(f"resolution must be a positive number, got {brief(self.resolution)}")

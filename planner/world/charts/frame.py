@@ -18,7 +18,7 @@ import shapely
 
 from planner.world.charts.errors import ChartError
 from planner.world.georef import GeoOrigin, to_lat_lon, to_local
-from planner.world.maze import MAX_CELLS, MAX_RESOLUTION, MIN_RESOLUTION
+from planner.world.maze import MAX_RESOLUTION, MIN_RESOLUTION
 
 DEFAULT_RESOLUTION = 5.0  # m per cell
 
@@ -76,14 +76,16 @@ class Window:
         w_m, h_m = float(xy[:, 0].max()), float(xy[:, 1].max())
         width = max(1, math.ceil(w_m / res - 1e-9))
         height = max(1, math.ceil(h_m / res - 1e-9))
-        if width * height > MAX_CELLS:
-            least = math.sqrt(w_m * h_m / MAX_CELLS)
-            raise ChartError(
-                f"the window is {w_m / 1e3:.1f} x {h_m / 1e3:.1f} km: at {res:g} m per cell "
-                f"that is {width * height / 1e6:.1f} M cells, over the limit of "
-                f"{MAX_CELLS / 1e6:g} M; cut a smaller bbox or use a resolution of at least "
-                f"{math.ceil(least):g} m")
         return cls((lon0, lat0, lon1, lat1), res, origin, width, height)
+
+    @property
+    def cells(self) -> int:
+        return self.width * self.height
+
+    def sub(self, x0: float, y0: float, x1: float, y1: float) -> Window:
+        """The window (a frame of its own) whose bbox holds the local rectangle ``x0, y0,
+        x1, y1`` (m) of this one, at the same resolution."""
+        return Window.of(self.rect_bounds(x0, y0, x1, y1), self.resolution)
 
     @property
     def extent(self) -> tuple[float, float]:
@@ -98,8 +100,12 @@ class Window:
     def geo_bounds(self, margin: float) -> tuple[float, float, float, float]:
         """WGS84 ``(lon_min, lat_min, lon_max, lat_max)`` holding :meth:`clip_rect`."""
         w, h = self.extent
-        ring = _densified_ring(-margin, -margin, w + margin, h + margin)
-        ll = to_lat_lon(self.origin, ring)
+        return self.rect_bounds(-margin, -margin, w + margin, h + margin)
+
+    def rect_bounds(self, x0: float, y0: float, x1: float, y1: float
+                    ) -> tuple[float, float, float, float]:
+        """WGS84 ``(lon_min, lat_min, lon_max, lat_max)`` holding the local rectangle."""
+        ll = to_lat_lon(self.origin, _densified_ring(x0, y0, x1, y1))
         return (float(ll[:, 1].min()), float(ll[:, 0].min()), float(ll[:, 1].max()),
                 float(ll[:, 0].max()))
 

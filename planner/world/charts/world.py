@@ -1,6 +1,12 @@
 """A chart as a world to plan in: the raster :class:`Maze` (with its geo ``origin``), the
 hazards as vectors in the same metric frame, the provenance, and the checks on them.
 
+A window of more than ``WHOLE_CELLS`` cells is never rasterised whole: its world keeps the
+coarse classes of its blocks (``raster.coarse_classes``, from the vectors) and burns fine
+cells on demand (``raster.TileRaster``: the endpoint checks read a patch round each point);
+a plan cuts the corridor's window out of it (:meth:`ChartWorld.cut`, a world of its own
+frame, within the work budget) as ``planner.charts_mission.chart_problem`` decides.
+
 ``load_chart(path, vessel=..., bbox=..., resolution=...)`` reads an S-57 cell (``.000``), a
 GIS layer (``.geojson``, ``.json``, ``.gpkg``, ``.shp``... anything OGR reads) or a nav2 map
 (``.yaml``), selects the hazards for the vessel, projects them to the window's local frame,
@@ -15,20 +21,59 @@ import time
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import shapely
 
+from planner.core.errors import BudgetError
+from planner.world import budget
 from planner.world.charts import hazards as hz
 from planner.world.charts.errors import ChartError
 from planner.world.charts.frame import DEFAULT_RESOLUTION, Window
 from planner.world.charts.hazards import ChartVessel, Hazards
-from planner.world.charts.raster import cell_polygons, rasterise
+from planner.world.charts.raster import TileRaster, cell_polygons, coarse_classes, rasterise
+from planner.world.charts.records import Record
 from planner.world.charts.verify import VectorVerifier
-from planner.world.maze import Maze
+from planner.world.maze import MAX_CELLS, Maze
 
 NOT_FOR_NAVIGATION = "NOT FOR NAVIGATION"
 NAV2_SUFFIXES = (".yaml", ".yml")
+WHOLE_CELLS = MAX_CELLS  # windows up to this are rasterised whole, as any maze of this size
+COARSE_BLOCKS = 262_144  # a large window's coarse blocks, about (a march of them: ~0.1 s)
+PATCH_HALF = 1024  # cells: how far round a point a large window looks for navigable water
+
+
+@dataclass(frozen=True, eq=False)
+class CorridorMaze(Maze):
+    """The raster of a corridor's window: a maze of up to the work budget's cells (the
+    engine's tables over it stay within ``budget.MAX_WORK_CELLS``)."""
+
+    max_cells: ClassVar[int] = budget.MAX_WORK_CELLS
+
+
+@dataclass(frozen=True, eq=False)
+class Source:
+    """What a window is cut from: the source's records, name and provenance, and how its
+    hazards are chosen (``coverage``: the gaps in an ENC cell's coverage are hazards;
+    ``gis``: every feature is one)."""
+
+    name: str
+    records: tuple[Record, ...]
+    provenance: dict
+    coverage: bool
+    gis: bool
+
+
+@dataclass(frozen=True)
+class Coarse:
+    """A large window's blocks of ``factor`` x ``factor`` fine cells from its south-west
+    corner: ``classes`` ``[iy, ix]`` (iy = 0 south; ``raster.FREE`` / ``MAYBE`` /
+    ``BLOCKED``), blocks of side ``cell`` (m)."""
+
+    factor: int
+    cell: float
+    classes: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -43,22 +88,92 @@ class Water:
 
 @dataclass(frozen=True, eq=False)
 class ChartWorld:
-    """A chart cut to a window. ``maze``: the conservative raster (blocked wherever a hazard
-    touches a cell; ``origin`` set for geo sources, so every export works); ``hazards``: the
-    vector hazards in the maze's metric frame; ``provenance``: where the chart comes from
-    (cell, edition, update, issue date, scale...); ``window``: the bbox and frame (``None``
-    for a nav2 map, which is not geo-referenced); ``timings``: seconds per stage."""
+    """A chart cut to a window. ``grid``: the conservative raster (blocked wherever a hazard
+    touches a cell; ``origin`` set for geo sources, so every export works), ``None`` for a
+    window too large to rasterise whole (``coarse`` then grades its blocks); ``hazards``:
+    the vector hazards in the window's metric frame; ``provenance``: where the chart comes
+    from (cell, edition, update, issue date, scale...); ``window``: the bbox and frame
+    (``None`` for a nav2 map, which is not geo-referenced); ``timings``: seconds per stage;
+    ``source``: what sub-windows are cut from (geo sources)."""
 
-    maze: Maze
+    grid: Maze | None
     hazards: Hazards
     provenance: dict
     vessel: ChartVessel
     window: Window | None
     timings: dict = field(default_factory=dict)
+    source: Source | None = field(default=None, repr=False)
+    coarse: Coarse | None = field(default=None, repr=False)
 
     @property
     def radius(self) -> float:
         return self.vessel.radius
+
+    @property
+    def whole(self) -> bool:
+        """Whether the window's raster exists whole (``maze``)."""
+        return self.grid is not None
+
+    @property
+    def maze(self) -> Maze:
+        """The whole raster; a ``ChartError`` for a window too large to rasterise whole
+        (plan it through ``planner.charts_mission``, which cuts the corridor's window)."""
+        if self.grid is None:
+            w = self.window
+            raise ChartError(f"the window is {w.width} x {w.height} cells at "
+                             f"{w.resolution:g} m, over the {WHOLE_CELLS / 1e6:g} M cells "
+                             "rasterised whole: it is planned in the window of the route's "
+                             "corridor")
+        return self.grid
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)`` of the raster in cells."""
+        if self.grid is not None:
+            return self.grid.width, self.grid.height
+        return self.window.width, self.window.height
+
+    @property
+    def resolution(self) -> float:
+        return self.grid.resolution if self.grid is not None else self.window.resolution
+
+    @property
+    def extent(self) -> tuple[float, float]:
+        """``(width_m, height_m)`` of the raster."""
+        w, h = self.size
+        return w * self.resolution, h * self.resolution
+
+    @cached_property
+    def raster(self) -> TileRaster:
+        """The fine raster, burned on demand."""
+        w, h = self.size
+        return TileRaster(self.hazards.geoms, w, h, self.resolution)
+
+    def load_seconds(self) -> float:
+        """What loading this world took (s: read, hazards, raster), once: the first mission
+        planned on it counts them in its total, a later one (a cached world) does not."""
+        if self.timings.get("counted"):
+            return 0.0
+        self.timings["counted"] = True
+        return sum(self.timings.get(k, 0.0) for k in ("read_s", "hazards_s", "rasterise_s"))
+
+    def cut(self, x0: float, y0: float, x1: float, y1: float) -> ChartWorld:
+        """The world of the window (a frame of its own) holding this one's local rectangle
+        ``x0, y0, x1, y1`` (m), rasterised whole: a ``BudgetError`` at ``bbox`` when the
+        engine's tables over it would be over the work budget."""
+        if self.source is None or self.window is None:
+            raise ChartError(f"{self.provenance.get('source', 'this chart')} has no "
+                             "geo-referenced source to cut a window from")
+        sub = self.window.sub(x0, y0, x1, y1)
+        cells = budget.padded_cells(sub.width, sub.height, sub.resolution, self.radius)
+        if cells > budget.MAX_WORK_CELLS:
+            raise BudgetError("bbox", f"the route's corridor needs a window of "
+                              f"{sub.width * sub.resolution / 1e3:.1f} x "
+                              f"{sub.height * sub.resolution / 1e3:.1f} km: at "
+                              f"{sub.resolution:g} m per cell its tables are {cells / 1e6:.1f} "
+                              f"M cells, over the limit of {budget.MAX_WORK_CELLS / 1e6:g} M; "
+                              "cut a smaller bbox, nearer endpoints or a coarser resolution")
+        return _cut(self.source, self.vessel, sub, whole=True)
 
     # ------------------------------------------------------------------ frames
     def _geo(self) -> Window:
@@ -96,11 +211,40 @@ class ChartWorld:
 
         return ClearanceChecker(self.maze, self.radius)
 
+    def _checker_for(self, points: np.ndarray):
+        """``(checker, offset)``: a raster clearance checker that sees every cell within the
+        radius of ``points`` ``(N, 2)`` and the offset (m) of its frame in this one: the
+        whole raster's, or a patch burned round the points (its own edges lie beyond the
+        radius, except where the window's are)."""
+        if self.grid is not None:
+            return self._raster_checker, np.zeros(2)
+        from planner.world.collision import ClearanceChecker
+
+        (w, h), res = self.size, self.resolution
+        k = int(math.ceil(self.radius / res)) + 2
+        ix = np.clip(np.floor(points[:, 0] / res).astype(int), 0, w - 1)
+        iy = np.clip(np.floor(points[:, 1] / res).astype(int), 0, h - 1)
+        c0, c1 = max(int(ix.min()) - k, 0), min(int(ix.max()) + k + 1, w)
+        s0, s1 = max(int(iy.min()) - k, 0), min(int(iy.max()) + k + 1, h)
+        patch = Maze(blocked=self.raster.grid((h - s1, h - s0, c0, c1)), resolution=res)
+        return ClearanceChecker(patch, self.radius), np.array([c0 * res, s0 * res])
+
+    def _inside(self, points: np.ndarray) -> np.ndarray:
+        w, h = self.extent
+        return ((points[:, 0] >= 0) & (points[:, 0] <= w) & (points[:, 1] >= 0)
+                & (points[:, 1] <= h))
+
     def navigable(self, points: np.ndarray) -> np.ndarray:
         """Where the planner may put the vessel's centre: inside the map and at least the
         radius from every blocked cell and the map's edge (so from every hazard)."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        return self._raster_checker.points_free(p) & self.maze.contains(p)
+        inside = self._inside(p)
+        if not inside.any():
+            return inside
+        checker, offset = self._checker_for(p[inside])
+        out = np.zeros(len(p), dtype=bool)
+        out[inside] = checker.points_free(p[inside] - offset)
+        return out
 
     def nearest_water(self, point: np.ndarray, *, max_distance: float | None = None
                       ) -> Water | None:
@@ -108,24 +252,23 @@ class ChartWorld:
         growing squares round ``point``; ``None`` when there is none (within
         ``max_distance``, default the whole map)."""
         p = np.asarray(point, dtype=float).reshape(2)
-        maze = self.maze
-        res = maze.resolution
-        col = int(np.clip(math.floor(p[0] / res), 0, maze.width - 1))
-        iy = int(np.clip(math.floor(p[1] / res), 0, maze.height - 1))
-        limit = max(maze.width, maze.height)
+        (width, height), res = self.size, self.resolution
+        col = int(np.clip(math.floor(p[0] / res), 0, width - 1))
+        iy = int(np.clip(math.floor(p[1] / res), 0, height - 1))
+        limit = max(width, height) if self.whole else PATCH_HALF
         if max_distance is not None:
             limit = min(limit, int(math.ceil(max_distance / res)) + 1)
         half = 16
         while True:
-            x0, x1 = max(0, col - half), min(maze.width, col + half + 1)
-            y0, y1 = max(0, iy - half), min(maze.height, iy + half + 1)
+            x0, x1 = max(0, col - half), min(width, col + half + 1)
+            y0, y1 = max(0, iy - half), min(height, iy + half + 1)
             gx, gy = np.meshgrid((np.arange(x0, x1) + 0.5) * res, (np.arange(y0, y1) + 0.5) * res)
             centres = np.stack([gx.ravel(), gy.ravel()], axis=1)
             ok = self.navigable(centres)
             if ok.any():
                 d = np.hypot(*(centres[ok] - p).T)
                 k = int(np.argmin(d))
-                whole = x0 == 0 and y0 == 0 and x1 == maze.width and y1 == maze.height
+                whole = x0 == 0 and y0 == 0 and x1 == width and y1 == height
                 # a centre outside the square may be nearer only beyond its inscribed circle
                 if d[k] <= (half - 1) * res or whole:
                     if max_distance is not None and d[k] > max_distance:
@@ -136,7 +279,7 @@ class ChartWorld:
                         lat, lon = self.to_lat_lon(q[None, :])[0]
                         ll = (float(lat), float(lon))
                     return Water((float(q[0]), float(q[1])), float(d[k]), ll)
-            if (x0 == 0 and y0 == 0 and x1 == maze.width and y1 == maze.height) or half > limit:
+            if (x0 == 0 and y0 == 0 and x1 == width and y1 == height) or half > limit:
                 return None
             half *= 2
 
@@ -145,7 +288,7 @@ class ChartWorld:
         too shallow for the draft, outside the coverage, on or near a hazard, or off the
         map; named by what the vector hazards say first, the raster second."""
         p = np.asarray(point, dtype=float).reshape(2)
-        w, h = self.maze.extent
+        w, h = self.extent
         if not (0 <= p[0] <= w and 0 <= p[1] <= h):
             return "is outside the world's window"
         inside = self.verifier.containing(p)
@@ -169,9 +312,10 @@ class ChartWorld:
             return (f"is {dist:.1f} m from {hz.DESCRIPTIONS.get(cls, cls)} ({cls}), closer "
                     f"than the robot radius {self.radius:g} m")
         if not bool(self.navigable(p[None, :])[0]):
-            clearance = float(self._raster_checker.clearance(p[None, :])[0])
+            checker, offset = self._checker_for(p[None, :])
+            clearance = float(checker.clearance(p[None, :] - offset)[0])
             return (f"is {clearance:.1f} m from the nearest blocked cell of the "
-                    f"{self.maze.resolution:g} m raster, closer than the robot radius "
+                    f"{self.resolution:g} m raster, closer than the robot radius "
                     f"{self.radius:g} m")
         return None
 
@@ -240,16 +384,40 @@ def _window_hazards(records, vessel: ChartVessel, window: Window, *, coverage: b
                    np.concatenate([local.values, extra.values]))
 
 
-def _finish(name: str, hazards: Hazards, window: Window, vessel: ChartVessel,
-            provenance: dict, timings: dict) -> ChartWorld:
+def coarse_factor(cells: int) -> int:
+    """Fine cells per side of a large window's blocks: about ``COARSE_BLOCKS`` of them."""
+    return max(2, math.ceil(math.sqrt(cells / COARSE_BLOCKS)))
+
+
+def _cut(source: Source, vessel: ChartVessel, window: Window, *, whole: bool | None = None,
+         timings: dict | None = None) -> ChartWorld:
+    """The world of ``window`` from ``source``: its hazards, then the whole raster (a
+    ``CorridorMaze`` past ``WHOLE_CELLS``) or, for a large window unless ``whole``, the
+    coarse classes of its blocks."""
+    timings = {} if timings is None else timings
     t0 = time.perf_counter()
-    blocked = rasterise(hazards.geoms, window.width, window.height, window.resolution)
-    timings["rasterise_s"] = time.perf_counter() - t0
-    meta = {"chart": provenance, "vessel": vessel.to_dict(),
-            "bbox": list(window.bbox), "notice": NOT_FOR_NAVIGATION}
-    maze = Maze(blocked=blocked, resolution=window.resolution, name=name,
-                robot_radius=vessel.radius, meta=meta, origin=window.origin)
-    return ChartWorld(maze, hazards, provenance, vessel, window, timings)
+    hazards = _window_hazards(source.records, vessel, window, coverage=source.coverage,
+                              gis=source.gis)
+    t1 = time.perf_counter()
+    timings["hazards_s"] = t1 - t0
+    w, h, res = window.width, window.height, window.resolution
+    if whole is None:
+        whole = window.cells <= WHOLE_CELLS
+    grid = coarse = None
+    if whole:
+        meta = {"chart": source.provenance, "vessel": vessel.to_dict(),
+                "bbox": list(window.bbox), "notice": NOT_FOR_NAVIGATION}
+        kind = Maze if window.cells <= WHOLE_CELLS else CorridorMaze
+        grid = kind(blocked=rasterise(hazards.geoms, w, h, res), resolution=res,
+                    name=source.name, robot_radius=vessel.radius, meta=meta,
+                    origin=window.origin)
+    else:
+        f = coarse_factor(window.cells)
+        classes = coarse_classes(hazards.geoms, w, h, res, f)
+        coarse = Coarse(f, f * res, np.ascontiguousarray(classes[::-1]))
+    timings["rasterise_s"] = time.perf_counter() - t1
+    return ChartWorld(grid, hazards, source.provenance, vessel, window, timings, source,
+                      coarse)
 
 
 def _check_inside(bbox, bounds, label: str) -> None:
@@ -274,10 +442,8 @@ def load_s57(path: str | Path, *, vessel: ChartVessel, bbox=None,
         _check_inside(window.bbox, bounds, f"the coverage of {cell.name}")
     else:
         window = Window.of(bounds, resolution)
-    t1 = time.perf_counter()
-    hazards = _window_hazards(cell.records, vessel, window, coverage=True, gis=False)
-    timings["hazards_s"] = time.perf_counter() - t1
-    return _finish(cell.name, hazards, window, vessel, cell.provenance, timings)
+    source = Source(cell.name, tuple(cell.records), cell.provenance, coverage=True, gis=False)
+    return _cut(source, vessel, window, timings=timings)
 
 
 def load_gis(path: str | Path, *, vessel: ChartVessel, layer=None, where: str | None = None,
@@ -297,10 +463,9 @@ def load_gis(path: str | Path, *, vessel: ChartVessel, layer=None, where: str | 
         if not (bounds[0] < bounds[2] and bounds[1] < bounds[3]):
             raise ChartError(f"{source.path.name}: its features span no area; give a bbox")
         window = Window.of(bounds, resolution)
-    t1 = time.perf_counter()
-    hazards = _window_hazards(source.records, vessel, window, coverage=False, gis=True)
-    timings["hazards_s"] = time.perf_counter() - t1
-    return _finish(Path(path).stem, hazards, window, vessel, source.provenance, timings)
+    cut = Source(Path(path).stem, tuple(source.records), source.provenance, coverage=False,
+                 gis=True)
+    return _cut(cut, vessel, window, timings=timings)
 
 
 def load_nav2(path: str | Path, *, vessel: ChartVessel) -> ChartWorld:

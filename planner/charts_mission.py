@@ -177,10 +177,15 @@ def chart_problem(world: ChartWorld, start: object, goal: object, *,
     t0 = time.perf_counter()
     if frame == "geo":
         s, g = world.to_local(s[None, :])[0], world.to_local(g[None, :])[0]
-    world.check_endpoint(s, "start")
-    world.check_endpoint(g, "goal")
     if world.whole:
+        world.check_endpoint(s, "start")
+        world.check_endpoint(g, "goal")
         return ChartProblem(world, s, g, seconds=_since(t0) + world.load_seconds())
+    # a large window: the endpoints are checked in the corridor's window (the same hazards
+    # round them, its own cells); a point outside the window is said so first
+    for name, p in (("start", s), ("goal", g)):
+        if not world.inside(p[None, :])[0]:
+            world.check_endpoint(p, name)
     coarse = world.coarse
     corridor = chart_corridor(coarse.classes, coarse.cell, s, g)
     return in_corridor(ChartProblem(world, s, g, seconds=world.load_seconds()), corridor, t0)

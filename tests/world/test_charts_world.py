@@ -124,9 +124,8 @@ def test_a_start_outside_the_window(world):
 
 
 def test_the_whole_cell_without_a_bbox():
-    with pytest.raises(ChartError) as err:
-        load_chart(CELL)  # 5 m per cell over 48 x 74 km
-    assert "over the limit" in str(err.value) and "resolution of at least" in str(err.value)
+    # 5 m per cell over 48 x 74 km: accepted, never rasterised whole (test_charts_corridor)
+    assert not load_chart(CELL).whole
     world = load_chart(CELL, resolution=200)
     lon0, lat0, lon1, lat1 = world.window.bbox
     assert (lon0, lat0, lon1, lat1) == pytest.approx((-76.583, 38.367, -76.030, 39.033),

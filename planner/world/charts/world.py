@@ -41,6 +41,7 @@ NOT_FOR_NAVIGATION = "NOT FOR NAVIGATION"
 NAV2_SUFFIXES = (".yaml", ".yml")
 WHOLE_CELLS = MAX_CELLS  # windows up to this are rasterised whole, as any maze of this size
 COARSE_BLOCKS = 262_144  # a large window's coarse blocks, about (a march of them: ~0.1 s)
+CHECKER_CELLS = 1_000_000  # rasters up to this are checked whole (its tables: ~50 ms)
 PATCH_HALF = 1024  # cells: how far round a point a large window looks for navigable water
 
 
@@ -214,9 +215,10 @@ class ChartWorld:
     def _checker_for(self, points: np.ndarray):
         """``(checker, offset)``: a raster clearance checker that sees every cell within the
         radius of ``points`` ``(N, 2)`` and the offset (m) of its frame in this one: the
-        whole raster's, or a patch burned round the points (its own edges lie beyond the
-        radius, except where the window's are)."""
-        if self.grid is not None:
+        whole raster's up to ``CHECKER_CELLS``, else a patch round the points (cut from the
+        raster, or burned where there is none; its own edges lie beyond the radius, except
+        where the window's are)."""
+        if self.grid is not None and self.grid.blocked.size <= CHECKER_CELLS:
             return self._raster_checker, np.zeros(2)
         from planner.world.collision import ClearanceChecker
 
@@ -226,10 +228,14 @@ class ChartWorld:
         iy = np.clip(np.floor(points[:, 1] / res).astype(int), 0, h - 1)
         c0, c1 = max(int(ix.min()) - k, 0), min(int(ix.max()) + k + 1, w)
         s0, s1 = max(int(iy.min()) - k, 0), min(int(iy.max()) + k + 1, h)
-        patch = Maze(blocked=self.raster.grid((h - s1, h - s0, c0, c1)), resolution=res)
+        box = (h - s1, h - s0, c0, c1)
+        cells = (self.grid.blocked[box[0] : box[1], box[2] : box[3]] if self.grid is not None
+                 else self.raster.grid(box))
+        patch = Maze(blocked=cells, resolution=res)
         return ClearanceChecker(patch, self.radius), np.array([c0 * res, s0 * res])
 
-    def _inside(self, points: np.ndarray) -> np.ndarray:
+    def inside(self, points: np.ndarray) -> np.ndarray:
+        """Whether local points ``(N, 2)`` lie in the window."""
         w, h = self.extent
         return ((points[:, 0] >= 0) & (points[:, 0] <= w) & (points[:, 1] >= 0)
                 & (points[:, 1] <= h))
@@ -238,7 +244,7 @@ class ChartWorld:
         """Where the planner may put the vessel's centre: inside the map and at least the
         radius from every blocked cell and the map's edge (so from every hazard)."""
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        inside = self._inside(p)
+        inside = self.inside(p)
         if not inside.any():
             return inside
         checker, offset = self._checker_for(p[inside])

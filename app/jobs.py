@@ -216,9 +216,9 @@ class ChartPlanJob:
 
 
 def size_window(chart: ChartJob, radius: float) -> None:
-    """Before the chart is read: a ``PlanError`` at ``bbox`` when the window's raster is over
-    the cell cap at its resolution (the message says which resolution would fit), at
-    ``robot_radius`` when the radius's tables over it are over the work budget."""
+    """Before the chart is read: a ``PlanError`` at ``bbox`` for a malformed window, at
+    ``robot_radius`` when the radius does not fit it or reaches over the budget's cells (the
+    window's own cells are not capped: its corridor's are, ``budget.check_chart_window``)."""
     from planner.core.errors import PlanError
     from planner.world import budget
     from planner.world.charts import ChartError
@@ -230,7 +230,7 @@ def size_window(chart: ChartJob, radius: float) -> None:
         window = Window.of(chart.bbox, chart.resolution)
     except ChartError as exc:
         raise PlanError("bbox", str(exc)) from None
-    budget.check_radius(window.width, window.height, chart.resolution, radius)
+    budget.check_chart_window(window.width, window.height, chart.resolution, radius)
 
 
 def chart_world(chart: ChartJob) -> ChartWorld:

@@ -131,10 +131,15 @@ def test_a_start_too_shallow_for_the_draft_is_a_422_at_start_geo(client):
     assert "too shallow" in r.json()["detail"][0]["msg"]
 
 
-def test_a_window_too_large_for_its_resolution_is_a_422_at_bbox(client):
+def test_a_window_past_the_old_cap_plans_in_its_corridor(client):
+    # the whole cell at 5 m (about 170 M cells) is never rasterised whole: the plan runs in
+    # the window of the route's corridor, the path handed back in the whole window's frame
     r = _plan(client, bbox=[-76.58, 38.37, -76.03, 39.03], resolution=5.0)
-    assert r.status_code == 422 and _loc(r) == ["body", "bbox"]
-    assert "resolution of at least" in r.json()["detail"][0]["msg"]
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["status"] == "success" and body["metrics"]["vector_clear"]
+    assert body["path_geo"][0] == pytest.approx(START, abs=1e-6)
+    assert body["path_geo"][-1] == pytest.approx(GOAL, abs=1e-6)
 
 
 def test_a_window_outside_the_chart_is_a_422_at_bbox(client):

@@ -14,8 +14,17 @@ first read (GDAL's drivers loading) and the median of the next ones.
 Targets: every mission verified clear against the vector hazards; length <= 1.05 x the optimum;
 reading the bundled cell's layers <= 1 s.
 
+``--size``: issue 30's missions at the chart's real size instead (``SIZE_MISSIONS``: a
+harbour mission in a 17 km window at 5 m, and the longest across the whole cell at 5 m),
+each ``--repeats`` times in a fresh process, the median of the wall time from opening the
+chart to the verified path, of the JSON's ``metrics.total_ms`` and of the peak resident
+memory (``ru_maxrss``, the imports included); with ``--baseline TREE`` (a clean worktree of
+main) the same runs on that tree's code, interleaved, side by side. Targets: the harbour
+<= 1.5 s, the whole cell <= 3 s, each <= 1 GB.
+
     PYTHONPATH=. python bench/bench_charts.py --seed 0
     PYTHONPATH=. python bench/bench_charts.py --seed 0 --only st-michaels poplar
+    python bench/bench_charts.py --size --seed 0 --repeats 3 --baseline /work/wt-chartbase
 """
 
 from __future__ import annotations
@@ -23,15 +32,18 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import os
 import statistics
+import subprocess
 import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+TREE = Path(os.environ.get("BENCH_TREE", ROOT))  # whose planner a --size child runs
+if str(TREE) not in sys.path:
+    sys.path.insert(0, str(TREE))
 
 CELL = ROOT / "mazes" / "charts" / "US4MD81M" / "US4MD81M.000"
 LENGTH_TARGET = 1.05
@@ -42,7 +54,7 @@ READ_TARGET_S = 1.0
 class Mission:
     name: str
     what: str
-    bbox: tuple[float, float, float, float]  # lon_min lat_min lon_max lat_max
+    bbox: tuple[float, float, float, float] | None  # lon_min lat_min lon_max lat_max; None: all
     resolution: float
     start: tuple[float, float]  # lat, lon
     goal: tuple[float, float]
@@ -63,6 +75,102 @@ MISSIONS = [
             (-76.45, 38.75, -76.20, 39.00), 20.0, (38.97, -76.42), (38.86, -76.27),
             time_limit_s=60.0),
 ]
+
+
+# issue 30: the chart at its real size (5 m), the endpoints in navigable water
+SIZE_MISSIONS = [
+    Mission("harbour-17km", "harbour: into St Michaels from the water farthest from it in a "
+            "17 km window (10 km by water)", (-76.32, 38.71, -76.124, 38.863), 5.0,
+            (38.85503, -76.17841), (38.7866, -76.2185), time_limit_s=60.0),
+    Mission("whole-cell", "the longest: the whole cell, from its south (38.401 N) up the bay "
+            "to west of Poplar Island (47 km by water)", None, 5.0, (38.40076, -76.28828),
+            (38.80, -76.40), time_limit_s=60.0),
+]
+HARBOUR_TARGET_S, WHOLE_TARGET_S, PEAK_TARGET_MB = 1.5, 3.0, 1024.0
+
+
+def size_run(mission: Mission, seed: int) -> dict:
+    """One of ``SIZE_MISSIONS`` in this process, on ``TREE``'s planner: the wall time from
+    opening the chart to the verified path, the JSON's ``total_ms`` and the peak memory."""
+    from planner.charts_mission import chart_vessel, load_chart, plan_on_chart
+    from planner.core.metrics import path_length
+    from planner.core.params import PlanParams
+
+    t0 = time.perf_counter()
+    row = {"mission": mission.name, "tree": str(TREE)}
+    try:
+        world = load_chart(CELL, bbox=mission.bbox, resolution=mission.resolution,
+                           vessel=chart_vessel(draft=mission.draft))
+        planned = plan_on_chart(world, mission.start, mission.goal,
+                                params=PlanParams(seed=seed, time_limit_s=mission.time_limit_s))
+    except Exception as exc:  # main refuses the window: that is its row
+        row.update(status="refused", reason=str(exc).splitlines()[0], peak_mb=_peak_mb())
+        return row
+    wall = time.perf_counter() - t0
+    result = planned.result
+    row.update(status=result.status, reason=result.reason, wall_s=wall,
+               total_ms=float(result.metrics.get("total_ms", float("nan"))),
+               peak_mb=_peak_mb(), read_s=world.timings.get("read_s"),
+               window=[world.window.width, world.window.height],
+               rounds=planned.timings.get("corridor_rounds"),
+               corridor=planned.timings.get("corridor_window"))
+    if planned.ok:
+        row.update(length_m=path_length(result.path),
+                   vector_clearance_m=planned.check.min_clearance)
+    return row
+
+
+def _size_child(mission: str, seed: int, tree: Path) -> dict:
+    """``size_run`` in a fresh interpreter on ``tree``'s code (its JSON row on stdout)."""
+    env = {**os.environ, "BENCH_TREE": str(tree), "PYTHONPATH": str(tree)}
+    out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--size-child",
+                          mission, "--seed", str(seed)], env=env, cwd=str(tree),
+                         capture_output=True, text=True, check=False)
+    lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
+    if not lines:
+        return {"mission": mission, "status": "error", "reason": out.stderr.strip()[-300:]}
+    return json.loads(lines[-1])
+
+
+def _median(rows: list[dict], key: str) -> float | None:
+    values = [r[key] for r in rows if r.get(key) is not None]
+    return statistics.median(values) if values else None
+
+
+def size_main(args: argparse.Namespace) -> int:
+    """``--size``: issue 30's chart missions, this tree against ``--baseline``, interleaved."""
+    trees = [("branch", ROOT)] + ([("baseline", args.baseline)] if args.baseline else [])
+    missions = [m for m in SIZE_MISSIONS if not args.only or m.name in args.only]
+    print(f"bench_charts --size: {CELL.name} (NOT FOR NAVIGATION), seed {args.seed}, "
+          f"{args.repeats} runs each, load {os.getloadavg()[0]:.2f}")
+    ok = True
+    for m in missions:
+        runs: dict[str, list[dict]] = {name: [] for name, _ in trees}
+        for _ in range(args.repeats):
+            for name, tree in trees:
+                runs[name].append(_size_child(m.name, args.seed, Path(tree)))
+        target = WHOLE_TARGET_S if m.bbox is None else HARBOUR_TARGET_S
+        for name, _ in trees:
+            rows = runs[name]
+            done = [r for r in rows if r.get("status") == "success"]
+            if not done:
+                print(f"{m.name:13s} {name:8s} {rows[0].get('status')}: {rows[0].get('reason')} "
+                      f"(peak {rows[0].get('peak_mb', float('nan')):.0f} MB)")
+                ok &= name != "branch"
+                continue
+            r, wall, peak = done[0], _median(done, "wall_s"), _median(done, "peak_mb")
+            each = ", ".join(f"{x['wall_s']:.2f}" for x in done)
+            met = wall <= target and peak <= PEAK_TARGET_MB
+            ok &= met or name != "branch"
+            print(f"{m.name:13s} {name:8s} window {r['window'][0]} x {r['window'][1]} @ "
+                  f"{m.resolution:g} m, corridor window {r.get('corridor')}, rounds "
+                  f"{r.get('rounds')} | wall {wall:.2f} s (runs {each}), total_ms "
+                  f"{_median(done, 'total_ms'):.0f}, read {_median(done, 'read_s'):.2f} s | "
+                  f"peak {peak:.0f} MB | route {r['length_m'] / 1e3:.2f} km, vector clearance "
+                  f"{r['vector_clearance_m']:.1f} m | target <= {target:g} s, "
+                  f"<= {PEAK_TARGET_MB:.0f} MB: {'met' if met else 'NOT met'}")
+    print(f"load after: {os.getloadavg()[0]:.2f}")
+    return 0 if ok else 1
 
 
 def _peak_mb() -> float:
@@ -161,7 +269,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", nargs="*", help="mission names (default all)")
     ap.add_argument("--read-repeats", type=int, default=6)
     ap.add_argument("--json", type=Path, help="write the rows here")
+    ap.add_argument("--size", action="store_true", help="issue 30's missions at 5 m")
+    ap.add_argument("--repeats", type=int, default=3, help="--size: runs per mission and tree")
+    ap.add_argument("--baseline", type=Path, help="--size: a clean worktree of main")
+    ap.add_argument("--size-child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.size_child:
+        mission = next(m for m in SIZE_MISSIONS if m.name == args.size_child)
+        print(json.dumps(size_run(mission, args.seed)))
+        return 0
+    if args.size:
+        return size_main(args)
     missions = [m for m in MISSIONS if not args.only or m.name in args.only]
     print(f"bench_charts: {CELL.name} (NOT FOR NAVIGATION), seed {args.seed}")
     rows = []

@@ -89,13 +89,21 @@ SIZE_MISSIONS = [
 HARBOUR_TARGET_S, WHOLE_TARGET_S, PEAK_TARGET_MB = 1.5, 3.0, 1024.0
 
 
-def size_run(mission: Mission, seed: int) -> dict:
+def size_run(mission: Mission, seed: int, warm: bool = False) -> dict:
     """One of ``SIZE_MISSIONS`` in this process, on ``TREE``'s planner: the wall time from
-    opening the chart to the verified path, the JSON's ``total_ms`` and the peak memory."""
+    opening the chart to the verified path, the JSON's ``total_ms`` and the peak memory.
+    ``warm``: a plan on paper-1 first, as a worker that has planned before (the engines'
+    first calls, numba's cached kernels among them, are then paid)."""
     from planner.charts_mission import chart_vessel, load_chart, plan_on_chart
     from planner.core.metrics import path_length
     from planner.core.params import PlanParams
 
+    if warm:
+        from planner.pipeline import plan
+        from planner.world.maze import load_maze_arg
+
+        paper = load_maze_arg("paper-1")
+        plan(paper, paper.start, paper.goal, PlanParams(seed=seed))
     t0 = time.perf_counter()
     row = {"mission": mission.name, "tree": str(TREE)}
     try:
@@ -120,11 +128,12 @@ def size_run(mission: Mission, seed: int) -> dict:
     return row
 
 
-def _size_child(mission: str, seed: int, tree: Path) -> dict:
+def _size_child(mission: str, seed: int, tree: Path, warm: bool) -> dict:
     """``size_run`` in a fresh interpreter on ``tree``'s code (its JSON row on stdout)."""
     env = {**os.environ, "BENCH_TREE": str(tree), "PYTHONPATH": str(tree)}
     out = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--size-child",
-                          mission, "--seed", str(seed)], env=env, cwd=str(tree),
+                          mission, "--seed", str(seed), *(["--warm"] if warm else [])],
+                         env=env, cwd=str(tree),
                          capture_output=True, text=True, check=False)
     lines = [ln for ln in out.stdout.splitlines() if ln.startswith("{")]
     if not lines:
@@ -142,13 +151,14 @@ def size_main(args: argparse.Namespace) -> int:
     trees = [("branch", ROOT)] + ([("baseline", args.baseline)] if args.baseline else [])
     missions = [m for m in SIZE_MISSIONS if not args.only or m.name in args.only]
     print(f"bench_charts --size: {CELL.name} (NOT FOR NAVIGATION), seed {args.seed}, "
-          f"{args.repeats} runs each, load {os.getloadavg()[0]:.2f}")
+          f"{args.repeats} runs each{', warm workers' if args.warm else ''}, load "
+          f"{os.getloadavg()[0]:.2f}")
     ok = True
     for m in missions:
         runs: dict[str, list[dict]] = {name: [] for name, _ in trees}
         for _ in range(args.repeats):
             for name, tree in trees:
-                runs[name].append(_size_child(m.name, args.seed, Path(tree)))
+                runs[name].append(_size_child(m.name, args.seed, Path(tree), args.warm))
         target = WHOLE_TARGET_S if m.bbox is None else HARBOUR_TARGET_S
         for name, _ in trees:
             rows = runs[name]
@@ -272,11 +282,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--size", action="store_true", help="issue 30's missions at 5 m")
     ap.add_argument("--repeats", type=int, default=3, help="--size: runs per mission and tree")
     ap.add_argument("--baseline", type=Path, help="--size: a clean worktree of main")
+    ap.add_argument("--warm", action="store_true", help="--size: a plan on paper-1 first")
     ap.add_argument("--size-child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.size_child:
         mission = next(m for m in SIZE_MISSIONS if m.name == args.size_child)
-        print(json.dumps(size_run(mission, args.seed)))
+        print(json.dumps(size_run(mission, args.seed, args.warm)))
         return 0
     if args.size:
         return size_main(args)

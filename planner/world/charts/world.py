@@ -413,7 +413,7 @@ def _cut(source: Source, vessel: ChartVessel, window: Window, *, whole: bool | N
     if whole:
         meta = {"chart": source.provenance, "vessel": vessel.to_dict(),
                 "bbox": list(window.bbox), "notice": NOT_FOR_NAVIGATION}
-        kind = Maze if window.cells <= WHOLE_CELLS else CorridorMaze
+        kind = Maze if window.cells <= MAX_CELLS else CorridorMaze
         grid = kind(blocked=rasterise(hazards.geoms, w, h, res), resolution=res,
                     name=source.name, robot_radius=vessel.radius, meta=meta,
                     origin=window.origin)

@@ -2,6 +2,10 @@
 on its conservative raster (``planner.pipeline.plan``), then the check against its vector
 hazards. Not for navigation.
 
+On a window too large to rasterise whole the plan runs in the window of the route's
+corridor (``planner.world.charts.corridor``), cut from the chart and handed back in the
+caller's frame.
+
 This module is in the top layer, beside ``planner.usv`` (it imports ``planner.pipeline`` and
 the presets); ``planner.world.charts`` below it reads, rasterises and verifies, and knows
 neither.
@@ -109,8 +113,10 @@ class ChartProblem:
 
     On a window too large to rasterise whole (``parent``), ``world`` is the window of the
     route's ``corridor`` cut from it (a frame of its own: ``start``, ``goal`` and the path are
-    in its metres, ``path_geo`` in latitude and longitude). ``seconds``: what the problem
-    cost before the plan (the chart's load, once, and the corridor's window)."""
+    in its metres, ``path_geo`` in latitude and longitude); ``plan_on_chart`` widens the
+    corridor when its path does not prove it held the optimum, a caller that plans itself
+    plans in the first. ``seconds``: what the problem cost before the plan (the chart's
+    load, once, and the corridor's window)."""
 
     world: ChartWorld
     start: np.ndarray

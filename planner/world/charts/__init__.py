@@ -5,9 +5,10 @@ hazards kept as shapely vectors for the independent check. Not for navigation.
 
 - ``s57.py``: the cell's layers as plain records, its provenance; ``gis.py``; ``nav2.py``
   (read and write); ``hazards.py``: what the vessel keeps clear of (the contract);
-  ``frame.py``: the window and its local AEQD frame; ``raster.py``; ``verify.py``: a path's
-  exact clearance against the vectors; ``world.py``: ``load_chart``, ``ChartWorld``,
-  ``chart_info``.
+  ``frame.py``: the window and its local AEQD frame; ``raster.py`` (whole, in boxes on
+  demand, and the coarse classes of a large window's blocks); ``corridor.py``: the window a
+  route needs in a large one; ``verify.py``: a path's exact clearance against the vectors;
+  ``world.py``: ``load_chart``, ``ChartWorld``, ``chart_info``.
 
 This package imports nothing above ``planner.world``: planning on a chart (``plan_on_chart``)
 and the vessel presets' defaults are in ``planner.charts_mission``.

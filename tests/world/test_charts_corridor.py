@@ -32,8 +32,9 @@ def large(monkeypatch):
 def test_the_whole_cell_at_5_m_is_accepted_and_never_rasterised_whole():
     world = load_chart(CELL)  # 5 m per cell over 48 x 74 km: about 170 M cells
     assert not world.whole and world.window.cells > 100_000_000
-    with pytest.raises(ChartError, match="rasterised whole"):
-        _ = world.maze
+    with pytest.raises(BudgetError, match="rasterised whole") as err:
+        _ = world.maze  # what needs the whole raster (the API's simulate, export) is refused
+    assert err.value.field == "bbox"
     assert world.coarse.classes.size < 400_000
     # the endpoint checks burn a patch round the point
     start = world.to_local(np.array([POPLAR_START]))[0]

@@ -117,14 +117,15 @@ class ChartWorld:
 
     @property
     def maze(self) -> Maze:
-        """The whole raster; a ``ChartError`` for a window too large to rasterise whole
-        (plan it through ``planner.charts_mission``, which cuts the corridor's window)."""
+        """The whole raster; for a window too large to rasterise whole a ``BudgetError`` at
+        ``bbox`` (what needs the whole raster, such as the API's simulate and export on the
+        window, is refused; ``planner.charts_mission`` plans in the corridor's window)."""
         if self.grid is None:
             w = self.window
-            raise ChartError(f"the window is {w.width} x {w.height} cells at "
-                             f"{w.resolution:g} m, over the {WHOLE_CELLS / 1e6:g} M cells "
-                             "rasterised whole: it is planned in the window of the route's "
-                             "corridor")
+            raise BudgetError("bbox", f"the window is {w.width} x {w.height} cells at "
+                              f"{w.resolution:g} m, over the {WHOLE_CELLS / 1e6:g} M cells "
+                              "rasterised whole: only a plan runs on it (in the window of "
+                              "the route's corridor)")
         return self.grid
 
     @property

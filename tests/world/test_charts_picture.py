@@ -140,3 +140,26 @@ def test_poplar_window_draws_land_in_the_bay(records) -> None:
     pic = chart_picture(records, window, chart_vessel(), max_px=600)
     land = (pic.image == LAND).all(axis=2).mean()
     assert 0.05 < land < 0.6  # Poplar Island and the shores, mostly water
+
+
+def test_a_gis_layer_is_land_over_plain_water() -> None:
+    from shapely.geometry import LineString, Point, box
+
+    from planner.world.charts.picture import CONSTRUCTION, WATER, gis_picture
+    from planner.world.charts.records import Record
+
+    window = Window.of((-76.31, 38.79, -76.29, 38.81), 5.0)
+    recs = [Record("island", box(-76.302, 38.798, -76.298, 38.802), {}),
+            Record("island", LineString([(-76.308, 38.792), (-76.308, 38.808)]), {}),
+            Record("island", Point(-76.295, 38.805), {})]
+    pic = gis_picture(recs, window, max_px=400)
+    centre = window.to_local(np.array([[38.80, -76.30]]))[0]
+    assert pic.colour_at(centre) == LAND
+    assert pic.colour_at(window.to_local(np.array([[38.795, -76.292]]))[0]) == WATER
+    assert {tuple(c) for c in pic.image.reshape(-1, 3)} == {LAND, WATER, CONSTRUCTION}
+    labels = [e.label for e in pic.legend]
+    assert labels[0] == "water (no depths: a GIS layer has none)"
+    assert "land (layer island)" in labels and "obstacle line" in labels
+    assert not any(label[0].isdigit() or "coverage" in label for label in labels)
+    assert len(pic.edge) == 0 and pic.points.shape == (1, 2)
+    assert list(pic.point_classes) == ["island"]

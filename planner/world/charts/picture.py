@@ -4,7 +4,8 @@ navigation): land tan, depth areas in bands of their ``DRVAL1`` - ``DRVAL2`` fro
 vessel hatched red, hazard areas and lines (obstructions, wrecks, shoreline constructions,
 bridges, overhead cables...) in their colours, and the area outside the cell's coverage
 grey; plus the hazard points (rocks, wrecks, obstructions, piles...) and the coverage edge as
-plain arrays, for a viewer to draw over the picture.
+plain arrays, for a viewer to draw over the picture. A GIS layer (``gis_picture``) has no
+depths and no coverage: its areas are land, its lines and points obstacles, the rest water.
 
 Pure numpy and rasterio in the window's local metric frame (``Window``: x east, y north,
 metres from its south-west corner); it knows nothing of any viewer. Image row 0 is the north
@@ -45,6 +46,7 @@ HAZARD_AREA: Rgb = (120, 40, 130)  # obstruction and wreck areas, pontoons, hulk
 CONSTRUCTION: Rgb = (95, 80, 70)  # shoreline constructions, dykes, causeways
 OVERHEAD: Rgb = (220, 0, 150)  # bridges and overhead cables
 COVERAGE_EDGE: Rgb = (60, 60, 60)
+WATER: Rgb = (200, 224, 244)  # a GIS layer's water: no depths known
 
 # hazard points: class -> (legend label, colour)
 POINT_CLASSES: dict[str, tuple[str, Rgb]] = {
@@ -177,31 +179,45 @@ def _burn(shapes: Iterable[tuple[object, int]], shape: tuple[int, int], pixel: f
                            all_touched=all_touched)
 
 
+class _Canvas:
+    """A picture being painted in palette codes, in painter's order (each :meth:`paint`
+    overwrites what was painted before it), with the legend of what was painted."""
+
+    def __init__(self, window: Window, max_px: int, background: Rgb) -> None:
+        self.pixel = _pixel(window, max_px)
+        self.extent = window.extent
+        w_m, h_m = self.extent
+        self.shape = (max(1, math.ceil(h_m / self.pixel)), max(1, math.ceil(w_m / self.pixel)))
+        self.palette: list[Rgb] = [background]
+        self.legend: list[LegendEntry] = []
+        self.codes = np.zeros(self.shape, dtype=np.uint16)
+
+    def paint(self, label: str, colour: Rgb, geoms: list, *, kind: str = "area",
+              all_touched: bool = False) -> int:
+        """Paint ``geoms`` (local metres) in ``colour`` under the legend's ``label``; its
+        palette code (``-1``: nothing to paint)."""
+        if not geoms:
+            return -1
+        self.palette.append(colour)
+        self.legend.append(LegendEntry(label, colour, kind))
+        _burn(((g, len(self.palette) - 1) for g in geoms), self.shape, self.pixel, self.codes,
+              all_touched=all_touched)
+        return len(self.palette) - 1
+
+    def image(self) -> np.ndarray:
+        return np.array(self.palette, dtype=np.uint8)[self.codes]
+
+
 def chart_picture(records: Sequence[Record], window: Window, vessel: ChartVessel, *,
                   max_px: int = MAX_PX) -> ChartPicture:
     """Draw ``records`` (a cell's, WGS84: ``planner.world.charts.s57.read_s57(...).records``)
     over ``window`` for ``vessel`` at a display resolution (the longer side at most
     ``max_px`` pixels, never finer than a quarter of the window's cell). Classes the chart
     rules do not know (a GIS layer's) are drawn as land."""
-    pixel = _pixel(window, max_px)
-    w_m, h_m = window.extent
-    shape = (max(1, math.ceil(h_m / pixel)), max(1, math.ceil(w_m / pixel)))
+    canvas = _Canvas(window, max_px, NO_DEPTH)
+    pixel, shape, paint, legend = canvas.pixel, canvas.shape, canvas.paint, canvas.legend
+    w_m, h_m = canvas.extent
     local = _local(list(records), window, margin=2 * pixel)
-
-    # painter's order: each palette index overwrites the ones before it
-    palette: list[Rgb] = [NO_DEPTH]
-    legend: list[LegendEntry] = []
-    codes = np.zeros(shape, dtype=np.uint16)
-
-    def paint(label: str, colour: Rgb, geoms: list, *, kind: str = "area",
-              all_touched: bool = False) -> int:
-        if not geoms:
-            return -1
-        palette.append(colour)
-        legend.append(LegendEntry(label, colour, kind))
-        _burn(((g, len(palette) - 1) for g in geoms), shape, pixel, codes,
-              all_touched=all_touched)
-        return len(palette) - 1
 
     depth = [(r, g) for r, g in local if r.cls in hz.DEPTH_AREAS and _is_area(g)]
     water = {0}  # the codes the hatch may cover: depths, not what is drawn over them
@@ -234,8 +250,8 @@ def chart_picture(records: Sequence[Record], window: Window, vessel: ChartVessel
     paint("outside the chart's coverage", OUTSIDE,
           [] if outside.is_empty or outside.area < pixel * pixel else [outside])
 
-    lut = np.array(palette, dtype=np.uint8)
-    image = lut[codes]
+    codes = canvas.codes
+    image = canvas.image()
     if unsafe.any():
         rows, cols = np.indices(shape)
         period = max(HATCH_PX, max(shape) // HATCH_PER_SIDE)  # seen whole in a fitted view
@@ -251,6 +267,31 @@ def chart_picture(records: Sequence[Record], window: Window, vessel: ChartVessel
         legend.append(LegendEntry("coverage edge", COVERAGE_EDGE, "line"))
     return ChartPicture(image, (w_m, h_m), pixel, points, colours, classes, edge,
                         tuple(legend))
+
+
+def gis_picture(records: Sequence[Record], window: Window, *,
+                max_px: int = MAX_PX) -> ChartPicture:
+    """Draw a GIS layer's ``records`` (``planner.world.charts.gis.read_gis(...).records``,
+    WGS84; every feature a hazard) over ``window``: areas as land, lines as obstacle lines,
+    points as hazard points, the rest as water. The layer has no depths (no bands, no hatch)
+    and no coverage (no grey, no edge): the legend says so."""
+    canvas = _Canvas(window, max_px, WATER)
+    canvas.legend.append(LegendEntry("water (no depths: a GIS layer has none)", WATER))
+    local = _local(list(records), window, margin=2 * canvas.pixel)
+    layers = ", ".join(dict.fromkeys(r.cls for r, _ in local)) or "none"
+    canvas.paint(f"land (layer {layers})", LAND, [g for _, g in local if _is_area(g)])
+    canvas.paint("obstacle line", CONSTRUCTION,
+                 [g for _, g in local if not _is_area(g) and not _is_point(g)], kind="line",
+                 all_touched=True)
+    points = [(p.x, p.y, r.cls) for r, g in local if _is_point(g)
+              for p in shapely.get_parts(g)]
+    if points:
+        canvas.legend.append(LegendEntry("obstacle point", OTHER_POINT[1], "point"))
+    return ChartPicture(canvas.image(), canvas.extent, canvas.pixel,
+                        np.asarray([p[:2] for p in points], dtype=float).reshape(-1, 2),
+                        np.tile(np.asarray(OTHER_POINT[1], np.uint8), (len(points), 1)),
+                        np.asarray([p[2] for p in points], dtype=str), np.zeros((0, 2, 2)),
+                        tuple(canvas.legend))
 
 
 def _points(local: list[tuple[Record, object]], vessel: ChartVessel,

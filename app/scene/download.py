@@ -1,6 +1,7 @@
 """The scene's download button: the current path (and sailed track) as an export file, in
 the formats planner.export can write here (and, for a maze without an origin, the ones
-that need none)."""
+that need none), or the world planned on as a nav2 map (``BUNDLES['nav2']``: the YAML and
+its PGM in a zip)."""
 
 from __future__ import annotations
 
@@ -12,8 +13,10 @@ from planner.world.georef import GeoError
 
 
 def formats_here() -> tuple[str, ...]:
-    """The formats planner.export can write here (their libraries installed)."""
-    return tuple(name for name, fmt in export.FORMATS.items() if not export.missing_modules(fmt))
+    """The formats planner.export can write here (their libraries installed): the files of
+    one format each, then the bundles (the nav2 world)."""
+    return tuple(name for name, fmt in (*export.FORMATS.items(), *export.BUNDLES.items())
+                 if not export.missing_modules(fmt))
 
 
 FORMAT_CHOICES = formats_here()  # the scene never offers another
@@ -24,12 +27,12 @@ def writable(has_origin: bool) -> tuple[str, ...]:
     """The formats a maze can be downloaded in: those written here, the geographic ones
     only for a maze with an origin (lat, lon, heading)."""
     return tuple(name for name in FORMAT_CHOICES
-                 if has_origin or not export.FORMATS[name].geographic)  # fmt: skip
+                 if has_origin or not export.format_named(name).geographic)  # fmt: skip
 
 
 def geographic() -> tuple[str, ...]:
     """The formats written here that need the maze's origin."""
-    return tuple(name for name in FORMAT_CHOICES if export.FORMATS[name].geographic)
+    return tuple(name for name in FORMAT_CHOICES if export.format_named(name).geographic)
 
 
 def download_path(session: Any, fmt_name: str) -> bool:
@@ -42,7 +45,7 @@ def download_path(session: Any, fmt_name: str) -> bool:
     if result is None or not result.ok:
         session.notify("Nothing to download", "plan a path first", error=True)
         return False
-    fmt = export.FORMATS.get(fmt_name)
+    fmt = export.FORMATS.get(fmt_name) or export.BUNDLES.get(fmt_name)
     if fmt is None or fmt_name not in FORMAT_CHOICES:
         session.notify("Cannot download", f"{fmt_name!r} is not a format this install writes "
                        f"(it writes {', '.join(FORMAT_CHOICES) or 'none'})", error=True)
@@ -61,7 +64,8 @@ def download_path(session: Any, fmt_name: str) -> bool:
         session.notify(f"Cannot write {fmt.suffix}", str(exc), error=True)
         return False
     # saved at once: no link left in a notification over the drawing
-    session.client.send_file_download(f"{maze.name}{fmt.suffix}", content, save_immediately=True)
-    session.ui.set_status(f"downloaded {maze.name}{fmt.suffix} ({fmt.title}, "
-                          f"{len(content) / 1024:.0f} kB)", "ok")  # fmt: skip
+    name = fmt.filename(maze.name)
+    session.client.send_file_download(name, content, save_immediately=True)
+    session.ui.set_status(f"downloaded {name} ({fmt.title}, {len(content) / 1024:.0f} kB)",
+                          "ok")  # fmt: skip
     return True

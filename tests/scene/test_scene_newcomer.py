@@ -341,15 +341,17 @@ def test_downloads_save_at_once_instead_of_leaving_a_link_toast(session, monkeyp
 def test_the_formats_offered_are_those_planner_export_writes_here(session, monkeypatch) -> None:
     from planner import export
 
-    assert download.formats_here() == tuple(export.FORMATS)  # the base install writes all
+    # the base install writes all, the nav2 world (a zip) too
+    assert download.formats_here() == (*export.FORMATS, *export.BUNDLES)
     real = export.missing_modules
     monkeypatch.setattr(export, "missing_modules",
                         lambda fmt: ["rosbags"] if fmt.name == "mcap" else real(fmt))
     assert "mcap" not in download.formats_here()
     # a maze without an origin is offered only what needs none
-    assert download.writable(False) == ("mcap",)
-    assert set(download.writable(True)) == set(export.FORMATS)
-    assert tuple(session.ui.plan.export_format.options) == ("mcap",)  # narrow-door: no origin
+    assert download.writable(False) == ("mcap", "nav2")
+    assert set(download.writable(True)) == {*export.FORMATS, *export.BUNDLES}
+    # narrow-door: no origin
+    assert tuple(session.ui.plan.export_format.options) == ("mcap", "nav2")
 
 
 def test_the_planner_selectors_show_the_shared_titles(session, browser) -> None:

@@ -92,7 +92,8 @@ class PlanTab:
         self.export_format = gui.add_dropdown(
             "Export as", choices,
             initial_value=DEFAULT_FORMAT if DEFAULT_FORMAT in choices else choices[0],
-            hint="the formats this install writes; mcap: ROS 2 nav_msgs/Path; "
+            hint="the formats this install writes; mcap: ROS 2 nav_msgs/Path; nav2: the "
+            "world planned on as a nav2 map (a zip of its YAML and PGM); "
             + ", ".join(geographic()) + " (geographic) only for a maze with an origin "
             "(lat, lon, heading)",
         )

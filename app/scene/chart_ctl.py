@@ -3,7 +3,11 @@
 exports on, draw its picture (``ChartView``), judge start and goal by the chart's own words
 (on land, too shallow for the draft...), say where a click is in latitude and longitude,
 check each plan's path against the chart's vectors, and re-open the window when the draft,
-under-keel clearance or air draft change (live re-planning then plans again).
+under-keel clearance, air draft or robot radius change (live re-planning then plans again):
+the robot radius on a chart is the vessel's, one figure for the raster, the vector check and
+the start and goal checks. A chart is re-opened, picture and all, from a :class:`ChartRef`
+(a draft after a reload, Undo and Redo). A nav2 map has no latitudes: it opens as a plain
+maze in metres.
 
 viser 1.x reports pointer clicks and rectangle selections, not hover
 (``SceneApi.on_pointer_event`` takes ``"click"`` or ``"rect-select"``): the readout gives
@@ -29,11 +33,13 @@ from planner.world.maze import Maze
 from .chart_view import ChartView
 from .charts import (
     Bbox,
+    ChartRef,
     ChartSource,
     OpenChart,
     find_chart,
     harbour,
     list_charts,
+    nav2_maze,
     open_chart,
 )
 from .library import spread_endpoints
@@ -61,6 +67,7 @@ class ChartShown:
     """What the panel shows of the chart open: its name, window, vessel, legend and
     provenance."""
 
+    chart_id: str
     name: str
     bbox: Bbox
     resolution: float
@@ -80,7 +87,12 @@ class ChartPanel(Protocol):
 
 
 def provenance_text(prov: dict) -> str:
-    """``US4MD81M: edition 3, update 3, issued 2024-...; scale 1:40000 · S-57 ENC``."""
+    """``US4MD81M: edition 3, update 3, issued 2024-...; scale 1:40000 · S-57 ENC``, or
+    ``island.geojson, layer island (EPSG:3857, 2 features) · GIS layer``."""
+    if prov.get("source") == "GIS":
+        where = f", where {prov['where']}" if prov.get("where") else ""
+        return (f"{prov.get('file')}, layer {prov.get('layer')} ({prov.get('crs')}, "
+                f"{prov.get('features')} features{where}) · GIS layer")
     if prov.get("source") != "S-57 ENC":
         return str(prov.get("source", "chart"))
     return (f"{prov.get('cell')}: edition {prov.get('edition')}, update {prov.get('update')}, "
@@ -103,6 +115,7 @@ class ChartController:
         self.hide_maze = hide_maze
         self.vessel = chart_vessel()  # the Chart tab's draft, ukc and air draft
         self.opened: OpenChart | None = None
+        self._shown: ChartRef | None = None  # the chart the session shows (once loaded)
         self.last_click: XY | None = None
         self._opening = False
 
@@ -115,9 +128,13 @@ class ChartController:
              resolution: float | None = None) -> OpenChart | None:
         """Open ``chart_id`` cut to ``bbox`` at ``resolution`` (default: its harbour
         window) as the session's world, start and goal at the harbour's (or kept, when they
-        lie in the new window), and plan it when live."""
+        lie in the new window), and plan it when live. A nav2 map opens as a plain maze
+        (:meth:`_open_nav2`; ``None`` returned)."""
         try:
             entry = find_chart(chart_id, self.listing())
+            if entry.kind == "nav2":
+                self._open_nav2(entry)
+                return None
             home = harbour(entry)
             bbox = home.bbox if bbox is None else bbox
             resolution = home.resolution if resolution is None else resolution
@@ -129,6 +146,41 @@ class ChartController:
         self._show(opened, ends, fit=True, undoable=not self.active)
         return opened
 
+    def _open_nav2(self, entry: ChartSource) -> None:
+        """A nav2 map as the session's maze: no latitudes, so no chart picture and no
+        latitude / longitude readout; planned (and painted) in metres, as ``--maze
+        map.yaml`` plans on it."""
+        maze = nav2_maze(entry)
+        self.host.load_maze(maze)
+        self.host.notify("nav2 map opened as a maze",
+                         f"{entry.name} has no latitudes: it is planned in metres as a maze "
+                         f"({maze.width} x {maze.height} cells of {maze.resolution:g} m; its "
+                         "occupied and unknown cells are walls), no lat/lon readout")
+
+    def restore(self, ref: ChartRef, ends: tuple[XY, XY] | None, *, plan: bool | None = None,
+                undoable: bool = False) -> bool:
+        """Open the window of ``ref`` again for its vessel (a draft after a reload, Undo,
+        Redo), picture and all, start and goal at ``ends`` when the vessel may be there;
+        ``False`` (said in a notification) when the chart cannot be opened any more."""
+        try:
+            entry = find_chart(ref.chart_id, self.listing())
+            opened = open_chart(entry, ref.bbox, ref.resolution, ref.vessel)
+        except (ChartError, OSError) as exc:
+            self.host.notify("Cannot open the chart again", str(exc), error=True)
+            return False
+        self.vessel = ref.vessel
+        world = opened.world
+        if ends is None or any(world.why_not_navigable(np.asarray(p, dtype=float))
+                               for p in ends):
+            ends = self._apart(opened)
+        self._show(opened, ends, fit=True, undoable=undoable, plan=plan)
+        return True
+
+    def ref(self) -> ChartRef | None:
+        """What a draft and Undo keep of the chart shown (``None``: none is); while a chart
+        is being opened, still the one before it (what Undo brings back)."""
+        return self._shown
+
     def set_vessel(self, *, draft: float, ukc: float, air_draft: float | None) -> bool:
         """New vessel figures: the open window is opened again for them (the hazards and the
         raster depend on them; cached), start and goal kept, and a live session plans
@@ -138,10 +190,26 @@ class ChartController:
         except ChartError as exc:
             self.host.notify("Cannot use these vessel figures", str(exc), error=True)
             return False
+        return self._revessel(vessel)
+
+    def set_radius(self, radius: float) -> bool:
+        """The Plan tab's robot radius while a chart is open: the vessel's from now on, the
+        window opened again for it (the raster's World, the vector check and the start and
+        goal checks all read it), as a draft change does; ``False`` if it cannot be."""
+        try:
+            vessel = replace(self.vessel, radius=radius)
+        except ChartError as exc:
+            self.host.notify("Cannot use this robot radius", str(exc), error=True)
+            return False
+        return self._revessel(vessel) or vessel == self.vessel
+
+    def _revessel(self, vessel: ChartVessel) -> bool:
+        """The open window opened again for ``vessel``, start and goal kept (a notification
+        for one the vessel cannot be at); ``False`` when nothing changed or it failed."""
         if vessel == self.vessel:
             return False
-        self.vessel = vessel
         if self.opened is None:
+            self.vessel = vessel
             return True
         o = self.opened
         window = o.world.window
@@ -151,6 +219,7 @@ class ChartController:
         except ChartError as exc:
             self.host.notify("Cannot open the chart", str(exc), error=True)
             return False
+        self.vessel = vessel
         with self.host.lock:
             ends = (self.host.start, self.host.goal)
         self._show(again, ends, fit=False, undoable=False)
@@ -193,21 +262,23 @@ class ChartController:
         return tuple(start), tuple(goal)  # type: ignore[return-value]
 
     def _show(self, opened: OpenChart, ends: tuple[XY, XY] | None, *, fit: bool,
-              undoable: bool) -> None:
+              undoable: bool, plan: bool | None = None) -> None:
         world = opened.world
         maze = world.maze if ends is None else replace(world.maze, start=ends[0], goal=ends[1])
         self._opening = True
         try:
             self.opened = opened
-            self.host.load_maze(maze, undoable=undoable, fit=fit)
+            self.host.load_maze(maze, plan=plan, undoable=undoable, fit=fit)
         finally:
             self._opening = False
+        self._shown = opened.ref()
         self.hide_maze(True)
         self.layers(self.view.show(opened.picture, world.maze.name))
         window = world.window
         assert window is not None
-        self.ui.chart_opened(ChartShown(world.maze.name, window.bbox, window.resolution,
-                                        world.vessel, opened.picture.legend,
+        self.ui.chart_opened(ChartShown(opened.source.id, world.maze.name, window.bbox,
+                                        window.resolution, world.vessel,
+                                        opened.picture.legend,
                                         provenance_text(world.provenance)))
         self.show_readout()
 
@@ -216,7 +287,7 @@ class ChartController:
         chart."""
         if self._opening or self.opened is None:
             return
-        self.opened = None
+        self.opened = self._shown = None
         self.last_click = None
         self.view.hide()
         self.hide_maze(False)

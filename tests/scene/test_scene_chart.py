@@ -200,7 +200,8 @@ def test_a_chart_in_the_store_is_listed_and_opens(server, pool, narrow_door, bro
                                                    tmp_path) -> None:
     """The scene lists the REST API's chart store (``serve`` wires ``store_charts``): a cell
     stored under its own id (as ``PUT /api/charts/{id}`` leaves it) opens on its cell's
-    harbour; a nav2 map of the store, which has no latitudes, is not offered."""
+    harbour; a nav2 map of the store is listed (it opens as a maze), and one whose image is
+    missing says so and opens nothing."""
     import shutil
 
     from app.chart_store import ChartStore
@@ -211,7 +212,8 @@ def test_a_chart_in_the_store_is_listed_and_opens(server, pool, narrow_door, bro
     (root / "a-map").mkdir()
     (root / "a-map" / "map.yaml").write_text("image: map.pgm\nresolution: 1.0\n")
     listing = store_charts(ChartStore(root, CHARTS_DIR))
-    assert [(e.id, e.source) for e in listing()] == [(CELL, "bundled"), ("my-copy", "stored")]
+    assert [(e.id, e.source) for e in listing()] == [(CELL, "bundled"), ("a-map", "stored"),
+                                                     ("my-copy", "stored")]
     app = SceneApp(server, pool, maze=narrow_door, plan_on_connect=False, live=False,
                    charts=listing)
     try:
@@ -221,7 +223,10 @@ def test_a_chart_in_the_store_is_listed_and_opens(server, pool, narrow_door, bro
         bbox = HARBOURS[CELL].bbox
         lat, lon = s.charts.opened.world.to_lat_lon(np.array([[0.0, 0.0]]))[0]
         assert bbox[0] - 0.01 <= lon <= bbox[2] + 0.01 and bbox[1] - 0.01 <= lat <= bbox[3] + 0.01
-        assert s.charts.open("a-map") is None  # not listed: a notification, nothing opened
+        notes = []
+        s.notify = lambda title, body, error=False: notes.append((title, body))
+        assert s.charts.open("a-map") is None  # its image is missing: said, nothing opened
+        assert notes and notes[-1][0] == "Cannot open the chart" and s.charts.active
         s.wait_idle()
     finally:
         app.close()

@@ -3,8 +3,9 @@
 A viser client lives as long as its websocket: a reload is a new client with a new id, and
 viser keeps nothing of the old one. What viser does offer is the browser's localStorage
 (``client.local_storage``): each browser gets a random id there (``BROWSER_KEY``), and the
-scene's working maze (grid, start, goal, robot radius, whether it was edited) is written,
-atomically, to ``<folder>/<browser id>.json`` a moment after every change. A new client
+scene's working maze (grid, start, goal, robot radius, whether it was edited; on a chart,
+the chart too: its id, window, resolution and vessel, so it opens again with its picture)
+is written, atomically, to ``<folder>/<browser id>.json`` a moment after every change. A new client
 with that id in its localStorage is the same browser come back: it opens on its draft.
 When a browser cannot answer (localStorage blocked, no reply in time), the newest draft of
 this server is restored instead, and the scene says so.
@@ -26,6 +27,8 @@ import viser
 
 from planner.world.maze import Maze, MazeError, write_atomic
 
+from .charts import ChartRef
+
 log = logging.getLogger(__name__)
 
 BROWSER_KEY = "rrt-gpmp2-browser"
@@ -38,21 +41,26 @@ ANONYMOUS_DRAFT = "0" * 32  # the draft of browsers that gave no id
 
 @dataclass(frozen=True)
 class Draft:
-    """A session's working maze (its start, goal and robot radius on it)."""
+    """A session's working maze (its start, goal and robot radius on it); ``chart``: the
+    chart window it is the raster of (``None``: a plain maze)."""
 
     maze: Maze
     edited: bool
     saved_at: float  # time.time()
+    chart: ChartRef | None = None
 
     def to_json(self) -> str:
         return json.dumps({"maze": self.maze.to_dict(), "edited": self.edited,
-                           "saved_at": self.saved_at})  # fmt: skip
+                           "saved_at": self.saved_at,
+                           "chart": None if self.chart is None else self.chart.to_dict()})
 
     @classmethod
     def from_json(cls, text: str) -> Draft:
         data = json.loads(text)
+        chart = data.get("chart")
         return cls(Maze.from_dict(data["maze"]), bool(data.get("edited", False)),
-                   float(data.get("saved_at", 0.0)))  # fmt: skip
+                   float(data.get("saved_at", 0.0)),
+                   None if chart is None else ChartRef.from_dict(chart))  # fmt: skip
 
 
 def valid_id(value: object) -> bool:
@@ -133,15 +141,15 @@ def age_text(saved_at: float, now: float | None = None) -> str:
 
 class DraftKeeper:
     """One session's draft: found when its tab connects, written ``DRAFT_DELAY_S`` after the
-    last change (on the session's worker, through ``post``). ``snapshot()`` is the working
-    maze (its start, goal, radius and origin) and whether it was edited. With no ``store``
-    nothing is kept."""
+    last change (on the session's worker, through ``post``). ``snapshot()`` is the draft
+    of now: the working maze (its start, goal, radius and origin), whether it was edited and
+    the chart open. With no ``store`` nothing is kept."""
 
     def __init__(
         self,
         store: DraftStore | None,
         *,
-        snapshot: Callable[[], tuple[Maze, bool]],
+        snapshot: Callable[[], Draft],
         post: Callable[..., None],
         notify: Callable[..., None],
     ) -> None:
@@ -195,9 +203,8 @@ class DraftKeeper:
             return False
         with self._lock:
             self._timer = None
-        maze, edited = self.snapshot()
         try:
-            self.store.save(self.browser_id or ANONYMOUS_DRAFT, Draft(maze, edited, time.time()))
+            self.store.save(self.browser_id or ANONYMOUS_DRAFT, self.snapshot())
         except (OSError, ValueError):
             log.warning("draft not saved", exc_info=True)
             return False

@@ -38,11 +38,11 @@ from .actions import MazeInfo
 from .boat import BoatView, SailOptions
 from .chart_ctl import ChartController
 from .chart_view import ChartView
-from .charts import ChartSource, list_charts, parse_bbox
+from .charts import ChartRef, ChartSource, list_charts, parse_bbox
 from .compare import CompareView, Run
 from .compare_ctl import CompareController, CompareRun
 from .download import download_path, writable
-from .drafts import DraftKeeper, DraftStore
+from .drafts import Draft, DraftKeeper, DraftStore
 from .draw_ctl import DrawController
 from .editor import EditorState, MazeEditor
 from .layers import PATH_ONLY, Layers
@@ -71,6 +71,7 @@ class Loaded:
     goal: XY
     robot_radius: float  # the Plan form's
     maze_radius: float | None  # the one the maze declared
+    chart: ChartRef | None = None  # the chart window it was the raster of
 
 
 class Session:
@@ -164,7 +165,7 @@ class Session:
                                   notify=self.notify)  # fmt: skip
         # what the maze line says of a restored draft
         draft, self.restored = self.drafts.find(client)
-        self.load_maze(draft.maze if draft is not None else maze, plan=plan_on_connect)
+        self._load_first(draft, maze, plan=plan_on_connect)
         if draft is not None:
             self.editor.edited = draft.edited
             self.ui.maze_edited(self.maze_info())
@@ -309,9 +310,23 @@ class Session:
         return self.plans.live
 
     # ---------------------------------------------------------------- drafts
-    def _draft_snapshot(self) -> tuple[Maze, bool]:
+    def _draft_snapshot(self) -> Draft:
         with self.lock:
-            return replace(self.maze(), origin=self.origin), self.edited
+            return Draft(replace(self.maze(), origin=self.origin), self.edited, time.time(),
+                         self.charts.ref())
+
+    def _load_first(self, draft: Draft | None, maze: Maze, *, plan: bool) -> None:
+        """The tab's first maze: its draft (a chart's opened again, picture and all; its
+        raster as a plain maze only when the chart cannot be opened any more, said so), else
+        ``maze``."""
+        if draft is None:
+            self.load_maze(maze, plan=plan)
+            return
+        ends = (draft.maze.start, draft.maze.goal)
+        if draft.chart is not None and self.charts.restore(
+                draft.chart, None if None in ends else ends, plan=plan):  # type: ignore[arg-type]
+            return
+        self.load_maze(draft.maze, plan=plan)
 
     # ---------------------------------------------------------------- the maze
     def maze_info(self) -> MazeInfo:
@@ -405,7 +420,8 @@ class Session:
     def _loaded(self) -> Loaded:
         """The maze shown now, as Undo after a load brings it back."""
         return Loaded(self.editor.snapshot(), self.maze_name, self.origin, self.start,
-                      self.goal, self.form.robot_radius, self.maze_radius)  # fmt: skip
+                      self.goal, self.form.robot_radius, self.maze_radius,
+                      self.charts.ref())  # fmt: skip
 
     def _load_history(self) -> tuple[bool, bool]:
         return bool(self._loads), bool(self._unloads)
@@ -421,11 +437,13 @@ class Session:
             back = source.pop()
             target.append(self._loaded())
             gone = self.maze_name
-            maze = Maze(blocked=back.editor.grid, resolution=back.editor.resolution,
-                        name=back.name, start=back.start, goal=back.goal,
-                        robot_radius=back.robot_radius, origin=back.origin)  # fmt: skip
-            self.load_maze(maze, undoable=False)
-            self.editor.restore(back.editor)
+            if back.chart is None or not self.charts.restore(back.chart,
+                                                             (back.start, back.goal)):
+                maze = Maze(blocked=back.editor.grid, resolution=back.editor.resolution,
+                            name=back.name, start=back.start, goal=back.goal,
+                            robot_radius=back.robot_radius, origin=back.origin)  # fmt: skip
+                self.load_maze(maze, undoable=False)
+                self.editor.restore(back.editor)
             self.maze_radius = back.maze_radius
             self._show_maze_loaded()
             if not self.live:

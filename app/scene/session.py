@@ -594,9 +594,16 @@ class Session:
         self.notify(f"{which.capitalize()} refused", message, error=True)
 
     def set_form(self, **changes: Any) -> None:
+        """New Plan form fields; a robot radius while a chart is open is the vessel's: the
+        chart's window is opened again for it (``ChartController.set_radius``)."""
         with self.lock:
             before = self.form
             self.plans.form = replace(before, **changes)
+            if self.charts.active and self.form.robot_radius != before.robot_radius:
+                if not self.charts.set_radius(self.form.robot_radius):  # refused: put back
+                    self.plans.form = replace(self.form, robot_radius=before.robot_radius)
+                    self.ui.show_radius(before.robot_radius)
+                return
             if "robot_radius" in changes:
                 self._place_markers()
             if self.form.robot_radius != before.robot_radius:

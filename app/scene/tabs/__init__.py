@@ -173,6 +173,11 @@ class Panel:
         self.sail.set_text("")
 
     @_live
+    def show_radius(self, robot_radius: float) -> None:
+        """The robot radius the session plans for (one the session refused put back)."""
+        self.plan.show_radius(robot_radius)
+
+    @_live
     def maze_edited(self, info: MazeInfo) -> None:
         self.maze_info.content = maze_line(info)
         self.paint_mode.content = mode_html(info.wall_mode)

@@ -59,7 +59,8 @@ class PlanTab:
         self.radius = gui.add_number(
             "Robot radius (m)", radius.default, min=radius.lo, max=100.0, step=0.1,
             hint="the robot the Plan tab plans for; Sail plans for the vessel's hull "
-            "(its reach + tracking margin) when this is smaller, and keeps this value",
+            "(its reach + tracking margin) when this is smaller, and keeps this value; on a "
+            "chart, the vessel's (a change opens the chart's window again for it)",
         )
         self.auto_margin = gui.add_checkbox("Auto safety distance", True)
         self.margin = gui.add_number("Safety distance (m)", 1.25, min=0.0, max=100.0,
@@ -203,12 +204,15 @@ class PlanTab:
                 self.export_format.options = options
                 self.export_format.value = keep if keep in options else options[0]
             self.download.disabled = not formats
-        self.radius.value = robot_radius
-        self._auto_fields(robot_radius)
+        self.show_radius(robot_radius)
         if names and tuple(names) != tuple(self.plan_maze.options):
             self.plan_maze.options = tuple(names)
         if name in self.plan_maze.options:
             self.plan_maze.value = name
+
+    def show_radius(self, robot_radius: float) -> None:
+        self.radius.value = robot_radius
+        self._auto_fields(robot_radius)
 
     def mark_stale(self) -> None:
         if self.result.content and not self.result.content.startswith("**stale**"):

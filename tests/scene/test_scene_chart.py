@@ -230,3 +230,133 @@ def test_a_chart_in_the_store_is_listed_and_opens(server, pool, narrow_door, bro
         s.wait_idle()
     finally:
         app.close()
+
+
+# ------------------------------------------------------------------ reload, undo, radius, nav2
+def _connect(app: SceneApp, port: int, storage: dict):
+    """A new tab of the browser whose localStorage is ``storage``, and its session."""
+    before = set(app.sessions)
+    tab = FakeBrowser(port, storage=storage)
+    wait_for(lambda: set(app.sessions) - before, what="a new session")
+    s = app.sessions[max(set(app.sessions) - before)]
+    assert s.wait_idle(30)
+    return tab, s
+
+
+def test_a_reload_opens_the_chart_again_with_its_picture(server, pool, narrow_door, tmp_path,
+                                                          monkeypatch) -> None:
+    from app.scene import drafts as drafts_module
+    from app.scene.drafts import BROWSER_KEY, DraftStore
+
+    monkeypatch.setattr(drafts_module, "DRAFT_ID_TIMEOUT_S", 60.0)  # a loaded machine
+    store = DraftStore(tmp_path / "drafts")
+    app = SceneApp(server, pool, maze=narrow_door, plan_on_connect=False, live=False,
+                   drafts=store)
+    storage: dict[str, str] = {}
+    try:
+        first, s1 = _connect(app, server.get_port(), storage)
+        s1.charts.open(CELL)
+        assert s1.charts.set_vessel(draft=1.2, ukc=0.4, air_draft=1.8)
+        assert s1.move_endpoint("goal", _local(s1, CHANNEL_AT))
+        s1.wait_idle()
+        ref, goal = s1.charts.ref(), s1.goal
+        wait_for(lambda: (d := store.load(storage.get(BROWSER_KEY, "0" * 32))) is not None
+                 and d.chart == ref and d.maze.goal == pytest.approx(goal),
+                 what="the draft with its chart")
+        first.close()  # the reload
+        wait_for(lambda: not app.sessions, what="the old session closed")
+        again, s2 = _connect(app, server.get_port(), storage)
+        try:
+            assert s2.charts.active and s2.charts.ref() == ref  # window, cell and vessel
+            assert s2.charts.opened.world.vessel.draft == 1.2
+            wait_for(lambda: "/chart/map/picture" in again.names("ImageMessage"),
+                     what="the picture sent to the new tab")
+            assert all(not t.visible for t in s2.view.tiles.values())  # not a walled maze
+            assert s2.goal == pytest.approx(goal) and s2.maze_name == CELL
+            assert s2.ui.chart.draft.value == 1.2 and s2.ui.chart.ukc.value == 0.4
+            assert "restored: your draft" in s2.ui.maze_info.content
+            assert s2.origin == s2.charts.opened.world.maze.origin
+        finally:
+            s2.wait_idle()
+            again.close()
+    finally:
+        app.close()
+
+
+def test_a_draft_keeps_the_chart_it_is_the_raster_of() -> None:
+    from app.scene.charts import ChartRef
+    from app.scene.drafts import Draft
+    from planner.world.maze import Maze
+
+    ref = ChartRef(CELL, HARBOURS[CELL].bbox, 5.0, chart_vessel(draft=1.5, air_draft=None))
+    maze = Maze(np.eye(4, dtype=bool), start=(0.5, 3.5), goal=(3.5, 0.5), robot_radius=3.0)
+    back = Draft.from_json(Draft(maze, False, 1.0, ref).to_json())
+    assert back.chart == ref and back.chart.vessel.air_draft is None
+    assert Draft.from_json(Draft(maze, True, 1.0).to_json()).chart is None
+    with pytest.raises(ChartError):
+        ChartRef.from_dict({**ref.to_dict(), "bbox": [1, 2, 0, 3]})
+
+
+def test_undo_and_redo_of_a_chart_open_it_again(chart_session) -> None:
+    s = chart_session
+    first = s.charts.opened
+    assert s.undo()  # the maze before it
+    assert not s.charts.active and s.maze_name == "narrow-door"
+    assert all(t.visible for t in s.view.tiles.values())
+    assert s.redo()  # the chart again, picture and all
+    assert s.charts.active and s.charts.opened is first and s.maze_name == CELL
+    assert s.charts.view.image is not None
+    assert all(not t.visible for t in s.view.tiles.values())
+    assert s.problem_error() is None
+
+
+def test_the_plan_tabs_radius_is_the_vessels_on_a_chart(chart_session) -> None:
+    s = chart_session
+    first = s.charts.opened
+    near = _near_a_hazard(first.world, 4.5, 7.0)
+    assert s.endpoint_problem(near) is None  # clear for the WAM-V's 3.23 m
+    s.set_form(robot_radius=8.0)  # as the Plan tab's field sends it
+    world = s.charts.opened.world
+    assert s.charts.opened is not first and world.radius == 8.0 == world.vessel.radius
+    assert s.form.robot_radius == 8.0 and s.ui.plan.radius.value == 8.0
+    assert "8 m" in s.ui.chart.radius.content
+    # the start and goal checks and the vector check read the same radius
+    assert "robot radius 8 m" in s.endpoint_problem(near)
+    assert world.verifier.radius == 8.0 and s.charts.ref().vessel.radius == 8.0
+    np.testing.assert_array_equal(s.grid, world.maze.blocked)
+    s.set_form(robot_radius=first.world.radius)
+    assert s.charts.opened is first  # the window opened before, reused
+
+
+def _near_a_hazard(world, lo: float, hi: float) -> tuple[float, float]:
+    """A point of the harbour channel ``lo`` to ``hi`` m from the nearest hazard."""
+    a, b = world.to_local(np.array([CHANNEL_AT, LAND_AT]))
+    for t in np.linspace(0.0, 1.0, 2000):
+        p = a + t * (b - a)
+        _, dist, _ = world.verifier.nearest_class(p)
+        if lo < dist < hi and world.why_not_navigable(p) is None:
+            return float(p[0]), float(p[1])
+    raise AssertionError("no such point")
+
+
+def test_download_the_nav2_world_of_a_chart(chart_session, tmp_path) -> None:
+    import zipfile
+
+    from app.scene.download import download_path
+    from planner.world.charts import read_nav2
+
+    s = chart_session
+    assert "nav2" in s.ui.plan.export_format.options
+    plan_and_wait(s)
+    sent = []
+    s.client.send_file_download = lambda name, content, **kw: sent.append((name, content))
+    assert download_path(s, "nav2")
+    name, content = sent[-1]
+    assert name == f"{CELL}.zip" and f"downloaded {CELL}.zip" in s.ui.status.content
+    (tmp_path / name).write_bytes(content)
+    with zipfile.ZipFile(tmp_path / name) as archive:
+        assert sorted(archive.namelist()) == [f"{CELL}.pgm", f"{CELL}.yaml"]
+        archive.extractall(tmp_path / "world")
+    back = read_nav2(tmp_path / "world" / f"{CELL}.yaml")
+    np.testing.assert_array_equal(back.blocked, s.grid)  # the raster planned on
+    assert back.resolution == s.resolution

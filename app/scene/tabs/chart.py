@@ -61,7 +61,7 @@ def default_window(entry: ChartSource) -> Harbour | None:
 
 
 def radius_text(radius: float) -> str:
-    return (f"Radius **{radius:g} m**: the Plan tab's *Robot radius* (default the hull's "
+    return (f"Radius **{round(radius, 2):g} m**: the Plan tab's *Robot radius* (default the hull's "
             "reach + tracking margin); a change there opens the window again for it.")
 
 

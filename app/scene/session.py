@@ -497,6 +497,11 @@ class Session:
             self.drawing.rect_gesture(phase, a, b)
 
     def clear_all(self) -> int:
+        """Erase every wall; on a chart, nothing (its raster is the chart's), said so."""
+        if self.charts.active:
+            self.notify("Nothing cleared", "a chart's raster comes from the chart and is not "
+                        "painted: load a maze to paint or clear walls", error=True)
+            return 0
         return self.drawing.clear_all()
 
     def edit_done(self, why: str) -> bool:

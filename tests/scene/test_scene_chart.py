@@ -360,3 +360,10 @@ def test_download_the_nav2_world_of_a_chart(chart_session, tmp_path) -> None:
     back = read_nav2(tmp_path / "world" / f"{CELL}.yaml")
     np.testing.assert_array_equal(back.blocked, s.grid)  # the raster planned on
     assert back.resolution == s.resolution
+
+
+def test_clear_all_leaves_a_charts_raster(chart_session) -> None:
+    s = chart_session
+    walls = s.walls
+    assert s.clear_all() == 0 and s.walls == walls  # the raster stays the chart's
+    np.testing.assert_array_equal(s.grid, s.charts.opened.world.maze.blocked)

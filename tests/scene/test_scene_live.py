@@ -180,8 +180,9 @@ def test_cancel_drops_the_running_plans_result(live: Session) -> None:
     if not future.cancelled():
         future.result(timeout=60)
     live.wait_idle()
-    time.sleep(0.1)  # the done callback runs on the pool's thread
-    assert live.result is None and "cancelled" in live.ui.status.content
+    # the done callback runs on the pool's thread: wait for it, however loaded the machine
+    wait_for(lambda: "cancelled" in live.ui.status.content, what="the cancelled status")
+    assert live.result is None
 
 
 def test_loading_a_maze_with_another_radius_says_so(live: Session, browser: FakeBrowser) -> None:

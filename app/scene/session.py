@@ -406,8 +406,8 @@ class Session:
                        else f"{maze.name} brings no start and goal: they were placed apart "
                        "at a robot radius that fits its doors,")
                 self.notify("Robot radius changed",
-                            f"{why} {self.form.robot_radius:g} m "
-                            f"(was {radius_before:g} m)")  # fmt: skip
+                            f"{why} {self.form.robot_radius:.3g} m "
+                            f"(was {radius_before:.3g} m)")  # fmt: skip
         first, self._connected = not self._connected, True
         if not first:
             self.restored = None  # a maze loaded by hand is no longer the restored draft

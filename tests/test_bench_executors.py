@@ -20,7 +20,9 @@ def tasks() -> list[dict]:
     maze = bp.maze_from_id(MAZE)
     prob = bp.Problem("gen", maze, maze.start, maze.goal, maze.robot_radius, 3.0,
                       maze_id=MAZE)
-    return bp.tasks_for(prob, ["rrt global"], 3, 5.0, None)
+    # a limit no loaded machine reaches: RRT stops at its first solution, so the seeded
+    # paths do not depend on it (a Ray worker's first task also pays its imports)
+    return bp.tasks_for(prob, ["rrt global"], 3, 60.0, None)
 
 
 def test_tasks_are_plain_data():

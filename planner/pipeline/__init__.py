@@ -51,6 +51,9 @@ class Planner(Protocol):
     name: str
     warm_start: bool
 
+    def prepare(self) -> None:
+        """Load what the planner needs once per process, before a plan's clock starts."""
+
     def plan(self, problem: Problem) -> PlanResult: ...
 
 
@@ -103,6 +106,7 @@ def plan(maze: Maze, start: object, goal: object, params: PlanParams = PlanParam
     s = check_endpoint(world.checker, start, "start")
     g = check_endpoint(world.checker, goal, "goal")
     warm = None if warm is None else joined(warm, s, g)
+    planner.prepare()
     deadline = Deadline(params.time_limit_s)
     settings = Resolved.of(params, world.res, tuning)
     metrics: dict = {"planner": params.planner, "init": params.init,

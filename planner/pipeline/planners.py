@@ -26,6 +26,7 @@ from planner.core.trace import (
     SmoothedPath,
     Trace,
 )
+from planner.optimise import kernels
 from planner.pipeline import steps
 from planner.pipeline.candidates import CandidateSearch, Route, RouteKind
 from planner.pipeline.problem import Problem
@@ -47,6 +48,9 @@ class RRTGlobal:
     algorithm: str = "rrt"
     simplify: bool = False
     warm_start: bool = False
+
+    def prepare(self) -> None:
+        """Nothing to load before the clock starts (OMPL is imported with the module)."""
 
     def plan(self, problem: Problem) -> PlanResult:
         run = Run(problem.world, problem.start, problem.goal, problem.settings,
@@ -96,6 +100,11 @@ class GPMP2Planner:
     polish_turns: bool
     variations: bool
     warm_start: bool
+
+    def prepare(self) -> None:
+        """GPMP2's compiled kernel, loaded (once per process) before the plan's clock starts:
+        a fresh process's first plan does not spend its time limit on it."""
+        kernels.preload()
 
     def plan(self, problem: Problem) -> PlanResult:
         return CandidateSearch(self, problem).run()

@@ -100,9 +100,3 @@ def under_way():
     """:func:`usv_demo_under_way`, for the API and CLI warm re-plan tests."""
     return usv_demo_under_way
 
-
-def pytest_collection_modifyitems(config, items) -> None:
-    """The browser tests first: the suite runs on several workers (pytest-xdist), which take
-    tests in this order, so the longest tests start at once beside the rest instead of
-    ending the run alone (their ``xdist_group`` keeps them on one worker, one at a time)."""
-    items.sort(key=lambda item: item.get_closest_marker("browser") is None)

@@ -38,7 +38,6 @@ FREE_RGB = np.array((246, 246, 240))
 pytestmark = [
     pytest.mark.browser,
     pytest.mark.server,
-    pytest.mark.xdist_group("browser"),  # one Chromium at a time (--dist loadgroup)
     pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"no Chromium at {CHROMIUM}"),
 ]
 

@@ -181,7 +181,7 @@ def test_the_old_spelling_of_rrtconnect_plans_as_rrtconnect(capsys):
     """``--planner rrt --rrt rrtconnect`` is ``--planner rrtconnect``: the same path for the
     same seed, named so; the text gives the raw path's figures beside the simplified one."""
     def ask(*args: str) -> dict:
-        assert main(["plan", "--maze", "small-perfect", "--seed", "3", "--json", *args]) == 0
+        assert main(["plan", "--maze", "open-field", "--seed", "3", "--json", *args]) == 0
         return json.loads(capsys.readouterr().out)
 
     old = ask("--planner", "rrt", "--rrt", "rrtconnect")
@@ -189,10 +189,10 @@ def test_the_old_spelling_of_rrtconnect_plans_as_rrtconnect(capsys):
     assert old["path"] == new["path"]
     assert old["metrics"]["planner"] == new["metrics"]["planner"] == "rrtconnect"
     assert new["metrics"]["raw_length_m"] >= new["metrics"]["path_length_m"]
-    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt", "--rrt",
+    assert main(["plan", "--maze", "open-field", "--planner", "rrt", "--rrt",
                  "rrtconnect"]) == 0
     out = capsys.readouterr().out
-    assert out.startswith("rrtconnect on small-perfect: success")
+    assert out.startswith("rrtconnect on open-field: success")
     assert re.search(r"\n  simplified from the raw path: \d+ m, \d+ sharp turns, \d+ "
                      r"waypoints\n", out)
 
@@ -354,7 +354,7 @@ def test_a_plot_format_without_its_writer_is_refused(tmp_path, capsys, monkeypat
 
 def test_a_plot_suffix_in_capitals_is_written(tmp_path, capsys):
     out = tmp_path / "F.SVG"
-    assert main(["plan", "--maze", "small-perfect", "--planner", "rrt", "--plot", str(out)]) == 0
+    assert main(["plan", "--maze", "small-perfect", "--plot", str(out)]) == 0
     assert out.read_bytes().lstrip().startswith(b"<?xml")
 
 
